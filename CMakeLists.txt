@@ -1,0 +1,73 @@
+cmake_minimum_required(VERSION 3.25)
+project(vantage VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VANTAGE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(VANTAGE_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(embree 3 REQUIRED)
+find_package(octomap REQUIRED)
+find_package(assimp REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(PNG REQUIRED)
+find_package(Threads REQUIRED)
+
+set(VANTAGE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+
+# --- engine: world model, cameras, evaluator interface and backends, I/O ---
+file(GLOB VANTAGE_ENGINE_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/engine/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/engine/backends/*.cpp)
+add_library(vantage_engine ${VANTAGE_ENGINE_SOURCES})
+add_library(vantage::engine ALIAS vantage_engine)
+target_include_directories(vantage_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(vantage_engine PRIVATE ${VANTAGE_WARNINGS})
+target_compile_definitions(vantage_engine PUBLIC VANTAGE_VERSION="${PROJECT_VERSION}")
+# liboctomap's CMake config exports plain variables, not targets.
+target_include_directories(vantage_engine SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(vantage_engine
+  PUBLIC Eigen3::Eigen
+  PRIVATE embree ${OCTOMAP_LIBRARIES} assimp::assimp yaml-cpp nlohmann_json::nlohmann_json
+          TBB::tbb PNG::PNG Threads::Threads)
+
+# --- the vantage command ---
+file(GLOB VANTAGE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(vantage ${VANTAGE_CLI_SOURCES})
+target_compile_options(vantage PRIVATE ${VANTAGE_WARNINGS})
+target_link_libraries(vantage PRIVATE vantage::engine CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+
+if(VANTAGE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB VANTAGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
+  add_executable(vantage_tests ${VANTAGE_TEST_SOURCES})
+  target_compile_options(vantage_tests PRIVATE ${VANTAGE_WARNINGS})
+  target_include_directories(vantage_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(vantage_tests PRIVATE vantage::engine GTest::gtest_main ${OCTOMAP_LIBRARIES}
+                        nlohmann_json::nlohmann_json TBB::tbb)
+  target_compile_definitions(vantage_tests PRIVATE
+    VANTAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    VANTAGE_CLI_PATH="$<TARGET_FILE:vantage>")
+  add_dependencies(vantage_tests vantage)
+  include(GoogleTest)
+  gtest_discover_tests(vantage_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+if(VANTAGE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB VANTAGE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+  if(VANTAGE_BENCH_SOURCES)
+    add_executable(vantage_microbench ${VANTAGE_BENCH_SOURCES})
+    target_link_libraries(vantage_microbench PRIVATE vantage::engine benchmark::benchmark)
+  endif()
+endif()

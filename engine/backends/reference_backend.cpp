@@ -1,0 +1,185 @@
+// The reference backend: an exact per-pixel voxel traversal (Amanatides & Woo, "A Fast Voxel Traversal
+// Algorithm for Ray Tracing", 1987). It is the oracle the other backends are tested against, so it stays short
+// and obviously correct rather than fast: it visits every voxel along every ray and knows nothing of bricks.
+#include "engine/backends/backends.h"
+#include "engine/error.h"
+#include "engine/view_counting.h"
+
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <cmath>
+#include <limits>
+#include <thread>
+
+namespace vantage {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// Walks the voxels a ray passes through, in order, reporting each crossing from one voxel into the next.
+class VoxelWalk {
+ public:
+  // `origin` must lie inside the world.
+  VoxelWalk(const World& world, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) : world_(world) {
+    const Eigen::Vector3d p = (origin - world.origin()) / world.resolution();
+    voxel_ = p.array().floor().cast<int>().matrix().cwiseMax(0).cwiseMin(world.dims() - Eigen::Vector3i::Ones());
+    for (int axis = 0; axis < 3; ++axis) {
+      const double d = direction[axis] / world.resolution();  // voxels per unit of t
+      if (d > 0) {
+        step_[axis] = 1;
+        t_delta_[axis] = 1.0 / d;
+        t_next_[axis] = (voxel_[axis] + 1 - p[axis]) / d;
+      } else if (d < 0) {
+        step_[axis] = -1;
+        t_delta_[axis] = -1.0 / d;
+        t_next_[axis] = (voxel_[axis] - p[axis]) / d;
+      } else {
+        step_[axis] = 0;
+        t_delta_[axis] = kInfinity;
+        t_next_[axis] = kInfinity;
+      }
+    }
+  }
+
+  const Eigen::Vector3i& voxel() const { return voxel_; }
+  // The ray parameter at which the walk leaves the current voxel.
+  double exit_t() const { return std::min({t_next_[0], t_next_[1], t_next_[2]}); }
+  // Moves into the next voxel; false when that voxel lies outside the world (the voxel stays unchanged).
+  bool advance() {
+    int axis = 0;
+    if (t_next_[1] < t_next_[axis]) axis = 1;
+    if (t_next_[2] < t_next_[axis]) axis = 2;
+    Eigen::Vector3i next = voxel_;
+    next[axis] += step_[axis];
+    if (!world_.contains(next)) return false;
+    voxel_ = next;
+    t_next_[axis] += t_delta_[axis];
+    return true;
+  }
+
+ private:
+  const World& world_;
+  Eigen::Vector3i voxel_;
+  int step_[3];
+  double t_delta_[3], t_next_[3];
+};
+
+struct RayHit {
+  bool hit = false;
+  double t = kInfinity;
+  Cell cell;
+};
+
+// The first crossing of a free/non-free boundary at t in [near, far] (see DESIGN.md and evaluator.h).
+RayHit first_surface(const World& world, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                     double near, double far) {
+  VoxelWalk walk(world, origin, direction);
+  Cell current = world.at(walk.voxel());
+  for (;;) {
+    const double t = walk.exit_t();
+    if (t > far) return {};
+    if (!walk.advance()) return {};  // the ray leaves the world
+    const Cell next = world.at(walk.voxel());
+    if (current.is_free() != next.is_free() && t >= near) return {true, t, current.is_free() ? next : current};
+    current = next;
+  }
+}
+
+// True when the segment from `eye` to the candidate's centre crosses no solid voxel before the candidate's own.
+bool centre_visible(const World& world, const Eigen::Vector3d& eye, const VolumetricCandidate& candidate) {
+  VoxelWalk walk(world, eye, candidate.centre - eye);
+  while (walk.voxel() != candidate.voxel) {
+    if (world.at(walk.voxel()).is_solid()) return false;
+    // The segment ends at t = 1 inside the candidate; the walk cannot pass it, so this only guards rounding.
+    if (walk.exit_t() > 1.0 + 1e-9 || !walk.advance()) return true;
+  }
+  return true;
+}
+
+class ReferenceEvaluator final : public Evaluator {
+ public:
+  ReferenceEvaluator(const World& world, int threads)
+      : world_(world), threads_(threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()))),
+        arena_(threads_) {}
+
+  std::string name() const override { return "reference"; }
+  std::string description() const override {
+    return "exact voxel traversal (Amanatides-Woo), " + std::to_string(threads_) + " threads";
+  }
+
+  std::vector<ViewCounts> evaluate(const Camera& camera, std::span<const Pose> poses,
+                                   const EvaluateOptions& options) override {
+    camera.validate();
+    std::vector<ViewCounts> results(poses.size());
+    arena_.execute([&] {
+      tbb::parallel_for(std::size_t(0), poses.size(), [&](std::size_t i) {
+        results[i] = evaluate_one(camera, poses[i], options);
+      });
+    });
+    return results;
+  }
+
+  LabelImage render(const Camera& camera, const Pose& pose) override {
+    camera.validate();
+    const PoseStatus status = classify_pose(world_, pose);
+    if (status != PoseStatus::ok) throw InputError("", 0, "pose", to_string(status), "a pose in a free voxel");
+    LabelImage image;
+    image.width = camera.width;
+    image.height = camera.height;
+    const std::size_t n = std::size_t(camera.pixel_count());
+    image.classes.resize(n);
+    image.landmark_ids.assign(n, 0);
+    image.ranges.assign(n, std::numeric_limits<float>::infinity());
+    image.depths.assign(n, std::numeric_limits<float>::infinity());
+    for (int j = 0; j < camera.height; ++j)
+      for (int i = 0; i < camera.width; ++i) {
+        const std::size_t k = std::size_t(j) * camera.width + i;
+        const Eigen::Vector3d direction = pixel_ray_world(camera, pose, i, j);
+        const RayHit hit = first_surface(world_, pose.translation(), direction, camera.near, camera.far);
+        image.classes[k] = classify_pixel(camera, hit.hit, hit.t, direction.norm(), hit.cell);
+        if (!hit.hit) continue;
+        image.depths[k] = float(hit.t);
+        image.ranges[k] = float(hit.t * direction.norm());
+        if (image.classes[k] == PixelClass::landmark) image.landmark_ids[k] = hit.cell.landmark_id;
+      }
+    return image;
+  }
+
+ private:
+  ViewCounts evaluate_one(const Camera& camera, const Pose& pose, const EvaluateOptions& options) const {
+    ViewCounts counts;
+    counts.status = classify_pose(world_, pose);
+    if (counts.status != PoseStatus::ok) return counts;
+    PixelTally tally;
+    for (int j = 0; j < camera.height; ++j)
+      for (int i = 0; i < camera.width; ++i) {
+        const Eigen::Vector3d direction = pixel_ray_world(camera, pose, i, j);
+        const RayHit hit = first_surface(world_, pose.translation(), direction, camera.near, camera.far);
+        tally.add(classify_pixel(camera, hit.hit, hit.t, direction.norm(), hit.cell), hit.cell.landmark_id);
+      }
+    tally.finish(options, counts);
+    if (options.volumetric) {
+      const Eigen::Vector3d eye = pose.translation();
+      count_volumetric(world_, camera, pose, options,
+                       [&](std::span<const VolumetricCandidate> candidates, std::span<std::uint8_t> visible) {
+                         for (std::size_t c = 0; c < candidates.size(); ++c)
+                           visible[c] = centre_visible(world_, eye, candidates[c]);
+                       },
+                       counts);
+    }
+    return counts;
+  }
+
+  const World& world_;
+  int threads_;
+  tbb::task_arena arena_;
+};
+
+}  // namespace
+
+std::unique_ptr<Evaluator> make_reference_evaluator(const World& world, int threads) {
+  return std::make_unique<ReferenceEvaluator>(world, threads);
+}
+
+}  // namespace vantage

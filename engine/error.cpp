@@ -1,0 +1,36 @@
+#include "engine/error.h"
+
+#include <charconv>
+#include <cmath>
+
+namespace vantage {
+
+namespace {
+std::string format_message(const std::string& file, int line, const std::string& field,
+                           const std::string& value, const std::string& expected) {
+  std::string where = file.empty() ? std::string("<input>") : file;
+  if (line > 0) where += ":" + std::to_string(line);
+  std::string message = where + ": ";
+  if (!field.empty()) message += "field '" + field + "' ";
+  message += "value '" + value + "': expected " + expected;
+  return message;
+}
+}  // namespace
+
+InputError::InputError(std::string file, int line, std::string field, std::string value, std::string expected)
+    : std::runtime_error(format_message(file, line, field, value, expected)),
+      file_(std::move(file)),
+      field_(std::move(field)),
+      value_(std::move(value)),
+      expected_(std::move(expected)),
+      line_(line) {}
+
+std::string quote_number(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  char buffer[64];
+  auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return ec == std::errc() ? std::string(buffer, end) : std::to_string(value);
+}
+
+}  // namespace vantage

@@ -1,0 +1,90 @@
+// The Evaluator interface: a world, a camera and a batch of poses in; per pose a status and counts out.
+//
+// Every backend (reference, embree, and later egl) implements this one interface and runs the same
+// parameterised tests (tests/backend_conformance_test.cpp), so that they can be swapped by name at run time.
+#pragma once
+
+#include "engine/camera.h"
+#include "engine/world.h"
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace vantage {
+
+enum class PoseStatus { ok, inside_occupied, inside_unknown, outside_world, invalid_pose };
+std::string to_string(PoseStatus status);
+
+// What a pixel sees.
+enum class PixelClass : std::uint8_t { background = 0, unknown = 1, occupied = 2, landmark = 3, out_of_range = 4 };
+std::string to_string(PixelClass pixel_class);
+
+// Range weighting g(range) of the volumetric weighted sum.
+enum class RangeWeighting {
+  none,      // g = 1
+  gaussian,  // paper 000, eq. 1: exp(−(r − m)²/(2σ²)), m = (min_range + max_range)/2, σ = (max_range − min_range)/2
+};
+RangeWeighting range_weighting_from_name(std::string_view name);  // "none" | "gaussian"; throws InputError
+double range_weight(RangeWeighting weighting, const Camera& camera, double range);
+
+struct EvaluateOptions {
+  // Ids with at least this many pixels count towards distinct_landmarks.
+  std::uint32_t landmark_min_px = 1;
+  // unknown_voxels and weighted_sum cost a visibility test per candidate voxel; planners that only need pixel
+  // counts turn them off.
+  bool volumetric = true;
+  RangeWeighting range_weighting = RangeWeighting::none;
+};
+
+struct ViewCounts {
+  PoseStatus status = PoseStatus::ok;
+  std::uint64_t unknown_px = 0;
+  std::uint64_t occupied_px = 0;  // occupied, not landmark
+  std::uint64_t landmark_px = 0;  // all landmark ids together
+  std::uint64_t background_px = 0;
+  std::uint64_t out_of_range_px = 0;
+  std::vector<std::pair<std::uint16_t, std::uint64_t>> landmark_px_by_id;  // ascending id, non-zero counts only
+  std::uint32_t distinct_landmarks = 0;
+  // Distinct unknown voxels whose centre is in the view frustum, within the recognition range and not hidden
+  // behind a solid (occupied or landmark) voxel.
+  std::uint64_t unknown_voxels = 0;
+  // Σ w(v)·g(range) over the distinct visible voxels (visible as above, any label). Without a weight layer
+  // w = 1 on unknown voxels and 0 elsewhere, so with g = 1 it equals unknown_voxels.
+  double weighted_sum = 0.0;
+};
+
+// A rendered view: per pixel its class, landmark id (0 unless landmark) and range (m; +inf for background).
+struct LabelImage {
+  int width = 0, height = 0;
+  std::vector<PixelClass> classes;
+  std::vector<std::uint16_t> landmark_ids;
+  std::vector<float> ranges;
+  std::vector<float> depths;  // camera z of the hit (m); +inf for background
+};
+
+class Evaluator {
+ public:
+  virtual ~Evaluator() = default;
+  virtual std::string name() const = 0;
+  // A human-readable description of the backend's library versions, devices and threads.
+  virtual std::string description() const = 0;
+
+  // Scores every pose. Changes made to the world since the last call are picked up incrementally.
+  virtual std::vector<ViewCounts> evaluate(const Camera& camera, std::span<const Pose> poses,
+                                           const EvaluateOptions& options = {}) = 0;
+  // Renders one view. Throws InputError for a pose whose status is not ok.
+  virtual LabelImage render(const Camera& camera, const Pose& pose) = 0;
+};
+
+// The names make_evaluator accepts, in the order `vantage info` lists them.
+std::vector<std::string> backend_names();
+// The evaluator keeps a reference to `world`: the world must outlive it. Throws InputError for an unknown name.
+// threads = 0 uses every core.
+std::unique_ptr<Evaluator> make_evaluator(std::string_view name, const World& world, int threads = 0);
+
+}  // namespace vantage

@@ -1,0 +1,14 @@
+// Scene files (YAML): resolution, bounds, primitives and meshes voxelised as solids, unknown regions, landmarks.
+#pragma once
+
+#include "engine/world.h"
+
+#include <string>
+
+namespace vantage {
+
+// Throws InputError naming the file, the YAML line, the field and its value for anything malformed (and for
+// meshes with no faces or non-finite vertices, naming the mesh file).
+World load_scene(const std::string& path);
+
+}  // namespace vantage

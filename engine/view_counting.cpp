@@ -1,0 +1,185 @@
+#include "engine/view_counting.h"
+
+#include "engine/error.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vantage {
+
+std::string to_string(PoseStatus status) {
+  switch (status) {
+    case PoseStatus::ok: return "ok";
+    case PoseStatus::inside_occupied: return "inside_occupied";
+    case PoseStatus::inside_unknown: return "inside_unknown";
+    case PoseStatus::outside_world: return "outside_world";
+    case PoseStatus::invalid_pose: return "invalid_pose";
+  }
+  return "?";
+}
+
+std::string to_string(PixelClass pixel_class) {
+  switch (pixel_class) {
+    case PixelClass::background: return "background";
+    case PixelClass::unknown: return "unknown";
+    case PixelClass::occupied: return "occupied";
+    case PixelClass::landmark: return "landmark";
+    case PixelClass::out_of_range: return "out_of_range";
+  }
+  return "?";
+}
+
+RangeWeighting range_weighting_from_name(std::string_view name) {
+  if (name == "none") return RangeWeighting::none;
+  if (name == "gaussian") return RangeWeighting::gaussian;
+  throw InputError("", 0, "range-weighting", std::string(name), "one of: none, gaussian");
+}
+
+double range_weight(RangeWeighting weighting, const Camera& camera, double range) {
+  if (weighting == RangeWeighting::none) return 1.0;
+  // Paper 000, eq. 1. Needs a finite recognition range, which the CLI checks before it gets here.
+  const double mean = 0.5 * (camera.max_range + camera.min_range);
+  const double sigma = 0.5 * (camera.max_range - camera.min_range);
+  const double d = range - mean;
+  return std::exp(-d * d / (2.0 * sigma * sigma));
+}
+
+PoseStatus classify_pose(const World& world, const Pose& pose) {
+  const Eigen::Matrix3d& r = pose.linear();
+  if (!r.allFinite() || !pose.translation().allFinite()) return PoseStatus::invalid_pose;
+  if (!(r.transpose() * r).isApprox(Eigen::Matrix3d::Identity(), 1e-6) || r.determinant() < 0)
+    return PoseStatus::invalid_pose;
+  const auto voxel = world.voxel_at(pose.translation());
+  if (!voxel) return PoseStatus::outside_world;
+  switch (world.at(*voxel).label) {
+    case Label::free: return PoseStatus::ok;
+    case Label::unknown: return PoseStatus::inside_unknown;
+    case Label::occupied:
+    case Label::landmark: return PoseStatus::inside_occupied;
+  }
+  return PoseStatus::invalid_pose;
+}
+
+PixelClass classify_pixel(const Camera& camera, bool hit, double t, double direction_norm, Cell cell) {
+  if (!hit) return PixelClass::background;
+  const double range = t * direction_norm;
+  if (range < camera.min_range || range > camera.max_range) return PixelClass::out_of_range;
+  switch (cell.label) {
+    case Label::unknown: return PixelClass::unknown;
+    case Label::occupied: return PixelClass::occupied;
+    case Label::landmark: return PixelClass::landmark;
+    case Label::free: break;
+  }
+  return PixelClass::background;  // a free "hit" cannot happen: backends only report free/non-free boundaries
+}
+
+void PixelTally::merge(const PixelTally& other) {
+  for (int c = 0; c < 5; ++c) class_px_[c] += other.class_px_[c];
+  landmark_ids_.insert(landmark_ids_.end(), other.landmark_ids_.begin(), other.landmark_ids_.end());
+}
+
+void PixelTally::finish(const EvaluateOptions& options, ViewCounts& counts) {
+  counts.background_px = class_px_[std::size_t(PixelClass::background)];
+  counts.unknown_px = class_px_[std::size_t(PixelClass::unknown)];
+  counts.occupied_px = class_px_[std::size_t(PixelClass::occupied)];
+  counts.landmark_px = class_px_[std::size_t(PixelClass::landmark)];
+  counts.out_of_range_px = class_px_[std::size_t(PixelClass::out_of_range)];
+  std::sort(landmark_ids_.begin(), landmark_ids_.end());
+  counts.landmark_px_by_id.clear();
+  counts.distinct_landmarks = 0;
+  for (std::size_t i = 0; i < landmark_ids_.size();) {
+    std::size_t j = i;
+    while (j < landmark_ids_.size() && landmark_ids_[j] == landmark_ids_[i]) ++j;
+    counts.landmark_px_by_id.emplace_back(landmark_ids_[i], std::uint64_t(j - i));
+    if (j - i >= options.landmark_min_px) ++counts.distinct_landmarks;
+    i = j;
+  }
+}
+
+namespace {
+
+// The axis-aligned box around the view frustum, cut at the deepest depth that can still count.
+Eigen::AlignedBox3d frustum_box(const Camera& camera, const Pose& pose, double max_depth) {
+  Eigen::AlignedBox3d box(pose.translation());
+  const double corners[4][2] = {{-0.5, -0.5}, {camera.width - 0.5, -0.5}, {-0.5, camera.height - 0.5},
+                                {camera.width - 0.5, camera.height - 0.5}};
+  for (const auto& corner : corners)
+    box.extend(pose * (camera.ray_direction(corner[0], corner[1]) * max_depth));
+  return box;
+}
+
+}  // namespace
+
+void count_volumetric(const World& world, const Camera& camera, const Pose& pose, const EvaluateOptions& options,
+                      const VisibilityTest& is_visible, ViewCounts& counts) {
+  counts.unknown_voxels = 0;
+  counts.weighted_sum = 0.0;
+  // Depth never exceeds range (the direction has unit z), so max_range bounds the depth too.
+  const double max_depth = std::min(camera.far, camera.max_range);
+  Eigen::AlignedBox3d box = frustum_box(camera, pose, std::isfinite(max_depth) ? max_depth : 1e9);
+  box = box.intersection(world.bounds());
+  if (box.isEmpty()) return;
+  const double res = world.resolution();
+  const Eigen::Vector3i lo = ((box.min() - world.origin()) / res).array().floor().cast<int>().max(0);
+  const Eigen::Vector3i hi =
+      ((box.max() - world.origin()) / res).array().floor().cast<int>().min(world.dims().array() - 1);
+
+  const Eigen::Matrix3d camera_R_world = pose.linear().transpose();
+  const Eigen::Vector3d eye = pose.translation();
+  const bool weighted = world.has_weights();
+  const double u_min = -0.5, u_max = camera.width - 0.5, v_min = -0.5, v_max = camera.height - 0.5;
+
+  std::vector<VolumetricCandidate> batch;
+  std::vector<std::uint8_t> visible;
+  constexpr std::size_t kBatch = 4096;
+  auto flush = [&] {
+    if (batch.empty()) return;
+    visible.assign(batch.size(), 0);
+    is_visible(batch, visible);
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      if (!visible[i]) continue;
+      if (batch[i].unknown) ++counts.unknown_voxels;
+      if (batch[i].weight != 0.0f)
+        counts.weighted_sum += double(batch[i].weight) * range_weight(options.range_weighting, camera, batch[i].range);
+    }
+    batch.clear();
+  };
+
+  const Eigen::Vector3i brick_lo = lo / kBrickEdge, brick_hi = hi / kBrickEdge;
+  for (int bz = brick_lo.z(); bz <= brick_hi.z(); ++bz)
+    for (int by = brick_lo.y(); by <= brick_hi.y(); ++by)
+      for (int bx = brick_lo.x(); bx <= brick_hi.x(); ++bx) {
+        const std::int64_t brick = world.brick_index({bx, by, bz});
+        const bool brick_weighted = weighted && world.brick_has_weights(brick);
+        if (!brick_weighted) {
+          // Only unknown voxels can count in a brick without weights: skip bricks that are uniformly something else.
+          const auto uniform = world.uniform_cell(brick);
+          if (uniform && uniform->label != Label::unknown) continue;
+        }
+        const Eigen::Vector3i first = (Eigen::Vector3i(bx, by, bz) * kBrickEdge).cwiseMax(lo);
+        const Eigen::Vector3i last = (Eigen::Vector3i(bx, by, bz) * kBrickEdge +
+                                      Eigen::Vector3i::Constant(kBrickEdge - 1)).cwiseMin(hi);
+        for (int z = first.z(); z <= last.z(); ++z)
+          for (int y = first.y(); y <= last.y(); ++y)
+            for (int x = first.x(); x <= last.x(); ++x) {
+              const Eigen::Vector3i voxel(x, y, z);
+              const Cell cell = world.at(voxel);
+              const bool unknown = cell.label == Label::unknown;
+              const float weight = weighted ? world.weight(voxel) : (unknown ? 1.0f : 0.0f);
+              if (!unknown && weight == 0.0f) continue;
+              const Eigen::Vector3d centre = world.centre(voxel);
+              const Eigen::Vector3d p = camera_R_world * (centre - eye);
+              if (p.z() < camera.near || p.z() > camera.far) continue;
+              const double u = camera.fx * p.x() / p.z() + camera.cx;
+              const double v = camera.fy * p.y() / p.z() + camera.cy;
+              if (u < u_min || u >= u_max || v < v_min || v >= v_max) continue;
+              const double range = p.norm();
+              if (range < camera.min_range || range > camera.max_range) continue;
+              batch.push_back({voxel, centre, range, unknown, weight});
+              if (batch.size() == kBatch) flush();
+            }
+      }
+  flush();
+}
+
+}  // namespace vantage

@@ -1,0 +1,60 @@
+// The parts of scoring a view that every backend shares, so that backends differ only in how they find the
+// first surface along a ray and whether a point is hidden: the pose status, the class of a hit, the count
+// accumulation, and the enumeration of candidate voxels for the volumetric counts.
+#pragma once
+
+#include "engine/evaluator.h"
+
+#include <functional>
+
+namespace vantage {
+
+// ok, or why the pose cannot be scored (non-finite or non-orthonormal rotation, centre outside the world or in a
+// non-free voxel).
+PoseStatus classify_pose(const World& world, const Pose& pose);
+
+// The class of a pixel whose ray first crosses a free/non-free boundary at depth t (the non-free side has `cell`);
+// `hit == false` when the ray leaves the world or passes far first.
+PixelClass classify_pixel(const Camera& camera, bool hit, double t, double direction_norm, Cell cell);
+
+// Adds up pixel classes for one view.
+class PixelTally {
+ public:
+  void add(PixelClass pixel_class, std::uint16_t landmark_id = 0) {
+    ++class_px_[std::size_t(pixel_class)];
+    if (pixel_class == PixelClass::landmark) landmark_ids_.push_back(landmark_id);
+  }
+  void merge(const PixelTally& other);
+  // Writes the pixel fields of `counts` (not status, not the volumetric fields).
+  void finish(const EvaluateOptions& options, ViewCounts& counts);
+
+ private:
+  std::uint64_t class_px_[5] = {0, 0, 0, 0, 0};
+  std::vector<std::uint16_t> landmark_ids_;
+};
+
+// The ray through pixel (i, j) in world coordinates: unnormalised, t along it is the depth.
+inline Eigen::Vector3d pixel_ray_world(const Camera& camera, const Pose& pose, int i, int j) {
+  return pose.linear() * camera.ray_direction(i, j);
+}
+
+// A voxel whose centre lies in the view frustum (projects into the image rectangle [−½, W−½) × [−½, H−½), depth
+// in [near, far]) and within the recognition range, and which counts towards the volumetric sums (unknown, or
+// with a weight).
+struct VolumetricCandidate {
+  Eigen::Vector3i voxel;
+  Eigen::Vector3d centre;
+  double range;
+  bool unknown;
+  float weight;  // w(v): the weight layer's value, or 1 for unknown voxels when the world has no weight layer
+};
+
+// Decides for each candidate whether the segment from the optical centre to its centre crosses a solid voxel
+// other than the candidate itself; writes 1 (visible) or 0 per candidate.
+using VisibilityTest = std::function<void(std::span<const VolumetricCandidate>, std::span<std::uint8_t>)>;
+
+// Fills unknown_voxels and weighted_sum of `counts` for a pose whose status is ok.
+void count_volumetric(const World& world, const Camera& camera, const Pose& pose, const EvaluateOptions& options,
+                      const VisibilityTest& is_visible, ViewCounts& counts);
+
+}  // namespace vantage

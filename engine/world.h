@@ -1,0 +1,122 @@
+// The labelled voxel world: free, occupied, unknown, or landmark (an occupied voxel with a 16-bit id).
+//
+// Storage is a regular grid of 8×8×8 bricks. A brick whose voxels all carry the same cell is stored as that one
+// cell (a few bytes), so large, mostly uniform worlds (a 100×100×5 m map at 5 cm is 400 M voxels) cost a brick
+// table, not a dense array. Writing a voxel that differs from its brick's uniform value makes the brick dense.
+//
+// Every write stamps the brick with a new world version, so a backend can ask which bricks changed since the
+// version it was built at and update only those (see changed_bricks_since).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vantage {
+
+enum class Label : std::uint8_t { free = 0, occupied = 1, unknown = 2, landmark = 3 };
+
+std::string to_string(Label label);
+
+struct Cell {
+  Label label = Label::free;
+  std::uint16_t landmark_id = 0;  // meaningful only for Label::landmark
+
+  static constexpr Cell free() { return {Label::free, 0}; }
+  static constexpr Cell occupied() { return {Label::occupied, 0}; }
+  static constexpr Cell unknown() { return {Label::unknown, 0}; }
+  static constexpr Cell landmark(std::uint16_t id) { return {Label::landmark, id}; }
+
+  bool is_free() const { return label == Label::free; }
+  // Occupied and landmark voxels hide what is behind them; unknown voxels do not (for volumetric counts).
+  bool is_solid() const { return label == Label::occupied || label == Label::landmark; }
+  friend bool operator==(const Cell&, const Cell&) = default;
+};
+
+inline constexpr int kBrickEdge = 8;
+inline constexpr int kBrickVoxels = kBrickEdge * kBrickEdge * kBrickEdge;
+
+class World {
+ public:
+  // A world whose voxel (0,0,0) has its minimum corner at `origin`, with dims voxels per axis, all `fill`.
+  World(const Eigen::Vector3d& origin, double resolution, const Eigen::Vector3i& dims, Cell fill = Cell::free());
+
+  // The smallest voxel-aligned world (voxel faces on integer multiples of the resolution) that covers `bounds`.
+  static World covering(const Eigen::AlignedBox3d& bounds, double resolution, Cell fill = Cell::free());
+
+  double resolution() const { return resolution_; }
+  const Eigen::Vector3d& origin() const { return origin_; }
+  const Eigen::Vector3i& dims() const { return dims_; }
+  Eigen::AlignedBox3d bounds() const;
+  std::int64_t voxel_count() const { return std::int64_t(dims_.x()) * dims_.y() * dims_.z(); }
+
+  bool contains(const Eigen::Vector3i& voxel) const {
+    return voxel.x() >= 0 && voxel.y() >= 0 && voxel.z() >= 0 && voxel.x() < dims_.x() &&
+           voxel.y() < dims_.y() && voxel.z() < dims_.z();
+  }
+  // The voxel containing a world point, or nothing when the point lies outside the bounds.
+  std::optional<Eigen::Vector3i> voxel_at(const Eigen::Vector3d& point) const;
+  Eigen::Vector3d centre(const Eigen::Vector3i& voxel) const {
+    return origin_ + (voxel.cast<double>() + Eigen::Vector3d::Constant(0.5)) * resolution_;
+  }
+
+  // Precondition: contains(voxel).
+  Cell at(const Eigen::Vector3i& voxel) const;
+  void set(const Eigen::Vector3i& voxel, Cell cell);
+  // Sets every voxel in [lo, hi) (clipped to the world); whole bricks become uniform without allocation.
+  void fill(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, Cell cell);
+
+  // Optional per-voxel weight layer (e.g. target-presence probability). Unset voxels weigh 0 once any weight
+  // was set; a world without a weight layer reports has_weights() == false.
+  bool has_weights() const { return !weights_.empty(); }
+  float weight(const Eigen::Vector3i& voxel) const;
+  void set_weight(const Eigen::Vector3i& voxel, float weight);
+
+  // --- bricks, for backends ---
+  const Eigen::Vector3i& brick_dims() const { return brick_dims_; }
+  std::int64_t brick_count() const { return std::int64_t(brick_dims_.x()) * brick_dims_.y() * brick_dims_.z(); }
+  std::int64_t brick_index(const Eigen::Vector3i& brick) const {
+    return (std::int64_t(brick.z()) * brick_dims_.y() + brick.y()) * brick_dims_.x() + brick.x();
+  }
+  Eigen::Vector3i brick_coords(std::int64_t index) const;
+  // The cell shared by every voxel of the brick, if it is uniform. Voxels of a brick that lie outside the world
+  // (the last brick along an axis may stick out) count as its uniform value.
+  std::optional<Cell> uniform_cell(std::int64_t brick) const;
+  bool brick_has_weights(std::int64_t brick) const;
+  std::int64_t dense_brick_count() const;
+  std::size_t memory_bytes() const;
+
+  // --- change tracking ---
+  std::uint64_t version() const { return version_; }
+  // Indices of the bricks written after `version` (ascending).
+  std::vector<std::int64_t> changed_bricks_since(std::uint64_t version) const;
+
+ private:
+  struct Brick {
+    Cell uniform;                                        // the value of all voxels while dense == nullptr
+    std::unique_ptr<std::array<Cell, kBrickVoxels>> dense;  // per-voxel cells once the brick is mixed
+    std::uint64_t stamp = 0;                             // world version of the last write
+  };
+  static int offset_in_brick(const Eigen::Vector3i& voxel) {
+    return ((voxel.z() & 7) * kBrickEdge + (voxel.y() & 7)) * kBrickEdge + (voxel.x() & 7);
+  }
+  std::int64_t brick_of(const Eigen::Vector3i& voxel) const {
+    return brick_index({voxel.x() >> 3, voxel.y() >> 3, voxel.z() >> 3});
+  }
+
+  Eigen::Vector3d origin_;
+  double resolution_;
+  Eigen::Vector3i dims_;
+  Eigen::Vector3i brick_dims_;
+  std::vector<Brick> bricks_;
+  std::vector<std::unique_ptr<std::array<float, kBrickVoxels>>> weights_;  // empty = no weight layer
+  std::uint64_t version_ = 0;
+};
+
+}  // namespace vantage

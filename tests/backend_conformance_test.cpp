@@ -1,0 +1,394 @@
+// Every backend runs these same cases. Expected values come from geometry worked out here (projections of known
+// boxes, ranges of a known wall, analytic segment/plane tests), never from a backend's own output; the random
+// worlds compare each backend against the reference traversal.
+#include "engine/evaluator.h"
+#include "engine/view_counting.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+namespace vantage {
+namespace {
+
+Camera small_camera(int width = 64, int height = 48, double f = 50.0) {
+  Camera camera;
+  camera.width = width;
+  camera.height = height;
+  camera.fx = camera.fy = f;
+  camera.cx = (width - 1) / 2.0;
+  camera.cy = (height - 1) / 2.0;
+  camera.near = 0.01;
+  camera.far = 100.0;
+  return camera;
+}
+
+// Looking along +x from `position`: image x runs along −y, image y along −z.
+Pose looking_along_x(const Eigen::Vector3d& position) { return pose_from_pan_tilt(position, 0.0, 0.0); }
+
+// Voxels [lo, hi) of a world at `resolution` whose origin is (0, 0, 0), given in metres.
+void fill_metres(World& world, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, Cell cell) {
+  const double r = world.resolution();
+  world.fill((lo / r).array().round().cast<int>(), (hi / r).array().round().cast<int>(), cell);
+}
+
+// Number of integers k with a < k < b.
+int integers_strictly_between(double a, double b) { return std::max(0, int(std::ceil(b) - std::floor(a)) - 1); }
+
+class Conformance : public ::testing::TestWithParam<std::string> {
+ protected:
+  std::unique_ptr<Evaluator> evaluator(const World& world) { return make_evaluator(GetParam(), world, 2); }
+  ViewCounts evaluate_one(const World& world, const Camera& camera, const Pose& pose,
+                          const EvaluateOptions& options = {}) {
+    auto counts = evaluator(world)->evaluate(camera, std::span<const Pose>(&pose, 1), options);
+    return counts.at(0);
+  }
+};
+
+TEST_P(Conformance, EmptyWorldIsAllBackground) {
+  World world({0, 0, 0}, 0.1, {20, 20, 20});
+  const Camera camera = small_camera();
+  const ViewCounts counts = evaluate_one(world, camera, looking_along_x({0.53, 1.02, 0.97}));
+  EXPECT_EQ(counts.status, PoseStatus::ok);
+  EXPECT_EQ(counts.background_px, std::uint64_t(camera.pixel_count()));
+  EXPECT_EQ(counts.occupied_px + counts.unknown_px + counts.landmark_px + counts.out_of_range_px, 0u);
+  EXPECT_EQ(counts.unknown_voxels, 0u);
+  EXPECT_EQ(counts.weighted_sum, 0.0);
+}
+
+TEST_P(Conformance, WallFillsTheViewAtItsDistance) {
+  World world({0, 0, 0}, 0.1, {40, 40, 40});
+  fill_metres(world, {3.0, 0, 0}, {3.1, 4, 4}, Cell::occupied());
+  const Camera camera = small_camera(64, 48, 40.0);
+  const Pose pose = looking_along_x({1.05, 2.03, 2.04});
+  const ViewCounts counts = evaluate_one(world, camera, pose);
+  EXPECT_EQ(counts.occupied_px, std::uint64_t(camera.pixel_count()));
+
+  // Every pixel's depth is the wall's distance along the optical axis; its range grows with the ray's slant.
+  const LabelImage image = evaluator(world)->render(camera, pose);
+  for (int j = 0; j < camera.height; j += 7)
+    for (int i = 0; i < camera.width; i += 9) {
+      const std::size_t k = std::size_t(j) * camera.width + i;
+      ASSERT_EQ(image.classes[k], PixelClass::occupied);
+      EXPECT_NEAR(image.depths[k], 1.95, 1e-5);
+      EXPECT_NEAR(image.ranges[k], 1.95 * camera.ray_direction(i, j).norm(), 1e-5);
+    }
+}
+
+TEST_P(Conformance, CubeFacingTheCameraCoversTheRectangleItsCornersProject) {
+  World world({0, 0, 0}, 0.1, {40, 40, 40});
+  fill_metres(world, {2.0, 1.8, 1.8}, {2.4, 2.2, 2.2}, Cell::occupied());
+  const Camera camera = small_camera();
+  const Eigen::Vector3d eye(0.55, 2.0, 2.0);
+  // The cube is centred on the optical axis, so its front face (depth 1.45) bounds its silhouette:
+  // image x = cx + fx·(2.0 − y)/1.45 for y in [1.8, 2.2], likewise for z.
+  const double depth = 2.0 - eye.x();
+  const double half = camera.fx * 0.2 / depth;
+  const int columns = integers_strictly_between(camera.cx - half, camera.cx + half);
+  const int rows = integers_strictly_between(camera.cy - half, camera.cy + half);
+  ASSERT_EQ(columns, 14);  // hand check of the formula: i from 25 to 38
+  const ViewCounts counts = evaluate_one(world, camera, looking_along_x(eye));
+  EXPECT_EQ(counts.occupied_px, std::uint64_t(columns * rows));
+  EXPECT_EQ(counts.background_px, std::uint64_t(camera.pixel_count() - columns * rows));
+}
+
+// Andrew's monotone chain; points in image coordinates.
+std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points) {
+  std::sort(points.begin(), points.end(),
+            [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> hull(2 * points.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  for (std::size_t i = points.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], points[i - 1]) <= 0) --k;
+    hull[k++] = points[i - 1];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+// Pixels whose centre lies strictly inside the convex hull of the projected corners of the box [lo, hi]: the
+// box's silhouette, for a box wholly in front of the camera.
+std::uint64_t pixels_covered_by_box(const Camera& camera, const Pose& pose, const Eigen::Vector3d& lo,
+                                    const Eigen::Vector3d& hi) {
+  std::vector<Eigen::Vector2d> corners;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d corner(c & 1 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(), c & 4 ? hi.z() : lo.z());
+    const Eigen::Vector3d p = pose.inverse() * corner;
+    EXPECT_GT(p.z(), 0.0);
+    corners.emplace_back(camera.fx * p.x() / p.z() + camera.cx, camera.fy * p.y() / p.z() + camera.cy);
+  }
+  const auto hull = convex_hull(corners);
+  std::uint64_t inside = 0;
+  for (int j = 0; j < camera.height; ++j)
+    for (int i = 0; i < camera.width; ++i) {
+      bool in = true;
+      for (std::size_t e = 0; e < hull.size() && in; ++e) {
+        const Eigen::Vector2d a = hull[e], b = hull[(e + 1) % hull.size()];
+        in = (b - a).x() * (j - a.y()) - (b - a).y() * (i - a.x()) > 0;
+      }
+      inside += in;
+    }
+  return inside;
+}
+
+TEST_P(Conformance, ObliqueCubeCoversTheConvexHullOfItsProjectedCorners) {
+  World world({0, 0, 0}, 0.1, {40, 40, 40});
+  const Eigen::Vector3d lo(2.2, 2.3, 0.9), hi(2.7, 2.8, 1.4);
+  fill_metres(world, lo, hi, Cell::landmark(42));
+  const Camera camera = small_camera(96, 72, 60.0);
+  const Pose pose = pose_looking_at({0.77, 1.13, 1.91}, Eigen::Vector3d(2.41, 2.52, 1.17));
+  const std::uint64_t inside = pixels_covered_by_box(camera, pose, lo, hi);
+  ASSERT_GT(inside, 200u);
+  const ViewCounts counts = evaluate_one(world, camera, pose);
+  EXPECT_EQ(counts.landmark_px, inside);
+  ASSERT_EQ(counts.landmark_px_by_id.size(), 1u);
+  EXPECT_EQ(counts.landmark_px_by_id[0], std::make_pair(std::uint16_t(42), inside));
+  EXPECT_EQ(counts.distinct_landmarks, 1u);
+}
+
+TEST_P(Conformance, LandmarksAreCountedPerIdWithTheMinimumPixelRule) {
+  World world({0, 0, 0}, 0.1, {40, 40, 40});
+  // Two landmark boxes and an occupied one, apart from each other in the image.
+  const Eigen::Vector3d lo7(2.0, 2.3, 1.8), hi7(2.4, 2.7, 2.2), lo9(2.0, 1.5, 1.8), hi9(2.1, 1.6, 1.9);
+  const Eigen::Vector3d lo_occupied(2.0, 1.8, 2.5), hi_occupied(2.4, 2.2, 2.6);
+  fill_metres(world, lo7, hi7, Cell::landmark(7));
+  fill_metres(world, lo9, hi9, Cell::landmark(9));
+  fill_metres(world, lo_occupied, hi_occupied, Cell::occupied());
+  const Camera camera = small_camera();
+  const Pose pose = looking_along_x({0.55, 2.0, 2.0});
+  const std::uint64_t id7 = pixels_covered_by_box(camera, pose, lo7, hi7);
+  const std::uint64_t id9 = pixels_covered_by_box(camera, pose, lo9, hi9);
+  const std::uint64_t occupied = pixels_covered_by_box(camera, pose, lo_occupied, hi_occupied);
+  ASSERT_GT(id9, 0u);
+  ASSERT_GT(id7, id9);
+  EvaluateOptions options;
+  options.landmark_min_px = std::uint32_t(id9 + 1);  // id 9 has too few pixels to count as seen
+  const ViewCounts counts = evaluate_one(world, camera, pose, options);
+  EXPECT_EQ(counts.landmark_px, id7 + id9);
+  EXPECT_EQ(counts.occupied_px, occupied);
+  const std::vector<std::pair<std::uint16_t, std::uint64_t>> expected{{7, id7}, {9, id9}};
+  EXPECT_EQ(counts.landmark_px_by_id, expected);
+  EXPECT_EQ(counts.distinct_landmarks, 1u);
+}
+
+TEST_P(Conformance, RecognitionRangeAndFarSplitAWallByDistance) {
+  World world({0, 0, 0}, 0.1, {40, 40, 40});
+  fill_metres(world, {3.0, 0, 0}, {3.1, 4, 4}, Cell::unknown());
+  Camera camera = small_camera(64, 48, 40.0);
+  const Pose pose = looking_along_x({1.05, 2.03, 2.04});
+  const double depth = 1.95;
+  camera.min_range = 2.0;
+  camera.max_range = 2.4;
+  std::uint64_t below = 0, beyond = 0;
+  for (int j = 0; j < camera.height; ++j)
+    for (int i = 0; i < camera.width; ++i) {
+      const double range = depth * camera.ray_direction(i, j).norm();
+      below += range < camera.min_range;
+      beyond += range > camera.max_range;
+    }
+  ASSERT_GT(below, 0u);
+  ASSERT_GT(beyond, 0u);
+  const ViewCounts counts = evaluate_one(world, camera, pose, {.volumetric = false});
+  EXPECT_EQ(counts.out_of_range_px, below + beyond);
+  EXPECT_EQ(counts.unknown_px, std::uint64_t(camera.pixel_count()) - below - beyond);
+
+  camera.min_range = 0;
+  camera.max_range = std::numeric_limits<double>::infinity();
+  camera.far = 1.9;  // the wall lies beyond far: background
+  EXPECT_EQ(evaluate_one(world, camera, pose, {.volumetric = false}).background_px,
+            std::uint64_t(camera.pixel_count()));
+}
+
+TEST_P(Conformance, NearPlaneInsideAWallSeesItsBackFace) {
+  World world({0, 0, 0}, 0.1, {40, 40, 40});
+  fill_metres(world, {3.0, 0, 0}, {3.1, 4, 4}, Cell::occupied());
+  Camera camera = small_camera(64, 48, 40.0);
+  const Pose pose = looking_along_x({1.05, 2.03, 2.04});
+  camera.near = 2.0;  // between the front face (depth 1.95) and the back face (2.05)
+  const LabelImage image = evaluator(world)->render(camera, pose);
+  EXPECT_EQ(std::count(image.classes.begin(), image.classes.end(), PixelClass::occupied), camera.pixel_count());
+  EXPECT_NEAR(image.depths[0], 2.05, 1e-5);
+  camera.near = 2.1;  // past the wall: only the world's edge, so background
+  EXPECT_EQ(evaluate_one(world, camera, pose).background_px, std::uint64_t(camera.pixel_count()));
+}
+
+TEST_P(Conformance, VolumetricCountsOnAHandCountableWorld) {
+  World world({0, 0, 0}, 0.1, {30, 30, 30});
+  // A 3×3×3 block of unknown voxels ahead of the camera, all 27 centres well inside the view.
+  fill_metres(world, {2.0, 1.4, 1.4}, {2.3, 1.7, 1.7}, Cell::unknown());
+  Camera camera = small_camera(64, 48, 40.0);
+  const Eigen::Vector3d eye(0.52, 1.52, 1.55);
+  const Pose pose = looking_along_x(eye);
+  EXPECT_EQ(evaluate_one(world, camera, pose).unknown_voxels, 27u);
+
+  // A thin occupied plate at x in [1.0, 1.1) covering y < 1.5: y is linear along a segment, so the segment to a
+  // centre crosses the plate exactly when it is below y = 1.5 at x = 1.0 or at x = 1.1.
+  fill_metres(world, {1.0, 0.0, 0.0}, {1.1, 1.5, 3.0}, Cell::occupied());
+  int visible = 0;
+  double gaussian = 0.0;
+  camera.min_range = 1.0;
+  camera.max_range = 2.2;
+  for (int x = 20; x < 23; ++x)
+    for (int y = 14; y < 17; ++y)
+      for (int z = 14; z < 17; ++z) {
+        const Eigen::Vector3d c = world.centre({x, y, z});
+        const double range = (c - eye).norm();
+        if (range < camera.min_range || range > camera.max_range) continue;
+        auto y_at = [&](double plane_x) { return eye.y() + (c.y() - eye.y()) * (plane_x - eye.x()) / (c.x() - eye.x()); };
+        if (y_at(1.0) < 1.5 || y_at(1.1) < 1.5) continue;
+        ++visible;
+        const double m = 1.6, sigma = 0.6;
+        gaussian += std::exp(-(range - m) * (range - m) / (2 * sigma * sigma));
+      }
+  ASSERT_GT(visible, 3);
+  ASSERT_LT(visible, 27);
+  const ViewCounts counts = evaluate_one(world, camera, pose, {.range_weighting = RangeWeighting::gaussian});
+  EXPECT_EQ(counts.unknown_voxels, std::uint64_t(visible));
+  EXPECT_NEAR(counts.weighted_sum, gaussian, 1e-9);
+}
+
+TEST_P(Conformance, WeightLayerSumsVisibleWeightedVoxelsIncludingSolidOnes) {
+  World world({0, 0, 0}, 0.1, {30, 30, 30});
+  fill_metres(world, {2.0, 1.4, 1.4}, {2.1, 1.7, 1.7}, Cell::occupied());  // a 1×3×3 plate facing the camera
+  const Camera camera = small_camera(64, 48, 40.0);
+  const Pose pose = looking_along_x({0.52, 1.55, 1.55});
+  world.set_weight({20, 15, 15}, 0.5f);   // on the plate: visible (a solid voxel does not hide itself)
+  world.set_weight({21, 15, 15}, 0.25f);  // behind the plate: hidden
+  world.set_weight({15, 15, 15}, 0.125f); // free voxel in front: visible
+  const ViewCounts counts = evaluate_one(world, camera, pose);
+  EXPECT_DOUBLE_EQ(counts.weighted_sum, 0.625);
+  EXPECT_EQ(counts.unknown_voxels, 0u);
+}
+
+TEST_P(Conformance, PosesThatCannotSeeGetTheirStatusAndTheBatchGoesOn) {
+  World world({0, 0, 0}, 0.1, {20, 20, 20});
+  fill_metres(world, {1.0, 0, 0}, {1.2, 2, 2}, Cell::occupied());
+  fill_metres(world, {1.5, 0, 0}, {1.7, 2, 2}, Cell::unknown());
+  const Camera camera = small_camera();
+  Pose skewed = looking_along_x({0.5, 1.0, 1.0});
+  skewed.linear() *= 1.5;
+  const std::vector<Pose> poses{looking_along_x({1.1, 1.0, 1.0}), looking_along_x({1.6, 1.0, 1.0}),
+                                looking_along_x({5.0, 1.0, 1.0}), skewed, looking_along_x({0.5, 1.0, 1.0})};
+  const auto counts = evaluator(world)->evaluate(camera, poses);
+  ASSERT_EQ(counts.size(), poses.size());
+  EXPECT_EQ(counts[0].status, PoseStatus::inside_occupied);
+  EXPECT_EQ(counts[1].status, PoseStatus::inside_unknown);
+  EXPECT_EQ(counts[2].status, PoseStatus::outside_world);
+  EXPECT_EQ(counts[3].status, PoseStatus::invalid_pose);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(counts[k].background_px + counts[k].occupied_px, 0u) << k;
+  EXPECT_EQ(counts[4].status, PoseStatus::ok);
+  EXPECT_EQ(counts[4].occupied_px, std::uint64_t(camera.pixel_count()));  // the wall at x = 1 fills the view
+}
+
+// A random room-like world: boxes of every label on a free background, inside unknown-free bounds.
+World random_world(std::mt19937_64& rng) {
+  World world({-1.0, 0.5, 0.0}, 0.1, {36, 28, 18});
+  std::uniform_int_distribution<int> x(0, 35), y(0, 27), z(0, 17), size(1, 6), kind(0, 5);
+  for (int b = 0; b < 40; ++b) {
+    const Eigen::Vector3i lo(x(rng), y(rng), z(rng));
+    const Eigen::Vector3i hi = lo + Eigen::Vector3i(size(rng), size(rng), size(rng));
+    const int k = kind(rng);
+    const Cell cell = k <= 2 ? Cell::occupied() : k == 3 ? Cell::unknown() : Cell::landmark(std::uint16_t(1 + b));
+    world.fill(lo, hi, cell);
+  }
+  return world;
+}
+
+std::vector<Pose> random_free_poses(const World& world, std::mt19937_64& rng, int count) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Pose> poses;
+  while (int(poses.size()) < count) {
+    const Eigen::Vector3d p = world.bounds().min() + (world.bounds().sizes().array() *
+                                                      Eigen::Array3d(unit(rng), unit(rng), unit(rng))).matrix();
+    const Eigen::Quaterniond q = Eigen::Quaterniond::UnitRandom();
+    Pose pose = Pose::Identity();
+    pose.linear() = q.toRotationMatrix();
+    pose.translation() = p;
+    if (classify_pose(world, pose) == PoseStatus::ok) poses.push_back(pose);
+  }
+  return poses;
+}
+
+TEST_P(Conformance, AgreesWithTheReferenceOnRandomWorlds) {
+  if (GetParam() == "reference") GTEST_SKIP() << "the reference is the oracle";
+  std::mt19937_64 rng(20261212);
+  std::uint64_t pixels = 0, same = 0;
+  for (int w = 0; w < 4; ++w) {
+    const World world = random_world(rng);
+    const auto poses = random_free_poses(world, rng, 12);
+    Camera camera = small_camera(64, 48, 45.0);
+    camera.near = 0.05;
+    camera.min_range = 0.2;
+    camera.max_range = 2.5;
+    auto reference = make_evaluator("reference", world, 2);
+    auto backend = evaluator(world);
+    for (const Pose& pose : poses) {
+      const LabelImage a = reference->render(camera, pose), b = backend->render(camera, pose);
+      for (std::size_t k = 0; k < a.classes.size(); ++k)
+        same += a.classes[k] == b.classes[k] && a.landmark_ids[k] == b.landmark_ids[k];
+      pixels += a.classes.size();
+    }
+    const auto expected = reference->evaluate(camera, poses), actual = backend->evaluate(camera, poses);
+    for (std::size_t p = 0; p < poses.size(); ++p) {
+      auto close = [](std::uint64_t a, std::uint64_t b) {
+        return double(std::max(a, b) - std::min(a, b)) <= std::max(1.0, 0.001 * double(a));
+      };
+      EXPECT_TRUE(close(expected[p].unknown_px, actual[p].unknown_px)) << w << "/" << p;
+      EXPECT_TRUE(close(expected[p].occupied_px, actual[p].occupied_px)) << w << "/" << p;
+      EXPECT_TRUE(close(expected[p].landmark_px, actual[p].landmark_px)) << w << "/" << p;
+      EXPECT_TRUE(close(expected[p].background_px, actual[p].background_px)) << w << "/" << p;
+      EXPECT_TRUE(close(expected[p].out_of_range_px, actual[p].out_of_range_px)) << w << "/" << p;
+      EXPECT_TRUE(close(expected[p].unknown_voxels, actual[p].unknown_voxels)) << w << "/" << p;
+    }
+  }
+  EXPECT_GE(double(same) / double(pixels), 0.999) << same << " of " << pixels << " pixels agree";
+}
+
+TEST_P(Conformance, PicksUpWorldChangesBetweenBatches) {
+  World world({0, 0, 0}, 0.1, {40, 40, 40});
+  fill_metres(world, {3.0, 0, 0}, {3.1, 4, 4}, Cell::occupied());
+  const Camera camera = small_camera();
+  const std::vector<Pose> poses{looking_along_x({0.55, 2.0, 2.0})};
+  auto backend = evaluator(world);
+  EXPECT_EQ(backend->evaluate(camera, poses)[0].occupied_px, std::uint64_t(camera.pixel_count()));
+  // The same cube as CubeFacingTheCamera..., added after the first batch, now hides part of the wall.
+  fill_metres(world, {2.0, 1.8, 1.8}, {2.4, 2.2, 2.2}, Cell::landmark(3));
+  const auto counts = backend->evaluate(camera, poses)[0];
+  EXPECT_EQ(counts.landmark_px, 14u * 14u);
+  EXPECT_EQ(counts.occupied_px, std::uint64_t(camera.pixel_count()) - 14u * 14u);
+  // And removing it restores the wall.
+  fill_metres(world, {2.0, 1.8, 1.8}, {2.4, 2.2, 2.2}, Cell::free());
+  EXPECT_EQ(backend->evaluate(camera, poses)[0].occupied_px, std::uint64_t(camera.pixel_count()));
+}
+
+TEST_P(Conformance, LargeMostlyUniformWorldLoadsSparselyAndEvaluates) {
+  // 100 × 100 × 5 m at 5 cm = 400 M voxels; unknown above a free layer around the robot.
+  World world({0, 0, 0}, 0.05, {2000, 2000, 100}, Cell::unknown());
+  world.fill({900, 900, 0}, {1100, 1100, 40}, Cell::free());
+  world.fill({900, 900, 0}, {1100, 1100, 1}, Cell::occupied());  // floor
+  EXPECT_LT(world.memory_bytes(), std::size_t(64) << 20);
+  Camera camera = small_camera();
+  camera.max_range = 4.0;
+  const Pose pose = pose_from_pan_tilt({50.0, 50.0, 1.0}, 0.3, 0.2);
+  const ViewCounts counts = evaluate_one(world, camera, pose, {.volumetric = false});
+  EXPECT_EQ(counts.status, PoseStatus::ok);
+  EXPECT_EQ(counts.unknown_px + counts.occupied_px + counts.out_of_range_px + counts.background_px,
+            std::uint64_t(camera.pixel_count()));
+  EXPECT_GT(counts.occupied_px, 0u);  // the floor, ahead and below
+  EXPECT_GT(counts.out_of_range_px, 0u);  // the unknown wall 5 m ahead is beyond max_range
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::ValuesIn(backend_names()),
+                         [](const auto& info) { return info.param; });
+
+}  // namespace
+}  // namespace vantage
