@@ -1,0 +1,77 @@
+// The pose conventions of DESIGN.md, checked against directions worked out by hand.
+#include "engine/camera.h"
+#include "engine/error.h"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+namespace vantage {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+TEST(Camera, PanTiltZeroLooksAlongXWithImageXToTheRightAndYDown) {
+  const Pose pose = pose_from_pan_tilt({1, 2, 3}, 0.0, 0.0);
+  EXPECT_TRUE((pose.linear() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d(1, 0, 0)));
+  EXPECT_TRUE((pose.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d(0, -1, 0)));
+  EXPECT_TRUE((pose.linear() * Eigen::Vector3d::UnitY()).isApprox(Eigen::Vector3d(0, 0, -1)));
+  EXPECT_EQ(pose.translation(), Eigen::Vector3d(1, 2, 3));
+}
+
+TEST(Camera, PanNinetyLooksAlongYAndPositiveTiltLooksDown) {
+  const Pose pan = pose_from_pan_tilt({0, 0, 0}, kPi / 2, 0.0);
+  EXPECT_TRUE((pan.linear() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d(0, 1, 0)));
+  const Pose tilt = pose_from_pan_tilt({0, 0, 0}, 0.0, kPi / 6);
+  EXPECT_TRUE((tilt.linear() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d(std::sqrt(3) / 2, 0, -0.5)));
+  // The image x axis stays horizontal whatever the tilt.
+  EXPECT_NEAR((tilt.linear() * Eigen::Vector3d::UnitX()).z(), 0.0, 1e-12);
+}
+
+TEST(Camera, RollTurnsTheImageAboutTheOpticalAxis) {
+  const Pose pose = pose_from_pan_tilt({0, 0, 0}, 0.0, 0.0, kPi / 2);
+  EXPECT_TRUE((pose.linear() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d(1, 0, 0)));
+  // A quarter turn brings image x onto what was image y (down).
+  EXPECT_TRUE((pose.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d(0, 0, -1)));
+  EXPECT_NEAR(pose.linear().determinant(), 1.0, 1e-12);
+}
+
+TEST(Camera, LookingAtATargetPutsItOnThePrincipalPoint) {
+  const Pose pose = pose_looking_at({0.3, -1.0, 1.5}, {2.0, 1.0, 0.2});
+  const Eigen::Vector3d p = pose.inverse() * Eigen::Vector3d(2.0, 1.0, 0.2);
+  EXPECT_NEAR(p.x(), 0.0, 1e-12);
+  EXPECT_NEAR(p.y(), 0.0, 1e-12);
+  EXPECT_GT(p.z(), 0.0);
+}
+
+TEST(Camera, RayDirectionHasUnitDepthThroughThePixelCentre) {
+  Camera camera;
+  camera.fx = 100;
+  camera.fy = 50;
+  camera.cx = 10;
+  camera.cy = 20;
+  EXPECT_EQ(camera.ray_direction(10, 20), Eigen::Vector3d(0, 0, 1));
+  EXPECT_EQ(camera.ray_direction(60, 30), Eigen::Vector3d(0.5, 0.2, 1));
+}
+
+TEST(Camera, ValidateNamesTheFieldOutOfItsDomain) {
+  Camera camera;
+  camera.fx = -1;
+  try {
+    camera.validate("cam.yaml");
+    FAIL() << "no error";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.field(), "fx");
+    EXPECT_EQ(error.value(), "-1");
+    EXPECT_NE(std::string(error.what()).find("cam.yaml"), std::string::npos);
+  }
+  camera = Camera{};
+  camera.width = 0;
+  EXPECT_THROW(camera.validate(), InputError);
+  camera = Camera{};
+  camera.far = camera.near;
+  EXPECT_THROW(camera.validate(), InputError);
+}
+
+}  // namespace
+}  // namespace vantage

@@ -1,0 +1,83 @@
+// The bricked world: labels read back as written, uniform bricks stay sparse, writes are tracked per brick.
+#include "engine/error.h"
+#include "engine/world.h"
+
+#include <gtest/gtest.h>
+
+namespace vantage {
+namespace {
+
+TEST(World, VoxelLookupFollowsTheGridFromTheOrigin) {
+  const World world({-1.0, 2.0, 0.5}, 0.25, {8, 4, 2});
+  EXPECT_EQ(world.bounds().max(), Eigen::Vector3d(1.0, 3.0, 1.0));
+  EXPECT_EQ(world.voxel_at({-1.0, 2.0, 0.5}), Eigen::Vector3i(0, 0, 0));
+  EXPECT_EQ(world.voxel_at({0.99, 2.99, 0.99}), Eigen::Vector3i(7, 3, 1));
+  EXPECT_FALSE(world.voxel_at({1.0, 2.5, 0.7}));  // the max faces belong outside
+  EXPECT_FALSE(world.voxel_at({-1.01, 2.5, 0.7}));
+  EXPECT_FALSE(world.voxel_at({0.0, std::nan(""), 0.7}));
+  EXPECT_EQ(world.centre({1, 2, 0}), Eigen::Vector3d(-0.625, 2.625, 0.625));
+}
+
+TEST(World, CoveringRoundsOutwardToTheResolutionGrid) {
+  const World world = World::covering(Eigen::AlignedBox3d(Eigen::Vector3d(-0.12, 0.0, 0.31),
+                                                          Eigen::Vector3d(0.51, 0.1, 0.49)), 0.1);
+  EXPECT_TRUE(world.origin().isApprox(Eigen::Vector3d(-0.2, 0.0, 0.3)));
+  EXPECT_EQ(world.dims(), Eigen::Vector3i(8, 1, 2));
+}
+
+TEST(World, RejectsNonPositiveResolutionAndEmptyDims) {
+  EXPECT_THROW(World({0, 0, 0}, 0.0, {1, 1, 1}), InputError);
+  EXPECT_THROW(World({0, 0, 0}, std::nan(""), {1, 1, 1}), InputError);
+  EXPECT_THROW(World({0, 0, 0}, 0.1, {0, 1, 1}), InputError);
+}
+
+TEST(World, CellsReadBackAsWrittenAndOnlyMixedBricksAllocate) {
+  World world({0, 0, 0}, 0.1, {20, 20, 20}, Cell::unknown());  // 3×3×3 bricks, the last ones partial
+  EXPECT_EQ(world.brick_dims(), Eigen::Vector3i(3, 3, 3));
+  EXPECT_EQ(world.dense_brick_count(), 0);
+  world.set({9, 9, 9}, Cell::landmark(513));
+  EXPECT_EQ(world.at({9, 9, 9}), Cell::landmark(513));
+  EXPECT_EQ(world.at({9, 9, 10}), Cell::unknown());
+  EXPECT_EQ(world.dense_brick_count(), 1);
+  // A fill covering whole bricks (here all of x, y in [0, 16) × z in [0, 8)) leaves them uniform.
+  world.fill({0, 0, 0}, {16, 16, 8}, Cell::free());
+  EXPECT_EQ(world.dense_brick_count(), 1);
+  EXPECT_EQ(world.uniform_cell(world.brick_index({1, 1, 0})), Cell::free());
+  EXPECT_FALSE(world.uniform_cell(world.brick_index({1, 1, 1})));
+  // The partial last brick is uniform as far as it lies inside the world.
+  world.fill({16, 16, 16}, {20, 20, 20}, Cell::occupied());
+  EXPECT_EQ(world.uniform_cell(world.brick_index({2, 2, 2})), Cell::occupied());
+}
+
+TEST(World, LargeUniformWorldCostsABrickTableNotVoxels) {
+  const World world({0, 0, 0}, 0.05, {2000, 2000, 100}, Cell::unknown());  // 400 M voxels
+  EXPECT_EQ(world.voxel_count(), 400'000'000);
+  EXPECT_LT(world.memory_bytes(), std::size_t(32) << 20);
+}
+
+TEST(World, ChangedBricksAreTheOnesWrittenSinceAVersion) {
+  World world({0, 0, 0}, 0.1, {32, 32, 32});
+  const std::uint64_t before = world.version();
+  world.set({1, 1, 1}, Cell::occupied());
+  world.set({1, 1, 1}, Cell::occupied());  // same again
+  world.set({17, 2, 30}, Cell::unknown());
+  world.set({5, 5, 5}, Cell::free());      // already free: no change
+  const std::vector<std::int64_t> expected{world.brick_index({0, 0, 0}), world.brick_index({2, 0, 3})};
+  EXPECT_EQ(world.changed_bricks_since(before), expected);
+  EXPECT_TRUE(world.changed_bricks_since(world.version()).empty());
+}
+
+TEST(World, WeightLayerIsSparseAndRejectsNonFiniteWeights) {
+  World world({0, 0, 0}, 0.1, {16, 16, 16});
+  EXPECT_FALSE(world.has_weights());
+  world.set_weight({3, 4, 5}, 0.75f);
+  EXPECT_TRUE(world.has_weights());
+  EXPECT_EQ(world.weight({3, 4, 5}), 0.75f);
+  EXPECT_EQ(world.weight({3, 4, 6}), 0.0f);
+  EXPECT_TRUE(world.brick_has_weights(world.brick_index({0, 0, 0})));
+  EXPECT_FALSE(world.brick_has_weights(world.brick_index({1, 0, 0})));
+  EXPECT_THROW(world.set_weight({0, 0, 0}, std::numeric_limits<float>::infinity()), InputError);
+}
+
+}  // namespace
+}  // namespace vantage
