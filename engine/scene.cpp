@@ -1,0 +1,722 @@
+// Scene files (YAML) → labelled World.
+//
+// Schema (also in assets/scenes/README.md). Lengths in metres, angles in degrees (rpy_deg only).
+//
+//   resolution: 0.05                          # required, > 0
+//   bounds: {min: [x, y, z], max: [x, y, z]}  # required, min < max; world = World::covering(bounds, resolution)
+//   default: free                             # optional (free): free | unknown, label of everything not covered
+//   objects:                                  # optional; applied in order, later ones overwrite earlier ones
+//     - name: table                           # optional, for the reader
+//       box: {size: [sx, sy, sz]}             # exactly one shape: box, centred at position
+//       cylinder: {radius: r, height: h}      #   or a cylinder, axis = local z, centred at position
+//       sphere: {radius: r}                   #   or a sphere, centred at position
+//       mesh: {file: ../meshes/x.obj, scale: 1.0}  # or a closed mesh (path relative to this file, scale
+//                                             #   optional, default 1); the mesh's own origin goes to position
+//       pose: {position: [x, y, z], rpy_deg: [roll, pitch, yaw]}  # optional, both keys optional (zeros);
+//                                             #   rotation = Rz(yaw)·Ry(pitch)·Rx(roll), about fixed world axes
+//       label: occupied                       # required: occupied | unknown | free | landmark
+//       id: 7                                 # required for landmark (1..65535), forbidden otherwise
+//   unknown_regions: [{min: [..], max: [..]}, ...]  # optional; marked unknown after the objects
+//   landmarks:                                # optional; applied last, onto occupied voxels
+//     points: [{position: [x, y, z], id: 3}, ...]   # the voxel containing the point must be occupied
+//     random: {count: 20, seed: 1, first_id: 1,     # ids first_id.. on distinct exposed occupied voxels
+//              within: {min: [..], max: [..]}}      #   (occupied with a free 6-neighbour); within optional
+//
+// A voxel belongs to a shape when its centre is inside it (boundary included). Meshes are voxelised as solids
+// by parity along vertical lines through the voxel centres, so they must be closed. Unknown keys, repeated keys,
+// non-finite numbers and shapes that miss the world bounds entirely are errors: a typo must not pass silently.
+#include "engine/scene.h"
+
+#include "engine/error.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <string_view>
+#include <tuple>
+#include <vector>
+
+namespace vantage {
+namespace {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+using Eigen::Vector3i;
+
+// Brick tables beyond this (about 400 MB) are far more than any scene needs; refusing them turns a unit slip
+// (resolution in millimetres) into an error instead of an out-of-memory kill.
+constexpr double kMaxBricks = double(1 << 24);
+
+std::string describe(const YAML::Node& node) {
+  std::string text;
+  switch (node.Type()) {
+    case YAML::NodeType::Scalar: text = node.Scalar(); break;
+    case YAML::NodeType::Null: text = "null"; break;
+    case YAML::NodeType::Sequence: {
+      text = "[";
+      for (std::size_t i = 0; i < node.size(); ++i) text += (i ? ", " : "") + describe(node[i]);
+      text += "]";
+      break;
+    }
+    case YAML::NodeType::Map: {
+      text = "{";
+      bool first = true;
+      for (const auto& entry : node) {
+        text += (first ? "" : ", ") + describe(entry.first) + ": " + describe(entry.second);
+        first = false;
+      }
+      text += "}";
+      break;
+    }
+    default: text = "undefined";
+  }
+  constexpr std::size_t kMaxQuoted = 80;
+  if (text.size() > kMaxQuoted) text = text.substr(0, kMaxQuoted) + "...";
+  return text;
+}
+
+std::string join_keys(std::initializer_list<std::string_view> keys) {
+  std::string text;
+  for (std::string_view key : keys) text += (text.empty() ? "" : ", ") + std::string(key);
+  return text;
+}
+
+std::string member(const std::string& field, const std::string& key) { return field.empty() ? key : field + "." + key; }
+std::string element(const std::string& field, std::size_t index) { return field + "[" + std::to_string(index) + "]"; }
+
+std::string quote_point(const Vector3d& p) {
+  return "(" + quote_number(p.x()) + ", " + quote_number(p.y()) + ", " + quote_number(p.z()) + ")";
+}
+
+// --- voxel index arithmetic ---
+
+// Indices [first, last] of the voxels along `axis` whose centres lie in [lo, hi], clipped to the world.
+struct IndexRange {
+  int first = 0, last = -1;
+  bool empty() const { return first > last; }
+};
+
+IndexRange centres_within(const World& world, int axis, double lo, double hi) {
+  const double origin = world.origin()[axis], resolution = world.resolution();
+  const double first = std::ceil((lo - origin) / resolution - 0.5);
+  const double last = std::floor((hi - origin) / resolution - 0.5);
+  if (std::isnan(first) || std::isnan(last)) return {};
+  // Clamped in floating point first: a far-away triangle must not overflow the int conversion.
+  const double count = world.dims()[axis];
+  return {int(std::clamp(first, 0.0, count)), int(std::clamp(last, -1.0, count - 1))};
+}
+
+// Sets the voxels of column (x, y) whose centres have z in [z_lo, z_hi].
+void fill_column(World& world, int x, int y, double z_lo, double z_hi, Cell cell) {
+  const IndexRange zs = centres_within(world, 2, z_lo, z_hi);
+  if (!zs.empty()) world.fill({x, y, zs.first}, {x + 1, y + 1, zs.last + 1}, cell);
+}
+
+double column_centre(const World& world, int axis, int index) {
+  return world.origin()[axis] + (index + 0.5) * world.resolution();
+}
+
+// --- convex primitives ---
+
+// A parameter interval [enter, exit] along a line.
+struct Interval {
+  double enter, exit;
+};
+
+std::optional<Interval> intersect(std::optional<Interval> a, std::optional<Interval> b) {
+  if (!a || !b) return std::nullopt;
+  const Interval both{std::max(a->enter, b->enter), std::min(a->exit, b->exit)};
+  if (both.enter > both.exit) return std::nullopt;
+  return both;
+}
+
+// The t with lo <= origin + t·direction <= hi along one axis.
+std::optional<Interval> slab(double origin, double direction, double lo, double hi) {
+  if (direction == 0) {
+    if (origin < lo || origin > hi) return std::nullopt;
+    return Interval{-INFINITY, INFINITY};
+  }
+  const double t0 = (lo - origin) / direction, t1 = (hi - origin) / direction;
+  return Interval{std::min(t0, t1), std::max(t0, t1)};
+}
+
+// The t with a·t² + 2·b·t + c <= 0, for a >= 0.
+std::optional<Interval> inside_quadric(double a, double b, double c) {
+  if (a == 0) {
+    if (c > 0) return std::nullopt;
+    return Interval{-INFINITY, INFINITY};
+  }
+  const double discriminant = b * b - a * c;
+  if (discriminant < 0) return std::nullopt;
+  const double root = std::sqrt(discriminant);
+  return Interval{(-b - root) / a, (-b + root) / a};
+}
+
+struct ConvexSolid {
+  enum class Shape { box, cylinder, sphere } shape;
+  Vector3d half_size = Vector3d::Zero();  // box
+  double radius = 0, half_height = 0;     // cylinder (axis = local z), sphere (radius)
+  Eigen::Isometry3d world_T_local = Eigen::Isometry3d::Identity();
+
+  Eigen::AlignedBox3d world_box() const {
+    const Eigen::Matrix3d& rotation = world_T_local.linear();
+    const Vector3d centre = world_T_local.translation();
+    Vector3d extent = Vector3d::Zero();
+    switch (shape) {
+      case Shape::box: extent = rotation.cwiseAbs() * half_size; break;
+      case Shape::sphere: extent.setConstant(radius); break;
+      case Shape::cylinder:
+        for (int axis = 0; axis < 3; ++axis) {
+          const double along = std::abs(rotation(axis, 2));
+          extent[axis] = along * half_height + radius * std::sqrt(std::max(0.0, 1.0 - along * along));
+        }
+        break;
+    }
+    return {centre - extent, centre + extent};
+  }
+
+  // The world heights z at which the vertical line through (x, y) is inside the solid.
+  std::optional<Interval> heights_inside(double x, double y) const {
+    const Eigen::Matrix3d local_R_world = world_T_local.linear().transpose();
+    const Vector3d o = local_R_world * (Vector3d(x, y, 0) - world_T_local.translation());
+    const Vector3d d = local_R_world.col(2);  // the world's +z in the local frame, so t is the world height
+    switch (shape) {
+      case Shape::box: {
+        std::optional<Interval> t = slab(o.x(), d.x(), -half_size.x(), half_size.x());
+        t = intersect(t, slab(o.y(), d.y(), -half_size.y(), half_size.y()));
+        return intersect(t, slab(o.z(), d.z(), -half_size.z(), half_size.z()));
+      }
+      case Shape::sphere: return inside_quadric(d.squaredNorm(), o.dot(d), o.squaredNorm() - radius * radius);
+      case Shape::cylinder: {
+        const Vector2d o2 = o.head<2>(), d2 = d.head<2>();
+        return intersect(inside_quadric(d2.squaredNorm(), o2.dot(d2), o2.squaredNorm() - radius * radius),
+                         slab(o.z(), d.z(), -half_height, half_height));
+      }
+    }
+    return std::nullopt;
+  }
+};
+
+void fill_convex(World& world, const ConvexSolid& solid, Cell cell) {
+  const Eigen::AlignedBox3d box = solid.world_box();
+  const IndexRange xs = centres_within(world, 0, box.min().x(), box.max().x());
+  const IndexRange ys = centres_within(world, 1, box.min().y(), box.max().y());
+  if (xs.empty() || ys.empty()) return;
+  if (solid.shape == ConvexSolid::Shape::box && solid.world_T_local.linear() == Eigen::Matrix3d::Identity()) {
+    // One fill keeps whole bricks uniform (floors, walls, big unknown blocks stay cheap).
+    const IndexRange zs = centres_within(world, 2, box.min().z(), box.max().z());
+    if (!zs.empty())
+      world.fill({xs.first, ys.first, zs.first}, {xs.last + 1, ys.last + 1, zs.last + 1}, cell);
+    return;
+  }
+  for (int y = ys.first; y <= ys.last; ++y)
+    for (int x = xs.first; x <= xs.last; ++x)
+      if (const auto heights = solid.heights_inside(column_centre(world, 0, x), column_centre(world, 1, y)))
+        fill_column(world, x, y, heights->enter, heights->exit, cell);
+}
+
+// --- meshes ---
+
+struct Triangle {
+  Vector3d a, b, c;
+};
+
+// Which side of the directed edge u → v the point p lies on, +1 or -1, never 0. The edge is evaluated with its
+// endpoints in a canonical order, so the two triangles sharing an edge get exactly opposite answers; a point
+// exactly on the line is decided as if it were moved by (ε, ε²), the same for every triangle. Together these make
+// a vertical line through a shared edge or vertex cross exactly one of the triangles around it.
+int side_of_edge(const Vector2d& u, const Vector2d& v, const Vector2d& p) {
+  const bool swapped = std::tie(v.x(), v.y()) < std::tie(u.x(), u.y());
+  const Vector2d& a = swapped ? v : u;
+  const Vector2d& b = swapped ? u : v;
+  const double dx = b.x() - a.x(), dy = b.y() - a.y();
+  double w = dx * (p.y() - a.y()) - dy * (p.x() - a.x());
+  if (w == 0) w = dy != 0 ? -dy : dx;
+  const int side = w > 0 ? 1 : -1;
+  return swapped ? -side : side;
+}
+
+double edge_value(const Vector2d& u, const Vector2d& v, const Vector2d& p) {
+  return (v.x() - u.x()) * (p.y() - u.y()) - (v.y() - u.y()) * (p.x() - u.x());
+}
+
+// The height at which the vertical line through p crosses the triangle, if it does.
+std::optional<double> crossing_height(const Triangle& t, const Vector2d& p) {
+  const Vector2d a = t.a.head<2>(), b = t.b.head<2>(), c = t.c.head<2>();
+  const int side = side_of_edge(a, b, p);
+  if (side_of_edge(b, c, p) != side || side_of_edge(c, a, p) != side) return std::nullopt;
+  // Barycentric weights from the (unperturbed) edge values; a sliver too thin for them gets its mean height.
+  const double wa = edge_value(b, c, p), wb = edge_value(c, a, p), wc = edge_value(a, b, p);
+  const double sum = wa + wb + wc;
+  const double z = sum != 0 ? (wa * t.a.z() + wb * t.b.z() + wc * t.c.z()) / sum : (t.a.z() + t.b.z() + t.c.z()) / 3;
+  return std::clamp(z, std::min({t.a.z(), t.b.z(), t.c.z()}), std::max({t.a.z(), t.b.z(), t.c.z()}));
+}
+
+using MeshFailure = std::function<void(const std::string& value, const std::string& expected)>;
+
+std::vector<Triangle> read_mesh(const std::filesystem::path& file, const Eigen::Affine3d& world_T_mesh,
+                                const MeshFailure& fail) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(file, error)) fail(file.string(), "an existing mesh file");
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(file.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  if (!scene || !scene->mRootNode)
+    fail(file.string(), std::string("a mesh file assimp can read (assimp: ") + importer.GetErrorString() + ")");
+
+  std::vector<Triangle> triangles;
+  // Node transforms matter for glTF (and any format with a node hierarchy); OBJ, PLY and STL have identity nodes.
+  std::function<void(const aiNode*, const aiMatrix4x4&)> visit = [&](const aiNode* node, const aiMatrix4x4& parent) {
+    const aiMatrix4x4 scene_T_node = parent * node->mTransformation;
+    Eigen::Affine3d node_transform;
+    node_transform.matrix() << scene_T_node.a1, scene_T_node.a2, scene_T_node.a3, scene_T_node.a4,
+        scene_T_node.b1, scene_T_node.b2, scene_T_node.b3, scene_T_node.b4, scene_T_node.c1, scene_T_node.c2,
+        scene_T_node.c3, scene_T_node.c4, 0, 0, 0, 1;
+    const Eigen::Affine3d world_T_node = world_T_mesh * node_transform;
+    for (unsigned m = 0; m < node->mNumMeshes; ++m) {
+      const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
+      std::vector<Vector3d> vertices(mesh->mNumVertices);
+      for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+        const aiVector3D& p = mesh->mVertices[v];
+        const Vector3d local(p.x, p.y, p.z);
+        if (!local.allFinite())
+          fail(file.string(), "finite vertex coordinates (vertex " + std::to_string(v) + " of mesh " +
+                                  std::to_string(node->mMeshes[m]) + " is " + quote_point(local) + ")");
+        vertices[v] = world_T_node * local;
+        if (!vertices[v].allFinite())
+          fail(file.string(), "a transform that keeps vertex coordinates finite");
+      }
+      for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+        const aiFace& face = mesh->mFaces[f];
+        if (face.mNumIndices != 3) continue;  // points and lines bound no volume
+        triangles.push_back({vertices[face.mIndices[0]], vertices[face.mIndices[1]], vertices[face.mIndices[2]]});
+      }
+    }
+    for (unsigned child = 0; child < node->mNumChildren; ++child) visit(node->mChildren[child], scene_T_node);
+  };
+  visit(scene->mRootNode, aiMatrix4x4());
+  if (triangles.empty()) fail(file.string(), "a mesh with at least one triangle");
+  return triangles;
+}
+
+// Parity fill: each vertical line through voxel centres enters and leaves the closed surface in turn.
+void fill_mesh(World& world, const std::vector<Triangle>& triangles, Cell cell, const MeshFailure& fail,
+               const std::string& file) {
+  struct Crossing {
+    std::int64_t column;
+    double z;
+    bool operator<(const Crossing& other) const { return std::tie(column, z) < std::tie(other.column, other.z); }
+  };
+  const std::int64_t row_length = world.dims().x();
+  std::vector<Crossing> crossings;
+  for (const Triangle& t : triangles) {
+    const IndexRange xs = centres_within(world, 0, std::min({t.a.x(), t.b.x(), t.c.x()}),
+                                         std::max({t.a.x(), t.b.x(), t.c.x()}));
+    const IndexRange ys = centres_within(world, 1, std::min({t.a.y(), t.b.y(), t.c.y()}),
+                                         std::max({t.a.y(), t.b.y(), t.c.y()}));
+    for (int y = ys.first; y <= ys.last; ++y)
+      for (int x = xs.first; x <= xs.last; ++x)
+        if (const auto z = crossing_height(t, {column_centre(world, 0, x), column_centre(world, 1, y)}))
+          crossings.push_back({std::int64_t(y) * row_length + x, *z});
+  }
+  std::sort(crossings.begin(), crossings.end());
+  for (std::size_t begin = 0; begin < crossings.size();) {
+    std::size_t end = begin;
+    while (end < crossings.size() && crossings[end].column == crossings[begin].column) ++end;
+    const int x = int(crossings[begin].column % row_length), y = int(crossings[begin].column / row_length);
+    if ((end - begin) % 2 != 0)
+      fail(file, "a closed (watertight) mesh; the vertical line at (x, y) = (" +
+                     quote_number(column_centre(world, 0, x)) + ", " + quote_number(column_centre(world, 1, y)) +
+                     ") crosses its surface an odd number of times");
+    for (std::size_t i = begin; i < end; i += 2) fill_column(world, x, y, crossings[i].z, crossings[i + 1].z, cell);
+    begin = end;
+  }
+}
+
+// --- landmarks ---
+
+bool is_exposed_occupied(const World& world, const Vector3i& voxel) {
+  if (world.at(voxel).label != Label::occupied) return false;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int step : {-1, 1}) {
+      Vector3i neighbour = voxel;
+      neighbour[axis] += step;
+      if (world.contains(neighbour) && world.at(neighbour).is_free()) return true;
+    }
+  return false;
+}
+
+// In (z, y, x) order, so that the choice below depends on the scene only, not on the brick layout.
+std::vector<Vector3i> exposed_occupied_voxels(const World& world, const std::optional<Eigen::AlignedBox3d>& within) {
+  std::vector<Vector3i> voxels;
+  for (std::int64_t brick = 0; brick < world.brick_count(); ++brick) {
+    const std::optional<Cell> uniform = world.uniform_cell(brick);
+    if (uniform && uniform->label != Label::occupied) continue;
+    const Vector3i first = world.brick_coords(brick) * kBrickEdge;
+    const Vector3i last = (first + Vector3i::Constant(kBrickEdge)).cwiseMin(world.dims());
+    for (int z = first.z(); z < last.z(); ++z)
+      for (int y = first.y(); y < last.y(); ++y)
+        for (int x = first.x(); x < last.x(); ++x) {
+          const Vector3i voxel(x, y, z);
+          if (within && !within->contains(world.centre(voxel))) continue;
+          if (is_exposed_occupied(world, voxel)) voxels.push_back(voxel);
+        }
+  }
+  std::sort(voxels.begin(), voxels.end(), [](const Vector3i& a, const Vector3i& b) {
+    return std::tie(a.z(), a.y(), a.x()) < std::tie(b.z(), b.y(), b.x());
+  });
+  return voxels;
+}
+
+// Uniform in [0, bound) from the raw 64-bit stream (std::uniform_int_distribution differs between libraries, and
+// the same seed must give the same landmarks everywhere).
+std::uint64_t uniform_below(std::mt19937_64& engine, std::uint64_t bound) {
+  const std::uint64_t reject_below = (0 - bound) % bound;  // 2^64 mod bound: the biased low end
+  std::uint64_t draw;
+  do draw = engine();
+  while (draw < reject_below);
+  return draw % bound;
+}
+
+// --- the reader ---
+
+class SceneReader {
+ public:
+  explicit SceneReader(std::string path) : path_(std::move(path)) {
+    directory_ = std::filesystem::path(path_).parent_path();
+  }
+
+  World read() {
+    YAML::Node root;
+    std::error_code error;
+    if (!std::filesystem::is_regular_file(path_, error))
+      throw InputError(path_, 0, "file", path_, "an existing, readable YAML scene file");
+    try {
+      root = YAML::LoadFile(path_);
+    } catch (const YAML::ParserException& e) {
+      throw InputError(path_, e.mark.line + 1, "yaml", e.msg, "valid YAML syntax");
+    } catch (const YAML::BadFile&) {
+      throw InputError(path_, 0, "file", path_, "an existing, readable YAML scene file");
+    }
+    try {
+      return build(root);
+    } catch (const YAML::Exception& e) {  // a yaml-cpp contract this reader missed; still bad input
+      throw InputError(path_, e.mark.line + 1, "yaml", e.msg, "a well-formed scene");
+    }
+  }
+
+ private:
+  using Children = std::map<std::string, YAML::Node>;
+
+  static int line_of(const YAML::Node& node) {
+    const int line = node.Mark().line;
+    return line >= 0 ? line + 1 : 0;
+  }
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& field, const std::string& value,
+                         const std::string& expected) const {
+    throw InputError(path_, line_of(node), field, value, expected);
+  }
+
+  Children map_fields(const YAML::Node& node, const std::string& field,
+                      std::initializer_list<std::string_view> allowed) const {
+    if (!node.IsMap()) fail(node, field, describe(node), "a map with keys among: " + join_keys(allowed));
+    Children children;
+    for (const auto& entry : node) {
+      const std::string key = describe(entry.first);
+      if (!entry.first.IsScalar() || std::find(allowed.begin(), allowed.end(), key) == allowed.end())
+        fail(entry.first, member(field, key), key, "one of the keys: " + join_keys(allowed));
+      if (!children.emplace(key, entry.second).second)
+        fail(entry.first, member(field, key), key, "each key at most once");
+    }
+    return children;
+  }
+
+  static const YAML::Node* find(const Children& children, const std::string& key) {
+    const auto it = children.find(key);
+    return it == children.end() ? nullptr : &it->second;
+  }
+
+  const YAML::Node& require(const Children& children, const YAML::Node& parent, const std::string& field,
+                            const std::string& key) const {
+    if (const YAML::Node* child = find(children, key)) return *child;
+    fail(parent, member(field, key), "missing", "a value for '" + key + "'");
+  }
+
+  double number(const YAML::Node& node, const std::string& field) const {
+    double value = 0;
+    if (!node.IsScalar() || !YAML::convert<double>::decode(node, value)) fail(node, field, describe(node), "a number");
+    if (!std::isfinite(value)) fail(node, field, node.Scalar(), "a finite number");
+    return value;
+  }
+
+  double positive(const YAML::Node& node, const std::string& field) const {
+    const double value = number(node, field);
+    if (!(value > 0)) fail(node, field, node.Scalar(), "a number > 0");
+    return value;
+  }
+
+  long long integer(const YAML::Node& node, const std::string& field, long long lo, long long hi) const {
+    const std::string expected = "an integer from " + std::to_string(lo) + " to " + std::to_string(hi);
+    if (!node.IsScalar()) fail(node, field, describe(node), expected);
+    const std::string& text = node.Scalar();
+    long long value = 0;
+    const auto [end, status] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (status != std::errc() || end != text.data() + text.size() || value < lo || value > hi)
+      fail(node, field, text, expected);
+    return value;
+  }
+
+  Vector3d vector3(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsSequence() || node.size() != 3) fail(node, field, describe(node), "a list of 3 numbers");
+    return {number(node[0], element(field, 0)), number(node[1], element(field, 1)), number(node[2], element(field, 2))};
+  }
+
+  std::string text(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar()) fail(node, field, describe(node), "a string");
+    return node.Scalar();
+  }
+
+  Eigen::AlignedBox3d min_max_box(const YAML::Node& node, const std::string& field) const {
+    const Children children = map_fields(node, field, {"min", "max"});
+    const YAML::Node& min_node = require(children, node, field, "min");
+    const YAML::Node& max_node = require(children, node, field, "max");
+    const Vector3d lo = vector3(min_node, member(field, "min")), hi = vector3(max_node, member(field, "max"));
+    for (int axis = 0; axis < 3; ++axis)
+      if (!(lo[axis] < hi[axis]))
+        fail(max_node, member(field, "max"), describe(max_node), "max > min on every axis (min is " + describe(min_node) + ")");
+    return {lo, hi};
+  }
+
+  Eigen::Isometry3d pose(const YAML::Node& node, const std::string& field) const {
+    const Children children = map_fields(node, field, {"position", "rpy_deg"});
+    Eigen::Isometry3d world_T_local = Eigen::Isometry3d::Identity();
+    if (const YAML::Node* position = find(children, "position"))
+      world_T_local.translation() = vector3(*position, member(field, "position"));
+    if (const YAML::Node* rpy = find(children, "rpy_deg")) {
+      const Vector3d radians = vector3(*rpy, member(field, "rpy_deg")) * (std::numbers::pi / 180.0);
+      world_T_local.linear() = (Eigen::AngleAxisd(radians.z(), Vector3d::UnitZ()) *
+                                Eigen::AngleAxisd(radians.y(), Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(radians.x(), Vector3d::UnitX()))
+                                   .toRotationMatrix();
+    }
+    return world_T_local;
+  }
+
+  Cell label(const Children& children, const YAML::Node& object, const std::string& field) const {
+    const YAML::Node& label_node = require(children, object, field, "label");
+    const std::string name = text(label_node, member(field, "label"));
+    const YAML::Node* id = find(children, "id");
+    if (name == "landmark") {
+      if (!id) fail(object, member(field, "id"), "missing", "an id (1..65535) for a landmark object");
+      return Cell::landmark(std::uint16_t(integer(*id, member(field, "id"), 1, 65535)));
+    }
+    if (id) fail(*id, member(field, "id"), describe(*id), "no id unless label is landmark (label is " + name + ")");
+    if (name == "occupied") return Cell::occupied();
+    if (name == "unknown") return Cell::unknown();
+    if (name == "free") return Cell::free();
+    fail(label_node, member(field, "label"), name, "one of occupied, unknown, free, landmark");
+  }
+
+  World make_world(const Children& root_children, const YAML::Node& root) const {
+    const YAML::Node& resolution_node = require(root_children, root, "", "resolution");
+    const double resolution = positive(resolution_node, "resolution");
+    const YAML::Node& bounds_node = require(root_children, root, "", "bounds");
+    const Eigen::AlignedBox3d bounds = min_max_box(bounds_node, "bounds");
+    double bricks = 1;
+    for (int axis = 0; axis < 3; ++axis) {
+      const double voxels = std::ceil(bounds.max()[axis] / resolution) - std::floor(bounds.min()[axis] / resolution);
+      if (!(voxels <= double(1 << 20)))
+        fail(bounds_node, "bounds", describe(bounds_node),
+             "at most 1048576 voxels per axis at resolution " + quote_number(resolution));
+      bricks *= std::ceil(voxels / kBrickEdge);
+    }
+    if (bricks > kMaxBricks)
+      fail(bounds_node, "bounds", describe(bounds_node),
+           "a world of at most 16777216 bricks of 8³ voxels at resolution " + quote_number(resolution));
+
+    Cell fill = Cell::free();
+    if (const YAML::Node* default_node = find(root_children, "default")) {
+      const std::string name = text(*default_node, "default");
+      if (name == "unknown") fill = Cell::unknown();
+      else if (name != "free") fail(*default_node, "default", name, "free or unknown");
+    }
+    try {
+      return World::covering(bounds, resolution, fill);
+    } catch (const InputError& e) {
+      throw InputError(path_, line_of(bounds_node), "bounds", e.value(), e.expected());
+    }
+  }
+
+  void check_overlaps_world(const World& world, const Eigen::AlignedBox3d& box, const YAML::Node& node,
+                            const std::string& field) const {
+    if (!world.bounds().intersects(box))
+      fail(node, field, "extent " + quote_point(box.min()) + " to " + quote_point(box.max()),
+           "a shape that overlaps the world bounds " + quote_point(world.bounds().min()) + " to " +
+               quote_point(world.bounds().max()));
+  }
+
+  void apply_object(World& world, const YAML::Node& object, const std::string& field) const {
+    const Children children =
+        map_fields(object, field, {"name", "box", "cylinder", "sphere", "mesh", "pose", "label", "id"});
+    if (const YAML::Node* name = find(children, "name")) text(*name, member(field, "name"));
+    const Cell cell = label(children, object, field);
+    const Eigen::Isometry3d world_T_local =
+        find(children, "pose") ? pose(*find(children, "pose"), member(field, "pose")) : Eigen::Isometry3d::Identity();
+
+    std::vector<std::string> shapes;
+    for (const char* shape : {"box", "cylinder", "sphere", "mesh"})
+      if (find(children, shape)) shapes.push_back(shape);
+    if (shapes.size() != 1)
+      fail(object, field, shapes.empty() ? "no shape" : shapes[0] + " and " + shapes[1],
+           "exactly one of box, cylinder, sphere, mesh");
+    const std::string& shape = shapes[0];
+    const YAML::Node& shape_node = *find(children, shape);
+    const std::string shape_field = member(field, shape);
+
+    if (shape == "mesh") {
+      apply_mesh(world, shape_node, shape_field, world_T_local, cell);
+      return;
+    }
+    ConvexSolid solid;
+    solid.world_T_local = world_T_local;
+    if (shape == "box") {
+      solid.shape = ConvexSolid::Shape::box;
+      const Children box = map_fields(shape_node, shape_field, {"size"});
+      const YAML::Node& size_node = require(box, shape_node, shape_field, "size");
+      const Vector3d size = vector3(size_node, member(shape_field, "size"));
+      for (int axis = 0; axis < 3; ++axis) positive(size_node[axis], element(member(shape_field, "size"), axis));
+      solid.half_size = size / 2;
+    } else if (shape == "cylinder") {
+      solid.shape = ConvexSolid::Shape::cylinder;
+      const Children cylinder = map_fields(shape_node, shape_field, {"radius", "height"});
+      solid.radius = positive(require(cylinder, shape_node, shape_field, "radius"), member(shape_field, "radius"));
+      solid.half_height =
+          positive(require(cylinder, shape_node, shape_field, "height"), member(shape_field, "height")) / 2;
+    } else {
+      solid.shape = ConvexSolid::Shape::sphere;
+      const Children sphere = map_fields(shape_node, shape_field, {"radius"});
+      solid.radius = positive(require(sphere, shape_node, shape_field, "radius"), member(shape_field, "radius"));
+    }
+    check_overlaps_world(world, solid.world_box(), shape_node, shape_field);
+    fill_convex(world, solid, cell);
+  }
+
+  void apply_mesh(World& world, const YAML::Node& node, const std::string& field,
+                  const Eigen::Isometry3d& world_T_local, Cell cell) const {
+    const Children mesh = map_fields(node, field, {"file", "scale"});
+    const YAML::Node& file_node = require(mesh, node, field, "file");
+    const std::filesystem::path relative = text(file_node, member(field, "file"));
+    const std::filesystem::path file = relative.is_absolute() ? relative : directory_ / relative;
+    double scale = 1.0;
+    if (const YAML::Node* scale_node = find(mesh, "scale")) scale = positive(*scale_node, member(field, "scale"));
+
+    const MeshFailure fail_here = [&](const std::string& value, const std::string& expected) {
+      fail(file_node, member(field, "file"), value, expected);
+    };
+    const Eigen::Affine3d world_T_mesh = world_T_local * Eigen::Scaling(scale);
+    const std::vector<Triangle> triangles = read_mesh(file, world_T_mesh, fail_here);
+    Eigen::AlignedBox3d extent;
+    for (const Triangle& t : triangles) extent.extend(t.a).extend(t.b).extend(t.c);
+    check_overlaps_world(world, extent, node, field);
+    fill_mesh(world, triangles, cell, fail_here, file.string());
+  }
+
+  void apply_unknown_regions(World& world, const YAML::Node& node) const {
+    if (!node.IsSequence()) fail(node, "unknown_regions", describe(node), "a list of {min, max} boxes");
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      const std::string field = element("unknown_regions", i);
+      const Eigen::AlignedBox3d box = min_max_box(node[i], field);
+      check_overlaps_world(world, box, node[i], field);
+      ConvexSolid region{ConvexSolid::Shape::box};
+      region.half_size = box.sizes() / 2;
+      region.world_T_local.translation() = box.center();
+      fill_convex(world, region, Cell::unknown());
+    }
+  }
+
+  void apply_landmark_points(World& world, const YAML::Node& node, const std::string& field) const {
+    if (!node.IsSequence()) fail(node, field, describe(node), "a list of {position, id}");
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      const std::string point_field = element(field, i);
+      const Children point = map_fields(node[i], point_field, {"position", "id"});
+      const YAML::Node& position_node = require(point, node[i], point_field, "position");
+      const Vector3d position = vector3(position_node, member(point_field, "position"));
+      const YAML::Node& id_node = require(point, node[i], point_field, "id");
+      const auto id = std::uint16_t(integer(id_node, member(point_field, "id"), 1, 65535));
+      const std::optional<Vector3i> voxel = world.voxel_at(position);
+      if (!voxel)
+        fail(position_node, member(point_field, "position"), describe(position_node),
+             "a point inside the world bounds " + quote_point(world.bounds().min()) + " to " +
+                 quote_point(world.bounds().max()));
+      const Cell found = world.at(*voxel);
+      if (found.label != Label::occupied)
+        fail(position_node, member(point_field, "position"), describe(position_node),
+             "a point in an occupied voxel (this one is " + to_string(found.label) + ")");
+      world.set(*voxel, Cell::landmark(id));
+    }
+  }
+
+  void apply_random_landmarks(World& world, const YAML::Node& node, const std::string& field) const {
+    const Children random = map_fields(node, field, {"count", "seed", "first_id", "within"});
+    const YAML::Node& count_node = require(random, node, field, "count");
+    const long long count = integer(count_node, member(field, "count"), 1, 65535);
+    const auto seed = std::uint64_t(
+        integer(require(random, node, field, "seed"), member(field, "seed"), 0, std::numeric_limits<long long>::max()));
+    const YAML::Node& first_id_node = require(random, node, field, "first_id");
+    const long long first_id = integer(first_id_node, member(field, "first_id"), 1, 65535);
+    if (first_id + count - 1 > 65535)
+      fail(count_node, member(field, "count"), describe(count_node),
+           "a count that keeps ids first_id.. within 65535 (first_id is " + std::to_string(first_id) + ")");
+    std::optional<Eigen::AlignedBox3d> within;
+    if (const YAML::Node* within_node = find(random, "within")) within = min_max_box(*within_node, member(field, "within"));
+
+    std::vector<Vector3i> candidates = exposed_occupied_voxels(world, within);
+    if (candidates.size() < std::size_t(count))
+      fail(count_node, member(field, "count"), describe(count_node),
+           "at most " + std::to_string(candidates.size()) + ", the number of exposed occupied voxels" +
+               (within ? " within the region" : ""));
+    std::mt19937_64 engine(seed);
+    for (std::size_t i = 0; i < std::size_t(count); ++i) {  // partial Fisher–Yates: distinct voxels
+      const std::size_t pick = i + std::size_t(uniform_below(engine, candidates.size() - i));
+      std::swap(candidates[i], candidates[pick]);
+      world.set(candidates[i], Cell::landmark(std::uint16_t(first_id + std::int64_t(i))));
+    }
+  }
+
+  World build(const YAML::Node& root) const {
+    const Children children =
+        map_fields(root, "", {"resolution", "bounds", "default", "objects", "unknown_regions", "landmarks"});
+    World world = make_world(children, root);
+    if (const YAML::Node* objects = find(children, "objects")) {
+      if (!objects->IsSequence()) fail(*objects, "objects", describe(*objects), "a list of objects");
+      for (std::size_t i = 0; i < objects->size(); ++i) apply_object(world, (*objects)[i], element("objects", i));
+    }
+    if (const YAML::Node* regions = find(children, "unknown_regions")) apply_unknown_regions(world, *regions);
+    if (const YAML::Node* landmarks = find(children, "landmarks")) {
+      const Children kinds = map_fields(*landmarks, "landmarks", {"points", "random"});
+      if (const YAML::Node* points = find(kinds, "points")) apply_landmark_points(world, *points, "landmarks.points");
+      if (const YAML::Node* random = find(kinds, "random")) apply_random_landmarks(world, *random, "landmarks.random");
+    }
+    return world;
+  }
+
+  std::string path_;
+  std::filesystem::path directory_;
+};
+
+}  // namespace
+
+World load_scene(const std::string& path) { return SceneReader(path).read(); }
+
+}  // namespace vantage
