@@ -1,0 +1,26 @@
+# A VGA depth camera (640x480, fx = fy = 525 px, as the Kinect-class sensors of the papers), ideal pinhole.
+image_width: 640
+image_height: 480
+camera_name: vantage_vga
+camera_matrix:
+  rows: 3
+  cols: 3
+  data: [525.0, 0.0, 319.5, 0.0, 525.0, 239.5, 0.0, 0.0, 1.0]
+distortion_model: plumb_bob
+distortion_coefficients:
+  rows: 1
+  cols: 5
+  data: [0.0, 0.0, 0.0, 0.0, 0.0]
+rectification_matrix:
+  rows: 3
+  cols: 3
+  data: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+projection_matrix:
+  rows: 3
+  cols: 4
+  data: [525.0, 0.0, 319.5, 0.0, 0.0, 525.0, 239.5, 0.0, 0.0, 0.0, 1.0, 0.0]
+vantage:
+  near: 0.05
+  far: 20.0
+  min_range: 0.3
+  max_range: 6.0

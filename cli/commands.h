@@ -1,0 +1,18 @@
+// The subcommands of `vantage`, one registration function each, so that each lives in its own file.
+//
+// A registration adds a subcommand to `app` with a callback that does the work. CLI11 runs the callback inside
+// App::parse, so whatever it throws reaches main: a vantage::InputError becomes one line
+// "vantage: error: <message>" and exit status 2. A callback that must end with another non-zero status throws
+// CLI::RuntimeError(message, status); an empty message when it has already said why on stderr.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace vantage::cli {
+
+void add_score_command(CLI::App& app);
+void add_render_command(CLI::App& app);
+void add_info_command(CLI::App& app);
+void add_bench_command(CLI::App& app);  // cli/bench_command.cpp
+
+}  // namespace vantage::cli

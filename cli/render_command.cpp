@@ -1,0 +1,81 @@
+// `vantage render`: one view as PNGs (false-colour labels with legend, optional depth and raw labels).
+#include "cli/commands.h"
+#include "cli/common.h"
+
+#include "engine/camera_io.h"
+#include "engine/error.h"
+#include "engine/image_io.h"
+#include "engine/output_file.h"
+#include "engine/pose_io.h"
+
+#include <iostream>
+#include <memory>
+#include <set>
+
+namespace vantage::cli {
+
+namespace {
+
+struct RenderOptions {
+  std::string world, camera, pose, out, depth, labels, backend = "embree", bounds;
+  int threads = 0;
+};
+
+void require_png(const std::string& path, const std::string& option) {
+  if (!path.empty() && extension_of(path) != ".png")
+    throw InputError(option, 0, option.substr(2), path, "a file name ending in .png");
+}
+
+void run_render(const RenderOptions& options) {
+  require_png(options.out, "--out");
+  require_png(options.depth, "--depth");
+  require_png(options.labels, "--labels");
+  std::set<std::string> paths = {options.out};
+  for (const auto* extra : {&options.depth, &options.labels})
+    if (!extra->empty() && !paths.insert(*extra).second)
+      throw InputError("--depth/--labels", 0, "path", *extra, "output paths distinct from each other and --out");
+  const Pose pose = parse_pose(options.pose, "--pose");
+  const Camera camera = load_camera(options.camera);
+  const World world = load_world_option(options.world, options.bounds);
+  const auto evaluator = make_backend(options.backend, world, options.threads);
+  LabelImage image;
+  try {
+    image = evaluator->render(camera, pose);
+  } catch (const InputError& error) {
+    // The backend cannot know the pose came from --pose.
+    if (!error.file().empty()) throw;
+    throw InputError("--pose", 0, error.field(), error.value(), error.expected());
+  }
+
+  // All images are encoded before any is written, and written together, so a failure leaves none behind.
+  std::vector<std::pair<std::string, std::string>> files = {{options.out, encode_label_png(image)}};
+  std::int64_t unrepresentable_depth_px = 0;
+  if (!options.depth.empty()) {
+    DepthPng depth = encode_depth_png(image);
+    unrepresentable_depth_px = depth.unrepresentable_px;
+    files.emplace_back(options.depth, std::move(depth.bytes));
+  }
+  if (!options.labels.empty()) files.emplace_back(options.labels, encode_raw_label_png(image));
+  write_files_atomically(files);
+  if (unrepresentable_depth_px > 0)
+    std::cerr << unrepresentable_depth_warning(unrepresentable_depth_px, options.depth) << '\n';
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app) {
+  auto options = std::make_shared<RenderOptions>();
+  CLI::App* render = app.add_subcommand("render", "Render one view to PNG");
+  render->add_option("--world", options->world, "World: OctoMap (.bt, .ot) or scene (.yaml)")->required();
+  render->add_option("--camera", options->camera, "Camera calibration (ROS camera_info YAML)")->required();
+  render->add_option("--pose", options->pose, "x,y,z,qw,qx,qy,qz or x,y,z,pan_deg,tilt_deg[,roll_deg]")->required();
+  render->add_option("--out", options->out, "False-colour label image with legend (.png)")->required();
+  render->add_option("--depth", options->depth, "16-bit depth image in millimetres, 0 = no hit (.png)");
+  render->add_option("--labels", options->labels, "Raw labels: R = class, G = id >> 8, B = id & 255 (.png)");
+  render->add_option("--backend", options->backend, "Backend: embree or reference")->capture_default_str();
+  render->add_option("--threads", options->threads, "Worker threads (0 = all cores)")->capture_default_str();
+  render->add_option("--bounds", options->bounds, "Region of an OctoMap to load: xmin,ymin,zmin,xmax,ymax,zmax");
+  render->callback([options] { run_render(*options); });
+}
+
+}  // namespace vantage::cli

@@ -1,0 +1,153 @@
+// `vantage score`: counts per pose, as CSV or JSON.
+#include "cli/commands.h"
+#include "cli/common.h"
+
+#include "engine/camera_io.h"
+#include "engine/error.h"
+#include "engine/output_file.h"
+#include "engine/pose_io.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <unistd.h>
+
+namespace vantage::cli {
+
+namespace {
+
+struct ScoreOptions {
+  std::string world, camera, poses, backend = "embree", out, bounds, range_weighting = "none";
+  int threads = 0;
+  std::uint32_t landmark_min_px = 1;
+  bool no_volumetric = false;
+};
+
+// Progress goes to a terminal only, and only for batches long enough that silence would look like a hang.
+constexpr std::size_t kChunkPoses = 256;
+constexpr std::size_t kPosesWorthProgress = 2048;
+
+const char* kCsvHeader =
+    "index,status,unknown_px,occupied_px,landmark_px,background_px,out_of_range_px,distinct_landmarks,"
+    "unknown_voxels,weighted_sum";
+
+std::string format_csv(const std::vector<ViewCounts>& results) {
+  std::string text = std::string(kCsvHeader) + "\n";
+  for (std::size_t index = 0; index < results.size(); ++index) {
+    const ViewCounts& c = results[index];
+    text += std::to_string(index) + "," + to_string(c.status) + "," + std::to_string(c.unknown_px) + "," +
+            std::to_string(c.occupied_px) + "," + std::to_string(c.landmark_px) + "," +
+            std::to_string(c.background_px) + "," + std::to_string(c.out_of_range_px) + "," +
+            std::to_string(c.distinct_landmarks) + "," + std::to_string(c.unknown_voxels) + "," +
+            quote_number(c.weighted_sum) + "\n";
+  }
+  return text;
+}
+
+std::string format_json(const std::vector<ViewCounts>& results, const Evaluator& evaluator) {
+  nlohmann::json poses = nlohmann::json::array();
+  for (std::size_t index = 0; index < results.size(); ++index) {
+    const ViewCounts& c = results[index];
+    nlohmann::json landmarks = nlohmann::json::object();
+    for (const auto& [id, px] : c.landmark_px_by_id) landmarks[std::to_string(id)] = px;
+    poses.push_back({{"index", index},
+                     {"status", to_string(c.status)},
+                     {"unknown_px", c.unknown_px},
+                     {"occupied_px", c.occupied_px},
+                     {"landmark_px", c.landmark_px},
+                     {"background_px", c.background_px},
+                     {"out_of_range_px", c.out_of_range_px},
+                     {"distinct_landmarks", c.distinct_landmarks},
+                     {"unknown_voxels", c.unknown_voxels},
+                     {"weighted_sum", c.weighted_sum},
+                     {"landmarks", landmarks}});
+  }
+  nlohmann::json document = {{"backend", {{"name", evaluator.name()}, {"description", evaluator.description()}}},
+                             {"poses", poses}};
+  return document.dump(2) + "\n";
+}
+
+void run_score(const ScoreOptions& options) {
+  // Everything that can be checked without work is checked first, so that bad input fails fast.
+  const std::string out_format = options.out.empty() ? ".csv" : extension_of(options.out);
+  if (out_format != ".csv" && out_format != ".json")
+    throw InputError("--out", 0, "out", options.out, "an output file ending in .csv or .json");
+  EvaluateOptions evaluate_options;
+  try {
+    evaluate_options.range_weighting = range_weighting_from_name(options.range_weighting);
+  } catch (const InputError& error) {
+    throw InputError("--range-weighting", 0, error.field(), error.value(), error.expected());
+  }
+  evaluate_options.landmark_min_px = options.landmark_min_px;
+  evaluate_options.volumetric = !options.no_volumetric;
+
+  const Camera camera = load_camera(options.camera);
+  if (evaluate_options.range_weighting == RangeWeighting::gaussian && !std::isfinite(camera.max_range))
+    throw InputError(options.camera, 0, "vantage.max_range", quote_number(camera.max_range),
+                     "a finite recognition range, which --range-weighting gaussian needs for its mean and width");
+  const std::vector<Pose> poses = load_poses(options.poses);
+  const World world = load_world_option(options.world, options.bounds);
+  const auto evaluator = make_backend(options.backend, world, options.threads);
+
+  const bool show_progress = poses.size() >= kPosesWorthProgress && ::isatty(::fileno(stderr));
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<ViewCounts> results;
+  results.reserve(poses.size());
+  for (std::size_t first = 0; first < poses.size(); first += kChunkPoses) {
+    const std::size_t count = std::min(kChunkPoses, poses.size() - first);
+    auto chunk = evaluator->evaluate(camera, std::span<const Pose>(poses).subspan(first, count), evaluate_options);
+    if (chunk.size() != count)
+      throw std::logic_error("backend " + evaluator->name() + " returned " + std::to_string(chunk.size()) +
+                             " results for " + std::to_string(count) + " poses");
+    for (auto& counts : chunk) {
+      // A pose that cannot be scored is reported by its status alone; its counts are zero by contract.
+      if (counts.status != PoseStatus::ok) {
+        ViewCounts zero_counts;
+        zero_counts.status = counts.status;
+        counts = std::move(zero_counts);
+      }
+      results.push_back(std::move(counts));
+    }
+    if (show_progress) {
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::fprintf(stderr, "\rvantage: scored %zu / %zu poses, %.0f views/s ", results.size(), poses.size(),
+                   seconds > 0 ? double(results.size()) / seconds : 0.0);
+      std::fflush(stderr);
+    }
+  }
+  if (show_progress) std::fputc('\n', stderr);
+
+  const std::string text = out_format == ".json" ? format_json(results, *evaluator) : format_csv(results);
+  if (options.out.empty()) {
+    std::cout << text << std::flush;
+  } else {
+    write_file_atomically(options.out, text);
+  }
+}
+
+}  // namespace
+
+void add_score_command(CLI::App& app) {
+  auto options = std::make_shared<ScoreOptions>();
+  CLI::App* score = app.add_subcommand("score", "Score camera poses: pixel and volumetric counts per pose");
+  score->add_option("--world", options->world, "World: OctoMap (.bt, .ot) or scene (.yaml)")->required();
+  score->add_option("--camera", options->camera, "Camera calibration (ROS camera_info YAML)")->required();
+  score->add_option("--poses", options->poses, "Poses (.csv or .json)")->required();
+  score->add_option("--backend", options->backend, "Backend: embree or reference")->capture_default_str();
+  score->add_option("--out", options->out, "Output file (.csv or .json); default CSV on stdout");
+  score->add_option("--threads", options->threads, "Worker threads (0 = all cores)")->capture_default_str();
+  score->add_option("--bounds", options->bounds, "Region of an OctoMap to load: xmin,ymin,zmin,xmax,ymax,zmax");
+  score->add_option("--landmark-min-px", options->landmark_min_px,
+                    "Pixels a landmark id needs to count towards distinct_landmarks")
+      ->capture_default_str();
+  score->add_flag("--no-volumetric", options->no_volumetric, "Skip unknown_voxels and weighted_sum");
+  score->add_option("--range-weighting", options->range_weighting, "Range weighting: none or gaussian")
+      ->capture_default_str();
+  score->callback([options] { run_score(*options); });
+}
+
+}  // namespace vantage::cli

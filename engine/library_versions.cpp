@@ -1,0 +1,28 @@
+#include "engine/library_versions.h"
+
+#include <Eigen/Core>
+#include <assimp/version.h>
+#include <embree3/rtcore_config.h>
+#include <nlohmann/json.hpp>
+#include <oneapi/tbb/version.h>
+#include <png.h>
+
+namespace vantage {
+
+std::vector<std::pair<std::string, std::string>> library_versions() {
+  const auto dotted = [](auto major, auto minor, auto patch) {
+    return std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(patch);
+  };
+  return {
+      {"Eigen", dotted(EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION)},
+      {"Embree", RTC_VERSION_STRING},
+      {"oneTBB", TBB_runtime_version()},
+      {"assimp", dotted(aiGetVersionMajor(), aiGetVersionMinor(), aiGetVersionRevision())},
+      {"libpng", png_get_libpng_ver(nullptr)},
+      {"nlohmann_json",
+       dotted(NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR, NLOHMANN_JSON_VERSION_PATCH)},
+      // liboctomap and yaml-cpp 0.7 export no version macro or function.
+  };
+}
+
+}  // namespace vantage

@@ -1,0 +1,219 @@
+#include "engine/pose_io.h"
+
+#include "engine/error.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+namespace vantage {
+
+namespace {
+
+constexpr double kRadiansPerDegree = std::numbers::pi / 180.0;
+
+const std::vector<std::string> kQuaternionFields = {"x", "y", "z", "qw", "qx", "qy", "qz"};
+const std::vector<std::string> kPanTiltFields = {"x", "y", "z", "pan_deg", "tilt_deg"};
+const std::vector<std::string> kPanTiltRollFields = {"x", "y", "z", "pan_deg", "tilt_deg", "roll_deg"};
+
+const char* kHeaderChoices =
+    "a header of exactly 'x,y,z,qw,qx,qy,qz', 'x,y,z,pan_deg,tilt_deg' or 'x,y,z,pan_deg,tilt_deg,roll_deg'";
+
+std::string_view trim(std::string_view text) {
+  const auto is_blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
+  while (!text.empty() && is_blank(text.front())) text.remove_prefix(1);
+  while (!text.empty() && is_blank(text.back())) text.remove_suffix(1);
+  return text;
+}
+
+std::vector<std::string_view> split_commas(std::string_view line) {
+  std::vector<std::string_view> fields;
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = line.find(',', start);
+    fields.push_back(trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
+    if (comma == std::string_view::npos) return fields;
+    start = comma + 1;
+  }
+}
+
+std::string join(const std::vector<std::string>& names) {
+  std::string joined;
+  for (const auto& name : names) joined += (joined.empty() ? "" : ",") + name;
+  return joined;
+}
+
+// `values` in the order of `fields`, which is one of the three accepted field sets.
+Pose pose_from_fields(const std::vector<std::string>& fields, const std::vector<double>& values,
+                      const std::string& file, int line, const std::string& field_prefix) {
+  const Eigen::Vector3d position(values[0], values[1], values[2]);
+  if (fields == kQuaternionFields)
+    return pose_from_quaternion(position, values[3], values[4], values[5], values[6], file, line,
+                                field_prefix + "qw,qx,qy,qz");
+  const double roll_deg = values.size() == 6 ? values[5] : 0.0;
+  return pose_from_pan_tilt(position, values[3] * kRadiansPerDegree, values[4] * kRadiansPerDegree,
+                            roll_deg * kRadiansPerDegree);
+}
+
+std::string read_whole_file(const std::string& path) {
+  std::ifstream stream(path, std::ios::binary);
+  if (!stream) throw InputError(path, 0, "file", path, "a readable pose file");
+  std::ostringstream contents;
+  contents << stream.rdbuf();
+  if (stream.bad()) throw InputError(path, 0, "file", path, "a readable pose file");
+  return contents.str();
+}
+
+bool ends_with(std::string_view text, std::string_view suffix) {
+  if (text.size() < suffix.size()) return false;
+  return std::equal(suffix.rbegin(), suffix.rend(), text.rbegin(),
+                    [](char a, char b) { return std::tolower((unsigned char)a) == std::tolower((unsigned char)b); });
+}
+
+int line_of_byte(std::string_view text, std::size_t byte) {
+  byte = std::min(byte, text.size());
+  return 1 + int(std::count(text.begin(), text.begin() + std::ptrdiff_t(byte), '\n'));
+}
+
+}  // namespace
+
+double parse_finite_number(std::string_view text, const std::string& file, int line, const std::string& field) {
+  const std::string_view number = trim(text);
+  double value = 0.0;
+  // from_chars rejects a leading '+'; accept it, as CSV writers produce it.
+  std::string_view digits = number;
+  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+  if (number.empty() || error != std::errc() || end != digits.data() + digits.size())
+    throw InputError(file, line, field, std::string(number), "a number");
+  if (!std::isfinite(value)) throw InputError(file, line, field, std::string(number), "a finite number");
+  return value;
+}
+
+Pose pose_from_quaternion(const Eigen::Vector3d& position, double qw, double qx, double qy, double qz,
+                          const std::string& file, int line, const std::string& field) {
+  const Eigen::Quaterniond quaternion(qw, qx, qy, qz);
+  const double norm = quaternion.norm();
+  const std::string value = "(" + quote_number(qw) + ", " + quote_number(qx) + ", " + quote_number(qy) + ", " +
+                            quote_number(qz) + "), norm " + quote_number(norm);
+  if (!std::isfinite(norm)) throw InputError(file, line, field, value, "a finite quaternion");
+  if (norm == 0.0) throw InputError(file, line, field, value, "a non-zero unit quaternion");
+  if (std::abs(norm - 1.0) > kUnitQuaternionTolerance)
+    throw InputError(file, line, field, value,
+                     "a unit quaternion (norm within " + quote_number(kUnitQuaternionTolerance) + " of 1)");
+  Pose pose = Pose::Identity();
+  pose.linear() = quaternion.normalized().toRotationMatrix();
+  pose.translation() = position;
+  return pose;
+}
+
+std::vector<Pose> parse_pose_csv(std::string_view text, const std::string& source) {
+  std::vector<std::string> fields;
+  int header_line = 0;
+  std::vector<Pose> poses;
+  int line_number = 0;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    auto newline = text.find('\n', start);
+    if (newline == std::string_view::npos) newline = text.size();
+    const std::string_view line = trim(text.substr(start, newline - start));
+    start = newline + 1;
+    ++line_number;
+    // Blank lines carry nothing (a trailing newline, a spacer); they are not rows with zero fields.
+    if (line.empty()) continue;
+    const auto cells = split_commas(line);
+    if (header_line == 0) {
+      header_line = line_number;
+      fields.assign(cells.begin(), cells.end());
+      if (fields != kQuaternionFields && fields != kPanTiltFields && fields != kPanTiltRollFields)
+        throw InputError(source, line_number, "header", std::string(line), kHeaderChoices);
+      continue;
+    }
+    if (cells.size() != fields.size())
+      throw InputError(source, line_number, "row", std::string(line),
+                       std::to_string(fields.size()) + " comma-separated values (" + join(fields) + "), found " +
+                           std::to_string(cells.size()));
+    std::vector<double> values;
+    for (std::size_t k = 0; k < cells.size(); ++k)
+      values.push_back(parse_finite_number(cells[k], source, line_number, fields[k]));
+    poses.push_back(pose_from_fields(fields, values, source, line_number, ""));
+  }
+  if (header_line == 0) throw InputError(source, 0, "header", "", std::string(kHeaderChoices) + " (the file is empty)");
+  if (poses.empty()) throw InputError(source, header_line, "rows", "none", "at least one pose after the header");
+  return poses;
+}
+
+std::vector<Pose> parse_pose_json(std::string_view text, const std::string& source) {
+  nlohmann::json document;
+  try {
+    document = nlohmann::json::parse(text.begin(), text.end());
+  } catch (const nlohmann::json::parse_error& error) {
+    if (trim(text).empty()) throw InputError(source, 0, "document", "", "a JSON array of poses (the file is empty)");
+    throw InputError(source, line_of_byte(text, error.byte == 0 ? 0 : error.byte - 1), "document", error.what(),
+                     "well-formed JSON");
+  } catch (const nlohmann::json::exception& error) {
+    // Numbers beyond double's range (1e999) end up here rather than as inf.
+    throw InputError(source, 0, "document", error.what(), "JSON numbers within double range");
+  }
+  if (!document.is_array())
+    throw InputError(source, 0, "document", std::string(document.type_name()), "a JSON array of pose objects");
+  if (document.empty()) throw InputError(source, 0, "document", "[]", "at least one pose");
+  // nlohmann::json does not keep source positions, so errors point at the element by index (line 0).
+  std::vector<Pose> poses;
+  for (std::size_t index = 0; index < document.size(); ++index) {
+    const auto& element = document[index];
+    const std::string where = "[" + std::to_string(index) + "]";
+    if (!element.is_object())
+      throw InputError(source, 0, where, element.dump(), "an object with keys x,y,z and qw,qx,qy,qz or pan_deg,tilt_deg");
+    std::vector<std::string> keys;
+    for (const auto& item : element.items()) keys.push_back(item.key());
+    const std::vector<std::string>* fields = nullptr;
+    for (const auto* candidate : {&kQuaternionFields, &kPanTiltFields, &kPanTiltRollFields}) {
+      auto sorted_candidate = *candidate;
+      std::sort(sorted_candidate.begin(), sorted_candidate.end());
+      if (keys == sorted_candidate) fields = candidate;  // items() iterates keys in sorted order
+    }
+    if (fields == nullptr)
+      throw InputError(source, 0, where, join(keys),
+                       "exactly the keys {x,y,z,qw,qx,qy,qz}, {x,y,z,pan_deg,tilt_deg} or "
+                       "{x,y,z,pan_deg,tilt_deg,roll_deg}");
+    std::vector<double> values;
+    for (const auto& name : *fields) {
+      const auto& value = element.at(name);
+      if (!value.is_number()) throw InputError(source, 0, where + "." + name, value.dump(), "a number");
+      const double number = value.get<double>();
+      if (!std::isfinite(number)) throw InputError(source, 0, where + "." + name, value.dump(), "a finite number");
+      values.push_back(number);
+    }
+    poses.push_back(pose_from_fields(*fields, values, source, 0, where + "."));
+  }
+  return poses;
+}
+
+std::vector<Pose> load_poses(const std::string& path) {
+  if (ends_with(path, ".csv")) return parse_pose_csv(read_whole_file(path), path);
+  if (ends_with(path, ".json")) return parse_pose_json(read_whole_file(path), path);
+  throw InputError(path, 0, "extension", path, "a pose file ending in .csv or .json");
+}
+
+Pose parse_pose(std::string_view text, const std::string& source) {
+  const auto cells = split_commas(text);
+  const std::vector<std::string>* fields = cells.size() == 7   ? &kQuaternionFields
+                                           : cells.size() == 5 ? &kPanTiltFields
+                                           : cells.size() == 6 ? &kPanTiltRollFields
+                                                               : nullptr;
+  if (fields == nullptr)
+    throw InputError(source, 0, "pose", std::string(text),
+                     "7 numbers x,y,z,qw,qx,qy,qz or 5-6 numbers x,y,z,pan_deg,tilt_deg[,roll_deg]");
+  std::vector<double> values;
+  for (std::size_t k = 0; k < cells.size(); ++k) values.push_back(parse_finite_number(cells[k], source, 0, (*fields)[k]));
+  return pose_from_fields(*fields, values, source, 0, "");
+}
+
+}  // namespace vantage

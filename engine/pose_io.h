@@ -1,0 +1,41 @@
+// Pose files and poses given on the command line.
+//
+// CSV: a header that is exactly one of
+//   x,y,z,qw,qx,qy,qz                 (world_T_camera rotation as a unit quaternion)
+//   x,y,z,pan_deg,tilt_deg            (see pose_from_pan_tilt; angles in degrees)
+//   x,y,z,pan_deg,tilt_deg,roll_deg
+// then one pose per row. JSON: an array of objects, each with exactly one of those key sets.
+// Positions are metres in the world frame. Every value must be a finite number; a quaternion must be unit
+// length within kUnitQuaternionTolerance (it is normalised only within that tolerance, never rescued).
+#pragma once
+
+#include "engine/camera.h"
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace vantage {
+
+// The extension picks the format (.csv or .json). Throws InputError (file, line, field, value, expected) for a
+// missing or empty file, an unknown header or key set, a row with the wrong number of fields, a value that is not
+// a finite number, and a zero or non-unit quaternion.
+std::vector<Pose> load_poses(const std::string& path);
+
+// Same rules, for text already in memory; `source` names it in errors.
+std::vector<Pose> parse_pose_csv(std::string_view text, const std::string& source);
+std::vector<Pose> parse_pose_json(std::string_view text, const std::string& source);
+
+// One pose: "x,y,z,qw,qx,qy,qz" (7 numbers) or "x,y,z,pan_deg,tilt_deg[,roll_deg]" (5 or 6 numbers).
+// `source` names it in errors (e.g. "--pose").
+Pose parse_pose(std::string_view text, const std::string& source = "--pose");
+
+// The whole of `text` (surrounding blanks allowed) as a finite double, or InputError(file, line, field, text).
+double parse_finite_number(std::string_view text, const std::string& file, int line, const std::string& field);
+
+// A pose from a position and a quaternion (w, x, y, z); throws InputError naming `field` for a zero, non-finite
+// or non-unit quaternion.
+Pose pose_from_quaternion(const Eigen::Vector3d& position, double qw, double qx, double qy, double qz,
+                          const std::string& file, int line, const std::string& field);
+
+}  // namespace vantage

@@ -1,0 +1,318 @@
+// The `vantage` command end to end on the shipped assets: outputs that add up, and bad input that fails with
+// exit status 2, one line on stderr naming the file and field, and no output file.
+#include "tests/png_test_reader.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSource = VANTAGE_SOURCE_DIR;
+const std::string kRoom = kSource + "/assets/scenes/search_room.yaml";
+const std::string kCamera = kSource + "/assets/cameras/default.yaml";
+const std::string kPosesCsv = kSource + "/assets/poses/search_room_poses.csv";
+const std::string kPosesJson = kSource + "/assets/poses/search_room_poses.json";
+// assets/cameras/default.yaml is 160 × 120.
+constexpr std::uint64_t kDefaultCameraPixels = 160 * 120;
+
+struct CliRun {
+  int status = -1;
+  std::string out, err;
+  std::vector<std::string> err_lines() const {
+    std::vector<std::string> lines;
+    std::istringstream stream(err);
+    for (std::string line; std::getline(stream, line);) lines.push_back(line);
+    return lines;
+  }
+};
+
+std::string read_text(const fs::path& path) {
+  std::ifstream stream(path, std::ios::binary);
+  std::ostringstream text;
+  text << stream.rdbuf();
+  return text.str();
+}
+
+class CliFolder {
+ public:
+  CliFolder() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() / ("vantage_cli_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~CliFolder() { fs::remove_all(path_); }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  std::string write(const std::string& name, const std::string& contents) const {
+    std::ofstream(file(name), std::ios::binary) << contents;
+    return file(name);
+  }
+  // Files in the folder other than the inputs the test wrote and the captured streams.
+  std::vector<std::string> outputs(std::initializer_list<std::string> inputs = {}) const {
+    std::vector<std::string> found;
+    for (const auto& entry : fs::recursive_directory_iterator(path_)) {
+      const std::string name = entry.path().filename().string();
+      if (name == "stdout.txt" || name == "stderr.txt" || entry.is_directory()) continue;
+      if (std::find(inputs.begin(), inputs.end(), entry.path().string()) != inputs.end()) continue;
+      found.push_back(name);
+    }
+    return found;
+  }
+
+  CliRun run(const std::vector<std::string>& arguments) const {
+    std::string command = std::string("'") + VANTAGE_CLI_PATH + "'";
+    for (const auto& argument : arguments) command += " '" + argument + "'";
+    const auto out = path_ / "stdout.txt", err = path_ / "stderr.txt";
+    command += " > '" + out.string() + "' 2> '" + err.string() + "'";
+    CliRun result;
+    const int raw = std::system(command.c_str());
+    result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    result.out = read_text(out);
+    result.err = read_text(err);
+    fs::remove(out);
+    fs::remove(err);
+    return result;
+  }
+
+ private:
+  fs::path path_;
+};
+
+std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream stream(text);
+  for (std::string line; std::getline(stream, line);) {
+    std::vector<std::string> cells;
+    std::istringstream cells_stream(line);
+    for (std::string cell; std::getline(cells_stream, cell, ',');) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+std::size_t pose_rows_in(const std::string& csv_path) {
+  return parse_csv(read_text(csv_path)).size() - 1;  // minus the header
+}
+
+// The one-line error contract: status 2, a single "vantage: error:" line naming every `needle`.
+void expect_one_line_error(const CliRun& run, std::initializer_list<std::string> needles) {
+  EXPECT_EQ(run.status, 2) << run.err;
+  const auto lines = run.err_lines();
+  ASSERT_EQ(lines.size(), 1u) << run.err;
+  EXPECT_EQ(lines[0].rfind("vantage: error: ", 0), 0u) << lines[0];
+  for (const auto& needle : needles) EXPECT_NE(lines[0].find(needle), std::string::npos) << needle << " in: " << lines[0];
+}
+
+TEST(Cli, ScoreCsvOnStdoutAddsUpPerPose) {
+  CliFolder folder;
+  const auto run = folder.run({"score", "--world", kRoom, "--camera", kCamera, "--poses", kPosesCsv});
+  ASSERT_EQ(run.status, 0) << run.err;
+  const auto rows = parse_csv(run.out);
+  ASSERT_FALSE(rows.empty());
+  const std::vector<std::string> header = {"index",         "status",         "unknown_px",     "occupied_px",
+                                           "landmark_px",   "background_px",  "out_of_range_px",
+                                           "distinct_landmarks", "unknown_voxels", "weighted_sum"};
+  EXPECT_EQ(rows[0], header);
+  ASSERT_EQ(rows.size() - 1, pose_rows_in(kPosesCsv));
+  std::size_t ok_rows = 0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    ASSERT_EQ(rows[k].size(), header.size());
+    EXPECT_EQ(rows[k][0], std::to_string(k - 1));
+    std::uint64_t pixels = 0;
+    for (int column = 2; column <= 6; ++column) pixels += std::stoull(rows[k][std::size_t(column)]);
+    if (rows[k][1] == "ok") {
+      ++ok_rows;
+      EXPECT_EQ(pixels, kDefaultCameraPixels) << "row " << k;
+    } else {
+      EXPECT_EQ(pixels, 0u) << "row " << k;
+    }
+  }
+  EXPECT_GT(ok_rows, 0u);
+}
+
+TEST(Cli, ScoreJsonFileMatchesCsvAndListsLandmarks) {
+  CliFolder folder;
+  const auto json_path = folder.file("scores.json");
+  const auto csv_path = folder.file("scores.csv");
+  ASSERT_EQ(folder.run({"score", "--world", kRoom, "--camera", kCamera, "--poses", kPosesJson, "--out", json_path,
+                        "--backend", "reference"}).status, 0);
+  ASSERT_EQ(folder.run({"score", "--world", kRoom, "--camera", kCamera, "--poses", kPosesCsv, "--out", csv_path,
+                        "--backend", "reference"}).status, 0);
+  const auto document = nlohmann::json::parse(read_text(json_path));
+  EXPECT_EQ(document["backend"]["name"], "reference");
+  EXPECT_TRUE(document["backend"]["description"].is_string());
+  const auto csv = parse_csv(read_text(csv_path));
+  const auto& poses = document["poses"];
+  // The shipped JSON and CSV pose sets hold the same poses, so both formats must report the same counts.
+  ASSERT_EQ(poses.size(), csv.size() - 1);
+  bool saw_landmark = false;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    const auto& pose = poses[k];
+    EXPECT_EQ(pose["index"], k);
+    EXPECT_EQ(pose["status"], csv[k + 1][1]);
+    EXPECT_EQ(std::to_string(pose["occupied_px"].get<std::uint64_t>()), csv[k + 1][3]);
+    std::uint64_t by_id = 0;
+    for (const auto& [id, px] : pose["landmarks"].items()) by_id += px.get<std::uint64_t>();
+    EXPECT_EQ(by_id, pose["landmark_px"].get<std::uint64_t>());
+    saw_landmark = saw_landmark || by_id > 0;
+    if (pose["status"] == "ok") {
+      EXPECT_EQ(pose["unknown_px"].get<std::uint64_t>() + pose["occupied_px"].get<std::uint64_t>() +
+                    pose["landmark_px"].get<std::uint64_t>() + pose["background_px"].get<std::uint64_t>() +
+                    pose["out_of_range_px"].get<std::uint64_t>(),
+                kDefaultCameraPixels);
+    }
+  }
+  EXPECT_TRUE(saw_landmark) << "the shipped pose set should see the room's target from somewhere";
+}
+
+TEST(Cli, PoseThatCannotBeScoredIsNotAnError) {
+  CliFolder folder;
+  // Inside the west wall (x in [0, 0.1]) and outside the 6 × 4 × 1.5 m room.
+  const auto poses = folder.write("odd.csv", "x,y,z,pan_deg,tilt_deg\n0.05,2,0.5,0,0\n10,2,1,0,0\n1,2,1.3,0,15\n");
+  const auto run = folder.run({"score", "--world", kRoom, "--camera", kCamera, "--poses", poses});
+  ASSERT_EQ(run.status, 0) << run.err;
+  const auto rows = parse_csv(run.out);
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[1][1], "inside_occupied");
+  EXPECT_EQ(rows[2][1], "outside_world");
+  EXPECT_EQ(rows[3][1], "ok");
+  for (int column = 2; column < 10; ++column) EXPECT_EQ(std::stod(rows[1][std::size_t(column)]), 0.0);
+}
+
+TEST(Cli, RenderWritesThePngs) {
+  CliFolder folder;
+  const auto view = folder.file("view.png"), depth = folder.file("depth.png"), labels = folder.file("labels.png");
+  const auto run = folder.run({"render", "--world", kRoom, "--camera", kCamera, "--pose", "1,2,1.3,0,15", "--out",
+                               view, "--depth", depth, "--labels", labels});
+  ASSERT_EQ(run.status, 0) << run.err;
+  const auto view_png = vantage::test::read_png(view);
+  const auto depth_png = vantage::test::read_png(depth);
+  const auto labels_png = vantage::test::read_png(labels);
+  ASSERT_TRUE(view_png.ok && depth_png.ok && labels_png.ok);
+  EXPECT_GE(view_png.width, 160);
+  EXPECT_GT(view_png.height, 120);  // view plus legend
+  EXPECT_EQ(depth_png.width, 160);
+  EXPECT_EQ(depth_png.height, 120);
+  EXPECT_EQ(depth_png.bit_depth, 16);
+  EXPECT_EQ(labels_png.width, 160);
+  EXPECT_EQ(labels_png.height, 120);
+  // From (1, 2, 1.3) looking along +x, 15° down, the ray of pixel (80, 60) has world direction
+  // forward + (0.5/140)(right + down) with forward = (cos 15°, 0, −sin 15°), right = (0, −1, 0),
+  // down = (−sin 15°, 0, −cos 15°). It meets the west face of the large obstacle (x = 3.8, a voxel face at 5 cm;
+  // y in [1.25, 2.75], z in [0.05, 1.25]) at depth t = 2.8 / (cos 15° − (0.5/140) sin 15°) = 2.90155 m, where
+  // z = 1.3 − t (sin 15° + (0.5/140) cos 15°) = 0.539 and y = 2 − t·0.5/140 = 1.990: inside the face.
+  const double degree = 3.14159265358979323846 / 180.0, offset = 0.5 / 140.0;
+  const double expected_depth_m = 2.8 / (std::cos(15 * degree) - offset * std::sin(15 * degree));
+  EXPECT_EQ(labels_png.sample(80, 60, 0), 2u);  // occupied
+  EXPECT_NEAR(double(depth_png.sample(80, 60, 0)), expected_depth_m * 1000.0, 2.0);
+}
+
+TEST(Cli, InfoListsBackends) {
+  CliFolder folder;
+  const auto run = folder.run({"info"});
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.out.find("embree"), std::string::npos);
+  EXPECT_NE(run.out.find("reference"), std::string::npos);
+  EXPECT_NE(run.out.find("threads"), std::string::npos);
+}
+
+// ---- bad input, end to end ----
+
+TEST(Cli, NanPoseFails) {
+  CliFolder folder;
+  const auto poses = folder.write("nan_poses.csv", "x,y,z,pan_deg,tilt_deg\n1,2,1.3,0,15\n1,nan,1.3,0,15\n");
+  const auto out = folder.file("scores.csv");
+  const auto run = folder.run({"score", "--world", kRoom, "--camera", kCamera, "--poses", poses, "--out", out});
+  expect_one_line_error(run, {"nan_poses.csv:3", "'y'", "nan"});
+  EXPECT_TRUE(folder.outputs({poses}).empty());
+}
+
+TEST(Cli, NonUnitQuaternionFails) {
+  CliFolder folder;
+  const auto out = folder.file("view.png");
+  const auto run = folder.run({"render", "--world", kRoom, "--camera", kCamera, "--pose", "1,2,1.3,0.5,0.5,0.5,0.6",
+                               "--out", out});
+  expect_one_line_error(run, {"--pose", "qw,qx,qy,qz"});
+  EXPECT_TRUE(folder.outputs().empty());
+}
+
+TEST(Cli, BadCameraFails) {
+  CliFolder folder;
+  const auto camera = folder.write("bad_fx.yaml", "image_width: 160\nimage_height: 120\ncamera_matrix: "
+                                                  "{rows: 3, cols: 3, data: [0, 0, 79.5, 0, 140, 59.5, 0, 0, 1]}\n");
+  const auto out = folder.file("scores.json");
+  const auto run = folder.run({"score", "--world", kRoom, "--camera", camera, "--poses", kPosesCsv, "--out", out});
+  expect_one_line_error(run, {"bad_fx.yaml:3", "fx"});
+  EXPECT_TRUE(folder.outputs({camera}).empty());
+}
+
+TEST(Cli, MissingAndUnknownWorldFails) {
+  CliFolder folder;
+  const auto out = folder.file("scores.csv");
+  const auto unknown = folder.write("world.obj", "o nothing\n");
+  expect_one_line_error(folder.run({"score", "--world", unknown, "--camera", kCamera, "--poses", kPosesCsv, "--out",
+                                    out}),
+                        {"world.obj", "extension"});
+  const auto missing = folder.file("no_such_world.yaml");
+  expect_one_line_error(folder.run({"score", "--world", missing, "--camera", kCamera, "--poses", kPosesCsv, "--out",
+                                    out}),
+                        {"no_such_world.yaml"});
+  EXPECT_TRUE(folder.outputs({unknown}).empty());
+}
+
+TEST(Cli, BadOptionsFail) {
+  CliFolder folder;
+  const std::vector<std::string> base = {"score", "--world", kRoom, "--camera", kCamera, "--poses", kPosesCsv};
+  auto with = [&](std::initializer_list<std::string> extra, const std::string& out = "scores.csv") {
+    auto arguments = base;
+    arguments.insert(arguments.end(), extra);
+    arguments.insert(arguments.end(), {"--out", folder.file(out)});
+    return arguments;
+  };
+  expect_one_line_error(folder.run(with({"--backend", "vulkan"})), {"--backend", "vulkan"});
+  expect_one_line_error(folder.run(with({"--range-weighting", "cubic"})), {"--range-weighting", "cubic"});
+  expect_one_line_error(folder.run(with({"--bounds", "0,0,0,1,1"})), {"--bounds"});
+  expect_one_line_error(folder.run(with({"--threads", "-3"})), {"threads", "-3"});
+  expect_one_line_error(folder.run({"score", "--world", kRoom, "--camera", kCamera}), {"--poses"});
+  expect_one_line_error(folder.run(with({}, "scores.txt")), {"scores.txt"});
+  expect_one_line_error(folder.run(with({"--landmark-min-px", "-1"})), {"--landmark-min-px"});
+  EXPECT_TRUE(folder.outputs().empty());
+}
+
+TEST(Cli, GaussianWeightingNeedsFiniteMaxRange) {
+  CliFolder folder;
+  const auto camera = folder.write("unlimited.yaml", "image_width: 160\nimage_height: 120\ncamera_matrix: "
+                                                     "{rows: 3, cols: 3, data: [140, 0, 79.5, 0, 140, 59.5, 0, 0, 1]}\n"
+                                                     "vantage: {max_range: .inf}\n");
+  const auto out = folder.file("scores.csv");
+  const auto run = folder.run({"score", "--world", kRoom, "--camera", camera, "--poses", kPosesCsv, "--out", out,
+                               "--range-weighting", "gaussian"});
+  expect_one_line_error(run, {"unlimited.yaml", "max_range"});
+  EXPECT_TRUE(folder.outputs({camera}).empty());
+}
+
+TEST(Cli, RenderFailureLeavesNoneOfItsFiles) {
+  CliFolder folder;
+  // The depth image cannot be written (no such folder), so the view must not appear either.
+  const auto view = folder.file("view.png");
+  const auto depth = folder.file("missing_folder/depth.png");
+  const auto run = folder.run({"render", "--world", kRoom, "--camera", kCamera, "--pose", "1,2,1.3,0,15", "--out",
+                               view, "--depth", depth});
+  expect_one_line_error(run, {"depth.png"});
+  EXPECT_TRUE(folder.outputs().empty());
+}
+
+}  // namespace

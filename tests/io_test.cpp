@@ -1,0 +1,454 @@
+// Pose files, camera files and PNG dumps: good inputs against values derived by hand, each bad input by name.
+#include "engine/camera_io.h"
+#include "engine/error.h"
+#include "engine/image_io.h"
+#include "engine/output_file.h"
+#include "engine/pose_io.h"
+#include "engine/world_io.h"
+#include "tests/png_test_reader.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <array>
+#include <limits>
+#include <set>
+#include <unistd.h>
+
+namespace vantage {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh folder per test, removed afterwards.
+class IoFolder {
+ public:
+  IoFolder() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() /
+            ("vantage_io_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
+             std::to_string(::getpid()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~IoFolder() { fs::remove_all(path_); }
+  std::string write(const std::string& name, const std::string& contents) const {
+    const std::string file = (path_ / name).string();
+    std::ofstream(file, std::ios::binary) << contents;
+    return file;
+  }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  std::vector<std::string> names() const {
+    std::vector<std::string> found;
+    for (const auto& entry : fs::directory_iterator(path_)) found.push_back(entry.path().filename().string());
+    return found;
+  }
+
+ private:
+  fs::path path_;
+};
+
+// Runs `load` and returns the InputError it must throw.
+InputError expect_input_error(const std::function<void()>& load) {
+  try {
+    load();
+  } catch (const InputError& error) {
+    return error;
+  }
+  ADD_FAILURE() << "expected an InputError";
+  return InputError("", 0, "", "", "");
+}
+
+const double kHalfSqrt2 = std::sqrt(0.5);
+
+// ----------------------------------------------------------------------------------------------------------
+// Poses
+
+TEST(PoseIo, QuaternionCsvGivesPositionAndRotation) {
+  IoFolder folder;
+  // (√½, −√½, 0, 0) is −90° about world x: camera z (optical axis) → +y, camera y (image down) → −z.
+  const auto path = folder.write("poses.csv", "x,y,z,qw,qx,qy,qz\n1,2,3," + std::to_string(kHalfSqrt2) + ",-" +
+                                                  std::to_string(kHalfSqrt2) + ",0,0\n0,0,0,1,0,0,0\n");
+  const auto poses = load_poses(path);
+  ASSERT_EQ(poses.size(), 2u);
+  EXPECT_TRUE(poses[0].translation().isApprox(Eigen::Vector3d(1, 2, 3)));
+  EXPECT_TRUE((poses[0].linear() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d(0, 1, 0), 1e-6));
+  EXPECT_TRUE((poses[0].linear() * Eigen::Vector3d::UnitY()).isApprox(Eigen::Vector3d(0, 0, -1), 1e-6));
+  EXPECT_TRUE(poses[1].linear().isApprox(Eigen::Matrix3d::Identity()));
+}
+
+TEST(PoseIo, PanNinetyTiltZeroLooksAlongPlusY) {
+  IoFolder folder;
+  const auto poses = load_poses(folder.write("pan.csv", "x,y,z,pan_deg,tilt_deg\n1,2,3,90,0\n"));
+  ASSERT_EQ(poses.size(), 1u);
+  EXPECT_TRUE((poses[0].linear() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d(0, 1, 0), 1e-12));
+  // Image x stays horizontal, to the right of the view direction: looking along +y, right is +x.
+  EXPECT_TRUE((poses[0].linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d(1, 0, 0), 1e-12));
+  // The same rotation as the quaternion for −90° about x.
+  const Eigen::Quaterniond expected(kHalfSqrt2, -kHalfSqrt2, 0, 0);
+  EXPECT_TRUE(poses[0].linear().isApprox(expected.toRotationMatrix(), 1e-12));
+}
+
+TEST(PoseIo, TiltNinetyLooksDownAndRollTurnsTheImage) {
+  IoFolder folder;
+  const auto poses =
+      load_poses(folder.write("roll.csv", "x,y,z,pan_deg,tilt_deg,roll_deg\n0,0,1,0,90,0\n0,0,1,0,0,90\n"));
+  ASSERT_EQ(poses.size(), 2u);
+  EXPECT_TRUE((poses[0].linear() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d(0, 0, -1), 1e-12));
+  // Looking along +x with image x = −y (right) and image y = −z (down); rolling 90° about the optical axis
+  // takes image x to where image y was.
+  EXPECT_TRUE((poses[1].linear() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d(1, 0, 0), 1e-12));
+  EXPECT_TRUE((poses[1].linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d(0, 0, -1), 1e-12));
+}
+
+TEST(PoseIo, JsonAcceptsBothKeySets) {
+  IoFolder folder;
+  const auto poses = load_poses(folder.write(
+      "poses.json", R"([{"x": 1, "y": 2, "z": 3, "qw": 1, "qx": 0, "qy": 0, "qz": 0},
+                        {"x": 0, "y": 0, "z": 1, "pan_deg": 90, "tilt_deg": 0}])"));
+  ASSERT_EQ(poses.size(), 2u);
+  EXPECT_TRUE(poses[0].translation().isApprox(Eigen::Vector3d(1, 2, 3)));
+  EXPECT_TRUE((poses[1].linear() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d(0, 1, 0), 1e-12));
+}
+
+TEST(PoseIo, CommandLinePoseInBothForms) {
+  const Pose quaternion = parse_pose("1,2,3,1,0,0,0");
+  EXPECT_TRUE(quaternion.translation().isApprox(Eigen::Vector3d(1, 2, 3)));
+  EXPECT_TRUE(quaternion.linear().isApprox(Eigen::Matrix3d::Identity()));
+  const Pose pan_tilt = parse_pose(" 1, 2, 3, 90, 0 ");
+  EXPECT_TRUE((pan_tilt.linear() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d(0, 1, 0), 1e-12));
+  const auto error = expect_input_error([] { parse_pose("1,2,3"); });
+  EXPECT_EQ(error.file(), "--pose");
+  EXPECT_EQ(error.field(), "pose");
+}
+
+TEST(PoseIo, NanIsRejected) {
+  IoFolder folder;
+  const auto path = folder.write("nan.csv", "x,y,z,pan_deg,tilt_deg\n1,2,3,0,0\n1,nan,3,0,0\n");
+  const auto error = expect_input_error([&] { load_poses(path); });
+  EXPECT_EQ(error.file(), path);
+  EXPECT_EQ(error.line(), 3);
+  EXPECT_EQ(error.field(), "y");
+  EXPECT_EQ(error.value(), "nan");
+}
+
+TEST(PoseIo, InfIsRejected) {
+  IoFolder folder;
+  const auto path = folder.write("inf.csv", "x,y,z,pan_deg,tilt_deg\n1,2,3,0,-inf\n");
+  const auto error = expect_input_error([&] { load_poses(path); });
+  EXPECT_EQ(error.line(), 2);
+  EXPECT_EQ(error.field(), "tilt_deg");
+  // JSON has no inf literal; a number that overflows to one is rejected while parsing.
+  const auto json = folder.write("inf.json", R"([{"x": 1e999, "y": 0, "z": 0, "pan_deg": 0, "tilt_deg": 0}])");
+  const auto json_error = expect_input_error([&] { load_poses(json); });
+  EXPECT_EQ(json_error.file(), json);
+  EXPECT_NE(json_error.value().find("1e999"), std::string::npos);
+}
+
+TEST(PoseIo, NonUnitQuaternionIsRejectedNotNormalised) {
+  IoFolder folder;
+  const auto path = folder.write("scaled.csv", "x,y,z,qw,qx,qy,qz\n0,0,0,2,0,0,0\n");
+  const auto error = expect_input_error([&] { load_poses(path); });
+  EXPECT_EQ(error.line(), 2);
+  EXPECT_EQ(error.field(), "qw,qx,qy,qz");
+  // Just inside the tolerance is accepted; just outside is not.
+  EXPECT_NO_THROW(parse_pose("0,0,0,1.0009,0,0,0"));
+  EXPECT_THROW(parse_pose("0,0,0,1.0011,0,0,0"), InputError);
+}
+
+TEST(PoseIo, ZeroQuaternionIsRejected) {
+  IoFolder folder;
+  const auto path = folder.write("zero.json", R"([{"x": 0, "y": 0, "z": 0, "qw": 0, "qx": 0, "qy": 0, "qz": 0}])");
+  const auto error = expect_input_error([&] { load_poses(path); });
+  EXPECT_EQ(error.field(), "[0].qw,qx,qy,qz");
+  EXPECT_NE(error.expected().find("non-zero"), std::string::npos);
+}
+
+TEST(PoseIo, WrongFieldCountIsRejected) {
+  IoFolder folder;
+  const auto path = folder.write("short.csv", "x,y,z,qw,qx,qy,qz\n0,0,0,1,0,0,0\n0,0,0,1,0,0\n");
+  const auto error = expect_input_error([&] { load_poses(path); });
+  EXPECT_EQ(error.line(), 3);
+  EXPECT_EQ(error.field(), "row");
+  const auto extra = folder.write("extra.csv", "x,y,z,pan_deg,tilt_deg\n0,0,0,1,0,0\n");
+  EXPECT_EQ(expect_input_error([&] { load_poses(extra); }).line(), 2);
+}
+
+TEST(PoseIo, BadHeaderIsRejected) {
+  IoFolder folder;
+  const auto path = folder.write("header.csv", "x,y,z,yaw,pitch\n0,0,0,0,0\n");
+  const auto error = expect_input_error([&] { load_poses(path); });
+  EXPECT_EQ(error.line(), 1);
+  EXPECT_EQ(error.field(), "header");
+  EXPECT_EQ(error.value(), "x,y,z,yaw,pitch");
+  const auto json = folder.write("mixed.json", R"([{"x": 0, "y": 0, "z": 0, "qw": 1, "qx": 0, "qy": 0, "qz": 0,
+                                                     "pan_deg": 0}])");
+  EXPECT_EQ(expect_input_error([&] { load_poses(json); }).field(), "[0]");
+}
+
+TEST(PoseIo, EmptyFileIsRejected) {
+  IoFolder folder;
+  const auto csv = folder.write("empty.csv", "");
+  EXPECT_EQ(expect_input_error([&] { load_poses(csv); }).field(), "header");
+  const auto header_only = folder.write("header_only.csv", "x,y,z,pan_deg,tilt_deg\n");
+  EXPECT_EQ(expect_input_error([&] { load_poses(header_only); }).field(), "rows");
+  const auto json = folder.write("empty.json", "");
+  EXPECT_EQ(expect_input_error([&] { load_poses(json); }).field(), "document");
+  const auto missing = folder.file("missing.csv");
+  EXPECT_EQ(expect_input_error([&] { load_poses(missing); }).file(), missing);
+}
+
+TEST(PoseIo, NotANumberIsRejected) {
+  IoFolder folder;
+  const auto path = folder.write("text.csv", "x,y,z,pan_deg,tilt_deg\n0,0,0,1.5x,0\n");
+  const auto error = expect_input_error([&] { load_poses(path); });
+  EXPECT_EQ(error.field(), "pan_deg");
+  EXPECT_EQ(error.value(), "1.5x");
+  const auto json = folder.write("text.json", R"([{"x": "1", "y": 0, "z": 0, "pan_deg": 0, "tilt_deg": 0}])");
+  EXPECT_EQ(expect_input_error([&] { load_poses(json); }).field(), "[0].x");
+}
+
+TEST(PoseIo, BoundsParse) {
+  const auto box = parse_bounds("0,-1,0.5,6,4,1.5");
+  EXPECT_TRUE(box.min().isApprox(Eigen::Vector3d(0, -1, 0.5)));
+  EXPECT_TRUE(box.max().isApprox(Eigen::Vector3d(6, 4, 1.5)));
+  EXPECT_EQ(expect_input_error([] { parse_bounds("0,0,0,1,1"); }).field(), "bounds");
+  EXPECT_EQ(expect_input_error([] { parse_bounds("0,0,0,1,1,1,1"); }).field(), "bounds");
+  EXPECT_EQ(expect_input_error([] { parse_bounds("0,0,2,1,1,1"); }).field(), "zmax");
+  EXPECT_EQ(expect_input_error([] { parse_bounds("0,0,0,inf,1,1"); }).field(), "xmax");
+  EXPECT_EQ(expect_input_error([] { load_world("world.obj"); }).field(), "extension");
+}
+
+// ----------------------------------------------------------------------------------------------------------
+// Cameras
+
+// A camera_info file whose lines are known: line 1 image_width, 2 image_height, 3-6 camera_matrix (data on 6),
+// 7 distortion_model, 8-11 distortion_coefficients (data on 11), 12 vantage.
+std::string camera_text(const std::string& width = "160", const std::string& height = "120",
+                        const std::string& k_data = "[140, 0, 79.5, 0, 141, 59.5, 0, 0, 1]",
+                        const std::string& distortion = "[0, 0, 0, 0, 0]",
+                        const std::string& vantage = "{near: 0.1, far: 30, min_range: 0.5, max_range: 5}") {
+  return "image_width: " + width + "\nimage_height: " + height +
+         "\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: " + k_data +
+         "\ndistortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n  data: " + distortion +
+         "\nvantage: " + vantage + "\n";
+}
+
+TEST(CameraIo, ShippedDefaultCamera) {
+  const Camera camera = load_camera(std::string(VANTAGE_SOURCE_DIR) + "/assets/cameras/default.yaml");
+  EXPECT_EQ(camera.width, 160);
+  EXPECT_EQ(camera.height, 120);
+  EXPECT_EQ(camera.fx, 140.0);
+  EXPECT_EQ(camera.fy, 140.0);
+  EXPECT_EQ(camera.cx, 79.5);
+  EXPECT_EQ(camera.cy, 59.5);
+  EXPECT_EQ(camera.near, 0.05);
+  EXPECT_EQ(camera.far, 20.0);
+  EXPECT_EQ(camera.min_range, 0.3);
+  EXPECT_EQ(camera.max_range, 6.0);
+  const Camera vga = load_camera(std::string(VANTAGE_SOURCE_DIR) + "/assets/cameras/vga.yaml");
+  EXPECT_EQ(vga.width, 640);
+  EXPECT_EQ(vga.height, 480);
+}
+
+TEST(CameraIo, ReadsEveryField) {
+  IoFolder folder;
+  const Camera camera = load_camera(folder.write("camera.yaml", camera_text()));
+  EXPECT_EQ(camera.fx, 140.0);
+  EXPECT_EQ(camera.fy, 141.0);
+  EXPECT_EQ(camera.near, 0.1);
+  EXPECT_EQ(camera.far, 30.0);
+  EXPECT_EQ(camera.min_range, 0.5);
+  EXPECT_EQ(camera.max_range, 5.0);
+  // Without a vantage block, the Camera defaults stand; .inf is an accepted max_range.
+  const Camera defaults = load_camera(folder.write("plain.yaml", camera_text("160", "120",
+      "[140, 0, 79.5, 0, 141, 59.5, 0, 0, 1]", "[0, 0, 0, 0, 0]", "{max_range: .inf}")));
+  EXPECT_EQ(defaults.near, Camera{}.near);
+  EXPECT_TRUE(std::isinf(defaults.max_range));
+}
+
+TEST(CameraIo, MissingKeyIsRejected) {
+  IoFolder folder;
+  const auto path = folder.write("no_height.yaml", "image_width: 160\ncamera_matrix: {rows: 3, cols: 3, data: "
+                                                   "[140, 0, 79.5, 0, 140, 59.5, 0, 0, 1]}\n");
+  const auto error = expect_input_error([&] { load_camera(path); });
+  EXPECT_EQ(error.file(), path);
+  EXPECT_EQ(error.field(), "image_height");
+  EXPECT_EQ(error.value(), "missing");
+}
+
+TEST(CameraIo, WrongElementCountIsRejected) {
+  IoFolder folder;
+  const auto path = folder.write("eight.yaml", camera_text("160", "120", "[140, 0, 79.5, 0, 140, 59.5, 0, 0]"));
+  const auto error = expect_input_error([&] { load_camera(path); });
+  EXPECT_EQ(error.line(), 6);
+  EXPECT_EQ(error.field(), "camera_matrix.data");
+  EXPECT_EQ(error.value(), "8 elements");
+}
+
+TEST(CameraIo, NonPositiveFocalLengthIsRejected) {
+  IoFolder folder;
+  const auto zero = folder.write("fx0.yaml", camera_text("160", "120", "[0, 0, 79.5, 0, 140, 59.5, 0, 0, 1]"));
+  auto error = expect_input_error([&] { load_camera(zero); });
+  EXPECT_EQ(error.line(), 6);
+  EXPECT_EQ(error.field(), "camera_matrix.data[0] (fx)");
+  EXPECT_EQ(error.value(), "0");
+  const auto negative = folder.write("fy.yaml", camera_text("160", "120", "[140, 0, 79.5, 0, -5, 59.5, 0, 0, 1]"));
+  error = expect_input_error([&] { load_camera(negative); });
+  EXPECT_EQ(error.field(), "camera_matrix.data[4] (fy)");
+  EXPECT_EQ(error.value(), "-5");
+}
+
+TEST(CameraIo, ZeroImageIsRejected) {
+  IoFolder folder;
+  const auto path = folder.write("zero.yaml", camera_text("0"));
+  const auto error = expect_input_error([&] { load_camera(path); });
+  EXPECT_EQ(error.line(), 1);
+  EXPECT_EQ(error.field(), "image_width");
+  EXPECT_EQ(error.value(), "0");
+}
+
+TEST(CameraIo, HugeImageIsRejected) {
+  IoFolder folder;
+  const auto path = folder.write("huge.yaml", camera_text("160", "100000"));
+  const auto error = expect_input_error([&] { load_camera(path); });
+  EXPECT_EQ(error.line(), 2);
+  EXPECT_EQ(error.field(), "image_height");
+  const auto overflow = folder.write("overflow.yaml", camera_text("99999999999999"));
+  EXPECT_EQ(expect_input_error([&] { load_camera(overflow); }).field(), "image_width");
+}
+
+TEST(CameraIo, NonZeroDistortionIsRejected) {
+  IoFolder folder;
+  const auto path = folder.write("distorted.yaml", camera_text("160", "120", "[140, 0, 79.5, 0, 140, 59.5, 0, 0, 1]",
+                                                               "[0, -0.2, 0, 0, 0]"));
+  const auto error = expect_input_error([&] { load_camera(path); });
+  EXPECT_EQ(error.line(), 11);
+  EXPECT_EQ(error.field(), "distortion_coefficients.data[1]");
+  EXPECT_EQ(error.value(), "-0.2");
+}
+
+TEST(CameraIo, SkewAndBadRangesAreRejected) {
+  IoFolder folder;
+  const auto skew = folder.write("skew.yaml", camera_text("160", "120", "[140, 1, 79.5, 0, 140, 59.5, 0, 0, 1]"));
+  EXPECT_EQ(expect_input_error([&] { load_camera(skew); }).field(), "camera_matrix.data[1]");
+  const auto ranges = folder.write("ranges.yaml", camera_text("160", "120", "[140, 0, 79.5, 0, 140, 59.5, 0, 0, 1]",
+                                                              "[0, 0, 0, 0, 0]", "{min_range: 3, max_range: 2}"));
+  const auto error = expect_input_error([&] { load_camera(ranges); });
+  EXPECT_EQ(error.line(), 12);
+  EXPECT_EQ(error.field(), "vantage.max_range");
+  const auto typo = folder.write("typo.yaml", camera_text("160", "120", "[140, 0, 79.5, 0, 140, 59.5, 0, 0, 1]",
+                                                          "[0, 0, 0, 0, 0]", "{max_rnage: 2}"));
+  EXPECT_EQ(expect_input_error([&] { load_camera(typo); }).field(), "vantage.max_rnage");
+  const auto text = folder.write("text.yaml", camera_text("wide"));
+  EXPECT_EQ(expect_input_error([&] { load_camera(text); }).field(), "image_width");
+}
+
+// ----------------------------------------------------------------------------------------------------------
+// Images
+
+// 4 × 3: row 0 background, unknown, occupied, out of range; row 1 landmark 7, landmark 7, landmark 300,
+// background; row 2 occupied everywhere. Depths chosen to exercise the millimetre conversion.
+LabelImage sample_image() {
+  LabelImage image;
+  image.width = 4;
+  image.height = 3;
+  using P = PixelClass;
+  image.classes = {P::background, P::unknown,  P::occupied,   P::out_of_range, P::landmark, P::landmark,
+                   P::landmark,   P::background, P::occupied, P::occupied,    P::occupied, P::occupied};
+  image.landmark_ids = {0, 0, 0, 0, 7, 7, 300, 0, 0, 0, 0, 0};
+  const float inf = std::numeric_limits<float>::infinity();
+  image.depths = {inf, 1.234f, 2.0f, 10.5f, 0.5f, 0.5f, 65.535f, inf, 70.0f, 0.0002f, 3.0f, 3.0f};
+  image.ranges = image.depths;
+  return image;
+}
+
+TEST(ImageIo, RawLabelsRoundTrip) {
+  IoFolder folder;
+  const auto path = folder.file("labels.png");
+  write_raw_label_png(sample_image(), path);
+  const auto png = test::read_png(path);
+  ASSERT_TRUE(png.ok);
+  EXPECT_EQ(png.width, 4);
+  EXPECT_EQ(png.height, 3);
+  EXPECT_EQ(png.bit_depth, 8);
+  EXPECT_EQ(png.colour_type, PNG_COLOR_TYPE_RGB);
+  // R = the class code of engine/evaluator.h, G:B = the landmark id (300 = 1 × 256 + 44).
+  EXPECT_EQ(png.sample(1, 0, 0), 1u);  // unknown
+  EXPECT_EQ(png.sample(2, 0, 0), 2u);  // occupied
+  EXPECT_EQ(png.sample(3, 0, 0), 4u);  // out of range
+  EXPECT_EQ(png.sample(0, 1, 0), 3u);  // landmark 7
+  EXPECT_EQ(png.sample(0, 1, 1), 0u);
+  EXPECT_EQ(png.sample(0, 1, 2), 7u);
+  EXPECT_EQ(png.sample(2, 1, 1), 1u);  // landmark 300
+  EXPECT_EQ(png.sample(2, 1, 2), 44u);
+  EXPECT_EQ(png.sample(3, 1, 0), 0u);  // background
+}
+
+TEST(ImageIo, DepthInMillimetres) {
+  IoFolder folder;
+  const auto path = folder.file("depth.png");
+  EXPECT_EQ(write_depth_png(sample_image(), path), 2);  // 70 m and 0.2 mm do not fit
+  const auto png = test::read_png(path);
+  ASSERT_TRUE(png.ok);
+  EXPECT_EQ(png.width, 4);
+  EXPECT_EQ(png.height, 3);
+  EXPECT_EQ(png.bit_depth, 16);
+  EXPECT_EQ(png.colour_type, PNG_COLOR_TYPE_GRAY);
+  EXPECT_EQ(png.sample(0, 0, 0), 0u);      // background: no hit
+  EXPECT_EQ(png.sample(1, 0, 0), 1234u);   // 1.234 m
+  EXPECT_EQ(png.sample(3, 0, 0), 10500u);  // out of range is still a hit with a depth
+  EXPECT_EQ(png.sample(0, 1, 0), 500u);
+  EXPECT_EQ(png.sample(2, 1, 0), 65535u);  // 65.535 m, the deepest that fits
+  EXPECT_EQ(png.sample(0, 2, 0), 0u);      // 70 m: too deep, written as 0 and counted
+  EXPECT_EQ(png.sample(1, 2, 0), 0u);      // 0.2 mm would read as 1 mm or "no hit"
+  EXPECT_EQ(png.sample(2, 2, 0), 3000u);
+}
+
+TEST(ImageIo, FalseColourImageWithLegend) {
+  IoFolder folder;
+  const auto path = folder.file("view.png");
+  const LabelImage image = sample_image();
+  write_label_png(image, path);
+  const auto png = test::read_png(path);
+  ASSERT_TRUE(png.ok);
+  EXPECT_EQ(png.colour_type, PNG_COLOR_TYPE_RGB);
+  EXPECT_GT(png.height, image.height);  // the legend lies below the view
+  EXPECT_GE(png.width, image.width);
+  const auto colour = [&](int x, int y) {
+    return std::array<unsigned, 3>{png.sample(x, y, 0), png.sample(x, y, 1), png.sample(x, y, 2)};
+  };
+  // Same class, same colour; different classes or ids, different colours.
+  EXPECT_EQ(colour(0, 0), colour(3, 1));  // background
+  EXPECT_EQ(colour(2, 0), colour(0, 2));  // occupied
+  EXPECT_EQ(colour(0, 1), colour(1, 1));  // landmark 7
+  std::set<std::array<unsigned, 3>> distinct = {colour(0, 0), colour(1, 0), colour(2, 0), colour(3, 0),
+                                                colour(0, 1), colour(2, 1)};
+  EXPECT_EQ(distinct.size(), 6u);
+  // The legend shows a swatch of every class and id in the view, and has dark text on a light ground.
+  std::set<std::array<unsigned, 3>> legend_colours;
+  for (int y = image.height; y < png.height; ++y)
+    for (int x = 0; x < png.width; ++x) legend_colours.insert(colour(x, y));
+  for (const auto& seen : distinct) EXPECT_TRUE(legend_colours.contains(seen));
+  EXPECT_TRUE(legend_colours.contains({0, 0, 0}));
+  EXPECT_TRUE(legend_colours.contains({255, 255, 255}));
+}
+
+TEST(ImageIo, FailedWriteLeavesNoFile) {
+  IoFolder folder;
+  const auto missing_folder = folder.file("no_such_folder/view.png");
+  EXPECT_EQ(expect_input_error([&] { write_label_png(sample_image(), missing_folder); }).file(), missing_folder);
+  // Of several files written together, none appears when one fails.
+  const auto good = folder.file("good.png");
+  EXPECT_THROW(write_files_atomically({{good, "first"}, {missing_folder, "second"}}), InputError);
+  EXPECT_TRUE(folder.names().empty());
+  LabelImage mismatched = sample_image();
+  mismatched.depths.pop_back();
+  EXPECT_THROW(encode_depth_png(mismatched), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace vantage
