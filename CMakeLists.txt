@@ -45,6 +45,8 @@ file(GLOB VANTAGE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/
 add_executable(vantage ${VANTAGE_CLI_SOURCES})
 target_compile_options(vantage PRIVATE ${VANTAGE_WARNINGS})
 target_link_libraries(vantage PRIVATE vantage::engine CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+# Default inputs (the built-in search room) are found in the source tree.
+target_compile_definitions(vantage PRIVATE VANTAGE_ASSETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
 
 if(VANTAGE_BUILD_TESTS)
   enable_testing()

@@ -21,7 +21,7 @@ namespace vantage::cli {
 namespace {
 
 struct ScoreOptions {
-  std::string world, camera, poses, backend = "embree", out, bounds, range_weighting = "none";
+  std::string world, camera, poses, backend = "embree", out, bounds, range_weighting = "none", format;
   int threads = 0;
   std::uint32_t landmark_min_px = 1;
   bool no_volumetric = false;
@@ -44,6 +44,37 @@ std::string format_csv(const std::vector<ViewCounts>& results) {
             std::to_string(c.background_px) + "," + std::to_string(c.out_of_range_px) + "," +
             std::to_string(c.distinct_landmarks) + "," + std::to_string(c.unknown_voxels) + "," +
             quote_number(c.weighted_sum) + "\n";
+  }
+  return text;
+}
+
+// The CSV columns, aligned for a person at a terminal.
+std::string format_table(const std::vector<ViewCounts>& results) {
+  const std::string csv = format_csv(results);
+  std::vector<std::vector<std::string>> rows;
+  for (std::size_t start = 0; start < csv.size();) {
+    const std::size_t end = csv.find('\n', start);
+    std::vector<std::string> cells;
+    for (std::size_t a = start; a <= end;) {
+      const std::size_t b = std::min(csv.find(',', a), end);
+      cells.push_back(csv.substr(a, b - a));
+      a = b + 1;
+    }
+    rows.push_back(std::move(cells));
+    start = end + 1;
+  }
+  std::vector<std::size_t> widths(rows.front().size(), 0);
+  for (const auto& row : rows)
+    for (std::size_t c = 0; c < row.size(); ++c) widths[c] = std::max(widths[c], row[c].size());
+  std::string text;
+  for (const auto& row : rows) {
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      if (c) text += "  ";
+      // Numbers align right, the status column left.
+      const std::string pad(widths[c] - row[c].size(), ' ');
+      text += c == 1 ? row[c] + pad : pad + row[c];
+    }
+    text += "\n";
   }
   return text;
 }
@@ -73,9 +104,14 @@ std::string format_json(const std::vector<ViewCounts>& results, const Evaluator&
 
 void run_score(const ScoreOptions& options) {
   // Everything that can be checked without work is checked first, so that bad input fails fast.
-  const std::string out_format = options.out.empty() ? ".csv" : extension_of(options.out);
-  if (out_format != ".csv" && out_format != ".json")
+  std::string out_format = options.out.empty() ? ".csv" : extension_of(options.out);
+  if (!options.format.empty()) {
+    if (options.format != "csv" && options.format != "json" && options.format != "table")
+      throw InputError("--format", 0, "format", options.format, "one of: csv, json, table");
+    out_format = "." + options.format;
+  } else if (out_format != ".csv" && out_format != ".json") {
     throw InputError("--out", 0, "out", options.out, "an output file ending in .csv or .json");
+  }
   EvaluateOptions evaluate_options;
   try {
     evaluate_options.range_weighting = range_weighting_from_name(options.range_weighting);
@@ -121,7 +157,9 @@ void run_score(const ScoreOptions& options) {
   }
   if (show_progress) std::fputc('\n', stderr);
 
-  const std::string text = out_format == ".json" ? format_json(results, *evaluator) : format_csv(results);
+  const std::string text = out_format == ".json"    ? format_json(results, *evaluator)
+                           : out_format == ".table" ? format_table(results)
+                                                    : format_csv(results);
   if (options.out.empty()) {
     std::cout << text << std::flush;
   } else {
@@ -144,6 +182,8 @@ void add_score_command(CLI::App& app) {
   score->add_option("--landmark-min-px", options->landmark_min_px,
                     "Pixels a landmark id needs to count towards distinct_landmarks")
       ->capture_default_str();
+  score->add_option("--format", options->format,
+                    "Output format: csv, json or table (aligned columns); default from --out, else csv");
   score->add_flag("--no-volumetric", options->no_volumetric, "Skip unknown_voxels and weighted_sum");
   score->add_option("--range-weighting", options->range_weighting, "Range weighting: none or gaussian")
       ->capture_default_str();
