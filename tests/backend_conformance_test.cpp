@@ -77,6 +77,15 @@ TEST_P(Conformance, WallFillsTheViewAtItsDistance) {
     }
 }
 
+TEST_P(Conformance, ZeroNearPlaneCountsEverySurfaceAhead) {
+  World world({0, 0, 0}, 0.1, {40, 40, 40});
+  fill_metres(world, {3.0, 0, 0}, {3.1, 4, 4}, Cell::occupied());
+  Camera camera = small_camera(64, 48, 40.0);
+  camera.near = 0.0;
+  EXPECT_EQ(evaluate_one(world, camera, looking_along_x({1.05, 2.03, 2.04})).occupied_px,
+            std::uint64_t(camera.pixel_count()));
+}
+
 TEST_P(Conformance, CubeFacingTheCameraCoversTheRectangleItsCornersProject) {
   World world({0, 0, 0}, 0.1, {40, 40, 40});
   fill_metres(world, {2.0, 1.8, 1.8}, {2.4, 2.2, 2.2}, Cell::occupied());
