@@ -1,0 +1,483 @@
+// The Embree backend: the world's boundary faces, greedily merged into quads (engine/face_mesh.h), ray cast with
+// Embree 3 in packets of 16 rays (4×4 pixel tiles), a tile row's packets handed over as one coherent stream.
+//
+// It follows the reference's semantics exactly (see engine/view_counting.h): a pixel's surface is the first
+// free/non-free boundary at depth t in [near, far], in either orientation (no back-face culling, so a near plane
+// that cuts through solid sees the back faces). Embree finds the face in single precision; the depth is then
+// recomputed in double from the face's plane, so that range limits and near/far cut where the reference cuts.
+// Volumetric visibility asks a second scene, of the solid/non-solid boundaries, with rtcOccluded16.
+//
+// One Embree geometry per 32³-voxel chunk, with geometry id = chunk index, so a world change replaces only the
+// geometries of the chunks it touched before the scene is recommitted.
+#include "engine/backends/backends.h"
+#include "engine/error.h"
+#include "engine/face_mesh.h"
+#include "engine/view_counting.h"
+
+#include <embree3/rtcore.h>
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+
+namespace vantage {
+namespace {
+
+constexpr int kTile = 4;  // 4×4 pixels = one packet of 16 rays
+constexpr int kPacket = kTile * kTile;
+constexpr float kInfinityF = std::numeric_limits<float>::infinity();
+
+// Scene settings, measured (CPU time per 160×120 view, one thread) on a 6×4×1.5 m room at 5 cm with obstacles:
+// LOW build quality traverses these few, large quads ~15 % faster than MEDIUM or HIGH (the spatial splits of
+// HIGH do not pay off); DYNAMIC costs no traversal time and makes rebuilds after world changes cheaper. ROBUST
+// costs ~9 % but is needed: without it, rays through a quad's diagonal (common in symmetric views) slip through
+// the gap between its two triangles.
+const RTCSceneFlags kSceneFlags = RTCSceneFlags(int(RTC_SCENE_FLAG_DYNAMIC) | int(RTC_SCENE_FLAG_ROBUST));
+constexpr RTCBuildQuality kSceneQuality = RTC_BUILD_QUALITY_LOW;
+
+// Denormal floats slow Embree's traversal down by orders of magnitude on x86; every worker flushes them, and
+// restores the caller's mode afterwards so the setting does not leak into the rest of the program.
+class FlushDenormals {
+ public:
+  FlushDenormals() : saved_(_mm_getcsr()) {
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+  }
+  ~FlushDenormals() { _mm_setcsr(saved_); }
+  FlushDenormals(const FlushDenormals&) = delete;
+  FlushDenormals& operator=(const FlushDenormals&) = delete;
+
+ private:
+  unsigned saved_;
+};
+
+void check_device(RTCDevice device, const char* what) {
+  const RTCError error = rtcGetDeviceError(device);
+  if (error != RTC_ERROR_NONE)
+    throw std::runtime_error(std::string("Embree failed in ") + what + ": error code " + std::to_string(int(error)));
+}
+
+// What a ray needs to know about the face it hit, beyond Embree's single-precision t.
+struct FaceInfo {
+  double plane;  // world coordinate of the face's plane along `axis`
+  Cell cell;
+  std::uint8_t axis;
+};
+
+// One face set as an Embree scene: a quad geometry per chunk that has faces.
+class FaceScene {
+ public:
+  FaceScene(RTCDevice device, FaceSet set) : device_(device), mesh_(set), scene_(rtcNewScene(device)) {
+    check_device(device_, "rtcNewScene");
+    rtcSetSceneFlags(scene_, kSceneFlags);
+    rtcSetSceneBuildQuality(scene_, kSceneQuality);
+  }
+  ~FaceScene() { rtcReleaseScene(scene_); }
+  FaceScene(const FaceScene&) = delete;
+  FaceScene& operator=(const FaceScene&) = delete;
+
+  // Re-meshes the chunks changed since the last call and recommits the scene; cheap when nothing changed.
+  void update(const World& world) {
+    const bool first = !built_;
+    const std::vector<std::int64_t> stale = mesh_.update(world);
+    if (first) faces_.assign(std::size_t(mesh_.chunk_count()), {});
+    for (const std::int64_t chunk : stale) replace_chunk(world, chunk);
+    if (first || !stale.empty()) {
+      rtcCommitScene(scene_);
+      check_device(device_, "rtcCommitScene");
+    }
+    built_ = true;
+  }
+
+  RTCScene scene() const { return scene_; }
+  const FaceInfo& face(unsigned geometry, unsigned primitive) const { return faces_[geometry][primitive]; }
+  std::size_t quad_count() const { return mesh_.quad_count(); }
+  bool built() const { return built_; }
+
+ private:
+  void replace_chunk(const World& world, std::int64_t chunk) {
+    const unsigned id = unsigned(chunk);
+    std::vector<FaceInfo>& faces = faces_[std::size_t(chunk)];
+    if (!faces.empty()) rtcDetachGeometry(scene_, id);
+    faces.clear();
+    const std::vector<FaceQuad>& quads = mesh_.chunk_quads(chunk);
+    if (quads.empty()) return;
+
+    RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_QUAD);
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                                 RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                                 4 * quads.size()));
+    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0,
+                                                                   RTC_FORMAT_UINT4, 4 * sizeof(unsigned),
+                                                                   quads.size()));
+    check_device(device_, "rtcSetNewGeometryBuffer");
+    faces.reserve(quads.size());
+    for (std::size_t q = 0; q < quads.size(); ++q) {
+      for (int c = 0; c < 4; ++c) {
+        for (int axis = 0; axis < 3; ++axis) vertices[12 * q + 3 * c + axis] = float(quads[q].corners[c][axis]);
+        indices[4 * q + c] = unsigned(4 * q + c);
+      }
+      // The plane's coordinate computed as the mesher placed it, in double.
+      faces.push_back({world.origin()[quads[q].axis] + quads[q].plane * world.resolution(), quads[q].cell,
+                       std::uint8_t(quads[q].axis)});
+    }
+    rtcSetGeometryBuildQuality(geometry, kSceneQuality);
+    rtcCommitGeometry(geometry);
+    rtcAttachGeometryByID(scene_, geometry, id);
+    rtcReleaseGeometry(geometry);
+    check_device(device_, "rtcAttachGeometryByID");
+  }
+
+  RTCDevice device_;
+  FaceMesh mesh_;
+  RTCScene scene_;
+  bool built_ = false;
+  std::vector<std::vector<FaceInfo>> faces_;  // [geometry id = chunk][primitive id]
+};
+
+// The camera-frame parts of every pixel's ray, shared by all poses of a batch, laid out per packet lane so that
+// filling a packet vectorises: pixel (i0 + lane % 4, j0 + lane / 4) has direction (x, y, 1). |R·d| = |d| for a
+// rotation R, so the norms, and the depths at which a pixel's class can change, are per camera too.
+struct PixelRays {
+  explicit PixelRays(const Camera& camera)
+      : tile_columns((camera.width + kTile - 1) / kTile), tile_rows((camera.height + kTile - 1) / kTile),
+        lane_x(std::size_t(tile_columns) * kPacket), lane_y(std::size_t(tile_rows) * kPacket) {
+    for (int column = 0; column < tile_columns; ++column)
+      for (int lane = 0; lane < kPacket; ++lane)
+        lane_x[std::size_t(column * kPacket + lane)] =
+            float(camera.ray_direction(column * kTile + lane % kTile, 0).x());
+    for (int row = 0; row < tile_rows; ++row)
+      for (int lane = 0; lane < kPacket; ++lane)
+        lane_y[std::size_t(row * kPacket + lane)] = float(camera.ray_direction(0, row * kTile + lane / kTile).y());
+    // Embree's single-precision depth is good to ~1e-6 relative; a depth this far inside [near, far] and the
+    // recognition range gets the same class as the exact one, so its double-precision refinement can be skipped.
+    constexpr double kMargin = 1e-4;
+    for (int j = 0; j < camera.height; ++j)
+      for (int i = 0; i < camera.width; ++i) {
+        const double n = camera.ray_direction(i, j).norm();
+        norm.push_back(n);
+        safe_from.push_back(float(std::max(camera.near, camera.min_range / n) * (1 + kMargin) + kMargin));
+        safe_to.push_back(float(std::min(camera.far, camera.max_range / n) * (1 - kMargin)));
+      }
+  }
+  int tile_columns, tile_rows;
+  std::vector<float> lane_x, lane_y;
+  std::vector<double> norm;              // per pixel, row-major
+  std::vector<float> safe_from, safe_to;  // per pixel: depths strictly between them need no refinement
+};
+
+constexpr double kNoHit = std::numeric_limits<double>::infinity();
+
+class EmbreeEvaluator final : public Evaluator {
+ public:
+  EmbreeEvaluator(const World& world, int threads)
+      : world_(world), threads_(threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()))),
+        arena_(threads_) {
+    // No "threads=N" in the device config: Embree turns it into a process-wide tbb::global_control that caps every
+    // TBB user (the other backends included) while the device lives. The arena bounds our traversal, and Embree's
+    // BVH builds run inside it too (rtcCommitScene is called in arena_.execute).
+    device_ = rtcNewDevice(nullptr);
+    if (!device_)
+      throw std::runtime_error("Embree could not create a device (rtcNewDevice error " +
+                               std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+    visible_.emplace(device_, FaceSet::visible);
+    occluders_.emplace(device_, FaceSet::occluders);
+  }
+  ~EmbreeEvaluator() override {
+    visible_.reset();
+    occluders_.reset();
+    rtcReleaseDevice(device_);
+  }
+  EmbreeEvaluator(const EmbreeEvaluator&) = delete;
+  EmbreeEvaluator& operator=(const EmbreeEvaluator&) = delete;
+
+  std::string name() const override { return "embree"; }
+
+  std::string description() const override {
+    auto property = [&](RTCDeviceProperty p) { return std::to_string(rtcGetDeviceProperty(device_, p)); };
+    std::string text = "Embree " + property(RTC_DEVICE_PROPERTY_VERSION_MAJOR) + "." +
+                       property(RTC_DEVICE_PROPERTY_VERSION_MINOR) + "." +
+                       property(RTC_DEVICE_PROPERTY_VERSION_PATCH) + ", " + std::to_string(threads_) +
+                       " threads, 4x4-ray packets";
+    text += visible_->built() ? ", " + std::to_string(visible_->quad_count()) + " visible quads" : ", not built yet";
+    if (occluders_->built()) text += ", " + std::to_string(occluders_->quad_count()) + " occluder quads";
+    return text;
+  }
+
+  std::vector<ViewCounts> evaluate(const Camera& camera, std::span<const Pose> poses,
+                                   const EvaluateOptions& options) override {
+    camera.validate();
+    std::vector<ViewCounts> results(poses.size());
+    arena_.execute([&] {
+      sync(options.volumetric);
+      for (std::size_t p = 0; p < poses.size(); ++p) results[p].status = classify_pose(world_, poses[p]);
+
+      // Work items are (pose, tile row) so that one pose alone still spreads over every thread.
+      const int tile_rows = (camera.height + kTile - 1) / kTile;
+      const PixelRays rays(camera);
+      std::vector<PixelTally> tallies(poses.size() * std::size_t(tile_rows));
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tallies.size()), [&](const auto& range) {
+        FlushDenormals flush;
+        for (std::size_t item = range.begin(); item != range.end(); ++item) {
+          const std::size_t p = item / std::size_t(tile_rows);
+          if (results[p].status != PoseStatus::ok) continue;
+          PixelTally& tally = tallies[item];
+          trace_tile_row(camera, rays, poses[p], int(item % std::size_t(tile_rows)), false,
+                         [&](int, int, PixelClass pixel_class, std::uint16_t landmark_id, double, double) {
+                           tally.add(pixel_class, landmark_id);
+                         });
+        }
+      });
+
+      tbb::parallel_for(std::size_t(0), poses.size(), [&](std::size_t p) {
+        ViewCounts& counts = results[p];
+        if (counts.status != PoseStatus::ok) return;
+        PixelTally total;
+        for (int row = 0; row < tile_rows; ++row) total.merge(tallies[p * std::size_t(tile_rows) + std::size_t(row)]);
+        total.finish(options, counts);
+        if (options.volumetric) {
+          FlushDenormals flush;
+          const Eigen::Vector3d eye = poses[p].translation();
+          count_volumetric(world_, camera, poses[p], options,
+                           [&](std::span<const VolumetricCandidate> candidates, std::span<std::uint8_t> visible) {
+                             test_visibility(eye, candidates, visible);
+                           },
+                           counts);
+        }
+      });
+    });
+    return results;
+  }
+
+  LabelImage render(const Camera& camera, const Pose& pose) override {
+    camera.validate();
+    const PoseStatus status = classify_pose(world_, pose);
+    if (status != PoseStatus::ok) throw InputError("", 0, "pose", to_string(status), "a pose in a free voxel");
+    LabelImage image;
+    image.width = camera.width;
+    image.height = camera.height;
+    const std::size_t n = std::size_t(camera.pixel_count());
+    image.classes.assign(n, PixelClass::background);
+    image.landmark_ids.assign(n, 0);
+    image.ranges.assign(n, kInfinityF);
+    image.depths.assign(n, kInfinityF);
+    arena_.execute([&] {
+      sync(false);
+      const int tile_rows = (camera.height + kTile - 1) / kTile;
+      const PixelRays rays(camera);
+      tbb::parallel_for(0, tile_rows, [&](int row) {
+        FlushDenormals flush;
+        trace_tile_row(camera, rays, pose, row, true,
+                       [&](int i, int j, PixelClass pixel_class, std::uint16_t landmark_id, double t,
+                           double direction_norm) {
+          const std::size_t k = std::size_t(j) * std::size_t(camera.width) + std::size_t(i);
+          image.classes[k] = pixel_class;
+          if (t == kNoHit) return;
+          image.depths[k] = float(t);
+          image.ranges[k] = float(t * direction_norm);
+          image.landmark_ids[k] = landmark_id;
+        });
+      });
+    });
+    return image;
+  }
+
+ private:
+  // Brings the scenes up to the world's version; the occluder scene only once volumetric counts are asked for.
+  void sync(bool need_occluders) {
+    visible_->update(world_);
+    if (need_occluders) occluders_->update(world_);
+  }
+
+  // Casts the packets of one row of 4×4 tiles and reports each pixel's class, landmark id, depth t (kNoHit for
+  // background) and |direction|.
+  // exact_depth: refine every depth in double precision (for images), not only those near a class boundary.
+  template <typename Report>
+  void trace_tile_row(const Camera& camera, const PixelRays& rays, const Pose& pose, int tile_row, bool exact_depth,
+                      const Report& report) const {
+    const Eigen::Vector3d eye = pose.translation();
+    const Eigen::Matrix3d& r = pose.linear();
+    // Embree cuts in single precision; a margin keeps faces that double precision puts inside [near, far], and
+    // resolve() drops those it puts outside. tnear stays >= 0: Embree deactivates rays with tnear < 0.
+    const float t_near = float(std::max(0.0, camera.near - 1e-4 * std::max(1.0, camera.near)));
+    const float t_far = float(camera.far + 1e-4 * std::max(1.0, camera.far));
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+
+    const float rf[3][3] = {{float(r(0, 0)), float(r(0, 1)), float(r(0, 2))},
+                            {float(r(1, 0)), float(r(1, 1)), float(r(1, 2))},
+                            {float(r(2, 0)), float(r(2, 1)), float(r(2, 2))}};
+    const float* y = &rays.lane_y[std::size_t(tile_row) * kPacket];
+    const int j0 = tile_row * kTile;
+    // One stream of packets per tile row: Embree traverses a coherent stream faster than packet by packet.
+    thread_local std::vector<RTCRayHit16> packets;
+    packets.resize(std::size_t(rays.tile_columns));
+    for (int column = 0; column < rays.tile_columns; ++column) {
+      const int i0 = column * kTile;
+      const float* x = &rays.lane_x[std::size_t(column) * kPacket];
+      RTCRayHit16& packet = packets[std::size_t(column)];
+      // One simple loop per field, so that the compiler vectorises them.
+      for (int lane = 0; lane < kPacket; ++lane)
+        packet.ray.dir_x[lane] = rf[0][0] * x[lane] + rf[0][1] * y[lane] + rf[0][2];
+      for (int lane = 0; lane < kPacket; ++lane)
+        packet.ray.dir_y[lane] = rf[1][0] * x[lane] + rf[1][1] * y[lane] + rf[1][2];
+      for (int lane = 0; lane < kPacket; ++lane)
+        packet.ray.dir_z[lane] = rf[2][0] * x[lane] + rf[2][1] * y[lane] + rf[2][2];
+      std::fill_n(packet.ray.org_x, kPacket, float(eye.x()));
+      std::fill_n(packet.ray.org_y, kPacket, float(eye.y()));
+      std::fill_n(packet.ray.org_z, kPacket, float(eye.z()));
+      std::fill_n(packet.ray.tnear, kPacket, t_near);
+      std::fill_n(packet.ray.tfar, kPacket, t_far);
+      std::fill_n(packet.ray.time, kPacket, 0.0f);
+      std::fill_n(packet.ray.mask, kPacket, ~0u);
+      std::fill_n(packet.ray.flags, kPacket, 0u);
+      std::fill_n(packet.hit.geomID, kPacket, RTC_INVALID_GEOMETRY_ID);
+      std::fill_n(packet.hit.instID[0], kPacket, RTC_INVALID_GEOMETRY_ID);
+      for (int lane = 0; lane < kPacket; ++lane) {
+        if (i0 + lane % kTile < camera.width && j0 + lane / kTile < camera.height) continue;
+        packet.ray.tnear[lane] = kInfinityF;  // how a stream marks a ray beyond the image border inactive
+        packet.ray.tfar[lane] = -kInfinityF;
+      }
+    }
+    rtcIntersectNM(visible_->scene(), &context, reinterpret_cast<RTCRayHitN*>(packets.data()), kPacket,
+                   unsigned(rays.tile_columns), sizeof(RTCRayHit16));
+    for (int column = 0; column < rays.tile_columns; ++column) {
+      const int i0 = column * kTile;
+      RTCRayHit16& packet = packets[std::size_t(column)];
+      for (int lane = 0; lane < kPacket; ++lane) {
+        const int i = i0 + lane % kTile, j = j0 + lane / kTile;
+        if (i >= camera.width || j >= camera.height) continue;
+        const double norm = rays.norm[std::size_t(j) * std::size_t(camera.width) + std::size_t(i)];
+        if (packet.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) {
+          report(i, j, PixelClass::background, std::uint16_t(0), kNoHit, norm);
+          continue;
+        }
+        Cell cell;
+        const std::size_t k = std::size_t(j) * std::size_t(camera.width) + std::size_t(i);
+        double t = packet.ray.tfar[lane];
+        if (exact_depth || !(packet.ray.tfar[lane] > rays.safe_from[k] && packet.ray.tfar[lane] < rays.safe_to[k])) {
+          t = resolve(eye, r * camera.ray_direction(i, j), camera, packet.ray.tfar[lane], packet.hit.geomID[lane],
+                      packet.hit.primID[lane], cell);
+        } else {
+          cell = visible_->face(packet.hit.geomID[lane], packet.hit.primID[lane]).cell;
+        }
+        const PixelClass pixel_class = classify_pixel(camera, t != kNoHit, t, norm, cell);
+        report(i, j, pixel_class, pixel_class == PixelClass::landmark ? cell.landmark_id : std::uint16_t(0), t, norm);
+      }
+    }
+  }
+
+  // The depth of the hit in double precision, from the face's plane (kNoHit for background); sets `cell`. A face
+  // just before near (in double) passes the ray on to the next face, one beyond far makes it background.
+  double resolve(const Eigen::Vector3d& eye, const Eigen::Vector3d& direction, const Camera& camera, float t_hit,
+                 unsigned geometry, unsigned primitive, Cell& cell) const {
+    for (int attempt = 0; attempt < 64; ++attempt) {
+      const FaceInfo& face = visible_->face(geometry, primitive);
+      const double d = direction[face.axis];
+      const double t = d != 0.0 ? (face.plane - eye[face.axis]) / d : double(t_hit);
+      if (t > camera.far) return kNoHit;
+      if (t >= camera.near) {
+        cell = face.cell;
+        return t;
+      }
+      RTCRayHit ray;
+      ray.ray.org_x = float(eye.x());
+      ray.ray.org_y = float(eye.y());
+      ray.ray.org_z = float(eye.z());
+      ray.ray.dir_x = float(direction.x());
+      ray.ray.dir_y = float(direction.y());
+      ray.ray.dir_z = float(direction.z());
+      ray.ray.tnear = std::nextafter(t_hit, kInfinityF);
+      ray.ray.tfar = float(camera.far + 1e-4 * std::max(1.0, camera.far));
+      ray.ray.time = 0.0f;
+      ray.ray.mask = ~0u;
+      ray.ray.id = 0;
+      ray.ray.flags = 0;
+      ray.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      ray.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      rtcIntersect1(visible_->scene(), &context, &ray);
+      if (ray.hit.geomID == RTC_INVALID_GEOMETRY_ID) return kNoHit;
+      t_hit = ray.ray.tfar;
+      geometry = ray.hit.geomID;
+      primitive = ray.hit.primID;
+    }
+    return kNoHit;  // 64 faces within a hair of the near plane: a degenerate world; treat the ray as unblocked
+  }
+
+  // A candidate is visible when the segment from the eye to its centre crosses no solid/non-solid boundary before
+  // it enters the candidate's own voxel (so a solid candidate does not hide itself).
+  void test_visibility(const Eigen::Vector3d& eye, std::span<const VolumetricCandidate> candidates,
+                       std::span<std::uint8_t> visible) const {
+    const double res = world_.resolution();
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    for (std::size_t first = 0; first < candidates.size(); first += kPacket) {
+      RTCRay16 packet;
+      alignas(64) int valid[kPacket];  // Embree requires the mask aligned like the packet
+      for (int lane = 0; lane < kPacket; ++lane) {
+        const std::size_t c = first + std::size_t(lane);
+        valid[lane] = 0;
+        packet.tnear[lane] = 0.0f;
+        packet.tfar[lane] = 0.0f;
+        packet.org_x[lane] = packet.org_y[lane] = packet.org_z[lane] = 0.0f;
+        packet.dir_x[lane] = packet.dir_y[lane] = 0.0f;
+        packet.dir_z[lane] = 1.0f;
+        packet.time[lane] = 0.0f;
+        packet.mask[lane] = ~0u;
+        packet.id[lane] = unsigned(lane);
+        packet.flags[lane] = 0;
+        if (c >= candidates.size()) continue;
+        const Eigen::Vector3d segment = candidates[c].centre - eye;
+        // Ray/box entry into the candidate voxel, the segment running t = 0 (eye) to 1 (centre).
+        const Eigen::Vector3d box_lo = world_.origin() + candidates[c].voxel.cast<double>() * res;
+        double entry = -std::numeric_limits<double>::infinity();
+        for (int axis = 0; axis < 3; ++axis) {
+          if (segment[axis] == 0.0) continue;
+          const double t0 = (box_lo[axis] - eye[axis]) / segment[axis];
+          const double t1 = (box_lo[axis] + res - eye[axis]) / segment[axis];
+          entry = std::max(entry, std::min(t0, t1));
+        }
+        // A thousandth of a voxel short of the entry face: well above single-precision noise, well below a voxel.
+        const double t_far = entry - 1e-3 * res / segment.norm();
+        visible[c] = 1;
+        if (!(t_far > 0.0)) continue;  // the eye is in (or at) the candidate's voxel: nothing lies between
+        valid[lane] = -1;
+        packet.org_x[lane] = float(eye.x());
+        packet.org_y[lane] = float(eye.y());
+        packet.org_z[lane] = float(eye.z());
+        packet.dir_x[lane] = float(segment.x());
+        packet.dir_y[lane] = float(segment.y());
+        packet.dir_z[lane] = float(segment.z());
+        packet.tfar[lane] = float(t_far);
+      }
+      rtcOccluded16(valid, occluders_->scene(), &context, &packet);
+      for (int lane = 0; lane < kPacket; ++lane)
+        if (valid[lane] && packet.tfar[lane] == -kInfinityF) visible[first + std::size_t(lane)] = 0;
+    }
+  }
+
+  const World& world_;
+  int threads_;
+  tbb::task_arena arena_;
+  RTCDevice device_ = nullptr;
+  std::optional<FaceScene> visible_, occluders_;
+};
+
+}  // namespace
+
+std::unique_ptr<Evaluator> make_embree_evaluator(const World& world, int threads) {
+  return std::make_unique<EmbreeEvaluator>(world, threads);
+}
+
+}  // namespace vantage
