@@ -129,6 +129,34 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
   const bool weighted = world.has_weights();
   const double u_min = -0.5, u_max = camera.width - 0.5, v_min = -0.5, v_max = camera.height - 0.5;
 
+  // The frustum box is several times larger than the frustum: skip bricks whose voxel centres all lie beyond
+  // one side of it (the four planes through the optical centre and the image edges, near, far) or all outside
+  // the recognition range. Conservative: every candidate still passes the exact per-voxel test below.
+  const Eigen::Vector3d side_normals[4] = {{camera.fx, 0, camera.cx - u_min}, {-camera.fx, 0, u_max - camera.cx},
+                                           {0, camera.fy, camera.cy - v_min}, {0, -camera.fy, v_max - camera.cy}};
+  auto may_hold_candidates = [&](const Eigen::Vector3d& lo_centre, const Eigen::Vector3d& hi_centre) {
+    Eigen::Vector3d corners[8];
+    for (int c = 0; c < 8; ++c)
+      corners[c] = camera_R_world * (Eigen::Vector3d(c & 1 ? hi_centre.x() : lo_centre.x(),
+                                                     c & 2 ? hi_centre.y() : lo_centre.y(),
+                                                     c & 4 ? hi_centre.z() : lo_centre.z()) - eye);
+    auto all_outside = [&](auto&& outside) {
+      for (const auto& corner : corners)
+        if (!outside(corner)) return false;
+      return true;
+    };
+    for (const auto& normal : side_normals)
+      if (all_outside([&](const Eigen::Vector3d& p) { return normal.dot(p) < 0; })) return false;
+    if (all_outside([&](const Eigen::Vector3d& p) { return p.z() < camera.near; })) return false;
+    if (all_outside([&](const Eigen::Vector3d& p) { return p.z() > camera.far; })) return false;
+    // Distances from the optical centre to the brick's box of centres: nearest point and farthest corner.
+    const Eigen::Vector3d nearest = eye.cwiseMax(lo_centre).cwiseMin(hi_centre);
+    if ((nearest - eye).norm() > camera.max_range) return false;
+    double farthest = 0.0;
+    for (const auto& corner : corners) farthest = std::max(farthest, corner.norm());
+    return farthest >= camera.min_range;
+  };
+
   std::vector<VolumetricCandidate> batch;
   std::vector<std::uint8_t> visible;
   constexpr std::size_t kBatch = 4096;
@@ -159,6 +187,7 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
         const Eigen::Vector3i first = (Eigen::Vector3i(bx, by, bz) * kBrickEdge).cwiseMax(lo);
         const Eigen::Vector3i last = (Eigen::Vector3i(bx, by, bz) * kBrickEdge +
                                       Eigen::Vector3i::Constant(kBrickEdge - 1)).cwiseMin(hi);
+        if (!may_hold_candidates(world.centre(first), world.centre(last))) continue;
         for (int z = first.z(); z <= last.z(); ++z)
           for (int y = first.y(); y <= last.y(); ++y)
             for (int x = first.x(); x <= last.x(); ++x) {
