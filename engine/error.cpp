@@ -6,13 +6,33 @@
 namespace vantage {
 
 namespace {
+// Values can come from binary or hostile files: show control and non-ASCII bytes as \xNN so that a message
+// stays one printable line, and cut very long values.
+std::string printable(const std::string& value) {
+  constexpr std::size_t kMaxShown = 80;
+  static const char* kHex = "0123456789abcdef";
+  std::string shown;
+  for (std::size_t i = 0; i < value.size() && i < kMaxShown; ++i) {
+    const auto byte = static_cast<unsigned char>(value[i]);
+    if (byte >= 0x20 && byte < 0x7f) {
+      shown += char(byte);
+    } else {
+      shown += "\\x";
+      shown += kHex[byte >> 4];
+      shown += kHex[byte & 15];
+    }
+  }
+  if (value.size() > kMaxShown) shown += "...";
+  return shown;
+}
+
 std::string format_message(const std::string& file, int line, const std::string& field,
                            const std::string& value, const std::string& expected) {
   std::string where = file.empty() ? std::string("<input>") : file;
   if (line > 0) where += ":" + std::to_string(line);
   std::string message = where + ": ";
   if (!field.empty()) message += "field '" + field + "' ";
-  message += "value '" + value + "': expected " + expected;
+  message += "value '" + printable(value) + "': expected " + expected;
   return message;
 }
 }  // namespace

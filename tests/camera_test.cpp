@@ -75,3 +75,15 @@ TEST(Camera, ValidateNamesTheFieldOutOfItsDomain) {
 
 }  // namespace
 }  // namespace vantage
+
+namespace vantage {
+namespace {
+
+TEST(InputErrorMessage, ShowsBinaryBytesEscapedOnOneLine) {
+  const InputError error("map.bt", 1, "header", std::string("ab\n\x01\xff", 5), "a header line");
+  EXPECT_EQ(std::string(error.what()), "map.bt:1: field 'header' value 'ab\\x0a\\x01\\xff': expected a header line");
+  EXPECT_EQ(error.value(), std::string("ab\n\x01\xff", 5));  // the raw value stays available to callers
+}
+
+}  // namespace
+}  // namespace vantage
