@@ -3,8 +3,6 @@
 #include "engine/error.h"
 #include "engine/world_io.h"
 
-#include <algorithm>
-#include <cctype>
 #include <optional>
 
 namespace vantage::cli {
@@ -22,16 +20,6 @@ std::unique_ptr<Evaluator> make_backend(const std::string& name, const World& wo
     if (!error.file().empty()) throw;
     throw InputError("--" + error.field(), 0, error.field(), error.value(), error.expected());
   }
-}
-
-std::string extension_of(const std::string& path) {
-  const auto slash = path.rfind('/');
-  const auto dot = path.rfind('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string extension = path.substr(dot);
-  std::transform(extension.begin(), extension.end(), extension.begin(),
-                 [](unsigned char c) { return char(std::tolower(c)); });
-  return extension;
 }
 
 }  // namespace vantage::cli

@@ -14,7 +14,4 @@ World load_world_option(const std::string& world_path, const std::string& bounds
 // make_evaluator, with its errors attributed to the --backend / --threads options.
 std::unique_ptr<Evaluator> make_backend(const std::string& name, const World& world, int threads);
 
-// The lower-case extension of a path including the dot ("" when it has none).
-std::string extension_of(const std::string& path);
-
 }  // namespace vantage::cli

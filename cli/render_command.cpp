@@ -4,6 +4,7 @@
 
 #include "engine/camera_io.h"
 #include "engine/error.h"
+#include "engine/world_io.h"
 #include "engine/image_io.h"
 #include "engine/output_file.h"
 #include "engine/pose_io.h"
@@ -22,7 +23,7 @@ struct RenderOptions {
 };
 
 void require_png(const std::string& path, const std::string& option) {
-  if (!path.empty() && extension_of(path) != ".png")
+  if (!path.empty() && lower_case_extension(path) != ".png")
     throw InputError(option, 0, option.substr(2), path, "a file name ending in .png");
 }
 

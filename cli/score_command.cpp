@@ -4,6 +4,7 @@
 
 #include "engine/camera_io.h"
 #include "engine/error.h"
+#include "engine/world_io.h"
 #include "engine/output_file.h"
 #include "engine/pose_io.h"
 
@@ -104,7 +105,7 @@ std::string format_json(const std::vector<ViewCounts>& results, const Evaluator&
 
 void run_score(const ScoreOptions& options) {
   // Everything that can be checked without work is checked first, so that bad input fails fast.
-  std::string out_format = options.out.empty() ? ".csv" : extension_of(options.out);
+  std::string out_format = options.out.empty() ? ".csv" : lower_case_extension(options.out);
   if (!options.format.empty()) {
     if (options.format != "csv" && options.format != "json" && options.format != "table")
       throw InputError("--format", 0, "format", options.format, "one of: csv, json, table");

@@ -157,6 +157,28 @@ struct PendingNode {
   int children_with_records;
 };
 
+// Reads the root record and then, depth first, the records of every child that has one. read_record(depth) reads
+// the record at the current offset and pushes it onto `stack`.
+template <typename ReadRecord>
+void walk_depth_first(std::vector<PendingNode>& stack, ReadRecord& read_record) {
+  read_record(0);
+  while (!stack.empty()) {
+    PendingNode& top = stack.back();
+    if (top.children_with_records == 0) {
+      stack.pop_back();
+      continue;
+    }
+    --top.children_with_records;
+    read_record(top.depth + 1);  // invalidates `top`
+  }
+}
+
+void expect_end_of_body(const std::string& path, const std::string& bytes, std::size_t offset) {
+  if (offset != bytes.size())
+    throw InputError(path, 0, "body", "trailing bytes from " + at_byte(offset),
+                     "the file to end after the last node record");
+}
+
 // .bt body (OccupancyOcTreeBase::readBinaryNode): per inner node two bytes, children 0-3 then 4-7, child i in
 // bits 2i (low) and 2i+1: 0 = no child, 1 = free leaf, 2 = occupied leaf, 3 = inner node whose record follows
 // (depth first, in child order). Returns the number of nodes.
@@ -188,19 +210,8 @@ std::uint64_t walk_binary_body(const std::string& path, const std::string& bytes
     offset += 2;
     stack.push_back({depth, inner});
   };
-  read_record(0);
-  while (!stack.empty()) {
-    PendingNode& top = stack.back();
-    if (top.children_with_records == 0) {
-      stack.pop_back();
-      continue;
-    }
-    --top.children_with_records;
-    read_record(top.depth + 1);  // invalidates `top`
-  }
-  if (offset != bytes.size())
-    throw InputError(path, 0, "body", "trailing bytes from " + at_byte(offset),
-                     "the file to end after the last node record");
+  walk_depth_first(stack, read_record);
+  expect_end_of_body(path, bytes, offset);
   return nodes;
 }
 
@@ -226,19 +237,8 @@ std::uint64_t walk_full_body(const std::string& path, const std::string& bytes, 
     offset += kRecordBytes;
     stack.push_back({depth, std::popcount(children)});
   };
-  read_record(0);
-  while (!stack.empty()) {
-    PendingNode& top = stack.back();
-    if (top.children_with_records == 0) {
-      stack.pop_back();
-      continue;
-    }
-    --top.children_with_records;
-    read_record(top.depth + 1);  // invalidates `top`
-  }
-  if (offset != bytes.size())
-    throw InputError(path, 0, "body", "trailing bytes from " + at_byte(offset),
-                     "the file to end after the last node record");
+  walk_depth_first(stack, read_record);
+  expect_end_of_body(path, bytes, offset);
   return nodes;
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace vantage {
 
@@ -71,6 +72,22 @@ PixelClass classify_pixel(const Camera& camera, bool hit, double t, double direc
     case Label::free: break;
   }
   return PixelClass::background;  // a free "hit" cannot happen: backends only report free/non-free boundaries
+}
+
+LabelImage background_image(const World& world, const Camera& camera, const Pose& pose) {
+  camera.validate();
+  const PoseStatus status = classify_pose(world, pose);
+  if (status != PoseStatus::ok) throw InputError("", 0, "pose", to_string(status), "a pose in a free voxel");
+  LabelImage image;
+  image.width = camera.width;
+  image.height = camera.height;
+  const std::size_t n = std::size_t(camera.pixel_count());
+  constexpr float kInfinity = std::numeric_limits<float>::infinity();
+  image.classes.assign(n, PixelClass::background);
+  image.landmark_ids.assign(n, 0);
+  image.ranges.assign(n, kInfinity);
+  image.depths.assign(n, kInfinity);
+  return image;
 }
 
 void PixelTally::merge(const PixelTally& other) {

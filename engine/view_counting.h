@@ -17,6 +17,10 @@ PoseStatus classify_pose(const World& world, const Pose& pose);
 // `hit == false` when the ray leaves the world or passes far first.
 PixelClass classify_pixel(const Camera& camera, bool hit, double t, double direction_norm, Cell cell);
 
+// The image render() fills: every pixel background, with no id and infinite range and depth, after checking that
+// the pose can see (InputError naming the status otherwise).
+LabelImage background_image(const World& world, const Camera& camera, const Pose& pose);
+
 // Adds up pixel classes for one view.
 class PixelTally {
  public:

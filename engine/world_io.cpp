@@ -10,19 +10,7 @@
 
 namespace vantage {
 
-namespace {
 
-std::string lower_case_extension(const std::string& path) {
-  const auto slash = path.rfind('/');
-  const auto dot = path.rfind('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string extension = path.substr(dot);
-  std::transform(extension.begin(), extension.end(), extension.begin(),
-                 [](unsigned char c) { return char(std::tolower(c)); });
-  return extension;
-}
-
-}  // namespace
 
 World load_world(const std::string& path, const std::optional<Eigen::AlignedBox3d>& bounds) {
   const std::string extension = lower_case_extension(path);
@@ -59,6 +47,16 @@ Eigen::AlignedBox3d parse_bounds(std::string_view text, const std::string& sourc
                        std::string("a value greater than ") + kNames[axis] + " = " + quote_number(values[axis]));
   return Eigen::AlignedBox3d(Eigen::Vector3d(values[0], values[1], values[2]),
                              Eigen::Vector3d(values[3], values[4], values[5]));
+}
+
+std::string lower_case_extension(const std::string& path) {
+  const auto slash = path.rfind('/');
+  const auto dot = path.rfind('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string extension = path.substr(dot);
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
+  return extension;
 }
 
 }  // namespace vantage

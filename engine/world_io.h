@@ -18,4 +18,7 @@ World load_world(const std::string& path, const std::optional<Eigen::AlignedBox3
 // text in errors (e.g. "--bounds").
 Eigen::AlignedBox3d parse_bounds(std::string_view text, const std::string& source = "--bounds");
 
+// The lower-case extension of a path including the dot ("" when the file name has none).
+std::string lower_case_extension(const std::string& path);
+
 }  // namespace vantage

@@ -397,7 +397,7 @@ TEST_P(Conformance, LargeMostlyUniformWorldLoadsSparselyAndEvaluates) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::ValuesIn(backend_names()),
-                         [](const auto& info) { return info.param; });
+                         [](const auto& test_param) { return test_param.param; });
 
 }  // namespace
 }  // namespace vantage

@@ -99,7 +99,7 @@ TEST_P(OctomapCastRayAgreement, PixelLabelsMatchLiboctomapCastRay) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, OctomapCastRayAgreement, ::testing::ValuesIn(backend_names()),
-                         [](const auto& info) { return info.param; });
+                         [](const auto& test_param) { return test_param.param; });
 
 }  // namespace
 }  // namespace vantage

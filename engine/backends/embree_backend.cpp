@@ -258,17 +258,7 @@ class EmbreeEvaluator final : public Evaluator {
   }
 
   LabelImage render(const Camera& camera, const Pose& pose) override {
-    camera.validate();
-    const PoseStatus status = classify_pose(world_, pose);
-    if (status != PoseStatus::ok) throw InputError("", 0, "pose", to_string(status), "a pose in a free voxel");
-    LabelImage image;
-    image.width = camera.width;
-    image.height = camera.height;
-    const std::size_t n = std::size_t(camera.pixel_count());
-    image.classes.assign(n, PixelClass::background);
-    image.landmark_ids.assign(n, 0);
-    image.ranges.assign(n, kInfinityF);
-    image.depths.assign(n, kInfinityF);
+    LabelImage image = background_image(world_, camera, pose);
     arena_.execute([&] {
       sync(false);
       const int tile_rows = (camera.height + kTile - 1) / kTile;

@@ -121,17 +121,7 @@ class ReferenceEvaluator final : public Evaluator {
   }
 
   LabelImage render(const Camera& camera, const Pose& pose) override {
-    camera.validate();
-    const PoseStatus status = classify_pose(world_, pose);
-    if (status != PoseStatus::ok) throw InputError("", 0, "pose", to_string(status), "a pose in a free voxel");
-    LabelImage image;
-    image.width = camera.width;
-    image.height = camera.height;
-    const std::size_t n = std::size_t(camera.pixel_count());
-    image.classes.resize(n);
-    image.landmark_ids.assign(n, 0);
-    image.ranges.assign(n, std::numeric_limits<float>::infinity());
-    image.depths.assign(n, std::numeric_limits<float>::infinity());
+    LabelImage image = background_image(world_, camera, pose);
     for (int j = 0; j < camera.height; ++j)
       for (int i = 0; i < camera.width; ++i) {
         const std::size_t k = std::size_t(j) * camera.width + i;
