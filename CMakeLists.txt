@@ -40,11 +40,46 @@ target_link_libraries(vantage_engine
   PRIVATE embree ${OCTOMAP_LIBRARIES} assimp::assimp yaml-cpp nlohmann_json::nlohmann_json
           TBB::tbb PNG::PNG Threads::Threads)
 
+# --- EGL/OpenGL backend (issue 3): GL libraries and shaders embedded at build time ---
+# (section owned by the EGL backend; keep edits inside it)
+# --- end of EGL/OpenGL section ---
+
+# --- robots: robot and stereo-head descriptions, head kinematics, stereo sources, map updates ---
+file(GLOB VANTAGE_ROBOTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/robots/*.cpp)
+if(VANTAGE_ROBOTS_SOURCES)
+  add_library(vantage_robots ${VANTAGE_ROBOTS_SOURCES})
+else()
+  add_library(vantage_robots INTERFACE)
+endif()
+add_library(vantage::robots ALIAS vantage_robots)
+if(VANTAGE_ROBOTS_SOURCES)
+  target_compile_options(vantage_robots PRIVATE ${VANTAGE_WARNINGS})
+  target_link_libraries(vantage_robots PUBLIC vantage::engine PRIVATE yaml-cpp TBB::tbb)
+else()
+  target_link_libraries(vantage_robots INTERFACE vantage::engine)
+endif()
+
+# --- planners: one folder each (visibility_map, nbv_modelling, mpc_exploration, active_classification) ---
+file(GLOB VANTAGE_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/planners/*/*.cpp)
+if(VANTAGE_PLANNER_SOURCES)
+  add_library(vantage_planners ${VANTAGE_PLANNER_SOURCES})
+else()
+  add_library(vantage_planners INTERFACE)
+endif()
+add_library(vantage::planners ALIAS vantage_planners)
+if(VANTAGE_PLANNER_SOURCES)
+  target_compile_options(vantage_planners PRIVATE ${VANTAGE_WARNINGS})
+  target_link_libraries(vantage_planners PUBLIC vantage::robots PRIVATE yaml-cpp TBB::tbb PNG::PNG)
+  target_include_directories(vantage_planners SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+else()
+  target_link_libraries(vantage_planners INTERFACE vantage::robots)
+endif()
+
 # --- the vantage command ---
 file(GLOB VANTAGE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(vantage ${VANTAGE_CLI_SOURCES})
 target_compile_options(vantage PRIVATE ${VANTAGE_WARNINGS})
-target_link_libraries(vantage PRIVATE vantage::engine CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+target_link_libraries(vantage PRIVATE vantage::planners vantage::engine CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 # Default inputs (the built-in search room) are found in the source tree.
 target_compile_definitions(vantage PRIVATE VANTAGE_ASSETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
 
@@ -55,7 +90,7 @@ if(VANTAGE_BUILD_TESTS)
   add_executable(vantage_tests ${VANTAGE_TEST_SOURCES})
   target_compile_options(vantage_tests PRIVATE ${VANTAGE_WARNINGS})
   target_include_directories(vantage_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-  target_link_libraries(vantage_tests PRIVATE vantage::engine GTest::gtest_main ${OCTOMAP_LIBRARIES}
+  target_link_libraries(vantage_tests PRIVATE vantage::planners vantage::engine GTest::gtest_main ${OCTOMAP_LIBRARIES}
                         nlohmann_json::nlohmann_json TBB::tbb)
   target_compile_definitions(vantage_tests PRIVATE
     VANTAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
@@ -65,6 +100,7 @@ if(VANTAGE_BUILD_TESTS)
   gtest_discover_tests(vantage_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+# --- benchmarks (issue 4): micro-benchmarks and peer baselines; keep bench edits inside this section ---
 if(VANTAGE_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   file(GLOB VANTAGE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)

@@ -28,11 +28,12 @@ std::string printable(const std::string& value) {
 
 std::string format_message(const std::string& file, int line, const std::string& field,
                            const std::string& value, const std::string& expected) {
-  std::string where = file.empty() ? std::string("<input>") : file;
-  if (line > 0) where += ":" + std::to_string(line);
-  std::string message = where + ": ";
-  if (!field.empty()) message += "field '" + field + "' ";
-  message += "value '" + printable(value) + "': expected " + expected;
+  // Built by append rather than operator+ chains, which trip a false -Wrestrict in GCC 12's libstdc++.
+  std::string message = file.empty() ? std::string("<input>") : file;
+  if (line > 0) message.append(":").append(std::to_string(line));
+  message.append(": ");
+  if (!field.empty()) message.append("field '").append(field).append("' ");
+  message.append("value '").append(printable(value)).append("': expected ").append(expected);
   return message;
 }
 }  // namespace
