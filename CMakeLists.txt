@@ -40,8 +40,20 @@ target_link_libraries(vantage_engine
   PRIVATE embree ${OCTOMAP_LIBRARIES} assimp::assimp yaml-cpp nlohmann_json::nlohmann_json
           TBB::tbb PNG::PNG Threads::Threads)
 
-# --- EGL/OpenGL backend (issue 3): GL libraries and shaders embedded at build time ---
-# (section owned by the EGL backend; keep edits inside it)
+# --- EGL/OpenGL backends (issue 3): GL libraries and shaders embedded at build time ---
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+file(GLOB VANTAGE_SHADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.glsl)
+set(VANTAGE_EMBEDDED_SHADERS ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_shaders.cpp)
+add_custom_command(
+  OUTPUT ${VANTAGE_EMBEDDED_SHADERS}
+  COMMAND ${CMAKE_COMMAND} -DSHADER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/shaders -DOUTPUT=${VANTAGE_EMBEDDED_SHADERS}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedShaders.cmake
+  DEPENDS ${VANTAGE_SHADERS} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedShaders.cmake
+  COMMENT "Embedding GLSL shaders")
+target_sources(vantage_engine PRIVATE ${VANTAGE_EMBEDDED_SHADERS})
+# GL 4.5 entry points come straight from libglvnd's libOpenGL (GL_GLEXT_PROTOTYPES), no loader library.
+target_compile_definitions(vantage_engine PRIVATE GL_GLEXT_PROTOTYPES EGL_EGLEXT_PROTOTYPES)
+target_link_libraries(vantage_engine PRIVATE OpenGL::OpenGL OpenGL::EGL)
 # --- end of EGL/OpenGL section ---
 
 # --- robots: robot and stereo-head descriptions, head kinematics, stereo sources, map updates ---
@@ -91,6 +103,7 @@ if(VANTAGE_BUILD_TESTS)
   target_compile_options(vantage_tests PRIVATE ${VANTAGE_WARNINGS})
   target_include_directories(vantage_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
   target_link_libraries(vantage_tests PRIVATE vantage::planners vantage::engine GTest::gtest_main ${OCTOMAP_LIBRARIES}
+                        OpenGL::OpenGL OpenGL::EGL
                         nlohmann_json::nlohmann_json TBB::tbb)
   target_compile_definitions(vantage_tests PRIVATE
     VANTAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
@@ -107,5 +120,25 @@ if(VANTAGE_BUILD_BENCH)
   if(VANTAGE_BENCH_SOURCES)
     add_executable(vantage_microbench ${VANTAGE_BENCH_SOURCES})
     target_link_libraries(vantage_microbench PRIVATE vantage::engine benchmark::benchmark)
+    target_compile_definitions(vantage_microbench PRIVATE VANTAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endif()
+  # Peer baselines (OctoMap castRay, Open3D RaycastingScene) in their own executable, so that neither `vantage`
+  # nor the tests depend on Open3D. Without libopen3d-dev the peers are not built and run_all.sh says so.
+  find_package(Open3D QUIET)
+  if(Open3D_FOUND)
+    add_executable(vantage_bench_peers ${CMAKE_CURRENT_SOURCE_DIR}/bench/peers/peers_main.cpp
+                   ${CMAKE_CURRENT_SOURCE_DIR}/bench/peers/octomap_peer.cpp
+                   ${CMAKE_CURRENT_SOURCE_DIR}/bench/peers/open3d_peer.cpp)
+    target_compile_options(vantage_bench_peers PRIVATE ${VANTAGE_WARNINGS})
+    target_include_directories(vantage_bench_peers SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+    target_link_libraries(vantage_bench_peers PRIVATE vantage::engine Open3D::Open3D ${OCTOMAP_LIBRARIES}
+                          CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+    target_compile_definitions(vantage_bench_peers PRIVATE VANTAGE_ASSETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
+  else()
+    message(STATUS "Open3D not found: vantage_bench_peers (OctoMap and Open3D baselines) is not built")
+  endif()
+endif()
+# The OctoMap peer is checked against the reference backend by the test suite (tests/bench_peers_test.cpp).
+if(VANTAGE_BUILD_TESTS)
+  target_sources(vantage_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bench/peers/octomap_peer.cpp)
 endif()

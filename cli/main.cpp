@@ -3,6 +3,7 @@
 #include "cli/commands.h"
 
 #include "engine/error.h"
+#include "engine/evaluator.h"
 
 #include <exception>
 #include <iostream>
@@ -42,6 +43,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& error) {
     return report(error.what(), 2);
   } catch (const vantage::InputError& error) {
+    return report(error.what(), 2);
+  } catch (const vantage::BackendUnavailable& error) {
+    // The --backend named cannot run here: an unusable option, so the same status as bad input.
     return report(error.what(), 2);
   } catch (const std::bad_alloc&) {
     return report("out of memory", 1);

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <span>
 #include <string>
 #include <string_view>
@@ -81,9 +82,17 @@ class Evaluator {
   virtual LabelImage render(const Camera& camera, const Pose& pose) = 0;
 };
 
+// A backend that cannot run on this machine (e.g. no EGL display can be made). Not a bad input: the message says
+// what was tried; tests skip on it.
+class BackendUnavailable : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // The names make_evaluator accepts, in the order `vantage info` lists them.
 std::vector<std::string> backend_names();
-// The evaluator keeps a reference to `world`: the world must outlive it. Throws InputError for an unknown name.
+// The evaluator keeps a reference to `world`: the world must outlive it. Throws InputError for an unknown name
+// and BackendUnavailable for a backend this machine cannot run.
 // threads = 0 uses every core.
 std::unique_ptr<Evaluator> make_evaluator(std::string_view name, const World& world, int threads = 0);
 

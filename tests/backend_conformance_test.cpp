@@ -39,7 +39,20 @@ int integers_strictly_between(double a, double b) { return std::max(0, int(std::
 
 class Conformance : public ::testing::TestWithParam<std::string> {
  protected:
-  std::unique_ptr<Evaluator> evaluator(const World& world) { return make_evaluator(GetParam(), world, 2); }
+  // Backends this machine cannot run (no EGL display) skip with the reason instead of failing.
+  std::unique_ptr<Evaluator> evaluator(const World& world) {
+    try {
+      return make_evaluator(GetParam(), world, 2);
+    } catch (const BackendUnavailable& unavailable) {
+      skip_reason_ = unavailable.what();
+      return nullptr;
+    }
+  }
+  void SetUp() override {
+    const World probe({0, 0, 0}, 1.0, {1, 1, 1});
+    if (!evaluator(probe)) GTEST_SKIP() << GetParam() << " unavailable: " << skip_reason_;
+  }
+  std::string skip_reason_;
   ViewCounts evaluate_one(const World& world, const Camera& camera, const Pose& pose,
                           const EvaluateOptions& options = {}) {
     auto counts = evaluator(world)->evaluate(camera, std::span<const Pose>(&pose, 1), options);

@@ -1,0 +1,96 @@
+#include "engine/backends/gl_objects.h"
+
+#include <stdexcept>
+#include <vector>
+
+namespace vantage {
+
+GlBuffer create_buffer() {
+  GLuint id = 0;
+  glCreateBuffers(1, &id);
+  return GlBuffer(id);
+}
+GlTexture create_texture(GLenum target) {
+  GLuint id = 0;
+  glCreateTextures(target, 1, &id);
+  return GlTexture(id);
+}
+GlFramebuffer create_framebuffer() {
+  GLuint id = 0;
+  glCreateFramebuffers(1, &id);
+  return GlFramebuffer(id);
+}
+GlRenderbuffer create_renderbuffer() {
+  GLuint id = 0;
+  glCreateRenderbuffers(1, &id);
+  return GlRenderbuffer(id);
+}
+GlVertexArray create_vertex_array() {
+  GLuint id = 0;
+  glCreateVertexArrays(1, &id);
+  return GlVertexArray(id);
+}
+
+namespace {
+
+// A shader name must exist: a missing one is a build mistake (a file not under shaders/), not bad input.
+std::string source_with_defines(const ShaderStage& stage) {
+  const std::string_view source = embedded_shader(stage.name);
+  if (source.empty()) throw std::logic_error("no embedded shader named '" + std::string(stage.name) + "'");
+  std::string text(source);
+  if (stage.defines.empty()) return text;
+  const std::size_t version_end = text.find('\n');
+  if (text.rfind("#version", 0) != 0 || version_end == std::string::npos)
+    throw std::logic_error("shader '" + std::string(stage.name) + "' must begin with a #version line");
+  return text.substr(0, version_end + 1) + stage.defines + "\n#line 2\n" + text.substr(version_end + 1);
+}
+
+}  // namespace
+
+GlProgram build_program(std::initializer_list<ShaderStage> stages) {
+  GlProgram program(glCreateProgram());
+  std::vector<GLuint> shaders;
+  std::string names;
+  auto release = [&] {
+    for (GLuint shader : shaders) glDeleteShader(shader);
+  };
+  for (const ShaderStage& stage : stages) {
+    names += (names.empty() ? "" : " + ") + std::string(stage.name);
+    const std::string text = source_with_defines(stage);
+    const char* source = text.c_str();
+    const GLuint shader = glCreateShader(stage.type);
+    shaders.push_back(shader);
+    glShaderSource(shader, 1, &source, nullptr);
+    glCompileShader(shader);
+    GLint ok = 0;
+    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+      GLint length = 0;
+      glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
+      std::string log(std::size_t(std::max(length, 1)), '\0');
+      glGetShaderInfoLog(shader, length, nullptr, log.data());
+      release();
+      throw std::runtime_error("shader " + std::string(stage.name) + " failed to compile:\n" + log);
+    }
+    glAttachShader(program.id(), shader);
+  }
+  glLinkProgram(program.id());
+  release();
+  GLint ok = 0;
+  glGetProgramiv(program.id(), GL_LINK_STATUS, &ok);
+  if (!ok) {
+    GLint length = 0;
+    glGetProgramiv(program.id(), GL_INFO_LOG_LENGTH, &length);
+    std::string log(std::size_t(std::max(length, 1)), '\0');
+    glGetProgramInfoLog(program.id(), length, nullptr, log.data());
+    throw std::runtime_error("program " + names + " failed to link:\n" + log);
+  }
+  return program;
+}
+
+void check_gl(const char* what) {
+  const GLenum error = glGetError();
+  if (error != GL_NO_ERROR) throw std::runtime_error(std::string("OpenGL error ") + std::to_string(error) + " in " + what);
+}
+
+}  // namespace vantage

@@ -1,0 +1,56 @@
+// The headless context: on this machine Mesa's llvmpipe through EGL; skipped where no EGL display can be made.
+#include "engine/backends/egl_context.h"
+#include "engine/backends/gl_objects.h"
+#include "engine/evaluator.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <memory>
+
+namespace vantage {
+namespace {
+
+std::unique_ptr<EglContext> try_context(std::string& why) {
+  try {
+    return std::make_unique<EglContext>();
+  } catch (const BackendUnavailable& unavailable) {
+    why = unavailable.what();
+    return nullptr;
+  }
+}
+
+TEST(EglContext, GivesAnOpenGl45CoreContextThatNamesItsRenderer) {
+  std::string why;
+  auto context = try_context(why);
+  if (!context) GTEST_SKIP() << why;
+  context->make_current();
+  GLint major = 0, minor = 0;
+  glGetIntegerv(GL_MAJOR_VERSION, &major);
+  glGetIntegerv(GL_MINOR_VERSION, &minor);
+  EXPECT_GE(major * 10 + minor, 45);
+  EXPECT_FALSE(context->renderer().empty());
+  EXPECT_NE(context->summary().find(context->renderer()), std::string::npos);
+  // Objects are created and owned: a fresh buffer has a name and takes storage.
+  GlBuffer buffer = create_buffer();
+  ASSERT_TRUE(buffer);
+  glNamedBufferStorage(buffer.id(), 64, nullptr, GL_DYNAMIC_STORAGE_BIT);
+  EXPECT_NO_THROW(check_gl("buffer storage"));
+  GlBuffer moved = std::move(buffer);
+  EXPECT_FALSE(buffer);
+  EXPECT_TRUE(moved);
+}
+
+TEST(EglContext, ANonexistentDeviceIsUnavailableAndSaysWhatWasTried) {
+  EglContextOptions options;
+  options.device = 99;
+  try {
+    EglContext context(options);
+    FAIL() << "a context on EGL device 99";
+  } catch (const BackendUnavailable& unavailable) {
+    EXPECT_NE(std::string(unavailable.what()).find("99"), std::string::npos) << unavailable.what();
+  }
+}
+
+}  // namespace
+}  // namespace vantage
