@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <random>
 #include <unistd.h>
@@ -56,7 +57,12 @@ TEST_P(OctomapCastRayAgreement, PixelLabelsMatchLiboctomapCastRay) {
   octomap::OcTree tree(path);  // liboctomap's own reader: the oracle reads the same file
   const World world = load_octomap(path);
   std::filesystem::remove(path);
-  auto evaluator = make_evaluator(GetParam(), world, 2);
+  std::unique_ptr<Evaluator> evaluator;
+  try {
+    evaluator = make_evaluator(GetParam(), world, 2);
+  } catch (const BackendUnavailable& unavailable) {
+    GTEST_SKIP() << GetParam() << " unavailable: " << unavailable.what();
+  }
 
   Camera camera;
   camera.width = 80;
@@ -98,8 +104,13 @@ TEST_P(OctomapCastRayAgreement, PixelLabelsMatchLiboctomapCastRay) {
   EXPECT_GE(double(agree) / double(pixels), 0.999) << agree << " of " << pixels << " pixels agree";
 }
 
+// GoogleTest names allow only letters, digits and '_': "egl-compute" runs as .../egl_compute.
 INSTANTIATE_TEST_SUITE_P(Backends, OctomapCastRayAgreement, ::testing::ValuesIn(backend_names()),
-                         [](const auto& test_param) { return test_param.param; });
+                         [](const auto& test_param) {
+                           std::string name = test_param.param;
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace vantage

@@ -1,0 +1,190 @@
+// What only the egl raster path has: batches split over several atlases, incremental re-upload of changed chunks,
+// an asymmetric camera matrix through the projection built for GL, and shader errors that name the shader. The
+// semantics every backend shares are in backend_conformance_test.cpp. Needs an EGL context; skipped without one.
+#include "engine/backends/egl_context.h"
+#include "engine/backends/gl_objects.h"
+#include "engine/evaluator.h"
+#include "engine/view_counting.h"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <random>
+
+namespace vantage {
+namespace {
+
+std::unique_ptr<Evaluator> try_egl(const World& world, std::string& why) {
+  try {
+    return make_evaluator("egl", world, 2);
+  } catch (const BackendUnavailable& unavailable) {
+    why = unavailable.what();
+    return nullptr;
+  }
+}
+
+World furnished_world() {
+  World world({-0.5, 0.25, 0.0}, 0.1, {40, 30, 20});
+  world.fill({0, 0, 0}, {40, 30, 1}, Cell::occupied());  // floor
+  world.fill({30, 0, 0}, {31, 30, 20}, Cell::unknown());  // a wall of unknown
+  world.fill({10, 5, 1}, {14, 9, 6}, Cell::landmark(11));
+  world.fill({18, 18, 1}, {22, 21, 4}, Cell::landmark(4));
+  world.fill({5, 20, 1}, {9, 26, 12}, Cell::occupied());
+  return world;
+}
+
+std::vector<Pose> free_poses(const World& world, int count, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Pose> poses;
+  while (int(poses.size()) < count) {
+    const Eigen::Vector3d p = world.bounds().min() + (world.bounds().sizes().array() *
+                                                      Eigen::Array3d(unit(rng), unit(rng), unit(rng))).matrix();
+    Pose pose = Pose::Identity();
+    pose.linear() = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
+    pose.translation() = p;
+    if (classify_pose(world, pose) == PoseStatus::ok) poses.push_back(pose);
+  }
+  return poses;
+}
+
+Camera tiny_camera() {
+  Camera camera;
+  camera.width = 16;
+  camera.height = 12;
+  camera.fx = camera.fy = 12.0;
+  camera.cx = 7.5;
+  camera.cy = 5.5;
+  camera.near = 0.02;
+  camera.max_range = 2.0;
+  return camera;
+}
+
+void expect_same_pixels(const ViewCounts& a, const ViewCounts& b, std::size_t p) {
+  EXPECT_EQ(a.status, b.status) << p;
+  EXPECT_EQ(a.unknown_px, b.unknown_px) << p;
+  EXPECT_EQ(a.occupied_px, b.occupied_px) << p;
+  EXPECT_EQ(a.landmark_px, b.landmark_px) << p;
+  EXPECT_EQ(a.background_px, b.background_px) << p;
+  EXPECT_EQ(a.out_of_range_px, b.out_of_range_px) << p;
+  EXPECT_EQ(a.landmark_px_by_id, b.landmark_px_by_id) << p;
+  EXPECT_EQ(a.distinct_landmarks, b.distinct_landmarks) << p;
+}
+
+TEST(EglRaster, ABatchOfSeveralAtlasesCountsLikeOnePoseAtATime) {
+  const World world = furnished_world();
+  std::string why;
+  auto backend = try_egl(world, why);
+  if (!backend) GTEST_SKIP() << why;
+  // More poses than one atlas holds (at most 256 views), with poses that cannot see mixed in.
+  std::vector<Pose> poses = free_poses(world, 600, 7);
+  Pose outside = poses[0];
+  outside.translation() = Eigen::Vector3d(50, 50, 50);
+  poses.insert(poses.begin() + 255, outside);
+  poses.insert(poses.begin() + 3, outside);
+  const Camera camera = tiny_camera();
+  const EvaluateOptions options{.landmark_min_px = 3, .volumetric = false};
+  const auto batch = backend->evaluate(camera, poses, options);
+  ASSERT_EQ(batch.size(), poses.size());
+  std::uint64_t landmark_views = 0;
+  for (std::size_t p = 0; p < poses.size(); ++p) {
+    const auto single = backend->evaluate(camera, std::span<const Pose>(&poses[p], 1), options);
+    expect_same_pixels(batch[p], single.at(0), p);
+    landmark_views += batch[p].landmark_px > 0;
+    if (batch[p].status == PoseStatus::ok) {
+      EXPECT_EQ(batch[p].unknown_px + batch[p].occupied_px + batch[p].landmark_px + batch[p].background_px +
+                    batch[p].out_of_range_px,
+                std::uint64_t(camera.pixel_count()));
+    }
+  }
+  EXPECT_EQ(batch[3].status, PoseStatus::outside_world);
+  EXPECT_GT(landmark_views, 10u);  // the per-id bins were exercised
+}
+
+TEST(EglRaster, AnEditedChunkIsReuploadedToMatchAFreshBuild) {
+  World world = furnished_world();
+  std::string why;
+  auto backend = try_egl(world, why);
+  if (!backend) GTEST_SKIP() << why;
+  const Camera camera = tiny_camera();
+  const std::vector<Pose> poses = free_poses(world, 40, 11);
+  backend->evaluate(camera, poses, {.volumetric = false});
+  // Same ids (only chunk ranges re-uploaded), then a new id (dense table rebuilt), then a removal.
+  world.fill({12, 12, 1}, {15, 14, 9}, Cell::occupied());
+  world.fill({25, 3, 1}, {27, 6, 3}, Cell::landmark(11));
+  for (int step = 0; step < 3; ++step) {
+    if (step == 1) world.fill({2, 2, 1}, {4, 4, 3}, Cell::landmark(900));
+    if (step == 2) world.fill({10, 5, 1}, {14, 9, 6}, Cell::free());
+    std::vector<Pose> seeing;
+    for (const Pose& pose : poses)
+      if (classify_pose(world, pose) == PoseStatus::ok) seeing.push_back(pose);
+    const auto incremental = backend->evaluate(camera, seeing, {.volumetric = false});
+    auto fresh_backend = try_egl(world, why);
+    const auto fresh = fresh_backend->evaluate(camera, seeing, {.volumetric = false});
+    for (std::size_t p = 0; p < seeing.size(); ++p) expect_same_pixels(incremental[p], fresh[p], p);
+  }
+}
+
+TEST(EglRaster, AnAsymmetricCameraMatrixSamplesTheReferenceRays) {
+  const World world = furnished_world();
+  std::string why;
+  auto backend = try_egl(world, why);
+  if (!backend) GTEST_SKIP() << why;
+  auto reference = make_evaluator("reference", world, 2);
+  Camera camera;
+  camera.width = 53;
+  camera.height = 31;
+  camera.fx = 37.0;
+  camera.fy = 52.0;
+  camera.cx = 20.3;  // far off centre, so a half-pixel or row-order slip shows
+  camera.cy = 11.7;
+  camera.near = 0.05;
+  std::uint64_t same = 0, pixels = 0, depth_ok = 0, hits = 0;
+  for (const Pose& pose : free_poses(world, 20, 3)) {
+    const LabelImage a = reference->render(camera, pose), b = backend->render(camera, pose);
+    for (std::size_t k = 0; k < a.classes.size(); ++k) {
+      const bool agree = a.classes[k] == b.classes[k] && a.landmark_ids[k] == b.landmark_ids[k];
+      same += agree;
+      if (agree && a.classes[k] != PixelClass::background) {
+        ++hits;
+        depth_ok += std::abs(a.depths[k] - b.depths[k]) <= 1e-4 * std::max(1.0f, a.depths[k]);
+      }
+    }
+    pixels += a.classes.size();
+  }
+  EXPECT_GE(double(same) / double(pixels), 0.999) << same << " of " << pixels;
+  ASSERT_GT(hits, pixels / 4);
+  EXPECT_GE(double(depth_ok) / double(hits), 0.999) << depth_ok << " of " << hits;
+}
+
+TEST(EglRaster, DescriptionNamesTheRendererAndQuadCount) {
+  const World world = furnished_world();
+  std::string why;
+  auto backend = try_egl(world, why);
+  if (!backend) GTEST_SKIP() << why;
+  const Pose pose = free_poses(world, 1, 5)[0];
+  backend->evaluate(tiny_camera(), std::span<const Pose>(&pose, 1));
+  const EglContext context;
+  EXPECT_NE(backend->description().find(context.renderer()), std::string::npos) << backend->description();
+  EXPECT_NE(backend->description().find(" quads"), std::string::npos) << backend->description();
+}
+
+TEST(EglRaster, AShaderCompileErrorNamesTheShader) {
+  std::unique_ptr<EglContext> context;
+  try {
+    context = std::make_unique<EglContext>();
+  } catch (const BackendUnavailable& unavailable) {
+    GTEST_SKIP() << unavailable.what();
+  }
+  context->make_current();
+  // A valid shader broken only in this test, through a define.
+  try {
+    build_program({{GL_COMPUTE_SHADER, "raster_count.comp.glsl", "#error deliberately broken for a test"}});
+    FAIL() << "a broken shader compiled";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("raster_count.comp.glsl"), std::string::npos) << error.what();
+  }
+}
+
+}  // namespace
+}  // namespace vantage
