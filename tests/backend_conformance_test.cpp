@@ -409,8 +409,12 @@ TEST_P(Conformance, LargeMostlyUniformWorldLoadsSparselyAndEvaluates) {
   EXPECT_GT(counts.out_of_range_px, 0u);  // the unknown wall 5 m ahead is beyond max_range
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::ValuesIn(backend_names()),
-                         [](const auto& test_param) { return test_param.param; });
+// GoogleTest names allow only letters, digits and '_': "egl-compute" runs as Backends/Conformance.*/egl_compute.
+INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::ValuesIn(backend_names()), [](const auto& test_param) {
+  std::string name = test_param.param;
+  std::replace(name.begin(), name.end(), '-', '_');
+  return name;
+});
 
 }  // namespace
 }  // namespace vantage

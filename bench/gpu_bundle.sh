@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Packs build/vantage, the shared libraries it needs that a bare Ubuntu/Debian with only an NVIDIA driver lacks,
+# and the assets into bundle/ (git-ignored), with bundle/run_gpu_bench.sh to run the GL benchmarks there.
+#
+# Kept out: the C runtime and loader (libc, libm, libpthread, libdl, librt, ld-linux), which every base system has
+# and which must match the kernel's glibc, and the NVIDIA driver's own libraries (libEGL_nvidia, libGLX_nvidia,
+# ...), which come with the driver. The glvnd loaders (libEGL, libOpenGL, libGLdispatch) are bundled: a
+# driver-only machine may have the vendor library without the loader. Mesa is not bundled, so on a machine
+# without a GPU driver the bundle finds no EGL vendor and the GL backends report BackendUnavailable.
+#
+# Usage: bench/gpu_bundle.sh [build dir] [bundle dir]
+set -euo pipefail
+top=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$top/build}
+bundle=${2:-$top/bundle}
+binary=$build/vantage
+[[ -x $binary ]] || { echo "gpu_bundle.sh: no executable at $binary (build the vantage target first)" >&2; exit 2; }
+
+rm -rf "$bundle"
+mkdir -p "$bundle/lib"
+cp "$binary" "$bundle/vantage"
+cp -r "$top/assets" "$bundle/assets"
+
+# Every resolved dependency except the base C runtime; a dependency ldd cannot find is an error, not a gap.
+missing=$(ldd "$binary" | awk '/not found/ {print $1}')
+if [[ -n $missing ]]; then
+  echo "gpu_bundle.sh: ldd cannot resolve: $missing" >&2
+  exit 2
+fi
+base_system='^(linux-vdso|ld-linux|libc|libm|libpthread|libdl|librt|libresolv|libutil)\.so'
+ldd "$binary" | awk '$2 == "=>" && $3 ~ /^\// {print $1, $3}' | while read -r name path; do
+  if [[ $name =~ $base_system ]]; then continue; fi
+  cp -L "$path" "$bundle/lib/$name"
+done
+# libOpenGL and libEGL dispatch through libGLdispatch, which ldd lists only when it is a direct dependency.
+for name in libGLdispatch.so.0; do
+  if [[ ! -e $bundle/lib/$name ]]; then
+    path=$(ldconfig -p | awk -v n="$name" '$1 == n {print $NF; exit}')
+    [[ -n $path ]] && cp -L "$path" "$bundle/lib/$name"
+  fi
+done
+
+cat > "$bundle/run_gpu_bench.sh" <<'EOF'
+#!/usr/bin/env bash
+# Runs `vantage info` and the GL benchmarks from this bundle. JSON goes to $OUT/gpu_bench.json when OUT is set.
+# VANTAGE_REQUIRE_GPU defaults to 1 (refuse llvmpipe); set VANTAGE_REQUIRE_GPU=0 to try the bundle on a machine
+# without a GPU.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+export LD_LIBRARY_PATH="$here/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+nvidia_json=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
+if [[ -f $nvidia_json ]]; then export __EGL_VENDOR_LIBRARY_FILENAMES=$nvidia_json; fi
+export VANTAGE_REQUIRE_GPU=${VANTAGE_REQUIRE_GPU:-1}
+out_args=()
+if [[ -n ${OUT:-} ]]; then
+  mkdir -p "$OUT"
+  out_args=(--out "$OUT/gpu_bench.json")
+fi
+# Arguments, when given, replace the default grid (e.g. a short smoke run: --sizes 64x48 --batches 16 --poses 50).
+grid=(--sizes 64x48,160x120,320x240 --batches 1,16,256)
+if (($#)); then grid=("$@"); fi
+"$here/vantage" info
+"$here/vantage" bench --world "$here/assets/scenes/search_room.yaml" --backends egl-compute,egl,embree \
+  "${grid[@]}" "${out_args[@]}"
+EOF
+chmod +x "$bundle/run_gpu_bench.sh"
+echo "bundle: $bundle ($(du -sh "$bundle" | cut -f1)), libraries: $(ls "$bundle/lib" | tr '\n' ' ')"

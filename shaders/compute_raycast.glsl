@@ -1,0 +1,187 @@
+#version 450 core
+// Ray casting over the bricked voxel grid (egl-compute backend, engine/backends/egl_compute_backend.cpp): one
+// thread per pixel ray, one work group per 8×8 pixel tile, gl_WorkGroupID.z = the view within the batch.
+//
+// The walk is the reference's Amanatides–Woo traversal (engine/voxel_walk.h) with the same tie rule (the lowest
+// axis wins equal crossing parameters). Crossing k along an axis is always computed from scratch as
+// (k + offset) / |d| rather than by accumulating t_delta, so the jump over a uniform brick below lands on exactly
+// the state that stepping voxel by voxel would reach, and float error does not grow along the ray.
+//
+// Defines set by the backend: LANDMARK_SLOTS (size of the per-group landmark histogram in shared memory; 0 sends
+// landmark pixels straight to the global counters, for worlds with very many ids), RENDER (write per-pixel
+// results for one view instead of counting).
+
+layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
+
+const uint kDense = 0x80000000u;  // brick table entry: pool slot of a dense brick; otherwise the uniform cell
+const float kInfinity = uintBitsToFloat(0x7f800000u);
+
+// Per view, in voxel units: camera-frame axes divided by the resolution, the start voxel and the eye's offset in it.
+struct View {
+  vec4 axis_x;  // pose.linear().col(0) / resolution
+  vec4 axis_y;
+  vec4 axis_z;
+  ivec4 start;   // the voxel holding the optical centre
+  vec4 offset;   // (eye − world origin) / resolution − start, in [0, 1)
+};
+
+layout(std430, binding = 0) readonly buffer BrickTable { uint bricks[]; };
+layout(std430, binding = 1) readonly buffer BrickPool { uint pool[]; };  // 512 cells per dense brick
+layout(std430, binding = 2) readonly buffer Views { View views[]; };
+layout(std430, binding = 3) readonly buffer LandmarkIndex { uint landmark_index[]; };  // id → dense index
+layout(std430, binding = 4) buffer Counts { uint counts[]; };  // per view: 5 classes, then one per landmark index
+#ifdef RENDER
+layout(std430, binding = 5) writeonly buffer Pixels { uvec2 pixels[]; };  // (class | id << 8, float bits of t)
+#endif
+
+uniform ivec2 image_size;
+uniform vec4 intrinsics;  // fx, fy, cx, cy
+uniform vec4 limits;      // near, far, min_range, max_range
+uniform ivec3 world_dims;
+uniform ivec3 brick_dims;
+uniform uint counts_stride;
+
+// A cell is label | landmark_id << 2 (labels as engine/world.h: 0 free, 1 occupied, 2 unknown, 3 landmark).
+uint brick_entry(ivec3 v) {
+  ivec3 b = v >> 3;
+  return bricks[(b.z * brick_dims.y + b.y) * brick_dims.x + b.x];
+}
+uint cell_in(uint entry, ivec3 v) {
+  if ((entry & kDense) == 0u) return entry;
+  ivec3 o = v & 7;
+  return pool[(entry & ~kDense) * 512u + uint((o.z * 8 + o.y) * 8 + o.x)];
+}
+bool is_free(uint cell) { return (cell & 3u) == 0u; }
+
+ivec3 g_step;
+ivec3 g_k;     // crossings made along each axis
+vec3 g_off;    // ray parameter (in units of 1/|d|) of the first crossing along each axis
+vec3 g_speed;  // |d|: voxels per unit of t
+
+float crossing_t(int axis, int k) {
+  return g_step[axis] == 0 ? kInfinity : (float(k) + g_off[axis]) / g_speed[axis];
+}
+// Whether crossing k along axis b comes before the crossing at (t, axis a) in the walk's order.
+bool crossing_before(int b, int k, float t, int a) {
+  float tb = crossing_t(b, k);
+  return tb < t || (tb == t && b < a);
+}
+
+// The first free/non-free boundary at t in [near, far]; returns false for background.
+bool first_surface(View view, vec3 d, out float t_hit, out uint cell_hit) {
+  ivec3 start = view.start.xyz;
+  for (int a = 0; a < 3; ++a) {
+    g_step[a] = d[a] > 0.0 ? 1 : (d[a] < 0.0 ? -1 : 0);
+    g_speed[a] = abs(d[a]);
+    // Axes the ray never crosses get an infinite offset, so (k + offset) / |d| is +inf in the vector form too.
+    g_off[a] = d[a] > 0.0 ? 1.0 - view.offset[a] : (d[a] < 0.0 ? view.offset[a] : kInfinity);
+  }
+  g_k = ivec3(0);
+  ivec3 v = start;
+  uint entry = brick_entry(v);
+  uint current = cell_in(entry, v);
+  vec3 t_next = vec3(crossing_t(0, 0), crossing_t(1, 0), crossing_t(2, 0));
+  for (;;) {
+    if ((entry & kDense) == 0u) {
+      // Uniform brick: no boundary inside it, so jump to its last voxel along the ray (the brick clipped to the
+      // world, so that leaving the world inside a brick that sticks out is still seen).
+      ivec3 lo = (v >> 3) << 3;
+      ivec3 hi = min(lo + 8, world_dims) - 1;
+      ivec3 exit_k;
+      int exit_axis = -1;
+      float exit_t = kInfinity;
+      for (int a = 0; a < 3; ++a) {
+        exit_k[a] = g_k[a] + (g_step[a] > 0 ? hi[a] - v[a] : v[a] - lo[a]);
+        if (g_step[a] != 0 && (exit_axis < 0 || crossing_before(a, exit_k[a], exit_t, exit_axis))) {
+          exit_axis = a;
+          exit_t = crossing_t(a, exit_k[a]);
+        }
+      }
+      for (int b = 0; b < 3; ++b) {
+        if (g_step[b] == 0) continue;
+        if (b == exit_axis) {
+          g_k[b] = exit_k[b];
+          continue;
+        }
+        // Crossings along b made before the exit crossing: estimated, then settled with the walk's own order.
+        int k = clamp(int(ceil(exit_t * g_speed[b] - g_off[b])), g_k[b], exit_k[b]);
+        while (k < exit_k[b] && crossing_before(b, k, exit_t, exit_axis)) ++k;
+        while (k > g_k[b] && !crossing_before(b, k - 1, exit_t, exit_axis)) --k;
+        g_k[b] = k;
+      }
+      v = start + g_step * g_k;
+      t_next = vec3(crossing_t(0, g_k[0]), crossing_t(1, g_k[1]), crossing_t(2, g_k[2]));
+    }
+    // The axis of the next crossing, lowest axis on ties, as lane masks: dynamic indexing of vectors costs
+    // scratch memory on most compilers.
+    bool on_x = t_next.x <= t_next.y && t_next.x <= t_next.z;
+    bool on_y = !on_x && t_next.y <= t_next.z;
+    bvec3 lane = bvec3(on_x, on_y, !on_x && !on_y);
+    float t = on_x ? t_next.x : (on_y ? t_next.y : t_next.z);
+    if (t > limits.y) return false;
+    v += g_step * ivec3(lane);
+    if (any(lessThan(v, ivec3(0))) || any(greaterThanEqual(v, world_dims))) return false;  // leaves the world
+    g_k += ivec3(lane);
+    t_next = mix(t_next, (vec3(g_k) + g_off) / g_speed, lane);
+    entry = brick_entry(v);
+    uint next = cell_in(entry, v);
+    if (is_free(current) != is_free(next) && t >= limits.x) {
+      t_hit = t;
+      cell_hit = is_free(current) ? next : current;
+      return true;
+    }
+    current = next;
+  }
+}
+
+// Pixel classes as engine/evaluator.h: 0 background, 1 unknown, 2 occupied, 3 landmark, 4 out of range.
+uint classify(bool hit, float range, uint cell) {
+  if (!hit) return 0u;
+  if (range < limits.z || range > limits.w) return 4u;
+  uint label = cell & 3u;
+  return label == 2u ? 1u : (label == 1u ? 2u : (label == 3u ? 3u : 0u));
+}
+
+#if !defined(RENDER) && LANDMARK_SLOTS > 0
+shared uint histogram[5 + LANDMARK_SLOTS];
+#elif !defined(RENDER)
+shared uint histogram[5];
+#endif
+
+void main() {
+  uint view_index = gl_WorkGroupID.z;
+  ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+  bool inside = pixel.x < image_size.x && pixel.y < image_size.y;
+#ifndef RENDER
+  const uint bins = uint(histogram.length());
+  for (uint s = gl_LocalInvocationIndex; s < bins; s += 64u) histogram[s] = 0u;
+  barrier();
+#endif
+  if (inside) {
+    View view = views[view_index];
+    vec2 c = (vec2(pixel) - intrinsics.zw) / intrinsics.xy;
+    vec3 d = view.axis_x.xyz * c.x + view.axis_y.xyz * c.y + view.axis_z.xyz;
+    float t = kInfinity;
+    uint cell = 0u;
+    bool hit = first_surface(view, d, t, cell);
+    uint cls = classify(hit, t * length(vec3(c, 1.0)), cell);
+#ifdef RENDER
+    pixels[pixel.y * image_size.x + pixel.x] = uvec2(cls | (cls == 3u ? (cell >> 2) << 8 : 0u), floatBitsToUint(t));
+#else
+    atomicAdd(histogram[cls], 1u);
+    if (cls == 3u) {
+      uint index = landmark_index[cell >> 2];
+#if LANDMARK_SLOTS > 0
+      atomicAdd(histogram[5u + index], 1u);
+#else
+      atomicAdd(counts[view_index * counts_stride + 5u + index], 1u);
+#endif
+    }
+#endif
+  }
+#ifndef RENDER
+  barrier();
+  for (uint s = gl_LocalInvocationIndex; s < bins; s += 64u)
+    if (histogram[s] != 0u) atomicAdd(counts[view_index * counts_stride + s], histogram[s]);
+#endif
+}

@@ -1,0 +1,197 @@
+// What is specific to the egl-compute path (the shared cases are in backend_conformance_test.cpp): batches split
+// over several dispatches, uniform-brick skipping at brick edges, the dense-brick pool growing and reusing slots
+// as the world changes, and worlds with more landmark ids than the shared-memory histogram holds. Expected values
+// come from the reference traversal or from the same poses scored one at a time; skipped without an EGL context.
+#include "engine/evaluator.h"
+#include "engine/view_counting.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <map>
+#include <random>
+
+namespace vantage {
+namespace {
+
+Camera test_camera(int width = 48, int height = 36) {
+  Camera camera;
+  camera.width = width;
+  camera.height = height;
+  camera.fx = camera.fy = 0.8 * width;
+  camera.cx = (width - 1) / 2.0;
+  camera.cy = (height - 1) / 2.0;
+  camera.near = 0.02;
+  camera.far = 50.0;
+  return camera;
+}
+
+std::unique_ptr<Evaluator> compute_or_null(const World& world, std::string& why) {
+  try {
+    return make_evaluator("egl-compute", world, 2);
+  } catch (const BackendUnavailable& unavailable) {
+    why = unavailable.what();
+    return nullptr;
+  }
+}
+
+std::vector<Pose> free_poses(const World& world, std::mt19937_64& rng, int count) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Pose> poses;
+  while (int(poses.size()) < count) {
+    const Eigen::Vector3d p = world.bounds().min() + (world.bounds().sizes().array() *
+                                                      Eigen::Array3d(unit(rng), unit(rng), unit(rng))).matrix();
+    Pose pose = Pose::Identity();
+    pose.linear() = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
+    pose.translation() = p;
+    if (classify_pose(world, pose) == PoseStatus::ok) poses.push_back(pose);
+  }
+  return poses;
+}
+
+// Fraction of pixels whose class and landmark id agree with the reference, over all poses.
+double agreement_with_reference(const World& world, Evaluator& backend, const Camera& camera,
+                                const std::vector<Pose>& poses) {
+  auto reference = make_evaluator("reference", world, 2);
+  std::uint64_t same = 0, pixels = 0;
+  for (const Pose& pose : poses) {
+    const LabelImage a = reference->render(camera, pose), b = backend.render(camera, pose);
+    for (std::size_t k = 0; k < a.classes.size(); ++k)
+      same += a.classes[k] == b.classes[k] && a.landmark_ids[k] == b.landmark_ids[k];
+    pixels += a.classes.size();
+  }
+  return double(same) / double(pixels);
+}
+
+World blocky_world(std::mt19937_64& rng) {
+  // Brick-aligned boxes (whole uniform bricks of every label) mixed with unaligned ones (dense bricks).
+  World world({0.3, -0.2, 0.0}, 0.05, {64, 56, 40});
+  std::uniform_int_distribution<int> brick_x(0, 7), brick_y(0, 6), brick_z(0, 4), kind(0, 3), voxel(0, 55),
+      size(1, 9);
+  for (int b = 0; b < 12; ++b) {
+    const Eigen::Vector3i lo = Eigen::Vector3i(brick_x(rng), brick_y(rng), brick_z(rng)) * 8;
+    const int k = kind(rng);
+    const Cell cell = k == 0 ? Cell::occupied() : k == 1 ? Cell::unknown() : Cell::landmark(std::uint16_t(100 + b));
+    world.fill(lo, lo + Eigen::Vector3i::Constant(8), cell);
+  }
+  for (int b = 0; b < 20; ++b) {
+    const Eigen::Vector3i lo(voxel(rng), voxel(rng), voxel(rng) % 40);
+    world.fill(lo, lo + Eigen::Vector3i(size(rng), size(rng), size(rng)),
+               b % 3 == 0 ? Cell::unknown() : Cell::landmark(std::uint16_t(1 + b)));
+  }
+  return world;
+}
+
+TEST(EglCompute, BatchOverSeveralDispatchesEqualsOnePoseAtATime) {
+  std::mt19937_64 rng(7);
+  const World world = blocky_world(rng);
+  const auto poses = free_poses(world, rng, 11);
+  ::setenv("VANTAGE_COMPUTE_MAX_VIEWS", "3", 1);  // 11 views = 4 dispatches of at most 3
+  std::string why;
+  auto split = compute_or_null(world, why);
+  ::unsetenv("VANTAGE_COMPUTE_MAX_VIEWS");
+  if (!split) GTEST_SKIP() << why;
+  auto single = make_evaluator("egl-compute", world, 2);
+  const Camera camera = test_camera();
+  const EvaluateOptions options{.landmark_min_px = 5, .volumetric = false};
+  const auto batched = split->evaluate(camera, poses, options);
+  ASSERT_EQ(batched.size(), poses.size());
+  for (std::size_t p = 0; p < poses.size(); ++p) {
+    const ViewCounts one = single->evaluate(camera, std::span<const Pose>(&poses[p], 1), options).at(0);
+    EXPECT_EQ(batched[p].unknown_px, one.unknown_px) << p;
+    EXPECT_EQ(batched[p].occupied_px, one.occupied_px) << p;
+    EXPECT_EQ(batched[p].landmark_px, one.landmark_px) << p;
+    EXPECT_EQ(batched[p].background_px, one.background_px) << p;
+    EXPECT_EQ(batched[p].landmark_px_by_id, one.landmark_px_by_id) << p;
+    EXPECT_EQ(batched[p].distinct_landmarks, one.distinct_landmarks) << p;
+    EXPECT_EQ(batched[p].unknown_px + batched[p].occupied_px + batched[p].landmark_px + batched[p].background_px +
+                  batched[p].out_of_range_px,
+              std::uint64_t(camera.pixel_count()));
+  }
+}
+
+TEST(EglCompute, UniformBrickSkippingAgreesWithTheReferenceAtBrickEdges) {
+  std::mt19937_64 rng(11);
+  const World world = blocky_world(rng);
+  std::string why;
+  auto backend = compute_or_null(world, why);
+  if (!backend) GTEST_SKIP() << why;
+  auto poses = free_poses(world, rng, 10);
+  // Eyes on brick corners looking along the grid axes: rays run inside brick faces, where the skip must settle
+  // the order of equal crossings exactly as the voxel walk does.
+  for (const Eigen::Vector3d& eye : {Eigen::Vector3d(0.3 + 0.4, -0.2 + 0.8, 0.4), Eigen::Vector3d(2.3, 1.0, 0.8)}) {
+    for (double pan : {0.0, 1.5707963267948966, 0.7853981633974483})
+      if (classify_pose(world, pose_from_pan_tilt(eye, pan, 0.0)) == PoseStatus::ok)
+        poses.push_back(pose_from_pan_tilt(eye, pan, 0.0));
+  }
+  EXPECT_GE(agreement_with_reference(world, *backend, test_camera(64, 48), poses), 0.999);
+}
+
+TEST(EglCompute, DensePoolGrowsAndReusesSlotsAsTheWorldChanges) {
+  World world({0, 0, 0}, 0.1, {80, 40, 40});
+  world.fill({30, 0, 0}, {31, 40, 40}, Cell::occupied());  // one unaligned wall: a column of dense bricks
+  std::string why;
+  auto backend = compute_or_null(world, why);
+  if (!backend) GTEST_SKIP() << why;
+  const Camera camera = test_camera();
+  std::mt19937_64 rng(5);
+  const std::vector<Pose> poses{pose_from_pan_tilt({1.05, 2.02, 2.03}, 0.0, 0.0),
+                                pose_from_pan_tilt({1.05, 2.02, 2.03}, 0.3, 0.2)};
+  EXPECT_GE(agreement_with_reference(world, *backend, camera, poses), 0.999);
+  // Many more dense bricks than the pool first held (it grows, keeping the wall's bricks), with new ids.
+  std::uniform_int_distribution<int> x(35, 78), yz(1, 38);
+  for (int b = 0; b < 300; ++b)
+    world.set({x(rng), yz(rng), yz(rng)}, b % 2 ? Cell::unknown() : Cell::landmark(std::uint16_t(500 + b)));
+  EXPECT_GE(agreement_with_reference(world, *backend, camera, poses), 0.999);
+  // The wall goes (its bricks turn uniform, freeing their slots), then comes back elsewhere (reusing them).
+  world.fill({30, 0, 0}, {31, 40, 40}, Cell::free());
+  world.fill({20, 0, 0}, {21, 40, 40}, Cell::landmark(9));
+  EXPECT_GE(agreement_with_reference(world, *backend, camera, poses), 0.999);
+  const auto counts = backend->evaluate(camera, std::span<const Pose>(&poses[0], 1), {.volumetric = false}).at(0);
+  EXPECT_EQ(counts.landmark_px, std::uint64_t(camera.pixel_count()));  // the new wall fills the view
+  ASSERT_EQ(counts.landmark_px_by_id.size(), 1u);
+  EXPECT_EQ(counts.landmark_px_by_id[0].first, 9);
+}
+
+TEST(EglCompute, MoreLandmarkIdsThanTheSharedHistogramHoldsAreCountedPerId) {
+  // 6000 distinct ids (beyond the 4096 shared-memory bins, so counted with global atomics), one per voxel of a
+  // wall facing the camera.
+  World world({0, 0, 0}, 0.1, {30, 100, 80});
+  for (int y = 10; y < 90; ++y)
+    for (int z = 2; z < 77; ++z) world.set({20, y, z}, Cell::landmark(std::uint16_t(1 + (y - 10) * 75 + (z - 2))));
+  std::string why;
+  auto backend = compute_or_null(world, why);
+  if (!backend) GTEST_SKIP() << why;
+  auto reference = make_evaluator("reference", world, 2);
+  Camera camera = test_camera(96, 72);
+  camera.fx = camera.fy = 20.0;  // wide enough to see the whole wall, about one pixel per id
+  const Pose pose = pose_from_pan_tilt({0.05, 5.01, 3.98}, 0.0, 0.0);
+  const EvaluateOptions options{.landmark_min_px = 2, .volumetric = false};
+  const ViewCounts expected = reference->evaluate(camera, std::span<const Pose>(&pose, 1), options).at(0);
+  const ViewCounts actual = backend->evaluate(camera, std::span<const Pose>(&pose, 1), options).at(0);
+  ASSERT_GT(expected.landmark_px_by_id.size(), 4096u);
+  // Pixels whose id differs: only rays through voxel edges may (float against double), so a handful at most.
+  std::map<std::uint16_t, std::int64_t> difference;
+  for (const auto& [id, px] : expected.landmark_px_by_id) difference[id] += std::int64_t(px);
+  for (const auto& [id, px] : actual.landmark_px_by_id) difference[id] -= std::int64_t(px);
+  std::int64_t moved = 0;
+  for (const auto& entry : difference) moved += std::abs(entry.second);
+  EXPECT_LE(moved, 4);
+  EXPECT_EQ(actual.landmark_px, expected.landmark_px);
+  EXPECT_TRUE(std::is_sorted(actual.landmark_px_by_id.begin(), actual.landmark_px_by_id.end()));
+  EXPECT_NEAR(double(actual.distinct_landmarks), double(expected.distinct_landmarks), 4.0);
+}
+
+TEST(EglCompute, DescriptionNamesTheRendererAndTheGrid) {
+  const World world({0, 0, 0}, 0.1, {20, 20, 20});
+  std::string why;
+  auto backend = compute_or_null(world, why);
+  if (!backend) GTEST_SKIP() << why;
+  const std::string description = backend->description();
+  EXPECT_NE(description.find("GL "), std::string::npos) << description;
+  EXPECT_NE(description.find("3x3x3 bricks"), std::string::npos) << description;
+}
+
+}  // namespace
+}  // namespace vantage
