@@ -10,7 +10,7 @@ out=${2:-$top/out/bench}
 mkdir -p "$out"
 for world in search_room building; do
   "$build/vantage" bench --world "$top/assets/scenes/$world.yaml" --sizes 160x120 --batches 1,16,256 \
-    --poses 1000 --reference-poses 50 --repeats 5 --out "$out/core_$world.json"
+    --poses 1000 --repeats 5 --out "$out/core_$world.json"
   "$build/vantage" bench --world "$top/assets/scenes/$world.yaml" --sizes 160x120 --batches 256 \
-    --poses 1000 --reference-poses 20 --repeats 3 --volumetric --camera "$top/assets/cameras/default.yaml" --out "$out/core_${world}_volumetric.json"
+    --poses 1000 --repeats 3 --volumetric --camera "$top/assets/cameras/default.yaml" --out "$out/core_${world}_volumetric.json"
 done
