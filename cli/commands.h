@@ -14,5 +14,6 @@ void add_score_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_bench_command(CLI::App& app);  // cli/bench_command.cpp
+void add_search_command(CLI::App& app);  // cli/search_command.cpp
 
 }  // namespace vantage::cli

@@ -1,0 +1,300 @@
+#include "planners/visibility_map/object_search.h"
+
+#include "engine/error.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace vantage::planners {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double unknown_fraction(const World& world) {
+  std::int64_t unknown = 0;
+  for (int z = 0; z < world.dims().z(); ++z)
+    for (int y = 0; y < world.dims().y(); ++y)
+      for (int x = 0; x < world.dims().x(); ++x) unknown += world.at({x, y, z}).label == Label::unknown;
+  return double(unknown) / double(world.voxel_count());
+}
+
+DetectorModel with_ranges(DetectorModel model, const robots::RobotDescription& robot) {
+  model.min_range = robot.recognition_min_range;
+  model.max_range = robot.recognition_max_range;
+  return model;
+}
+
+}  // namespace
+
+World initial_belief(const World& truth, const robots::RobotDescription& robot, const SearchParameters& p) {
+  World belief(truth.origin(), truth.resolution(), truth.dims(), Cell::unknown());
+  // The robot stands in free space: the square around it, above the floor layer, up to above its head.
+  const double r = p.start_free_radius;
+  const auto lo = belief.voxel_at({p.start_x - r, p.start_y - r, truth.origin().z() + truth.resolution() * 1.5});
+  const auto hi = belief.voxel_at({p.start_x + r, p.start_y + r,
+                                   std::min(truth.bounds().max().z() - 1e-6, robot.camera_heights[0] + 0.1)});
+  if (!lo || !hi)
+    throw InputError("--start", 0, "start", quote_number(p.start_x) + "," + quote_number(p.start_y),
+                     "a start whose free square lies inside the scene bounds");
+  belief.fill(*lo, *hi + Eigen::Vector3i::Ones(), Cell::free());
+  return belief;
+}
+
+ObjectSearch::ObjectSearch(const World& truth, const robots::RobotDescription& robot, const SearchParameters& parameters)
+    : truth_(truth),
+      robot_(robot),
+      parameters_(parameters),
+      belief_(initial_belief(truth, robot, parameters)),
+      stereo_(truth, robot, parameters.seed, parameters.stereo_stride),
+      detector_rng_(parameters.seed * 7919 + 17),
+      probability_(belief_),
+      visibility_(belief_,
+                  make_visibility_grid(belief_, parameters.xy_step, robot.camera_heights, parameters.orientation_step,
+                                       robot.tilt_min, robot.tilt_max),
+                  robots::rating_camera(robot, parameters.rating_width, parameters.rating_height),
+                  robot.recognition_min_range, robot.recognition_max_range),
+      rating_camera_(robots::rating_camera(robot, parameters.rating_width, parameters.rating_height)) {
+  parameters_.detector = with_ranges(parameters_.detector, robot);
+  configuration_ = {parameters.start_x, parameters.start_y, robot.camera_heights[0], 0.0, parameters.start_tilt,
+                    parameters.start_yaw};
+  if (const std::string violation = robots::limit_violation(robot, configuration_); !violation.empty())
+    throw InputError("--start", 0, "start", violation, "a start configuration within the joint limits");
+  if (truth.at(*truth.voxel_at({parameters.start_x, parameters.start_y, robot.camera_heights[0]})).is_solid())
+    throw InputError("--start", 0, "start", quote_number(parameters.start_x) + "," + quote_number(parameters.start_y),
+                     "a start in free space");
+  for (int z = 0; z < truth.dims().z(); ++z)
+    for (int y = 0; y < truth.dims().y(); ++y)
+      for (int x = 0; x < truth.dims().x(); ++x) {
+        const Cell c = truth.at({x, y, z});
+        if (c.label == Label::landmark && c.landmark_id == parameters.target_id) target_voxels_.push_back({x, y, z});
+      }
+  if (target_voxels_.empty())
+    throw InputError("--scene", 0, "target", std::to_string(parameters.target_id), "a scene holding the target landmark");
+  probability_.write_weights(belief_);
+  rater_ = make_evaluator("embree", belief_);
+  trajectory_.push_back({configuration_.x, configuration_.y});
+}
+
+bool ObjectSearch::found_truth() const {
+  if (!found_) return false;
+  const Eigen::Vector3i best = probability_.most_probable();
+  for (const Eigen::Vector3i& v : target_voxels_)
+    if ((v - best).cwiseAbs().maxCoeff() <= 1) return true;
+  return false;
+}
+
+ViewRecord ObjectSearch::observe() {
+  robots::StereoFrame frame = stereo_.capture(configuration_);
+  const robots::MapUpdate seen = robots::integrate_frame(belief_, frame, robot_.stereo.max_depth);
+  const std::vector<Detection> detections =
+      simulate_detections(frame, parameters_.target_id, parameters_.detector, detector_rng_);
+  probability_.update(belief_, seen, frame.left_pose.translation(), detections, parameters_.detector);
+  probability_.write_weights(belief_);
+  last_view_ = std::move(frame.left);
+
+  ViewRecord record;
+  record.view = ++views_;
+  record.configuration = configuration_;
+  record.pose = frame.left_pose;
+  if (last_plan_) {
+    record.dp = last_plan_->dp;
+    record.ni = last_plan_->ni;
+    record.mc = last_plan_->mc;
+    record.rf = last_plan_->rf;
+    record.candidates = last_plan_->candidates;
+    record.rated = last_plan_->rated;
+    record.times = last_plan_->times;
+  }
+  record.distance = distance_;
+  record.unknown_fraction = unknown_fraction(belief_);
+  const Eigen::Vector3i best = probability_.most_probable();
+  record.target_mass = probability_.mass_near(best, 1);
+  record.estimate = belief_.centre(best);
+  record.detected = std::any_of(detections.begin(), detections.end(), [](const Detection& d) { return !d.false_alarm; });
+  found_ = record.target_mass >= parameters_.found_threshold;
+  record.found = found_;
+  return record;
+}
+
+std::optional<Plan> ObjectSearch::plan() {
+  const bool fallback = fallback_here_;
+  Plan plan;
+  auto start = std::chrono::steady_clock::now();
+  visibility_.update(belief_);
+  plan.times.visibility_map_s = seconds_since(start);
+
+  // The navigation grid comes first (it is counted as path-planning time): the candidates are restricted to
+  // the configurations the robot can take now.
+  start = std::chrono::steady_clock::now();
+  const NavigationGrid nav = project_world(belief_, parameters_.xy_step, belief_.origin().z() + 2 * belief_.resolution(),
+                                           std::min(robot_.body_height, belief_.bounds().max().z()), robot_.body_radius);
+  const auto here = nav.cell_of({configuration_.x, configuration_.y});
+  if (!here) throw std::logic_error("ObjectSearch: the robot stands outside the navigation grid");
+  // NF over known-free cells only. The paper's NF runs on the projected occupancy grid without saying what
+  // unknown cells are; we walk only through known free space (A* below), so the walked length is the honest
+  // movement cost, and a cell NF cannot reach is a configuration the robot cannot take this step.
+  const std::vector<double> nf = navigation_function(nav, *here, false);
+  const double nav_s = seconds_since(start);
+
+  start = std::chrono::steady_clock::now();
+  // Reachability mask before the local maxima (a choice of ours; the paper extracts maxima over the whole
+  // map). A configuration is kept when its x, y cell is reachable through known free cells and its camera
+  // (the head centre) lies in a known free voxel. Without the mask most local maxima sat in unknown space: the
+  // engine cannot rate a camera inside an unknown voxel (PoseStatus::inside_unknown), A* cannot walk to an
+  // unknown cell, and those maxima suppressed their reachable neighbours, so only ~10-30% of ~190 candidates
+  // were usable. Masked, the maxima lie on the frontier of known space and the cap keeps the best reachable
+  // ones. The mask only zeroes votes of a copy; the visibility map itself stays the paper's.
+  std::vector<std::int32_t> reachable_votes = visibility_.votes();
+  {
+    const VisibilityGrid& g = visibility_.grid();
+    const std::size_t per_xyz = std::size_t(g.n_pan) * g.tilts.size();
+    for (int ix = 0; ix < g.nx; ++ix)
+      for (int iy = 0; iy < g.ny; ++iy)
+        for (int iz = 0; iz < int(g.heights.size()); ++iz) {
+          const Eigen::Vector3d position = g.position(ix, iy, iz);
+          const auto cell = nav.cell_of(position.head<2>());
+          const auto voxel = belief_.voxel_at(position);
+          const bool ok = cell && std::isfinite(nf[std::size_t(cell->y()) * nav.nx + cell->x()]) && voxel &&
+                          belief_.at(*voxel).is_free();
+          if (ok) continue;
+          const std::size_t first = g.index(ix, iy, iz, 0, 0);
+          std::fill(reachable_votes.begin() + std::ptrdiff_t(first), reachable_votes.begin() + std::ptrdiff_t(first + per_xyz), 0);
+        }
+  }
+  const CandidateSet set = extract_candidates(visibility_.grid(), reachable_votes, parameters_.rotation_window,
+                                              parameters_.translation_window, parameters_.max_candidates);
+  plan.candidates = set.candidates.size();
+  plan.local_maxima = set.local_maxima;
+  plan.clusters = set.clusters;
+  plan.times.candidates_s = seconds_since(start);
+
+  start = std::chrono::steady_clock::now();
+  struct Rated {
+    const Candidate* candidate;
+    Eigen::Vector2i cell;
+    double mc;
+    double dp = 0, ni = 0, rf = 0;
+  };
+  std::vector<Rated> rated;
+  std::vector<Pose> poses;
+  std::vector<Candidate> own;
+  if (fallback) {
+    const VisibilityGrid& g = visibility_.grid();
+    const int cx = int(std::floor((configuration_.x - g.origin.x()) / g.xy_step));
+    const int cy = int(std::floor((configuration_.y - g.origin.y()) / g.xy_step));
+    for (int iz = 0; iz < int(g.heights.size()); ++iz)
+      for (int ip = 0; ip < g.n_pan; ++ip)
+        for (int it = 0; it < int(g.tilts.size()); ++it) {
+          const std::size_t cell = g.index(cx, cy, iz, ip, it);
+          own.push_back({cell, {configuration_.x, configuration_.y, g.heights[std::size_t(iz)]}, g.pan(ip),
+                         g.tilts[std::size_t(it)], visibility_.votes()[cell]});
+        }
+  }
+  for (const Candidate& c : fallback ? own : set.candidates) {
+    const auto cell = nav.cell_of(c.position.head<2>());
+    if (!cell || !std::isfinite(nf[std::size_t(cell->y()) * nav.nx + cell->x()])) continue;
+    double mc;
+    if (*cell == *here) {
+      const double pan = robots::wrap_angle(c.pan - configuration_.waist);
+      if (pan >= robot_.pan_min && pan <= robot_.pan_max)
+        mc = std::sqrt(parameters_.alpha_pan * std::pow(pan - configuration_.pan, 2) +
+                       parameters_.alpha_tilt * std::pow(c.tilt - configuration_.tilt, 2));
+      else
+        mc = parameters_.alpha_waist * std::abs(robots::wrap_angle(c.pan - configuration_.waist - configuration_.pan));
+    } else {
+      mc = parameters_.alpha_nf * nf[std::size_t(cell->y()) * nav.nx + cell->x()];
+    }
+    rated.push_back({&c, *cell, mc});
+    const robots::HeadConfiguration q{c.position.x(), c.position.y(), c.position.z(), 0.0, c.tilt, c.pan};
+    poses.push_back(robots::left_camera_pose(robot_, q));
+  }
+  const double path_prep_s = nav_s + seconds_since(start);
+
+  start = std::chrono::steady_clock::now();
+  const std::vector<ViewCounts> counts = rater_->evaluate(
+      rating_camera_, poses, EvaluateOptions{.volumetric = true, .range_weighting = RangeWeighting::gaussian});
+  std::int64_t unknown = 0;
+  for (int z = 0; z < belief_.dims().z(); ++z)
+    for (int y = 0; y < belief_.dims().y(); ++y)
+      for (int x = 0; x < belief_.dims().x(); ++x) unknown += belief_.at({x, y, z}).label == Label::unknown;
+  std::vector<Rated> usable;
+  for (std::size_t k = 0; k < rated.size(); ++k) {
+    if (counts[k].status != PoseStatus::ok) continue;
+    Rated r = rated[k];
+    r.dp = probability_.total_weight() > 0 ? counts[k].weighted_sum / probability_.total_weight() : 0.0;
+    r.ni = unknown > 0 ? double(counts[k].unknown_voxels) / double(unknown) : 0.0;
+    r.rf = parameters_.lambda_dp * r.dp + parameters_.lambda_ni * r.ni - parameters_.lambda_mc * r.mc;
+    usable.push_back(r);
+  }
+  plan.rated = usable.size();
+  plan.times.rating_s = seconds_since(start);
+
+  start = std::chrono::steady_clock::now();
+  std::stable_sort(usable.begin(), usable.end(), [](const Rated& a, const Rated& b) { return a.rf > b.rf; });
+  std::optional<Plan> chosen;
+  for (const Rated& r : usable) {
+    // The current view again teaches nothing new but costs nothing: never pick it.
+    if (r.cell == *here && std::abs(robots::wrap_angle(r.candidate->pan - configuration_.waist - configuration_.pan)) < 1e-6 &&
+        std::abs(r.candidate->tilt - configuration_.tilt) < 1e-6 && std::abs(r.candidate->position.z() - configuration_.z) < 1e-6)
+      continue;
+    const auto path = a_star(nav, *here, r.cell, false);
+    if (!path) continue;
+    plan.path = *path;
+    plan.dp = r.dp;
+    plan.ni = r.ni;
+    plan.mc = r.mc;
+    plan.rf = r.rf;
+    robots::HeadConfiguration q{r.candidate->position.x(), r.candidate->position.y(), r.candidate->position.z(), 0.0,
+                                r.candidate->tilt, r.candidate->pan};
+    if (r.cell == *here) {
+      const double pan = robots::wrap_angle(r.candidate->pan - configuration_.waist);
+      if (pan >= robot_.pan_min && pan <= robot_.pan_max) {
+        q.waist = configuration_.waist;
+        q.pan = pan;
+      }
+    }
+    plan.configuration = q;
+    chosen = plan;
+    break;
+  }
+  if (!chosen && !fallback) {
+    // Nothing the visibility map proposes can be reached through known space yet: look around from here (the
+    // current cell's configurations), which always can.
+    fallback_here_ = true;
+    auto turned = ObjectSearch::plan();
+    fallback_here_ = false;
+    if (turned) turned->times.path_s += path_prep_s + seconds_since(start);
+    return turned;
+  }
+  if (chosen) chosen->times.path_s = path_prep_s + seconds_since(start);
+  return chosen;
+}
+
+void ObjectSearch::execute(const Plan& plan) {
+  configuration_ = plan.configuration;
+  distance_ += plan.path.length;
+  trajectory_.push_back({configuration_.x, configuration_.y});
+  last_plan_ = plan;
+}
+
+std::vector<ViewRecord> ObjectSearch::run(const std::function<void(const ViewRecord&, const ObjectSearch&)>& on_view) {
+  std::vector<ViewRecord> records;
+  records.push_back(observe());
+  if (on_view) on_view(records.back(), *this);
+  while (!found_ && int(records.size()) < parameters_.max_views) {
+    const std::optional<Plan> next = plan();
+    if (!next) break;
+    execute(*next);
+    records.push_back(observe());
+    if (on_view) on_view(records.back(), *this);
+  }
+  return records;
+}
+
+}  // namespace vantage::planners

@@ -1,0 +1,154 @@
+#include "planners/visibility_map/probability_map.h"
+
+#include "engine/evaluator.h"
+
+#include <cmath>
+#include <unordered_map>
+
+namespace vantage::planners {
+
+namespace {
+
+double eq1(double range, const DetectorModel& model) {
+  const double m = (model.min_range + model.max_range) / 2, s = (model.max_range - model.min_range) / 2;
+  return std::exp(-(range - m) * (range - m) / (2 * s * s));
+}
+
+}  // namespace
+
+std::vector<Detection> simulate_detections(const robots::StereoFrame& frame, std::uint16_t target_id,
+                                           const DetectorModel& model, std::mt19937_64& rng) {
+  std::vector<Detection> detections;
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const Eigen::Vector3d centre = frame.left_pose.translation();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (std::size_t k = 0; k < frame.points.size(); ++k) {
+    if (frame.point_landmarks[k] != target_id) continue;
+    const double range = (frame.points[k] - centre).norm();
+    if (range < model.min_range || range > model.max_range) continue;
+    sum += frame.points[k];
+    ++count;
+  }
+  // Decide the true detection and the false one with separate draws so that one seed gives one sequence.
+  const double draw_true = uniform(rng), draw_false = uniform(rng);
+  if (count >= model.min_pixels) {
+    const Eigen::Vector3d position = sum / count;
+    const double q = eq1((position - centre).norm(), model);
+    if (draw_true < model.detection_probability * q) detections.push_back({position, q, false});
+  }
+  if (draw_false < model.false_rate && !frame.points.empty()) {
+    const std::size_t k = std::size_t(uniform(rng) * double(frame.points.size())) % frame.points.size();
+    const double range = (frame.points[k] - centre).norm();
+    if (range >= model.min_range && range <= model.max_range)
+      detections.push_back({frame.points[k], eq1(range, model), true});
+  }
+  return detections;
+}
+
+ProbabilityMap::ProbabilityMap(const World& belief)
+    : dims_(belief.dims()), weights_(std::size_t(belief.voxel_count()), 0.0), written_(weights_.size(), 0.0f) {
+  for (int z = 0; z < dims_.z(); ++z)
+    for (int y = 0; y < dims_.y(); ++y)
+      for (int x = 0; x < dims_.x(); ++x)
+        if (!belief.at({x, y, z}).is_free()) weights_[key({x, y, z})] = 1.0;
+  total_ = 0;
+  for (double w : weights_) total_ += w;
+}
+
+void ProbabilityMap::update(const World& belief, const robots::MapUpdate& seen, const Eigen::Vector3d& camera_centre,
+                            const std::vector<Detection>& detections, const DetectorModel& model) {
+  for (int z = 0; z < dims_.z(); ++z)
+    for (int y = 0; y < dims_.y(); ++y)
+      for (int x = 0; x < dims_.x(); ++x)
+        if (belief.at({x, y, z}).is_free()) weights_[key({x, y, z})] = 0.0;
+  if (detections.empty()) {
+    for (std::size_t k = 0; k < seen.hit_voxels.size(); ++k)
+      weights_[key(seen.hit_voxels[k])] *= 1.0 - model.detection_probability * eq1(seen.hit_ranges[k], model);
+  } else {
+    // The simulator raises at most one true detection per view, so the likelihood is a sum over which
+    // detection (if any) the target made: L(v) ∝ (1 − a(v))·f/|imaged| + Σ_k P_d·q_k·N(y_k; v)·f'/... ; divided
+    // by the constant f/|imaged| of a voxel far from every detection and not imaged, the ratio is
+    //   (1 − a(v)) [imaged] or 1 [not imaged]   +   Σ_k P_d·q_k·kernel_k(v) / floor.
+    // The first term is the negative information of the rest of the view (the earlier version dropped it, so a
+    // view with a detection taught nothing about the other imaged voxels); the sum (rather than a product over
+    // detections) is what "at most one true detection" gives.
+    const double floor = std::max(model.false_rate, 1e-6) / double(std::max<std::size_t>(1, seen.hit_voxels.size()));
+    const double res = belief.resolution(), s = model.location_sigma;
+    const double norm = std::pow(2 * 3.14159265358979 * s * s, 1.5) / (res * res * res);  // Σ of the kernel over voxels
+    std::unordered_map<std::size_t, double> ratio;
+    for (std::size_t k = 0; k < seen.hit_voxels.size(); ++k)
+      ratio[key(seen.hit_voxels[k])] = 1.0 - model.detection_probability * eq1(seen.hit_ranges[k], model);
+    for (const Detection& d : detections) {
+      const int reach = int(std::ceil(4 * s / res));
+      const auto centre_voxel = belief.voxel_at(d.position);
+      if (!centre_voxel) continue;
+      for (int dz = -reach; dz <= reach; ++dz)
+        for (int dy = -reach; dy <= reach; ++dy)
+          for (int dx = -reach; dx <= reach; ++dx) {
+            const Eigen::Vector3i v = *centre_voxel + Eigen::Vector3i(dx, dy, dz);
+            if (!belief.contains(v)) continue;
+            const double r2 = (belief.centre(v) - d.position).squaredNorm();
+            const double kernel = std::exp(-r2 / (2 * s * s)) / norm;
+            const auto [it, inserted] = ratio.try_emplace(key(v), 1.0);
+            it->second += model.detection_probability * d.likelihood * kernel / floor;
+          }
+    }
+    for (const auto& [k, r] : ratio) weights_[k] *= r;
+  }
+  (void)camera_centre;
+  total_ = 0;
+  double largest = 0;
+  for (double w : weights_) {
+    total_ += w;
+    largest = std::max(largest, w);
+  }
+  // Keep the weights inside float range for the world's weight layer.
+  if (largest > 1e30 || (largest > 0 && largest < 1e-30)) {
+    for (double& w : weights_) w /= largest;
+    total_ /= largest;
+  }
+}
+
+Eigen::Vector3i ProbabilityMap::most_probable() const {
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < weights_.size(); ++k)
+    if (weights_[k] > weights_[best]) best = k;
+  return {int(best % std::size_t(dims_.x())), int((best / std::size_t(dims_.x())) % std::size_t(dims_.y())),
+          int(best / (std::size_t(dims_.x()) * dims_.y()))};
+}
+
+double ProbabilityMap::mass_near(const Eigen::Vector3i& voxel, int radius) const {
+  double mass = 0;
+  for (int dz = -radius; dz <= radius; ++dz)
+    for (int dy = -radius; dy <= radius; ++dy)
+      for (int dx = -radius; dx <= radius; ++dx) {
+        const Eigen::Vector3i v = voxel + Eigen::Vector3i(dx, dy, dz);
+        if ((v.array() >= 0).all() && (v.array() < dims_.array()).all()) mass += weights_[key(v)];
+      }
+  return total_ > 0 ? mass / total_ : 0.0;
+}
+
+void ProbabilityMap::write_weights(World& belief) {
+  for (int z = 0; z < dims_.z(); ++z)
+    for (int y = 0; y < dims_.y(); ++y)
+      for (int x = 0; x < dims_.x(); ++x) {
+        const std::size_t k = key({x, y, z});
+        const float w = float(weights_[k]);
+        if (written_once_ && w == written_[k]) continue;
+        belief.set_weight({x, y, z}, w);
+        written_[k] = w;
+      }
+  written_once_ = true;
+}
+
+std::vector<double> ProbabilityMap::column_mass() const {
+  std::vector<double> mass(std::size_t(dims_.x()) * dims_.y(), 0.0);
+  for (int z = 0; z < dims_.z(); ++z)
+    for (int y = 0; y < dims_.y(); ++y)
+      for (int x = 0; x < dims_.x(); ++x)
+        mass[std::size_t(y) * dims_.x() + x] += total_ > 0 ? weights_[key({x, y, z})] / total_ : 0.0;
+  return mass;
+}
+
+}  // namespace vantage::planners

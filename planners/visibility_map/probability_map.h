@@ -1,0 +1,68 @@
+// Where the target may be: p(v, t) over the voxels of the belief map (paper 000), the simulated detector, and
+// the Bayes update after each recognition attempt.
+//
+// Sensor model (chosen here; the paper only says "merge the likelihoods, normalise"): a view detects a target
+// at v with probability a(v) = P_d·g(range) when v was imaged (a voxel the stereo hit), g = eq. 1; a detection
+// lands near the target (Gaussian, σ = location_sigma); a view raises a false detection with probability f,
+// anywhere among the imaged voxels. So after a view with detections y_k of likelihood q_k:
+//   L(v) ∝ (1 − a(v))·f/|imaged| + Σ_k P_d·q_k·N(y_k; v)   (at most one detection is the target's; a(v) = 0
+//   where v was not imaged),
+// and after a view without: L(v) = 1 − P_d·g(range(v)) on the imaged voxels, 1 elsewhere. Free voxels cannot
+// hold the target: p = 0. The map keeps unnormalised weights w(v) (p = w / Σ w) so that an update touches only
+// the voxels whose likelihood is not 1, and so only those bricks of the world's weight layer change.
+#pragma once
+
+#include "engine/world.h"
+#include "robots/stereo.h"
+
+#include <random>
+#include <vector>
+
+namespace vantage::planners {
+
+struct DetectorModel {
+  double detection_probability = 0.9;  // P_d
+  double false_rate = 0.05;            // f: false detections per view
+  double location_sigma = 0.05;        // m
+  int min_pixels = 10;                 // landmark pixels within the recognition range needed to see the target
+  double min_range = 0.6, max_range = 2.6;
+};
+
+struct Detection {
+  Eigen::Vector3d position;
+  double likelihood;  // eq. 1 at the detection's range
+  bool false_alarm;   // simulation bookkeeping, not used by the update
+};
+
+// The simulated detector: reads the ground-truth landmark ids of the frame's points (target = `target_id`).
+std::vector<Detection> simulate_detections(const robots::StereoFrame& frame, std::uint16_t target_id,
+                                           const DetectorModel& model, std::mt19937_64& rng);
+
+class ProbabilityMap {
+ public:
+  // Uniform over the non-free voxels of `belief`.
+  explicit ProbabilityMap(const World& belief);
+  void update(const World& belief, const robots::MapUpdate& seen, const Eigen::Vector3d& camera_centre,
+              const std::vector<Detection>& detections, const DetectorModel& model);
+  double probability(const Eigen::Vector3i& voxel) const { return weights_[key(voxel)] / total_; }
+  double total_weight() const { return total_; }
+  Eigen::Vector3i most_probable() const;
+  // Σ p over the voxels within `radius` voxels (Chebyshev) of `voxel`.
+  double mass_near(const Eigen::Vector3i& voxel, int radius) const;
+  // Writes w(v) into the world's weight layer where it changed since the last call (all of it the first time).
+  void write_weights(World& belief);
+  // Σ p over each x, y column, for the top-down picture.
+  std::vector<double> column_mass() const;
+
+ private:
+  std::size_t key(const Eigen::Vector3i& v) const {
+    return (std::size_t(v.z()) * dims_.y() + v.y()) * dims_.x() + v.x();
+  }
+  Eigen::Vector3i dims_;
+  std::vector<double> weights_;
+  std::vector<float> written_;
+  bool written_once_ = false;
+  double total_ = 0;
+};
+
+}  // namespace vantage::planners

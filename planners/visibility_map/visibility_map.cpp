@@ -1,0 +1,256 @@
+#include "planners/visibility_map/visibility_map.h"
+
+#include "engine/error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <unordered_map>
+
+namespace vantage::planners {
+
+std::array<int, 5> VisibilityGrid::coords(std::size_t index) const {
+  std::array<int, 5> c{};
+  const auto d = dims();
+  for (int a = 4; a >= 0; --a) {
+    c[std::size_t(a)] = int(index % std::size_t(d[std::size_t(a)]));
+    index /= std::size_t(d[std::size_t(a)]);
+  }
+  return c;
+}
+
+double VisibilityGrid::pan(int ipan) const { return ipan * 2 * std::numbers::pi / n_pan; }
+
+VisibilityGrid make_visibility_grid(const World& world, double xy_step, const std::vector<double>& heights,
+                                    double orientation_step, double tilt_min, double tilt_max) {
+  if (!(xy_step > 0)) throw InputError("visibility map", 0, "xy_step", quote_number(xy_step), "a positive step (m)");
+  if (!(orientation_step > 0 && orientation_step <= std::numbers::pi))
+    throw InputError("visibility map", 0, "orientation_step", quote_number(orientation_step), "a step in (0, π]");
+  if (heights.empty()) throw InputError("visibility map", 0, "heights", "[]", "at least one camera height");
+  VisibilityGrid grid;
+  grid.origin = world.origin().head<2>();
+  grid.xy_step = xy_step;
+  const Eigen::Vector3d extent = world.bounds().sizes();
+  grid.nx = int(std::ceil(extent.x() / xy_step - 1e-9));
+  grid.ny = int(std::ceil(extent.y() / xy_step - 1e-9));
+  grid.heights = heights;
+  grid.n_pan = std::max(1, int(std::lround(2 * std::numbers::pi / orientation_step)));
+  for (int k = int(std::ceil(tilt_min / orientation_step - 1e-9)); k * orientation_step <= tilt_max + 1e-9; ++k)
+    grid.tilts.push_back(k * orientation_step);
+  if (grid.tilts.empty())
+    throw InputError("visibility map", 0, "tilt limits", quote_number(tilt_min) + ".." + quote_number(tilt_max),
+                     "a range holding a multiple of the orientation step");
+  if (grid.n_pan > 255 || grid.tilts.size() > 255 || heights.size() > 255)
+    throw InputError("visibility map", 0, "orientation_step", quote_number(orientation_step), "at most 255 bins");
+  return grid;
+}
+
+bool sees_point(const Camera& camera, const Eigen::Vector3d& position, double pan, double tilt,
+                const Eigen::Vector3d& point, double min_range, double max_range) {
+  const Eigen::Vector3d offset = point - position;
+  const double range = offset.norm();
+  if (range < min_range || range > max_range) return false;
+  const Eigen::Vector3d c = pose_from_pan_tilt(position, pan, tilt).linear().transpose() * offset;
+  if (c.z() <= 0) return false;
+  const double u = camera.fx * c.x() / c.z() + camera.cx, v = camera.fy * c.y() / c.z() + camera.cy;
+  return u >= -0.5 && u < camera.width - 0.5 && v >= -0.5 && v < camera.height - 0.5;
+}
+
+std::vector<std::vector<LutEntry>> build_visibility_lut(const VisibilityGrid& grid, const World& world,
+                                                        const Camera& camera, double min_range, double max_range) {
+  std::vector<std::vector<LutEntry>> table(std::size_t(world.dims().z()));
+  const int reach = int(std::ceil(max_range / grid.xy_step));
+  const auto d = grid.dims();
+  for (int vz = 0; vz < world.dims().z(); ++vz) {
+    // The point at the centre of cell (reach, reach): offsets are then cell differences.
+    const Eigen::Vector3d point(grid.origin.x() + (reach + 0.5) * grid.xy_step,
+                                grid.origin.y() + (reach + 0.5) * grid.xy_step,
+                                world.origin().z() + (vz + 0.5) * world.resolution());
+    for (int dx = -reach; dx <= reach; ++dx)
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int iz = 0; iz < d[2]; ++iz) {
+          const Eigen::Vector3d position(point.x() + dx * grid.xy_step, point.y() + dy * grid.xy_step,
+                                         grid.heights[std::size_t(iz)]);
+          const double range = (point - position).norm();
+          if (range < min_range || range > max_range) continue;
+          for (int ipan = 0; ipan < d[3]; ++ipan)
+            for (int itilt = 0; itilt < d[4]; ++itilt)
+              if (sees_point(camera, position, grid.pan(ipan), grid.tilts[std::size_t(itilt)], point, min_range,
+                             max_range))
+                table[std::size_t(vz)].push_back(
+                    {std::int16_t(dx), std::int16_t(dy), std::uint8_t(iz), std::uint8_t(ipan), std::uint8_t(itilt)});
+        }
+  }
+  return table;
+}
+
+bool is_surface_voxel(const World& world, const Eigen::Vector3i& voxel) {
+  if (world.at(voxel).is_free()) return false;
+  static const Eigen::Vector3i kNeighbours[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (const Eigen::Vector3i& n : kNeighbours) {
+    const Eigen::Vector3i neighbour = voxel + n;
+    if (world.contains(neighbour) && world.at(neighbour).is_free()) return true;
+  }
+  return false;
+}
+
+VisibilityMap::VisibilityMap(const World& world, VisibilityGrid grid, const Camera& camera, double min_range,
+                             double max_range)
+    : grid_(std::move(grid)),
+      lut_(build_visibility_lut(grid_, world, camera, min_range, max_range)),
+      world_dims_(world.dims()),
+      surface_(std::size_t(world.voxel_count()), 0),
+      votes_(grid_.size(), 0),
+      world_origin_(world.origin()),
+      world_resolution_(world.resolution()) {}
+
+void VisibilityMap::add_point_votes(int cx, int cy, int vz, std::int32_t delta) {
+  const int nz = int(grid_.heights.size());
+  for (const LutEntry& e : lut_[std::size_t(vz)]) {
+    const int ix = cx + e.dx, iy = cy + e.dy;
+    if (ix < 0 || iy < 0 || ix >= grid_.nx || iy >= grid_.ny) continue;
+    (void)nz;
+    votes_[grid_.index(ix, iy, e.iz, e.ipan, e.itilt)] += delta;
+  }
+}
+
+void VisibilityMap::recompute(const World& world) {
+  std::fill(surface_.begin(), surface_.end(), 0);
+  std::fill(votes_.begin(), votes_.end(), 0);
+  surface_points_ = 0;
+  counted_ = false;
+  update(world);
+}
+
+void VisibilityMap::update(const World& world) {
+  if (world.dims() != world_dims_ || world.origin() != world_origin_ || world.resolution() != world_resolution_)
+    throw std::invalid_argument("VisibilityMap::update: the world's grid differs from the one the map was built for");
+  // Per x, y cell and voxel layer, the change in the number of surface points: one table pass each.
+  std::unordered_map<std::int64_t, std::int32_t> deltas;
+  const auto visit = [&](const Eigen::Vector3i& v) {
+    const std::size_t k = (std::size_t(v.z()) * world_dims_.y() + v.y()) * world_dims_.x() + v.x();
+    const std::uint8_t now = is_surface_voxel(world, v) ? 1 : 0;
+    if (now == surface_[k]) return;
+    surface_[k] = now;
+    const Eigen::Vector3d c = world.centre(v);
+    const int cx = int(std::floor((c.x() - grid_.origin.x()) / grid_.xy_step));
+    const int cy = int(std::floor((c.y() - grid_.origin.y()) / grid_.xy_step));
+    surface_points_ += now ? 1 : -1;
+    deltas[(std::int64_t(v.z()) * grid_.ny + cy) * grid_.nx + cx] += now ? 1 : -1;
+  };
+  if (!counted_) {
+    for (int z = 0; z < world_dims_.z(); ++z)
+      for (int y = 0; y < world_dims_.y(); ++y)
+        for (int x = 0; x < world_dims_.x(); ++x) visit({x, y, z});
+    counted_ = true;
+  } else {
+    for (const std::int64_t brick : world.changed_bricks_since(version_)) {
+      const Eigen::Vector3i lo = (world.brick_coords(brick) * kBrickEdge - Eigen::Vector3i::Ones()).cwiseMax(0);
+      const Eigen::Vector3i hi =
+          (world.brick_coords(brick) * kBrickEdge + Eigen::Vector3i::Constant(kBrickEdge + 1)).cwiseMin(world_dims_);
+      for (int z = lo.z(); z < hi.z(); ++z)
+        for (int y = lo.y(); y < hi.y(); ++y)
+          for (int x = lo.x(); x < hi.x(); ++x) visit({x, y, z});
+    }
+  }
+  version_ = world.version();
+  for (const auto& [key, delta] : deltas) {
+    if (delta == 0) continue;
+    const int cx = int(key % grid_.nx), cy = int((key / grid_.nx) % grid_.ny), vz = int(key / (std::int64_t(grid_.nx) * grid_.ny));
+    add_point_votes(cx, cy, vz, delta);
+  }
+}
+
+namespace {
+
+// Running maximum along one axis, window of half-width h, wrapping or clipped at the ends.
+void max_filter_axis(std::vector<std::int32_t>& data, const std::array<int, 5>& dims, int axis, int h, bool wrap) {
+  if (h <= 0 || dims[std::size_t(axis)] <= 1) return;
+  std::size_t stride = 1;
+  for (int a = 4; a > axis; --a) stride *= std::size_t(dims[std::size_t(a)]);
+  const int n = dims[std::size_t(axis)];
+  const std::size_t outer = data.size() / (stride * std::size_t(n));
+  std::vector<std::int32_t> line(static_cast<std::size_t>(n));
+  for (std::size_t o = 0; o < outer; ++o)
+    for (std::size_t s = 0; s < stride; ++s) {
+      const std::size_t base = o * stride * std::size_t(n) + s;
+      for (int i = 0; i < n; ++i) line[std::size_t(i)] = data[base + std::size_t(i) * stride];
+      for (int i = 0; i < n; ++i) {
+        std::int32_t m = line[std::size_t(i)];
+        for (int k = -h; k <= h; ++k) {
+          int j = i + k;
+          if (wrap) j = ((j % n) + n) % n;
+          else if (j < 0 || j >= n) continue;
+          m = std::max(m, line[std::size_t(j)]);
+        }
+        data[base + std::size_t(i) * stride] = m;
+      }
+    }
+}
+
+}  // namespace
+
+std::vector<std::size_t> local_maxima(const VisibilityGrid& grid, const std::vector<std::int32_t>& votes,
+                                      int rotation_window, int translation_window) {
+  if (votes.size() != grid.size()) throw std::invalid_argument("local_maxima: votes do not match the grid");
+  if (rotation_window < 1 || rotation_window % 2 == 0)
+    throw InputError("visibility map", 0, "rotation_window", std::to_string(rotation_window), "an odd size >= 1");
+  if (translation_window < 1 || translation_window % 2 == 0)
+    throw InputError("visibility map", 0, "translation_window", std::to_string(translation_window), "an odd size >= 1");
+  const int hr = rotation_window / 2, ht = translation_window / 2;
+  const auto dims = grid.dims();
+  std::vector<std::int32_t> maxima = votes;
+  max_filter_axis(maxima, dims, 0, ht, false);
+  max_filter_axis(maxima, dims, 1, ht, false);
+  max_filter_axis(maxima, dims, 2, ht, false);
+  // A full circle of pan bins wraps; a window as wide as the circle would count a bin twice, which is harmless.
+  max_filter_axis(maxima, dims, 3, hr, true);
+  max_filter_axis(maxima, dims, 4, hr, false);
+  std::vector<std::size_t> peaks;
+  std::vector<std::uint8_t> kept(votes.size(), 0);
+  for (std::size_t i = 0; i < votes.size(); ++i) {
+    if (votes[i] <= 0 || votes[i] != maxima[i]) continue;
+    // Plateau suppression: drop this cell when an equal, already kept cell lies within its window.
+    const auto c = grid.coords(i);
+    bool suppressed = false;
+    for (int dx = -ht; dx <= ht && !suppressed; ++dx)
+      for (int dy = -ht; dy <= ht && !suppressed; ++dy)
+        for (int dz = -ht; dz <= ht && !suppressed; ++dz)
+          for (int dp = -hr; dp <= hr && !suppressed; ++dp)
+            for (int dt = -hr; dt <= hr && !suppressed; ++dt) {
+              const int x = c[0] + dx, y = c[1] + dy, z = c[2] + dz, t = c[4] + dt;
+              const int p = ((c[3] + dp) % dims[3] + dims[3]) % dims[3];
+              if (x < 0 || y < 0 || z < 0 || t < 0 || x >= dims[0] || y >= dims[1] || z >= dims[2] || t >= dims[4])
+                continue;
+              const std::size_t j = grid.index(x, y, z, p, t);
+              if (j < i && kept[j] && votes[j] == votes[i]) suppressed = true;
+            }
+    if (suppressed) continue;
+    kept[i] = 1;
+    peaks.push_back(i);
+  }
+  return peaks;
+}
+
+CandidateSet extract_candidates(const VisibilityGrid& grid, const std::vector<std::int32_t>& votes,
+                                int rotation_window, int translation_window, std::size_t max_candidates) {
+  CandidateSet set;
+  set.nonzero_cells = std::size_t(std::count_if(votes.begin(), votes.end(), [](std::int32_t v) { return v > 0; }));
+  const std::vector<std::size_t> peaks = local_maxima(grid, votes, rotation_window, translation_window);
+  set.local_maxima = peaks.size();
+  std::vector<std::size_t> xy;
+  for (const std::size_t cell : peaks) {
+    const auto c = grid.coords(cell);
+    xy.push_back(std::size_t(c[0]) * grid.ny + c[1]);
+    set.candidates.push_back({cell, grid.position(c[0], c[1], c[2]), grid.pan(c[3]), grid.tilts[std::size_t(c[4])],
+                              votes[cell]});
+  }
+  std::sort(xy.begin(), xy.end());
+  set.clusters = std::size_t(std::unique(xy.begin(), xy.end()) - xy.begin());
+  std::stable_sort(set.candidates.begin(), set.candidates.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.votes > b.votes; });
+  if (set.candidates.size() > max_candidates) set.candidates.resize(max_candidates);
+  return set;
+}
+
+}  // namespace vantage::planners

@@ -1,0 +1,185 @@
+// Visibility map (paper 000): the look-up table, incremental updates, local maxima; navigation; Bayes update.
+#include "planners/visibility_map/navigation.h"
+#include "planners/visibility_map/probability_map.h"
+#include "planners/visibility_map/visibility_map.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace vantage::planners {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+Camera square_camera() {
+  Camera c;
+  c.width = c.height = 64;
+  c.fx = c.fy = 32 / std::tan(16.5 * kPi / 180);  // 33° field of view
+  c.cx = c.cy = 31.5;
+  return c;
+}
+
+TEST(VisibilityMap, SinglePointVotesFormTheHollowSphere) {
+  const World world(Eigen::Vector3d::Zero(), 0.05, {120, 120, 30}, Cell::free());
+  const VisibilityGrid grid = make_visibility_grid(world, 0.1, {1.4, 1.0}, kPi / 10, -30 * kPi / 180, 45 * kPi / 180);
+  const double r_min = 0.6, r_max = 2.6;
+  VisibilityMap map(world, grid, square_camera(), r_min, r_max);
+  const int cx = 30, cy = 30, vz = 3;  // point at the centre of cell (30, 30), z = 0.175
+  map.add_point_votes(cx, cy, vz, 1);
+  const Eigen::Vector3d point(3.05, 3.05, 0.175);
+  int shell_positions = 0;
+  for (int ix = 0; ix < grid.nx; ++ix)
+    for (int iy = 0; iy < grid.ny; ++iy)
+      for (int iz = 0; iz < 2; ++iz) {
+        const Eigen::Vector3d p = grid.position(ix, iy, iz);
+        const double d = (p - point).norm();
+        int votes = 0;
+        for (int ip = 0; ip < grid.n_pan; ++ip)
+          for (int it = 0; it < int(grid.tilts.size()); ++it) votes += map.votes()[grid.index(ix, iy, iz, ip, it)];
+        if (d < r_min || d > r_max) {
+          EXPECT_EQ(votes, 0) << "outside the shell at distance " << d;
+          continue;
+        }
+        // Depression angle from the camera to the point; the tilt bins (−18°..36°) ± half the field of view
+        // reach −34.5°..52.5°, and 18° pan bins with a 33° field of view leave no gap in azimuth.
+        const double depression = std::atan2(p.z() - point.z(), std::hypot(p.x() - point.x(), p.y() - point.y()));
+        if (d > r_min + 0.05 && d < r_max - 0.05 && depression < 50 * kPi / 180) {
+          ++shell_positions;
+          EXPECT_GT(votes, 0) << "inside the shell at distance " << d << " without a vote";
+        }
+      }
+  EXPECT_GT(shell_positions, 1000);
+}
+
+World test_world() {
+  World world(Eigen::Vector3d::Zero(), 0.05, {48, 40, 24}, Cell::unknown());
+  world.fill({4, 4, 1}, {30, 30, 20}, Cell::free());
+  world.fill({0, 0, 0}, {48, 40, 1}, Cell::occupied());
+  return world;
+}
+
+TEST(VisibilityMap, IncrementalUpdateEqualsRecomputation) {
+  World world = test_world();
+  const VisibilityGrid grid = make_visibility_grid(world, 0.1, {1.0}, kPi / 10, -30 * kPi / 180, 45 * kPi / 180);
+  VisibilityMap incremental(world, grid, square_camera(), 0.3, 1.2);
+  incremental.update(world);
+  world.fill({10, 10, 1}, {14, 14, 8}, Cell::occupied());  // a new box: its skin becomes surface
+  world.fill({30, 4, 1}, {40, 30, 20}, Cell::free());      // explored space: the old boundary vanishes
+  world.set({20, 20, 5}, Cell::landmark(1));
+  incremental.update(world);
+  VisibilityMap fresh(world, grid, square_camera(), 0.3, 1.2);
+  fresh.recompute(world);
+  EXPECT_EQ(incremental.surface_points(), fresh.surface_points());
+  EXPECT_TRUE(incremental.votes() == fresh.votes());
+  std::int64_t surface = 0;  // a direct count of unknown/solid voxels with a free 6-neighbour
+  for (int z = 0; z < 24; ++z)
+    for (int y = 0; y < 40; ++y)
+      for (int x = 0; x < 48; ++x) {
+        if (world.at({x, y, z}).is_free()) continue;
+        bool free_neighbour = false;
+        for (const Eigen::Vector3i d : {Eigen::Vector3i(1, 0, 0), Eigen::Vector3i(-1, 0, 0), Eigen::Vector3i(0, 1, 0),
+                                        Eigen::Vector3i(0, -1, 0), Eigen::Vector3i(0, 0, 1), Eigen::Vector3i(0, 0, -1)})
+          free_neighbour |= world.contains(Eigen::Vector3i(x, y, z) + d) && world.at(Eigen::Vector3i(x, y, z) + d).is_free();
+        surface += free_neighbour;
+      }
+  EXPECT_EQ(fresh.surface_points(), surface);
+}
+
+TEST(VisibilityMap, LocalMaximaOfASyntheticMap) {
+  VisibilityGrid grid;
+  grid.nx = 20;
+  grid.ny = 20;
+  grid.heights = {1.0};
+  grid.n_pan = 8;
+  grid.tilts = {0.0, 0.3};
+  std::vector<std::int32_t> votes(grid.size(), 0);
+  // Two peaks with slopes beside them, and one at pan bin 0 next to a lower one at bin 7 (wrap-around).
+  votes[grid.index(5, 5, 0, 2, 0)] = 50;
+  votes[grid.index(6, 5, 0, 2, 0)] = 40;
+  votes[grid.index(15, 12, 0, 4, 1)] = 30;
+  votes[grid.index(15, 13, 0, 4, 1)] = 29;
+  votes[grid.index(10, 18, 0, 0, 0)] = 20;
+  votes[grid.index(10, 18, 0, 7, 0)] = 19;
+  votes[grid.index(0, 0, 0, 0, 0)] = 7;  // far from all: a maximum of its own
+  votes[grid.index(1, 0, 0, 0, 0)] = 7;  // equal neighbour: the plateau keeps the lower index only
+  const auto peaks = local_maxima(grid, votes, 3, 3);
+  const std::vector<std::size_t> expected = {grid.index(0, 0, 0, 0, 0), grid.index(5, 5, 0, 2, 0),
+                                             grid.index(10, 18, 0, 0, 0), grid.index(15, 12, 0, 4, 1)};
+  auto sorted = expected;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(peaks, sorted);
+  const CandidateSet set = extract_candidates(grid, votes, 3, 3, 2);
+  ASSERT_EQ(set.candidates.size(), 2u);
+  EXPECT_EQ(set.candidates[0].votes, 50);
+  EXPECT_EQ(set.candidates[1].votes, 30);
+  EXPECT_EQ(set.clusters, 4u);
+}
+
+TEST(Navigation, NavigationFunctionDistancesAndAStar) {
+  NavigationGrid grid;
+  grid.step = 0.1;
+  grid.nx = 10;
+  grid.ny = 10;
+  grid.cells.assign(100, NavCell::free);
+  const auto at = [&](int x, int y) -> NavCell& { return grid.cells[std::size_t(y) * 10 + x]; };
+  const auto nf = navigation_function(grid, {0, 0}, false);
+  EXPECT_NEAR(nf[9], 0.9, 1e-9);                          // 9 straight steps
+  EXPECT_NEAR(nf[99], 0.9 * std::numbers::sqrt2, 1e-9);   // 9 diagonal steps
+  EXPECT_NEAR(nf[3 * 10 + 5], 0.2 + 0.3 * std::numbers::sqrt2, 1e-9);  // octile distance (5, 3)
+  // A wall at x = 5 from y = 0 to 8: from (4, 0) to (6, 0) the way leads round its end at y = 9.
+  for (int y = 0; y <= 8; ++y) at(5, y) = NavCell::blocked;
+  const auto around = navigation_function(grid, {4, 0}, false);
+  // Up x = 4 to y = 8 (8 steps), diagonal to (5, 9)? Corner cutting is forbidden, so (4,8)→(4,9)→(5,9)→(6,9)
+  // then down... by symmetry: 4 → (4,8) 8 steps, 1 step to (4,9), 2 steps to (6,9), 1 step to (6,8), 8 down:
+  // diagonals (4,8)->(5,9) cut the corner of (5,8), so they are not allowed; (5,9)->(6,8) likewise.
+  EXPECT_NEAR(around[6], 0.1 * (8 + 1 + 2 + 1 + 8), 1e-9);
+  const auto path = a_star(grid, {4, 0}, {6, 0}, false);
+  ASSERT_TRUE(path);
+  EXPECT_NEAR(path->length, around[6], 1e-9);
+  EXPECT_EQ(path->cells.front(), Eigen::Vector2i(4, 0));
+  EXPECT_EQ(path->cells.back(), Eigen::Vector2i(6, 0));
+  // Unknown cells: passable for NF with allow_unknown, not for the walked path.
+  for (int y = 0; y < 10; ++y) at(5, y) = NavCell::unknown;
+  EXPECT_FALSE(a_star(grid, {4, 0}, {6, 0}, false));
+  EXPECT_NEAR(navigation_function(grid, {4, 0}, true)[6], 0.2, 1e-9);
+}
+
+TEST(ProbabilityMap, BayesUpdateWithoutAndWithDetection) {
+  World world(Eigen::Vector3d::Zero(), 0.05, {8, 8, 8}, Cell::free());
+  world.set({2, 2, 2}, Cell::unknown());
+  world.set({6, 6, 6}, Cell::unknown());
+  ProbabilityMap map(world);
+  EXPECT_NEAR(map.probability({2, 2, 2}), 0.5, 1e-12);
+  DetectorModel model;
+  model.detection_probability = 0.9;
+  model.min_range = 1.0;
+  model.max_range = 3.0;  // eq. 1 peaks (g = 1) at range 2
+  robots::MapUpdate seen;
+  seen.hit_voxels = {{2, 2, 2}};
+  seen.hit_ranges = {2.0};
+  map.update(world, seen, Eigen::Vector3d::Zero(), {}, model);
+  // Not detected although imaged at the best range: p ∝ 0.5·(1 − 0.9) and 0.5·1.
+  EXPECT_NEAR(map.probability({2, 2, 2}), 0.1 / 1.1, 1e-9);
+  EXPECT_NEAR(map.probability({6, 6, 6}), 1.0 / 1.1, 1e-9);
+  // A detection at the centre of voxel (6,6,6), with σ so small that only that voxel is near: the ratio is
+  // (P_d·q·K + floor)/floor with K = 1/norm, floor = f/|imaged|.
+  model.location_sigma = 0.01;
+  model.false_rate = 0.1;
+  const Eigen::Vector3d y = world.centre({6, 6, 6});
+  map.update(world, seen, Eigen::Vector3d::Zero(), {{y, 1.0, false}}, model);
+  const double norm = std::pow(2 * kPi * 1e-4, 1.5) / std::pow(0.05, 3);
+  const double ratio = (0.9 / norm + 0.1) / 0.1;
+  // (2,2,2) was imaged again in the view with the detection and the target was not seen there: its factor is
+  // 1 − P_d·g(2) = 0.1 as in a view without detections (the negative information of the rest of the view).
+  const double a = 0.1 / 1.1 * 0.1, b = ratio / 1.1;
+  EXPECT_NEAR(map.probability({6, 6, 6}), b / (a + b), 1e-9);
+  // Freed voxels drop out.
+  world.set({2, 2, 2}, Cell::free());
+  map.update(world, {}, Eigen::Vector3d::Zero(), {}, model);
+  EXPECT_NEAR(map.probability({6, 6, 6}), 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace vantage::planners
