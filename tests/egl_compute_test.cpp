@@ -1,9 +1,12 @@
 // What is specific to the egl-compute path (the shared cases are in backend_conformance_test.cpp): batches split
 // over several dispatches, uniform-brick skipping at brick edges, the dense-brick pool growing and reusing slots
-// as the world changes, and worlds with more landmark ids than the shared-memory histogram holds. Expected values
-// come from the reference traversal or from the same poses scored one at a time; skipped without an EGL context.
+// as the world changes, worlds with more landmark ids than the shared-memory histogram holds, and the GPU
+// visibility test of the volumetric counts. Expected values come from the reference traversal (centre_visible, the
+// reference backend) or from the same poses scored one at a time; skipped without an EGL context.
+#include "engine/backends/egl_compute_visibility.h"
 #include "engine/evaluator.h"
 #include "engine/view_counting.h"
+#include "engine/voxel_walk.h"
 
 #include <gtest/gtest.h>
 
@@ -181,6 +184,98 @@ TEST(EglCompute, MoreLandmarkIdsThanTheSharedHistogramHoldsAreCountedPerId) {
   EXPECT_EQ(actual.landmark_px, expected.landmark_px);
   EXPECT_TRUE(std::is_sorted(actual.landmark_px_by_id.begin(), actual.landmark_px_by_id.end()));
   EXPECT_NEAR(double(actual.distinct_landmarks), double(expected.distinct_landmarks), 4.0);
+}
+
+// blocky_world with scattered solid voxels, so that segments are hidden inside dense bricks as well as by whole
+// uniform bricks.
+World cluttered_world(std::mt19937_64& rng) {
+  World world = blocky_world(rng);
+  std::uniform_int_distribution<int> x(0, 63), y(0, 55), z(0, 39);
+  for (int k = 0; k < 1500; ++k) world.set({x(rng), y(rng), z(rng)}, k % 4 ? Cell::occupied() : Cell::landmark(7));
+  return world;
+}
+
+TEST(EglCompute, GpuVisibilityFlagsAgreeWithCentreVisibleOnRandomCandidates) {
+  std::mt19937_64 rng(23);
+  const World world = cluttered_world(rng);
+  std::string why;
+  auto backend = compute_or_null(world, why);
+  if (!backend) GTEST_SKIP() << why;
+  std::uniform_int_distribution<int> x(0, 63), y(0, 55), z(0, 39);
+  std::size_t same = 0, total = 0, visible_count = 0;
+  for (const Pose& pose : free_poses(world, rng, 12)) {
+    const Eigen::Vector3d eye = pose.translation();
+    // Candidates anywhere in the world, of any label (weighted candidates may be solid), 10 000 per eye: several
+    // dispatches of 4096.
+    std::vector<VolumetricCandidate> candidates;
+    for (int k = 0; k < 10000; ++k) {
+      const Eigen::Vector3i voxel(x(rng), y(rng), z(rng));
+      const Eigen::Vector3d centre = world.centre(voxel);
+      candidates.push_back({voxel, centre, (centre - eye).norm(), world.at(voxel).label == Label::unknown, 1.0f});
+    }
+    const std::vector<std::uint8_t> gpu = gpu_centre_visibility(*backend, eye, candidates);
+    ASSERT_EQ(gpu.size(), candidates.size());
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      const bool expected = centre_visible(world, eye, candidates[c]);
+      same += (gpu[c] != 0) == expected;
+      visible_count += expected;
+      ++total;
+    }
+  }
+  // Not a degenerate sample: both outcomes are common.
+  EXPECT_GT(visible_count, total / 20);
+  EXPECT_LT(visible_count, total - total / 20);
+  EXPECT_GE(double(same) / double(total), 0.999) << total - same << " of " << total << " differ";
+}
+
+TEST(EglCompute, VolumetricCountsMatchTheReferenceOverDenseAndUniformBricks) {
+  std::mt19937_64 rng(29);
+  World world = cluttered_world(rng);
+  // Unknown space behind, in uniform bricks (x from 48) and in the dense bricks of its unaligned face (x 45..47).
+  world.fill({45, 0, 0}, {64, 56, 40}, Cell::unknown());
+  // A weight layer over part of the world (solid, free and unknown voxels alike), so that weighted_sum sums more
+  // than the unknown voxels.
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int z = 0; z < 40; z += 2)
+    for (int y = 0; y < 56; ++y)
+      for (int x = 0; x < 32; ++x) world.set_weight({x, y, z}, float(unit(rng)));
+  std::string why;
+  auto backend = compute_or_null(world, why);
+  if (!backend) GTEST_SKIP() << why;
+  auto reference = make_evaluator("reference", world, 2);
+  Camera camera = test_camera(64, 48);
+  camera.min_range = 0.05;
+  camera.max_range = 2.5;
+  const auto poses = free_poses(world, rng, 16);
+  const EvaluateOptions options{.volumetric = true, .range_weighting = RangeWeighting::gaussian};
+  const auto expected = reference->evaluate(camera, poses, options);
+  const auto actual = backend->evaluate(camera, poses, options);
+  ASSERT_EQ(actual.size(), poses.size());
+  std::uint64_t unknown_total = 0;
+  double weighted_total = 0.0;
+  for (std::size_t p = 0; p < poses.size(); ++p) {
+    ASSERT_EQ(actual[p].status, PoseStatus::ok);
+    // Ties at voxel edges may flip a voxel or two per view, never more.
+    EXPECT_NEAR(double(actual[p].unknown_voxels), double(expected[p].unknown_voxels),
+                std::max(2.0, 1e-3 * double(expected[p].unknown_voxels)))
+        << p;
+    EXPECT_NEAR(actual[p].weighted_sum, expected[p].weighted_sum, std::max(2.0, 1e-3 * expected[p].weighted_sum))
+        << p;
+    unknown_total += expected[p].unknown_voxels;
+    weighted_total += expected[p].weighted_sum;
+  }
+  EXPECT_GT(unknown_total, 1000u);  // the views do see unknown space
+  EXPECT_GT(weighted_total, 100.0);
+  // The same poses once more, after a change that turns a dense brick uniform solid: the GPU copy follows.
+  world.fill({0, 0, 0}, {64, 56, 8}, Cell::occupied());
+  const auto expected_after = reference->evaluate(camera, poses, options);
+  const auto actual_after = backend->evaluate(camera, poses, options);
+  for (std::size_t p = 0; p < poses.size(); ++p) {
+    EXPECT_EQ(actual_after[p].status, expected_after[p].status) << p;
+    EXPECT_NEAR(double(actual_after[p].unknown_voxels), double(expected_after[p].unknown_voxels),
+                std::max(2.0, 1e-3 * double(expected_after[p].unknown_voxels)))
+        << p;
+  }
 }
 
 TEST(EglCompute, DescriptionNamesTheRendererAndTheGrid) {

@@ -17,17 +17,19 @@
 // float walk starts exactly where the reference's does; crossings are recomputed from integer counts, never
 // accumulated, so the only differences from the reference are ties at voxel edges.
 //
-// Volumetric counts (unknown_voxels, weighted_sum) use the shared CPU enumeration (count_volumetric) with the
-// exact CPU segment walk (centre_visible), in parallel over poses: a GPU visibility pass is not written yet.
+// Volumetric counts (unknown_voxels, weighted_sum): the candidate voxels come from the shared CPU enumeration
+// (count_volumetric, so every backend tests the same set); their visibility is decided on the GPU by
+// shaders/compute_visibility.glsl over the same brick table and pool, one thread per candidate, with the walk and
+// tie rule of the ray casting above. Pose by pose (count_volumetric is per pose), one dispatch and one readback of
+// a uint per candidate per batch of up to 4096 candidates; the candidate's direction from the eye is computed in
+// double here, so the shader's walk agrees with centre_visible (engine/voxel_walk.h) except for ties at voxel
+// edges.
 #include "engine/backends/backends.h"
+#include "engine/backends/egl_compute_visibility.h"
 #include "engine/backends/egl_context.h"
 #include "engine/backends/gl_objects.h"
 #include "engine/error.h"
 #include "engine/view_counting.h"
-#include "engine/voxel_walk.h"
-
-#include <oneapi/tbb/parallel_for.h>
-#include <oneapi/tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
@@ -36,7 +38,6 @@
 #include <cstring>
 #include <limits>
 #include <stdexcept>
-#include <thread>
 
 namespace vantage {
 namespace {
@@ -62,6 +63,14 @@ struct GpuView {
   float offset[4];
 };
 static_assert(sizeof(GpuView) == 80);
+
+// Must match `struct Candidate` of compute_visibility.glsl (std430: two 16-byte rows).
+struct GpuCandidate {
+  float direction[4];
+  std::int32_t voxel[4];
+};
+static_assert(sizeof(GpuCandidate) == 32);
+constexpr int kVisibilityGroup = 64;  // local_size_x of compute_visibility.glsl
 
 GLint gl_integer(GLenum name, GLuint index = 0, bool indexed = false) {
   GLint value = 0;
@@ -98,9 +107,8 @@ class GrowingBuffer {
 
 class EglComputeEvaluator final : public Evaluator {
  public:
-  EglComputeEvaluator(const World& world, int threads)
-      : world_(world), threads_(threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()))),
-        arena_(threads_) {
+  // `threads` is unused: the CPU's share (candidate enumeration) runs on the calling thread, next to the GL context.
+  EglComputeEvaluator(const World& world, int /*threads*/) : world_(world) {
     context_.make_current();
     max_groups_z_ = gl_integer(GL_MAX_COMPUTE_WORK_GROUP_COUNT, 2, true);
     max_block_bytes_ = std::size_t(std::max(0, gl_integer(GL_MAX_SHADER_STORAGE_BLOCK_SIZE)));
@@ -136,8 +144,8 @@ class EglComputeEvaluator final : public Evaluator {
            std::to_string(b.y()) + "x" + std::to_string(b.z()) + " bricks of 8^3 (" +
            std::to_string(slots_used_ - free_slots_.size()) + " dense, pool " +
            std::to_string(pool_.capacity() >> 20) + " MiB), " + std::to_string(landmark_ids_.size()) +
-           " landmark ids, 8x8 work groups; volumetric visibility on the CPU, " + std::to_string(threads_) +
-           " threads";
+           " landmark ids, 8x8 work groups; volumetric visibility in a compute shader (CPU candidate "
+           "enumeration)";
   }
 
   std::vector<ViewCounts> evaluate(const Camera& camera, std::span<const Pose> poses,
@@ -169,20 +177,8 @@ class EglComputeEvaluator final : public Evaluator {
       check_gl("egl-compute counting dispatch");
       for (std::size_t v = 0; v < n; ++v) finish(&host[v * stride], options, results[ok[first + v]]);
     }
-    if (options.volumetric) {
-      arena_.execute([&] {
-        tbb::parallel_for(std::size_t(0), ok.size(), [&](std::size_t k) {
-          const Pose& pose = poses[ok[k]];
-          const Eigen::Vector3d eye = pose.translation();
-          count_volumetric(world_, camera, pose, options,
-                           [&](std::span<const VolumetricCandidate> candidates, std::span<std::uint8_t> visible) {
-                             for (std::size_t c = 0; c < candidates.size(); ++c)
-                               visible[c] = centre_visible(world_, eye, candidates[c]);
-                           },
-                           results[ok[k]]);
-        });
-      });
-    }
+    if (options.volumetric)
+      for (const std::size_t p : ok) count_volumetric_on_gpu(camera, poses[p], options, results[p]);
     return results;
   }
 
@@ -214,7 +210,84 @@ class EglComputeEvaluator final : public Evaluator {
     return image;
   }
 
+  // Visibility flags of candidates seen from `eye` (in a free voxel), as centre_visible gives them: the test hook of
+  // gpu_centre_visibility, which also syncs the world.
+  void centre_visibility(const Eigen::Vector3d& eye, std::span<const VolumetricCandidate> candidates,
+                         std::span<std::uint8_t> visible) {
+    context_.make_current();
+    sync_world();
+    bind_visibility(eye);
+    constexpr std::size_t kChunk = 4096;
+    for (std::size_t first = 0; first < candidates.size(); first += kChunk) {
+      const std::size_t n = std::min(kChunk, candidates.size() - first);
+      test_visibility(eye, candidates.subspan(first, n), visible.subspan(first, n));
+    }
+  }
+
  private:
+  // count_volumetric with the visibility test of compute_visibility.glsl. The world must be synced.
+  void count_volumetric_on_gpu(const Camera& camera, const Pose& pose, const EvaluateOptions& options,
+                               ViewCounts& counts) {
+    const Eigen::Vector3d eye = pose.translation();
+    bind_visibility(eye);
+    count_volumetric(
+        world_, camera, pose, options,
+        [&](std::span<const VolumetricCandidate> batch, std::span<std::uint8_t> visible) {
+          test_visibility(eye, batch, visible);
+        },
+        counts);
+  }
+
+  // The per-eye state of compute_visibility.glsl: program, eye uniforms, world buffers.
+  void bind_visibility(const Eigen::Vector3d& eye) {
+    const double inverse_resolution = 1.0 / world_.resolution();
+    // As VoxelWalk: the start voxel is the floor of the eye's voxel coordinates, clamped into the world.
+    const Eigen::Vector3d p = (eye - world_.origin()) * inverse_resolution;
+    const Eigen::Vector3i start =
+        p.array().floor().cast<int>().matrix().cwiseMax(0).cwiseMin(world_.dims() - Eigen::Vector3i::Ones());
+    const GLuint id = visibility_program_.id();
+    glUseProgram(id);
+    glProgramUniform3i(id, visibility_uniforms_.eye_start, start.x(), start.y(), start.z());
+    glProgramUniform3f(id, visibility_uniforms_.eye_offset, float(p.x() - start.x()), float(p.y() - start.y()),
+                       float(p.z() - start.z()));
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, bricks_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, pool_.id());
+  }
+
+  // One dispatch over a batch of candidates, after bind_visibility(eye).
+  void test_visibility(const Eigen::Vector3d& eye, std::span<const VolumetricCandidate> batch,
+                       std::span<std::uint8_t> visible) {
+    const std::size_t n = batch.size();
+    if (n == 0) return;
+    const double inverse_resolution = 1.0 / world_.resolution();
+    staged_candidates_.resize(n);
+    for (std::size_t c = 0; c < n; ++c) {
+      GpuCandidate& gpu = staged_candidates_[c];
+      // In double, so that t = 1 is the centre to float precision rather than the difference of two floats.
+      const Eigen::Vector3d d = (batch[c].centre - eye) * inverse_resolution;
+      for (int a = 0; a < 3; ++a) {
+        gpu.direction[a] = float(d[a]);
+        gpu.voxel[a] = batch[c].voxel[a];
+      }
+      gpu.direction[3] = 0.0f;
+      gpu.voxel[3] = 0;
+    }
+    // reserve() may replace a buffer, so bind after it.
+    candidates_.reserve(n * sizeof(GpuCandidate));
+    visible_.reserve(n * 4);
+    glNamedBufferSubData(candidates_.id(), 0, GLsizeiptr(n * sizeof(GpuCandidate)), staged_candidates_.data());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, candidates_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, visible_.id());
+    const GLuint id = visibility_program_.id();
+    glProgramUniform1ui(id, visibility_uniforms_.candidate_count, GLuint(n));
+    glDispatchCompute(GLuint((n + kVisibilityGroup - 1) / kVisibilityGroup), 1, 1);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    staged_visible_.resize(n);
+    glGetNamedBufferSubData(visible_.id(), 0, GLsizeiptr(n * 4), staged_visible_.data());
+    check_gl("egl-compute visibility dispatch");
+    for (std::size_t c = 0; c < n; ++c) visible[c] = staged_visible_[c] != 0;
+  }
+
   // Brings the GPU copy of the world up to date: everything the first time, then only the changed bricks.
   void sync_world() {
     std::vector<std::int64_t> changed;
@@ -299,6 +372,7 @@ class EglComputeEvaluator final : public Evaluator {
     synced_ = true;
     version_built_ = version;
     ensure_programs();
+    ensure_visibility_program();
   }
 
   // Ids only ever join the index: a landmark that disappears keeps its bin, which then stays at zero.
@@ -327,6 +401,20 @@ class EglComputeEvaluator final : public Evaluator {
       render_program_ = build_program(
           {{GL_COMPUTE_SHADER, "compute_raycast.glsl", "#define LANDMARK_SLOTS 0\n#define RENDER 1\n"}});
     program_slots_ = slots;
+  }
+
+  void ensure_visibility_program() {
+    if (visibility_program_) return;
+    visibility_program_ = build_program({{GL_COMPUTE_SHADER, "compute_visibility.glsl"}});
+    const GLuint id = visibility_program_.id();
+    visibility_uniforms_.eye_start = glGetUniformLocation(id, "eye_start");
+    visibility_uniforms_.eye_offset = glGetUniformLocation(id, "eye_offset");
+    visibility_uniforms_.candidate_count = glGetUniformLocation(id, "candidate_count");
+    const Eigen::Vector3i& dims = world_.dims();
+    const Eigen::Vector3i& brick_dims = world_.brick_dims();
+    glProgramUniform3i(id, glGetUniformLocation(id, "world_dims"), dims.x(), dims.y(), dims.z());
+    glProgramUniform3i(id, glGetUniformLocation(id, "brick_dims"), brick_dims.x(), brick_dims.y(), brick_dims.z());
+    check_gl("egl-compute visibility program");
   }
 
   void upload_views(std::span<const Pose> poses, std::span<const std::size_t> which) {
@@ -398,8 +486,6 @@ class EglComputeEvaluator final : public Evaluator {
   }
 
   const World& world_;
-  int threads_;
-  tbb::task_arena arena_;
   EglContext context_;
   GLint max_groups_z_ = 0;
   std::size_t max_block_bytes_ = 0;
@@ -407,6 +493,14 @@ class EglComputeEvaluator final : public Evaluator {
 
   GrowingBuffer bricks_, pool_, views_, landmark_index_, counts_, pixels_;
   GlProgram count_program_, render_program_;
+  // Volumetric visibility: kept across calls, grown to the largest batch of candidates.
+  GrowingBuffer candidates_, visible_;
+  GlProgram visibility_program_;
+  struct {
+    GLint eye_start = -1, eye_offset = -1, candidate_count = -1;
+  } visibility_uniforms_;
+  std::vector<GpuCandidate> staged_candidates_;
+  std::vector<std::uint32_t> staged_visible_;
   int program_slots_ = -1;
 
   std::vector<std::int32_t> slot_of_brick_;  // pool slot per brick, −1 for uniform bricks
@@ -423,6 +517,16 @@ class EglComputeEvaluator final : public Evaluator {
 
 std::unique_ptr<Evaluator> make_egl_compute_evaluator(const World& world, int threads) {
   return std::make_unique<EglComputeEvaluator>(world, threads);
+}
+
+std::vector<std::uint8_t> gpu_centre_visibility(Evaluator& egl_compute, const Eigen::Vector3d& eye,
+                                                std::span<const VolumetricCandidate> candidates) {
+  auto* backend = dynamic_cast<EglComputeEvaluator*>(&egl_compute);
+  if (!backend)
+    throw std::invalid_argument("gpu_centre_visibility: needs an egl-compute evaluator, got " + egl_compute.name());
+  std::vector<std::uint8_t> visible(candidates.size(), 0);
+  backend->centre_visibility(eye, candidates, visible);
+  return visible;
 }
 
 }  // namespace vantage
