@@ -30,6 +30,7 @@ struct SearchOptions {
   std::uint64_t seed = 1;
   double xy_step = 0.1;
   std::size_t max_candidates = 1000;
+  int translation_window = 3, rotation_window = 3;
   bool bench = false;
 };
 
@@ -63,6 +64,8 @@ void run_search(const SearchOptions& o) {
   p.seed = o.seed;
   p.xy_step = o.xy_step;
   p.max_candidates = o.max_candidates;
+  p.translation_window = o.translation_window;
+  p.rotation_window = o.rotation_window;
   parse_start(o.start, p);
   const robots::RobotDescription robot = robots::load_robot(o.robot);
   const World truth = load_scene(o.scene);
@@ -125,6 +128,10 @@ void add_search_command(CLI::App& app) {
   cmd->add_option("--start", o->start, "Start x,y,yaw_deg")->capture_default_str();
   cmd->add_option("--xy-step", o->xy_step, "Visibility map x, y step (m)")->capture_default_str();
   cmd->add_option("--max-candidates", o->max_candidates, "Candidate cap by votes")->capture_default_str();
+  // Window sizes of the local-maxima extraction (odd, in cells/bins); 1 keeps every non-zero configuration,
+  // which with --max-candidates gives a candidate set of exactly that size for timing.
+  cmd->add_option("--translation-window", o->translation_window, "Local-maxima window in x, y, z cells (odd)")->capture_default_str();
+  cmd->add_option("--rotation-window", o->rotation_window, "Local-maxima window in pan, tilt bins (odd)")->capture_default_str();
   cmd->add_flag("--bench", o->bench, "Print the planning time split of every view");
   cmd->callback([o] { run_search(*o); });
 }

@@ -6,7 +6,12 @@
 // Gaussian range weighting (eq. 1) weighted_sum / Σw = DP, and unknown_voxels / (unknown voxels in the map) =
 // NI (we read eq. 5's garbled denominator as all unknown voxels of the map). MC: without walking, the head
 // metric sqrt(α_pan Δpan² + α_tilt Δtilt²) when the new yaw is within the pan limits of the current waist,
-// α_wr·|Δyaw| when the waist must turn; with walking, α_NF·NF (the navigation function, metres).
+// α_wr·|Δyaw| when the waist must turn; with walking, α_NF·NF (the navigation function over known free cells,
+// metres = the length A* walks).
+//
+// Candidates (our addition to the paper's chain, see plan()): the local maxima are taken over the visibility
+// map masked to the configurations the robot can take now (x, y reachable through known free cells, camera in
+// a known free voxel), so every candidate can be rated and walked to.
 #pragma once
 
 #include "planners/visibility_map/navigation.h"
