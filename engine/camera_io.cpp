@@ -1,6 +1,7 @@
 #include "engine/camera_io.h"
 
 #include "engine/error.h"
+#include "engine/yaml_fields.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -15,14 +16,6 @@ namespace {
 
 const std::string kImageSide = "an image side of 1 to 16384 pixels";
 
-int line_of(const YAML::Node& node) { return node.Mark().line >= 0 ? node.Mark().line + 1 : 0; }
-
-std::string text_of(const YAML::Node& node) {
-  if (node.IsScalar()) return node.Scalar();
-  YAML::Emitter emitter;
-  emitter << YAML::Flow << node;
-  return emitter.c_str();
-}
 
 class CameraFileReader {
  public:
@@ -30,7 +23,7 @@ class CameraFileReader {
 
   Camera read() {
     YAML::Node root = load_root();
-    if (!root.IsMap()) throw InputError(path_, line_of(root), "document", text_of(root), "a camera_info mapping");
+    if (!root.IsMap()) throw InputError(path_, yaml_line(root), "document", yaml_text(root), "a camera_info mapping");
     reject_unknown_keys(root, "",
                         {"image_width", "image_height", "camera_name", "camera_matrix", "distortion_model",
                          "distortion_coefficients", "rectification_matrix", "projection_matrix", "vantage"});
@@ -53,19 +46,19 @@ class CameraFileReader {
     // The renderer's ray model is ((i − cx)/fx, (j − cy)/fy, 1): anything else in K would be ignored.
     for (const auto& [index, expected] : std::map<int, double>{{1, 0.0}, {3, 0.0}, {6, 0.0}, {7, 0.0}, {8, 1.0}})
       if (k[std::size_t(index)] != expected)
-        throw InputError(path_, line_of(k_data[index]), "camera_matrix.data[" + std::to_string(index) + "]",
-                         text_of(k_data[index]),
+        throw InputError(path_, yaml_line(k_data[index]), "camera_matrix.data[" + std::to_string(index) + "]",
+                         yaml_text(k_data[index]),
                          quote_number(expected) + " (Vantage renders pinholes without skew: K = [fx 0 cx; 0 fy cy; 0 0 1])");
 
     if (const YAML::Node model = root["distortion_model"]; model && !model.IsScalar())
-      throw InputError(path_, line_of(model), "distortion_model", text_of(model), "a model name");
+      throw InputError(path_, yaml_line(model), "distortion_model", yaml_text(model), "a model name");
     if (const YAML::Node distortion = root["distortion_coefficients"]) {
       const auto coefficients = read_matrix(distortion, "distortion_coefficients", 0, 0);
       for (std::size_t index = 0; index < coefficients.size(); ++index)
         if (coefficients[index] != 0.0)
-          throw InputError(path_, line_of(distortion["data"][index]),
+          throw InputError(path_, yaml_line(distortion["data"][index]),
                            "distortion_coefficients.data[" + std::to_string(index) + "]",
-                           text_of(distortion["data"][index]), "0 (Vantage renders ideal pinholes, without distortion)");
+                           yaml_text(distortion["data"][index]), "0 (Vantage renders ideal pinholes, without distortion)");
     }
     if (const YAML::Node rectification = root["rectification_matrix"])
       read_matrix(rectification, "rectification_matrix", 3, 3);
@@ -103,22 +96,22 @@ class CameraFileReader {
   }
 
   void remember(const std::string& camera_field, const YAML::Node& node, const std::string& yaml_name) {
-    validated_field_[camera_field] = {line_of(node), yaml_name, text_of(node)};
+    validated_field_[camera_field] = {yaml_line(node), yaml_name, yaml_text(node)};
   }
 
   YAML::Node required(const YAML::Node& parent, const std::string& key, const std::string& prefix) {
     const YAML::Node node = parent[key];
-    if (!node) throw InputError(path_, line_of(parent), prefix + key, "missing", "the key '" + prefix + key + "'");
+    if (!node) throw InputError(path_, yaml_line(parent), prefix + key, "missing", "the key '" + prefix + key + "'");
     return node;
   }
 
   void reject_unknown_keys(const YAML::Node& map, const std::string& prefix, const std::set<std::string>& known) {
     for (const auto& item : map) {
-      const std::string key = item.first.IsScalar() ? item.first.Scalar() : text_of(item.first);
+      const std::string key = item.first.IsScalar() ? item.first.Scalar() : yaml_text(item.first);
       if (!known.contains(key)) {
         std::string choices;
         for (const auto& name : known) choices += (choices.empty() ? "" : ", ") + name;
-        throw InputError(path_, line_of(item.first), prefix + key, key, "one of the keys " + choices);
+        throw InputError(path_, yaml_line(item.first), prefix + key, key, "one of the keys " + choices);
       }
     }
   }
@@ -126,13 +119,13 @@ class CameraFileReader {
   double read_number(const YAML::Node& node, const std::string& field) {
     double value = 0.0;
     if (!node.IsScalar() || !YAML::convert<double>::decode(node, value))
-      throw InputError(path_, line_of(node), field, text_of(node), "a number");
+      throw InputError(path_, yaml_line(node), field, yaml_text(node), "a number");
     return value;
   }
 
   double read_finite(const YAML::Node& node, const std::string& field) {
     const double value = read_number(node, field);
-    if (!std::isfinite(value)) throw InputError(path_, line_of(node), field, text_of(node), "a finite number");
+    if (!std::isfinite(value)) throw InputError(path_, yaml_line(node), field, yaml_text(node), "a finite number");
     return value;
   }
 
@@ -142,7 +135,7 @@ class CameraFileReader {
     long long value = 0;
     if (!node.IsScalar() || !YAML::convert<long long>::decode(node, value) || value < -1'000'000'000 ||
         value > 1'000'000'000)
-      throw InputError(path_, line_of(node), field, text_of(node), expected);
+      throw InputError(path_, yaml_line(node), field, yaml_text(node), expected);
     return int(value);
   }
 
@@ -150,7 +143,7 @@ class CameraFileReader {
   // 12 or 14 coefficients depending on the model).
   std::vector<double> read_matrix(const YAML::Node& node, const std::string& name, int expected_rows,
                                   int expected_cols) {
-    if (!node.IsMap()) throw InputError(path_, line_of(node), name, text_of(node), "a mapping {rows, cols, data}");
+    if (!node.IsMap()) throw InputError(path_, yaml_line(node), name, yaml_text(node), "a mapping {rows, cols, data}");
     reject_unknown_keys(node, name + ".", {"rows", "cols", "data"});
     const YAML::Node rows_node = required(node, "rows", name + ".");
     const YAML::Node cols_node = required(node, "cols", name + ".");
@@ -158,17 +151,17 @@ class CameraFileReader {
     const int rows = read_int(rows_node, name + ".rows", "a whole number of rows");
     const int cols = read_int(cols_node, name + ".cols", "a whole number of columns");
     if (rows < 0 || cols < 0)
-      throw InputError(path_, line_of(rows < 0 ? rows_node : cols_node), name + (rows < 0 ? ".rows" : ".cols"),
-                       text_of(rows < 0 ? rows_node : cols_node), "a count >= 0");
+      throw InputError(path_, yaml_line(rows < 0 ? rows_node : cols_node), name + (rows < 0 ? ".rows" : ".cols"),
+                       yaml_text(rows < 0 ? rows_node : cols_node), "a count >= 0");
     if (expected_rows > 0 && rows != expected_rows)
-      throw InputError(path_, line_of(rows_node), name + ".rows", text_of(rows_node), std::to_string(expected_rows));
+      throw InputError(path_, yaml_line(rows_node), name + ".rows", yaml_text(rows_node), std::to_string(expected_rows));
     if (expected_cols > 0 && cols != expected_cols)
-      throw InputError(path_, line_of(cols_node), name + ".cols", text_of(cols_node), std::to_string(expected_cols));
+      throw InputError(path_, yaml_line(cols_node), name + ".cols", yaml_text(cols_node), std::to_string(expected_cols));
     if (!data.IsSequence())
-      throw InputError(path_, line_of(data), name + ".data", text_of(data), "a list of numbers");
+      throw InputError(path_, yaml_line(data), name + ".data", yaml_text(data), "a list of numbers");
     const std::size_t count = std::size_t(rows) * std::size_t(cols);
     if (data.size() != count)
-      throw InputError(path_, line_of(data), name + ".data", std::to_string(data.size()) + " elements",
+      throw InputError(path_, yaml_line(data), name + ".data", std::to_string(data.size()) + " elements",
                        std::to_string(count) + " elements (rows " + std::to_string(rows) + " x cols " +
                            std::to_string(cols) + ")");
     std::vector<double> values;
@@ -179,7 +172,7 @@ class CameraFileReader {
 
   void read_vantage_block(const YAML::Node& block, Camera& camera) {
     if (!block.IsMap())
-      throw InputError(path_, line_of(block), "vantage", text_of(block), "a mapping {near, far, min_range, max_range}");
+      throw InputError(path_, yaml_line(block), "vantage", yaml_text(block), "a mapping {near, far, min_range, max_range}");
     reject_unknown_keys(block, "vantage.", {"near", "far", "min_range", "max_range"});
     // far and max_range may be .inf (no far plane, unlimited recognition range); validate() rules on the rest.
     const std::pair<const char*, double*> fields[] = {
