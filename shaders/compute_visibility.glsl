@@ -1,8 +1,8 @@
 #version 450 core
-// Visibility of volumetric candidates (egl-compute backend, engine/backends/egl_compute_backend.cpp): one thread
-// per candidate voxel of one view. The candidate is visible when the segment from the optical centre to its centre
-// crosses no solid (occupied or landmark) voxel before the candidate's own: vantage::centre_visible
-// (engine/voxel_walk.h), whose loop this follows test for test.
+// Visibility of volumetric candidates (GlSegmentVisibility in engine/backends/gl_voxel_grid.cpp, used by the
+// egl-compute and egl backends): one thread per candidate voxel of one view. The candidate is visible when the
+// segment from the optical centre to its centre crosses no solid (occupied or landmark) voxel before the
+// candidate's own: vantage::centre_visible (engine/voxel_walk.h), whose loop this follows test for test.
 //
 // The walk is compute_raycast.glsl's: crossings recomputed from integer counts as (k + offset) / |d|, the lowest
 // axis winning equal crossing parameters, and a uniform brick crossed in one jump to its last voxel along the ray

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 #include <random>
 
@@ -184,6 +185,77 @@ TEST(EglRaster, AShaderCompileErrorNamesTheShader) {
   } catch (const std::runtime_error& error) {
     EXPECT_NE(std::string(error.what()).find("raster_count.comp.glsl"), std::string::npos) << error.what();
   }
+}
+
+// The GPU visibility test of the volumetric counts (GlSegmentVisibility over a GlVoxelGrid, as on egl-compute), on
+// a world with uniform bricks of every label, dense bricks (unaligned boxes, scattered voxels) and a weight layer.
+TEST(EglRaster, VolumetricCountsMatchTheReferenceOverDenseAndUniformBricks) {
+  std::mt19937_64 rng(31);
+  World world({0.3, -0.2, 0.0}, 0.05, {64, 56, 40});
+  std::uniform_int_distribution<int> brick_x(0, 7), brick_y(0, 6), brick_z(0, 4), kind(0, 2), voxel(0, 55),
+      size(1, 9), x(0, 63), y(0, 55), z(0, 39);
+  for (int b = 0; b < 12; ++b) {  // brick-aligned boxes: uniform bricks
+    const Eigen::Vector3i lo = Eigen::Vector3i(brick_x(rng), brick_y(rng), brick_z(rng)) * 8;
+    const int k = kind(rng);
+    const Cell cell = k == 0 ? Cell::occupied() : k == 1 ? Cell::unknown() : Cell::landmark(std::uint16_t(100 + b));
+    world.fill(lo, lo + Eigen::Vector3i::Constant(8), cell);
+  }
+  for (int b = 0; b < 20; ++b) {  // unaligned boxes: dense bricks
+    const Eigen::Vector3i lo(voxel(rng), voxel(rng), std::min(voxel(rng), 35));
+    world.fill(lo, (lo + Eigen::Vector3i(size(rng), size(rng), size(rng))).cwiseMin(world.dims()),
+               b % 3 ? Cell::occupied() : Cell::unknown());
+  }
+  for (int k = 0; k < 1500; ++k) world.set({x(rng), y(rng), z(rng)}, k % 4 ? Cell::occupied() : Cell::landmark(7));
+  // Unknown space behind, in uniform bricks (x from 48) and in the dense bricks of its unaligned face (x 45..47).
+  world.fill({45, 0, 0}, {64, 56, 40}, Cell::unknown());
+  // A weight layer over part of the world (solid, free and unknown voxels alike), so that weighted_sum sums more
+  // than the unknown voxels.
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int wz = 0; wz < 40; wz += 2)
+    for (int wy = 0; wy < 56; ++wy)
+      for (int wx = 0; wx < 32; ++wx) world.set_weight({wx, wy, wz}, float(unit(rng)));
+  std::string why;
+  auto backend = try_egl(world, why);
+  if (!backend) GTEST_SKIP() << why;
+  auto reference = make_evaluator("reference", world, 2);
+  Camera camera;
+  camera.width = 64;
+  camera.height = 48;
+  camera.fx = camera.fy = 0.8 * camera.width;
+  camera.cx = (camera.width - 1) / 2.0;
+  camera.cy = (camera.height - 1) / 2.0;
+  camera.near = 0.02;
+  camera.far = 50.0;
+  camera.min_range = 0.05;
+  camera.max_range = 2.5;
+  const auto poses = free_poses(world, 16, 37);
+  const EvaluateOptions options{.volumetric = true, .range_weighting = RangeWeighting::gaussian};
+  auto check = [&](const char* when) {
+    const auto expected = reference->evaluate(camera, poses, options);
+    const auto actual = backend->evaluate(camera, poses, options);
+    EXPECT_NE(backend->description().find("compute shader"), std::string::npos) << backend->description();
+    EXPECT_EQ(actual.size(), poses.size());
+    std::uint64_t unknown_total = 0;
+    double weighted_total = 0.0;
+    for (std::size_t p = 0; p < std::min(poses.size(), actual.size()); ++p) {
+      EXPECT_EQ(actual[p].status, expected[p].status) << when << " " << p;
+      // Ties at voxel edges may flip a voxel or two per view, never more.
+      EXPECT_NEAR(double(actual[p].unknown_voxels), double(expected[p].unknown_voxels),
+                  std::max(2.0, 1e-3 * double(expected[p].unknown_voxels)))
+          << when << " " << p;
+      EXPECT_NEAR(actual[p].weighted_sum, expected[p].weighted_sum, std::max(2.0, 1e-3 * expected[p].weighted_sum))
+          << when << " " << p;
+      unknown_total += expected[p].unknown_voxels;
+      weighted_total += expected[p].weighted_sum;
+    }
+    return std::pair(unknown_total, weighted_total);
+  };
+  const auto [unknown_total, weighted_total] = check("before");
+  EXPECT_GT(unknown_total, 1000u);  // the views do see unknown space
+  EXPECT_GT(weighted_total, 100.0);
+  // After a change that turns dense bricks uniform solid: the GPU grid follows (only the changed bricks).
+  world.fill({0, 0, 0}, {64, 56, 8}, Cell::occupied());
+  check("after");
 }
 
 }  // namespace

@@ -13,11 +13,18 @@
 // Landmark ids are compacted to dense indices (the ids present in the mesh, ascending) so that the compute shader's
 // per-view histogram has one bin per id that can occur.
 //
-// Volumetric counts (unknown_voxels, weighted_sum) are NOT on the GPU yet: they run on the CPU with the exact voxel
-// walk (vantage::centre_visible), in parallel over poses with oneTBB, after the batch's pixel counts.
+// Volumetric counts (unknown_voxels, weighted_sum): the candidate voxels come from the shared CPU enumeration
+// (count_volumetric, so every backend tests the same set); their visibility is decided on the GPU by
+// shaders/compute_visibility.glsl (GlSegmentVisibility, engine/backends/gl_voxel_grid.h, the test egl-compute uses)
+// over a GlVoxelGrid, the world's brick table and dense-brick pool. The grid is built on the first volumetric
+// evaluate, so purely pixel-counting use never pays for it, and then follows world changes brick by brick. Poses go
+// one after another on the thread that holds the GL context. Where the brick table does not fit the driver's storage
+// block limit, the counts fall back to the exact CPU walk (vantage::centre_visible), in parallel over poses; dense
+// bricks outgrowing that limit throw, as on egl-compute.
 #include "engine/backends/backends.h"
 #include "engine/backends/egl_context.h"
 #include "engine/backends/gl_objects.h"
+#include "engine/backends/gl_voxel_grid.h"
 #include "engine/error.h"
 #include "engine/face_mesh.h"
 #include "engine/view_counting.h"
@@ -302,7 +309,8 @@ class EglRasterEvaluator final : public Evaluator {
   std::string description() const override {
     std::string text = "OpenGL raster of merged voxel faces, " + context_.summary();
     text += built_ ? ", " + std::to_string(mesh_.faces().quad_count()) + " quads" : ", not built yet";
-    return text + ", volumetric counts on " + std::to_string(threads_) + " CPU threads";
+    if (cpu_volumetric_) return text + ", volumetric counts on " + std::to_string(threads_) + " CPU threads";
+    return text + ", volumetric visibility in a compute shader (CPU candidate enumeration)";
   }
 
   std::vector<ViewCounts> evaluate(const Camera& camera, std::span<const Pose> poses,
@@ -340,7 +348,17 @@ class EglRasterEvaluator final : public Evaluator {
     }
     check_gl("evaluating a batch on the egl raster backend");
 
-    if (options.volumetric) {
+    if (options.volumetric && ensure_grid()) {
+      for (const std::size_t p : ok) {
+        const Pose& pose = poses[p];
+        const Eigen::Vector3d eye = pose.translation();
+        count_volumetric(world_, camera, pose, options,
+                         [&](std::span<const VolumetricCandidate> candidates, std::span<std::uint8_t> visible) {
+                           visibility_.test(*grid_, eye, candidates, visible);
+                         },
+                         results[p]);
+      }
+    } else if (options.volumetric) {
       arena_.execute([&] {
         tbb::parallel_for(std::size_t(0), ok.size(), [&](std::size_t k) {
           const Pose& pose = poses[ok[k]];
@@ -406,6 +424,22 @@ class EglRasterEvaluator final : public Evaluator {
   void sync() {
     mesh_.update(world_);
     built_ = true;
+  }
+
+  // Makes (the first time) and syncs the voxel grid of the GPU visibility test; false when the grid does not fit
+  // this driver, and volumetric counts use the CPU walk instead. Needs the context current.
+  bool ensure_grid() {
+    if (cpu_volumetric_) return false;
+    try {
+      if (!grid_) grid_.emplace(world_, "egl", context_.renderer());
+      grid_->sync();
+      return true;
+    } catch (const BackendUnavailable&) {
+      // The brick table alone exceeds GL_MAX_SHADER_STORAGE_BLOCK_SIZE: that never changes for this world.
+      cpu_volumetric_ = true;
+      grid_.reset();
+      return false;
+    }
   }
 
   // As many views as the texture size, the pixel budget and kMaxViewsPerBatch allow, in rows of tiles.
@@ -575,6 +609,10 @@ class EglRasterEvaluator final : public Evaluator {
   GLsizeiptr counts_buffer_bytes_ = 0;
   std::vector<const void*> offsets_;
   std::vector<GLsizei> counts_;
+  // Volumetric visibility on the GPU: the grid is made on the first volumetric evaluate.
+  std::optional<GlVoxelGrid> grid_;
+  GlSegmentVisibility visibility_;
+  bool cpu_volumetric_ = false;  // the grid does not fit this driver
 };
 
 }  // namespace
