@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace vantage {
 
@@ -111,6 +112,29 @@ void PixelTally::finish(const EvaluateOptions& options, ViewCounts& counts) {
     if (j - i >= options.landmark_min_px) ++counts.distinct_landmarks;
     i = j;
   }
+}
+
+void counts_from_histogram(std::span<const std::uint32_t, 5> class_bins, std::span<const std::uint32_t> id_bins,
+                           std::span<const std::uint16_t> ids, const EvaluateOptions& options, ViewCounts& counts) {
+  counts.background_px = class_bins[std::size_t(PixelClass::background)];
+  counts.unknown_px = class_bins[std::size_t(PixelClass::unknown)];
+  counts.occupied_px = class_bins[std::size_t(PixelClass::occupied)];
+  counts.landmark_px = class_bins[std::size_t(PixelClass::landmark)];
+  counts.out_of_range_px = class_bins[std::size_t(PixelClass::out_of_range)];
+  counts.landmark_px_by_id.clear();
+  std::uint64_t per_id_total = 0;
+  for (std::size_t k = 0; k < ids.size() && k < id_bins.size(); ++k)
+    if (id_bins[k] != 0) {
+      counts.landmark_px_by_id.emplace_back(ids[k], id_bins[k]);
+      per_id_total += id_bins[k];
+    }
+  std::sort(counts.landmark_px_by_id.begin(), counts.landmark_px_by_id.end());
+  counts.distinct_landmarks = std::uint32_t(
+      std::count_if(counts.landmark_px_by_id.begin(), counts.landmark_px_by_id.end(),
+                    [&](const auto& entry) { return entry.second >= options.landmark_min_px; }));
+  if (per_id_total != counts.landmark_px)
+    throw std::logic_error("per-id landmark pixels " + std::to_string(per_id_total) + " != landmark pixels " +
+                           std::to_string(counts.landmark_px));
 }
 
 namespace {

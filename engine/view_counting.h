@@ -37,6 +37,12 @@ class PixelTally {
   std::vector<std::uint16_t> landmark_ids_;
 };
 
+// The pixel fields of `counts` from histograms made elsewhere (e.g. on a GPU): class_bins indexed by PixelClass,
+// id_bins[k] = pixels of landmark ids[k]. Fills landmark_px_by_id ascending and distinct_landmarks as PixelTally
+// does, and checks that the per-id pixels add up to the landmark pixels.
+void counts_from_histogram(std::span<const std::uint32_t, 5> class_bins, std::span<const std::uint32_t> id_bins,
+                           std::span<const std::uint16_t> ids, const EvaluateOptions& options, ViewCounts& counts);
+
 // The ray through pixel (i, j) in world coordinates: unnormalised, t along it is the depth.
 inline Eigen::Vector3d pixel_ray_world(const Camera& camera, const Pose& pose, int i, int j) {
   return pose.linear() * camera.ray_direction(i, j);

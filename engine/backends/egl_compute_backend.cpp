@@ -264,21 +264,9 @@ class EglComputeEvaluator final : public Evaluator {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   }
 
-  // As PixelTally::finish, from the view's counters.
   void finish(const std::uint32_t* bins, const EvaluateOptions& options, ViewCounts& counts) const {
-    counts.background_px = bins[std::size_t(PixelClass::background)];
-    counts.unknown_px = bins[std::size_t(PixelClass::unknown)];
-    counts.occupied_px = bins[std::size_t(PixelClass::occupied)];
-    counts.landmark_px = bins[std::size_t(PixelClass::landmark)];
-    counts.out_of_range_px = bins[std::size_t(PixelClass::out_of_range)];
-    counts.landmark_px_by_id.clear();
-    for (std::size_t index = 0; index < landmark_ids().size(); ++index)
-      if (bins[kClassCount + index] != 0)
-        counts.landmark_px_by_id.emplace_back(landmark_ids()[index], bins[kClassCount + index]);
-    std::sort(counts.landmark_px_by_id.begin(), counts.landmark_px_by_id.end());
-    counts.distinct_landmarks = std::uint32_t(
-        std::count_if(counts.landmark_px_by_id.begin(), counts.landmark_px_by_id.end(),
-                      [&](const auto& entry) { return entry.second >= options.landmark_min_px; }));
+    counts_from_histogram(std::span<const std::uint32_t, 5>(bins, kClassCount),
+                          {bins + kClassCount, landmark_ids().size()}, landmark_ids(), options, counts);
   }
 
   const World& world_;

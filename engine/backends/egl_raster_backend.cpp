@@ -572,26 +572,9 @@ class EglRasterEvaluator final : public Evaluator {
     glUseProgram(0);
   }
 
-  // The PixelTally equivalent: class counts, per-id counts ascending (dense order is ascending id), distinct ids.
   void finish_counts(const std::uint32_t* bins, const EvaluateOptions& options, ViewCounts& counts) const {
-    counts.background_px = bins[std::size_t(PixelClass::background)];
-    counts.unknown_px = bins[std::size_t(PixelClass::unknown)];
-    counts.occupied_px = bins[std::size_t(PixelClass::occupied)];
-    counts.landmark_px = bins[std::size_t(PixelClass::landmark)];
-    counts.out_of_range_px = bins[std::size_t(PixelClass::out_of_range)];
-    counts.landmark_px_by_id.clear();
-    counts.distinct_landmarks = 0;
-    std::uint64_t per_id_total = 0;
-    for (std::size_t k = 0; k < mesh_.ids().size(); ++k) {
-      const std::uint32_t n = bins[kClassSlots + k];
-      if (n == 0) continue;
-      counts.landmark_px_by_id.emplace_back(mesh_.ids()[k], n);
-      per_id_total += n;
-      if (n >= options.landmark_min_px) ++counts.distinct_landmarks;
-    }
-    if (per_id_total != counts.landmark_px)
-      throw std::logic_error("egl raster: per-id landmark pixels " + std::to_string(per_id_total) +
-                             " != landmark pixels " + std::to_string(counts.landmark_px));
+    counts_from_histogram(std::span<const std::uint32_t, 5>(bins, kClassSlots),
+                          {bins + kClassSlots, mesh_.ids().size()}, mesh_.ids(), options, counts);
   }
 
   const World& world_;
