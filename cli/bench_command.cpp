@@ -200,6 +200,7 @@ void add_bench_command(CLI::App& app) {
   bench->add_option("--camera", options->camera, "Camera calibration; default 160x120, fx = fy = 140");
   bench->add_option("--bounds", options->bounds, "Region of an OctoMap to load: xmin,ymin,zmin,xmax,ymax,zmax");
   bench->add_option("--backends", options->backends, "Backends to measure (default: all)")->delimiter(',');
+  add_gl_options(*bench);
   bench->add_option("--sizes", options->sizes, "Image sizes, WIDTHxHEIGHT")->delimiter(',')->capture_default_str();
   bench->add_option("--batches", options->batches, "Poses per evaluate() call")->delimiter(',')->capture_default_str();
   bench->add_option("--threads", options->threads, "Worker thread counts to measure (0 = all cores)")

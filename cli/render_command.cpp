@@ -73,7 +73,9 @@ void add_render_command(CLI::App& app) {
   render->add_option("--out", options->out, "False-colour label image with legend (.png)")->required();
   render->add_option("--depth", options->depth, "16-bit depth image in millimetres, 0 = no hit (.png)");
   render->add_option("--labels", options->labels, "Raw labels: R = class, G = id >> 8, B = id & 255 (.png)");
-  render->add_option("--backend", options->backend, "Backend: embree or reference")->capture_default_str();
+  render->add_option("--backend", options->backend, "Backend: embree, egl, egl-compute or reference")
+      ->capture_default_str();
+  add_gl_options(*render);
   render->add_option("--threads", options->threads, "Worker threads (0 = all cores)")->capture_default_str();
   render->add_option("--bounds", options->bounds, "Region of an OctoMap to load: xmin,ymin,zmin,xmax,ymax,zmax");
   render->callback([options] { run_render(*options); });

@@ -176,7 +176,9 @@ void add_score_command(CLI::App& app) {
   score->add_option("--world", options->world, "World: OctoMap (.bt, .ot) or scene (.yaml)")->required();
   score->add_option("--camera", options->camera, "Camera calibration (ROS camera_info YAML)")->required();
   score->add_option("--poses", options->poses, "Poses (.csv or .json)")->required();
-  score->add_option("--backend", options->backend, "Backend: embree or reference")->capture_default_str();
+  score->add_option("--backend", options->backend, "Backend: embree, egl, egl-compute or reference")
+      ->capture_default_str();
+  add_gl_options(*score);
   score->add_option("--out", options->out, "Output file (.csv or .json); default CSV on stdout");
   score->add_option("--threads", options->threads, "Worker threads (0 = all cores)")->capture_default_str();
   score->add_option("--bounds", options->bounds, "Region of an OctoMap to load: xmin,ymin,zmin,xmax,ymax,zmax");

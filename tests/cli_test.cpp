@@ -315,4 +315,29 @@ TEST(Cli, RenderFailureLeavesNoneOfItsFiles) {
   EXPECT_TRUE(folder.outputs().empty());
 }
 
+// --egl-device and --require-gpu reach the EGL context: a device that does not exist and a negative number are
+// refused on one line with exit 2; --require-gpu either runs (a GPU renderer) or says the software renderer was
+// refused, and leaves no output file.
+TEST(Cli, GlDeviceOptionsAreHonouredOrRefusedOnOneLine) {
+  CliFolder folder;
+  const auto out = folder.file("scores.csv");
+  auto with = [&](std::initializer_list<std::string> extra) {
+    std::vector<std::string> arguments = {"score", "--world", kRoom, "--camera", kCamera, "--poses", kPosesCsv,
+                                          "--backend", "egl-compute", "--out", out};
+    arguments.insert(arguments.end(), extra);
+    return arguments;
+  };
+  const CliRun plain = folder.run(with({}));
+  if (plain.status != 0) GTEST_SKIP() << "no EGL context here: " << plain.err;
+  fs::remove(out);
+  expect_one_line_error(folder.run(with({"--egl-device", "57"})), {"EGL device 57"});
+  expect_one_line_error(folder.run(with({"--egl-device", "-1"})), {"--egl-device", "-1"});
+  EXPECT_TRUE(folder.outputs().empty());
+  const CliRun gpu_only = folder.run(with({"--require-gpu"}));
+  if (gpu_only.status != 0) {
+    expect_one_line_error(gpu_only, {"GPU required"});
+    EXPECT_TRUE(folder.outputs().empty());
+  }
+}
+
 }  // namespace
