@@ -42,15 +42,26 @@ TEST(VisibilityMap, SinglePointVotesFormTheHollowSphere) {
           EXPECT_EQ(votes, 0) << "outside the shell at distance " << d;
           continue;
         }
-        // Depression angle from the camera to the point; the tilt bins (−18°..36°) ± half the field of view
-        // reach −34.5°..52.5°, and 18° pan bins with a 33° field of view leave no gap in azimuth.
+        // Depression angle from the camera to the point; the tilt bins (−30°, −18°..36°, 45°) ± half the field
+        // of view reach −46.5°..61.5°, and 18° pan bins with a 33° field of view leave no gap in azimuth.
         const double depression = std::atan2(p.z() - point.z(), std::hypot(p.x() - point.x(), p.y() - point.y()));
-        if (d > r_min + 0.05 && d < r_max - 0.05 && depression < 50 * kPi / 180) {
+        if (d > r_min + 0.05 && d < r_max - 0.05 && depression < 59 * kPi / 180) {
           ++shell_positions;
           EXPECT_GT(votes, 0) << "inside the shell at distance " << d << " without a vote";
         }
       }
   EXPECT_GT(shell_positions, 1000);
+}
+
+TEST(VisibilityMap, TiltBinsAreTheStepMultiplesPlusTheJointLimits) {
+  const World world(Eigen::Vector3d::Zero(), 0.05, {20, 20, 20}, Cell::free());
+  // HRP-2's head: tilt in [−30°, 45°], 18° steps: multiples −18°, 0°, 18°, 36°, and the limits −30° and 45°.
+  const VisibilityGrid grid = make_visibility_grid(world, 0.1, {1.4}, kPi / 10, -30 * kPi / 180, 45 * kPi / 180);
+  const std::vector<double> expected = {-30, -18, 0, 18, 36, 45};
+  ASSERT_EQ(grid.tilts.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) EXPECT_NEAR(grid.tilts[k] * 180 / kPi, expected[k], 1e-9);
+  // Limits that are multiples add nothing: [−36°, 36°] gives −36°..36° in 18° steps.
+  EXPECT_EQ(make_visibility_grid(world, 0.1, {1.4}, kPi / 10, -36 * kPi / 180, 36 * kPi / 180).tilts.size(), 5u);
 }
 
 World test_world() {
@@ -179,6 +190,27 @@ TEST(ProbabilityMap, BayesUpdateWithoutAndWithDetection) {
   world.set({2, 2, 2}, Cell::free());
   map.update(world, {}, Eigen::Vector3d::Zero(), {}, model);
   EXPECT_NEAR(map.probability({6, 6, 6}), 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace vantage::planners
+
+namespace vantage::planners {
+namespace {
+
+TEST(ProbabilityMap, MostProbableVoxelsAndSupportOfAUniformPrior) {
+  World world(Eigen::Vector3d::Zero(), 0.05, {4, 4, 4}, Cell::free());
+  world.set({3, 0, 0}, Cell::unknown());
+  world.set({1, 2, 0}, Cell::occupied());
+  world.set({0, 0, 3}, Cell::unknown());
+  const ProbabilityMap p(world);  // uniform over the three non-free voxels
+  EXPECT_EQ(p.support(), 3u);
+  const auto top = p.most_probable_voxels(2);  // equal p: lower index (x fastest, then y, then z) first
+  ASSERT_EQ(top.size(), 2u);
+  EXPECT_EQ(top[0].first, Eigen::Vector3i(3, 0, 0));
+  EXPECT_EQ(top[1].first, Eigen::Vector3i(1, 2, 0));
+  EXPECT_NEAR(top[0].second, 1.0 / 3, 1e-12);
+  EXPECT_EQ(p.most_probable_voxels(10).size(), 3u);
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <unordered_map>
+#include <unordered_set>
 
 namespace vantage::planners {
 
@@ -122,6 +124,67 @@ ViewRecord ObjectSearch::observe() {
   return record;
 }
 
+void ObjectSearch::add_probable_candidates(CandidateSet& set, const std::vector<std::uint8_t>& position_ok) const {
+  // A departure from the paper (which leaves it to the rating to find views of the probable voxels among the
+  // visibility map's maxima): the maxima follow surface votes only, so once a detection has concentrated p on a
+  // few voxels no maximum need look at them (we saw DP ≤ 0.03 for every candidate with 12 % of p at the target).
+  // Here every reachable configuration of the grid that sees one of the most probable voxels (the visibility
+  // look-up table, i.e. the voxel's visibility sphere) scores Σ_k p(v_k)·p(c | v_k) (eq. 1 at the range); the
+  // best configuration of each x, y cell, best cells first, at least two cells apart, join the candidate set,
+  // which the rating then judges like any other (occlusions included). Skipped while p has no peak (its most
+  // probable voxel below 4× the mean over its support): then the visibility map already covers the unknown.
+  if (parameters_.probable_voxels == 0 || parameters_.probable_candidates == 0) return;
+  const auto top = probability_.most_probable_voxels(parameters_.probable_voxels);
+  const std::size_t support = probability_.support();
+  if (top.empty() || support == 0 || top.front().second < 4.0 / double(support)) return;
+  const VisibilityGrid& g = visibility_.grid();
+  const std::size_t per_xyz = std::size_t(g.n_pan) * g.tilts.size();
+  const double m = (parameters_.detector.max_range + parameters_.detector.min_range) / 2;
+  const double sigma = (parameters_.detector.max_range - parameters_.detector.min_range) / 2;
+  std::unordered_map<std::size_t, double> score;
+  for (const auto& [voxel, p] : top) {
+    const Eigen::Vector3d centre = belief_.centre(voxel);
+    const int cx = int(std::floor((centre.x() - g.origin.x()) / g.xy_step));
+    const int cy = int(std::floor((centre.y() - g.origin.y()) / g.xy_step));
+    for (const LutEntry& e : visibility_.lut()[std::size_t(voxel.z())]) {
+      const int ix = cx + e.dx, iy = cy + e.dy;
+      if (ix < 0 || iy < 0 || ix >= g.nx || iy >= g.ny) continue;
+      const std::size_t cell = g.index(ix, iy, e.iz, e.ipan, e.itilt);
+      if (!position_ok[cell / per_xyz]) continue;
+      const double range = (g.position(ix, iy, e.iz) - centre).norm();
+      score[cell] += p * std::exp(-(range - m) * (range - m) / (2 * sigma * sigma));
+    }
+  }
+  // Best configuration per x, y cell.
+  std::unordered_map<std::size_t, std::pair<std::size_t, double>> best_of_xy;
+  for (const auto& [cell, value] : score) {
+    const std::size_t xy = cell / (per_xyz * g.heights.size());
+    auto [it, inserted] = best_of_xy.try_emplace(xy, cell, value);
+    if (!inserted && (value > it->second.second || (value == it->second.second && cell < it->second.first)))
+      it->second = {cell, value};
+  }
+  std::vector<std::pair<std::size_t, double>> ranked;
+  for (const auto& [xy, best] : best_of_xy) ranked.push_back(best);
+  std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
+    return a.second > b.second || (a.second == b.second && a.first < b.first);
+  });
+  std::unordered_set<std::size_t> present;
+  for (const Candidate& c : set.candidates) present.insert(c.cell);
+  std::vector<std::array<int, 5>> chosen;
+  for (const auto& [cell, value] : ranked) {
+    if (chosen.size() >= parameters_.probable_candidates) break;
+    const auto c = g.coords(cell);
+    const bool near = std::any_of(chosen.begin(), chosen.end(), [&](const std::array<int, 5>& o) {
+      return std::max(std::abs(o[0] - c[0]), std::abs(o[1] - c[1])) < 2;
+    });
+    if (near) continue;
+    chosen.push_back(c);
+    if (!present.insert(cell).second) continue;
+    set.candidates.push_back({cell, g.position(c[0], c[1], c[2]), g.pan(c[3]), g.tilts[std::size_t(c[4])],
+                              visibility_.votes()[cell]});
+  }
+}
+
 std::optional<Plan> ObjectSearch::plan() {
   const bool fallback = fallback_here_;
   Plan plan;
@@ -151,24 +214,25 @@ std::optional<Plan> ObjectSearch::plan() {
   // were usable. Masked, the maxima lie on the frontier of known space and the cap keeps the best reachable
   // ones. The mask only zeroes votes of a copy; the visibility map itself stays the paper's.
   std::vector<std::int32_t> reachable_votes = visibility_.votes();
-  {
-    const VisibilityGrid& g = visibility_.grid();
-    const std::size_t per_xyz = std::size_t(g.n_pan) * g.tilts.size();
-    for (int ix = 0; ix < g.nx; ++ix)
-      for (int iy = 0; iy < g.ny; ++iy)
-        for (int iz = 0; iz < int(g.heights.size()); ++iz) {
-          const Eigen::Vector3d position = g.position(ix, iy, iz);
-          const auto cell = nav.cell_of(position.head<2>());
-          const auto voxel = belief_.voxel_at(position);
-          const bool ok = cell && std::isfinite(nf[std::size_t(cell->y()) * nav.nx + cell->x()]) && voxel &&
-                          belief_.at(*voxel).is_free();
-          if (ok) continue;
-          const std::size_t first = g.index(ix, iy, iz, 0, 0);
-          std::fill(reachable_votes.begin() + std::ptrdiff_t(first), reachable_votes.begin() + std::ptrdiff_t(first + per_xyz), 0);
-        }
-  }
-  const CandidateSet set = extract_candidates(visibility_.grid(), reachable_votes, parameters_.rotation_window,
-                                              parameters_.translation_window, parameters_.max_candidates);
+  const VisibilityGrid& g = visibility_.grid();
+  const std::size_t per_xyz = std::size_t(g.n_pan) * g.tilts.size();
+  std::vector<std::uint8_t> position_ok(std::size_t(g.nx) * g.ny * g.heights.size(), 0);  // by index / per_xyz
+  for (int ix = 0; ix < g.nx; ++ix)
+    for (int iy = 0; iy < g.ny; ++iy)
+      for (int iz = 0; iz < int(g.heights.size()); ++iz) {
+        const Eigen::Vector3d position = g.position(ix, iy, iz);
+        const auto cell = nav.cell_of(position.head<2>());
+        const auto voxel = belief_.voxel_at(position);
+        const bool ok = cell && std::isfinite(nf[std::size_t(cell->y()) * nav.nx + cell->x()]) && voxel &&
+                        belief_.at(*voxel).is_free();
+        const std::size_t first = g.index(ix, iy, iz, 0, 0);
+        position_ok[first / per_xyz] = ok;
+        if (ok) continue;
+        std::fill(reachable_votes.begin() + std::ptrdiff_t(first), reachable_votes.begin() + std::ptrdiff_t(first + per_xyz), 0);
+      }
+  CandidateSet set = extract_candidates(g, reachable_votes, parameters_.rotation_window,
+                                        parameters_.translation_window, parameters_.max_candidates);
+  add_probable_candidates(set, position_ok);
   plan.candidates = set.candidates.size();
   plan.local_maxima = set.local_maxima;
   plan.clusters = set.clusters;
@@ -185,7 +249,6 @@ std::optional<Plan> ObjectSearch::plan() {
   std::vector<Pose> poses;
   std::vector<Candidate> own;
   if (fallback) {
-    const VisibilityGrid& g = visibility_.grid();
     const int cx = int(std::floor((configuration_.x - g.origin.x()) / g.xy_step));
     const int cy = int(std::floor((configuration_.y - g.origin.y()) / g.xy_step));
     for (int iz = 0; iz < int(g.heights.size()); ++iz)
@@ -287,6 +350,23 @@ std::vector<ViewRecord> ObjectSearch::run(const std::function<void(const ViewRec
   std::vector<ViewRecord> records;
   records.push_back(observe());
   if (on_view) on_view(records.back(), *this);
+  // Look-around sweep from the start (our addition; the paper starts planning at once): the head pans through
+  // `sweep_pans` at its steepest tilt without walking. The start view looks ahead at a shallow tilt, so the
+  // floor and the body slices of the cells just beyond the start square stay unknown, and the robot, which walks
+  // only through known free cells, spent its first views looking at the near floor around the start.
+  for (const double pan : parameters_.sweep_pans) {
+    if (found_ || int(records.size()) >= parameters_.max_views) break;
+    Plan sweep;
+    sweep.configuration = configuration_;
+    sweep.configuration.pan = std::clamp(pan, robot_.pan_min, robot_.pan_max);
+    sweep.configuration.tilt = robot_.tilt_max;
+    sweep.mc = std::sqrt(parameters_.alpha_pan * std::pow(sweep.configuration.pan - configuration_.pan, 2) +
+                         parameters_.alpha_tilt * std::pow(sweep.configuration.tilt - configuration_.tilt, 2));
+    sweep.rf = -parameters_.lambda_mc * sweep.mc;
+    execute(sweep);
+    records.push_back(observe());
+    if (on_view) on_view(records.back(), *this);
+  }
   while (!found_ && int(records.size()) < parameters_.max_views) {
     const std::optional<Plan> next = plan();
     if (!next) break;

@@ -11,7 +11,9 @@
 //
 // Candidates (our addition to the paper's chain, see plan()): the local maxima are taken over the visibility
 // map masked to the configurations the robot can take now (x, y reachable through known free cells, camera in
-// a known free voxel), so every candidate can be rated and walked to.
+// a known free voxel), so every candidate can be rated and walked to. Once p has a peak, the reachable
+// configurations that best see the most probable voxels join the candidates (a departure from the paper, see
+// add_probable_candidates).
 #pragma once
 
 #include "planners/visibility_map/navigation.h"
@@ -38,6 +40,12 @@ struct SearchParameters {
   double orientation_step = std::numbers::pi / 10;  // 18°
   int rotation_window = 3, translation_window = 3;  // 3 cells of 0.1 m (the paper: 9 of 5 cm); 5 leaves ~90 maxima here
   std::size_t max_candidates = 1000;
+  // Candidates aimed at the probable voxels (our addition, see add_probable_candidates): how many of the most
+  // probable voxels vote, and how many configurations join the candidate set (0 turns it off).
+  std::size_t probable_voxels = 64, probable_candidates = 64;
+  // Head pans (relative to the waist) of the look-around sweep at the steepest tilt after the first view (our
+  // addition, see run()); empty: none.
+  std::vector<double> sweep_pans = {-std::numbers::pi / 4, 0.0, std::numbers::pi / 4};
   int rating_width = 64, rating_height = 48;
   double alpha_pan = 0.1, alpha_tilt = 0.1, alpha_waist = 0.5, alpha_nf = 1.0;
   DetectorModel detector;           // min_range/max_range are taken from the robot
@@ -117,6 +125,8 @@ class ObjectSearch {
   double distance_ = 0;
   bool found_ = false;
   int views_ = 0;
+  void add_probable_candidates(CandidateSet& set, const std::vector<std::uint8_t>& position_ok) const;
+
   std::optional<Plan> last_plan_;
   bool fallback_here_ = false;
 };

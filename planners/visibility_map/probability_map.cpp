@@ -2,6 +2,7 @@
 
 #include "engine/evaluator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_map>
 
@@ -116,6 +117,28 @@ Eigen::Vector3i ProbabilityMap::most_probable() const {
     if (weights_[k] > weights_[best]) best = k;
   return {int(best % std::size_t(dims_.x())), int((best / std::size_t(dims_.x())) % std::size_t(dims_.y())),
           int(best / (std::size_t(dims_.x()) * dims_.y()))};
+}
+
+std::vector<std::pair<Eigen::Vector3i, double>> ProbabilityMap::most_probable_voxels(std::size_t count) const {
+  std::vector<std::size_t> order;
+  for (std::size_t k = 0; k < weights_.size(); ++k)
+    if (weights_[k] > 0) order.push_back(k);
+  count = std::min(count, order.size());
+  std::partial_sort(order.begin(), order.begin() + std::ptrdiff_t(count), order.end(), [&](std::size_t a, std::size_t b) {
+    return weights_[a] > weights_[b] || (weights_[a] == weights_[b] && a < b);
+  });
+  std::vector<std::pair<Eigen::Vector3i, double>> out;
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::size_t k = order[i];
+    out.push_back({{int(k % std::size_t(dims_.x())), int((k / std::size_t(dims_.x())) % std::size_t(dims_.y())),
+                    int(k / (std::size_t(dims_.x()) * dims_.y()))},
+                   total_ > 0 ? weights_[k] / total_ : 0.0});
+  }
+  return out;
+}
+
+std::size_t ProbabilityMap::support() const {
+  return std::size_t(std::count_if(weights_.begin(), weights_.end(), [](double w) { return w > 0; }));
 }
 
 double ProbabilityMap::mass_near(const Eigen::Vector3i& voxel, int radius) const {

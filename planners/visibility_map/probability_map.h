@@ -16,6 +16,7 @@
 #include "robots/stereo.h"
 
 #include <random>
+#include <utility>
 #include <vector>
 
 namespace vantage::planners {
@@ -47,6 +48,10 @@ class ProbabilityMap {
   double probability(const Eigen::Vector3i& voxel) const { return weights_[key(voxel)] / total_; }
   double total_weight() const { return total_; }
   Eigen::Vector3i most_probable() const;
+  // The `count` most probable voxels with their probabilities, most probable first (ties by lower index).
+  std::vector<std::pair<Eigen::Vector3i, double>> most_probable_voxels(std::size_t count) const;
+  // Number of voxels with p > 0 (the support of p; 1/support is the mean probability over it).
+  std::size_t support() const;
   // Σ p over the voxels within `radius` voxels (Chebyshev) of `voxel`.
   double mass_near(const Eigen::Vector3i& voxel, int radius) const;
   // Writes w(v) into the world's weight layer where it changed since the last call (all of it the first time).

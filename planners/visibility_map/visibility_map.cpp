@@ -37,6 +37,13 @@ VisibilityGrid make_visibility_grid(const World& world, double xy_step, const st
   grid.n_pan = std::max(1, int(std::lround(2 * std::numbers::pi / orientation_step)));
   for (int k = int(std::ceil(tilt_min / orientation_step - 1e-9)); k * orientation_step <= tilt_max + 1e-9; ++k)
     grid.tilts.push_back(k * orientation_step);
+  // Bins at the joint limits themselves when they are not multiples of the step (our addition): with 18° steps
+  // and HRP-2's [−30°, 45°] the multiples stop at 36°, and the head never rated its steepest look at the floor
+  // near its feet (45° + half the field of view reaches 61.5° down instead of 52.5°).
+  if (!grid.tilts.empty()) {
+    if (grid.tilts.front() - tilt_min > 1e-6) grid.tilts.insert(grid.tilts.begin(), tilt_min);
+    if (tilt_max - grid.tilts.back() > 1e-6) grid.tilts.push_back(tilt_max);
+  }
   if (grid.tilts.empty())
     throw InputError("visibility map", 0, "tilt limits", quote_number(tilt_min) + ".." + quote_number(tilt_max),
                      "a range holding a multiple of the orientation step");

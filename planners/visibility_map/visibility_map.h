@@ -4,7 +4,8 @@
 // Discretisation (configurable, documented here because it differs from the paper's 5 cm): x, y on a grid of
 // `xy_step` (default 0.1 m) covering the world's footprint; z on the robot's camera heights; pan (the absolute
 // camera yaw, waist + head pan) in bins of `orientation_step` (default 18°, centres k·step) over the full
-// circle; tilt in bins of the same step, centres at the multiples of the step within the tilt limits.
+// circle; tilt in bins of the same step, centres at the multiples of the step within the tilt limits, plus the
+// limits themselves when they are not multiples (so the head can rate its steepest views).
 //
 // A surface point is an unknown or solid voxel with a free 6-neighbour. Its votes go to every configuration
 // whose position lies at a distance in [R_min, R_max] from it and whose camera (the rating camera's field of
