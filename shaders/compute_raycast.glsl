@@ -2,10 +2,7 @@
 // Ray casting over the bricked voxel grid (egl-compute backend, engine/backends/egl_compute_backend.cpp): one
 // thread per pixel ray, one work group per 8×8 pixel tile, gl_WorkGroupID.z = the view within the batch.
 //
-// The walk is the reference's Amanatides–Woo traversal (engine/voxel_walk.h) with the same tie rule (the lowest
-// axis wins equal crossing parameters). Crossing k along an axis is always computed from scratch as
-// (k + offset) / |d| rather than by accumulating t_delta, so the jump over a uniform brick below lands on exactly
-// the state that stepping voxel by voxel would reach, and float error does not grow along the ray.
+// The grid and the walk over it (the reference's traversal and tie rule) are voxel_grid_walk.glsl's.
 //
 // Defines set by the backend: LANDMARK_SLOTS (size of the per-group landmark histogram in shared memory; 0 sends
 // landmark pixels straight to the global counters, for worlds with very many ids), RENDER (write per-pixel
@@ -13,8 +10,7 @@
 
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 
-const uint kDense = 0x80000000u;  // brick table entry: pool slot of a dense brick; otherwise the uniform cell
-const float kInfinity = uintBitsToFloat(0x7f800000u);
+#include "voxel_grid_walk.glsl"
 
 // Per view, in voxel units: camera-frame axes divided by the resolution, the start voxel and the eye's offset in it.
 struct View {
@@ -25,8 +21,6 @@ struct View {
   vec4 offset;   // (eye − world origin) / resolution − start, in [0, 1)
 };
 
-layout(std430, binding = 0) readonly buffer BrickTable { uint bricks[]; };
-layout(std430, binding = 1) readonly buffer BrickPool { uint pool[]; };  // 512 cells per dense brick
 layout(std430, binding = 2) readonly buffer Views { View views[]; };
 layout(std430, binding = 3) readonly buffer LandmarkIndex { uint landmark_index[]; };  // id → dense index
 layout(std430, binding = 4) buffer Counts { uint counts[]; };  // per view: 5 classes, then one per landmark index
@@ -37,81 +31,21 @@ layout(std430, binding = 5) writeonly buffer Pixels { uvec2 pixels[]; };  // (cl
 uniform ivec2 image_size;
 uniform vec4 intrinsics;  // fx, fy, cx, cy
 uniform vec4 limits;      // near, far, min_range, max_range
-uniform ivec3 world_dims;
-uniform ivec3 brick_dims;
 uniform uint counts_stride;
 
-// A cell is label | landmark_id << 2 (labels as engine/world.h: 0 free, 1 occupied, 2 unknown, 3 landmark).
-uint brick_entry(ivec3 v) {
-  ivec3 b = v >> 3;
-  return bricks[(b.z * brick_dims.y + b.y) * brick_dims.x + b.x];
-}
-uint cell_in(uint entry, ivec3 v) {
-  if ((entry & kDense) == 0u) return entry;
-  ivec3 o = v & 7;
-  return pool[(entry & ~kDense) * 512u + uint((o.z * 8 + o.y) * 8 + o.x)];
-}
-bool is_free(uint cell) { return (cell & 3u) == 0u; }
-
-ivec3 g_step;
-ivec3 g_k;     // crossings made along each axis
-vec3 g_off;    // ray parameter (in units of 1/|d|) of the first crossing along each axis
-vec3 g_speed;  // |d|: voxels per unit of t
-
-float crossing_t(int axis, int k) {
-  return g_step[axis] == 0 ? kInfinity : (float(k) + g_off[axis]) / g_speed[axis];
-}
-// Whether crossing k along axis b comes before the crossing at (t, axis a) in the walk's order.
-bool crossing_before(int b, int k, float t, int a) {
-  float tb = crossing_t(b, k);
-  return tb < t || (tb == t && b < a);
-}
+ivec3 g_k;  // crossings made along each axis
 
 // The first free/non-free boundary at t in [near, far]; returns false for background.
 bool first_surface(View view, vec3 d, out float t_hit, out uint cell_hit) {
   ivec3 start = view.start.xyz;
-  for (int a = 0; a < 3; ++a) {
-    g_step[a] = d[a] > 0.0 ? 1 : (d[a] < 0.0 ? -1 : 0);
-    g_speed[a] = abs(d[a]);
-    // Axes the ray never crosses get an infinite offset, so (k + offset) / |d| is +inf in the vector form too.
-    g_off[a] = d[a] > 0.0 ? 1.0 - view.offset[a] : (d[a] < 0.0 ? view.offset[a] : kInfinity);
-  }
+  start_walk(d, view.offset.xyz);
   g_k = ivec3(0);
   ivec3 v = start;
   uint entry = brick_entry(v);
   uint current = cell_in(entry, v);
   vec3 t_next = vec3(crossing_t(0, 0), crossing_t(1, 0), crossing_t(2, 0));
   for (;;) {
-    if ((entry & kDense) == 0u) {
-      // Uniform brick: no boundary inside it, so jump to its last voxel along the ray (the brick clipped to the
-      // world, so that leaving the world inside a brick that sticks out is still seen).
-      ivec3 lo = (v >> 3) << 3;
-      ivec3 hi = min(lo + 8, world_dims) - 1;
-      ivec3 exit_k;
-      int exit_axis = -1;
-      float exit_t = kInfinity;
-      for (int a = 0; a < 3; ++a) {
-        exit_k[a] = g_k[a] + (g_step[a] > 0 ? hi[a] - v[a] : v[a] - lo[a]);
-        if (g_step[a] != 0 && (exit_axis < 0 || crossing_before(a, exit_k[a], exit_t, exit_axis))) {
-          exit_axis = a;
-          exit_t = crossing_t(a, exit_k[a]);
-        }
-      }
-      for (int b = 0; b < 3; ++b) {
-        if (g_step[b] == 0) continue;
-        if (b == exit_axis) {
-          g_k[b] = exit_k[b];
-          continue;
-        }
-        // Crossings along b made before the exit crossing: estimated, then settled with the walk's own order.
-        int k = clamp(int(ceil(exit_t * g_speed[b] - g_off[b])), g_k[b], exit_k[b]);
-        while (k < exit_k[b] && crossing_before(b, k, exit_t, exit_axis)) ++k;
-        while (k > g_k[b] && !crossing_before(b, k - 1, exit_t, exit_axis)) --k;
-        g_k[b] = k;
-      }
-      v = start + g_step * g_k;
-      t_next = vec3(crossing_t(0, g_k[0]), crossing_t(1, g_k[1]), crossing_t(2, g_k[2]));
-    }
+    if ((entry & kDense) == 0u) v = jump_across_uniform_brick(start, v, g_k, t_next);
     // The axis of the next crossing, lowest axis on ties, as lane masks: dynamic indexing of vectors costs
     // scratch memory on most compilers.
     bool on_x = t_next.x <= t_next.y && t_next.x <= t_next.z;

@@ -12,8 +12,8 @@
 
 layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
 
-const uint kDense = 0x80000000u;
-const float kInfinity = uintBitsToFloat(0x7f800000u);
+#include "voxel_grid_walk.glsl"
+
 // As centre_visible's guard (exit_t > 1 + 1e-9), widened to float: the walk cannot pass the candidate in exact
 // arithmetic, so the guard only catches rounding.
 const float kEndSlack = 1e-5;
@@ -23,50 +23,15 @@ struct Candidate {
   ivec4 voxel;     // xyz: the candidate's voxel
 };
 
-layout(std430, binding = 0) readonly buffer BrickTable { uint bricks[]; };
-layout(std430, binding = 1) readonly buffer BrickPool { uint pool[]; };  // 512 cells per dense brick
 layout(std430, binding = 6) readonly buffer Candidates { Candidate candidates[]; };
 layout(std430, binding = 7) writeonly buffer Visible { uint visible[]; };
 
-uniform ivec3 world_dims;
-uniform ivec3 brick_dims;
 uniform ivec3 eye_start;   // the voxel holding the optical centre (as VoxelWalk: floor, clamped into the world)
 uniform vec3 eye_offset;   // (eye − world origin) / resolution − eye_start
 uniform uint candidate_count;
 
-uint brick_entry(ivec3 v) {
-  ivec3 b = v >> 3;
-  return bricks[(b.z * brick_dims.y + b.y) * brick_dims.x + b.x];
-}
-uint cell_in(uint entry, ivec3 v) {
-  if ((entry & kDense) == 0u) return entry;
-  ivec3 o = v & 7;
-  return pool[(entry & ~kDense) * 512u + uint((o.z * 8 + o.y) * 8 + o.x)];
-}
-// Labels as engine/world.h: 0 free, 1 occupied, 2 unknown, 3 landmark.
-bool is_solid(uint cell) {
-  uint label = cell & 3u;
-  return label == 1u || label == 3u;
-}
-
-ivec3 g_step;
-vec3 g_off;
-vec3 g_speed;
-
-float crossing_t(int axis, int k) {
-  return g_step[axis] == 0 ? kInfinity : (float(k) + g_off[axis]) / g_speed[axis];
-}
-bool crossing_before(int b, int k, float t, int a) {
-  float tb = crossing_t(b, k);
-  return tb < t || (tb == t && b < a);
-}
-
 bool visible_along(vec3 d, ivec3 target) {
-  for (int a = 0; a < 3; ++a) {
-    g_step[a] = d[a] > 0.0 ? 1 : (d[a] < 0.0 ? -1 : 0);
-    g_speed[a] = abs(d[a]);
-    g_off[a] = d[a] > 0.0 ? 1.0 - eye_offset[a] : (d[a] < 0.0 ? eye_offset[a] : kInfinity);
-  }
+  start_walk(d, eye_offset);
   ivec3 k3 = ivec3(0);
   ivec3 v = eye_start;
   vec3 t_next = vec3(crossing_t(0, 0), crossing_t(1, 0), crossing_t(2, 0));
@@ -78,32 +43,7 @@ bool visible_along(vec3 d, ivec3 target) {
     if ((entry & kDense) == 0u) {
       if (is_solid(entry)) return false;
       if (all(equal(v >> 3, target >> 3))) return true;
-      // Jump to the brick's last voxel along the ray, exactly as compute_raycast.glsl does.
-      ivec3 lo = (v >> 3) << 3;
-      ivec3 hi = min(lo + 8, world_dims) - 1;
-      ivec3 exit_k;
-      int exit_axis = -1;
-      float exit_t = kInfinity;
-      for (int a = 0; a < 3; ++a) {
-        exit_k[a] = k3[a] + (g_step[a] > 0 ? hi[a] - v[a] : v[a] - lo[a]);
-        if (g_step[a] != 0 && (exit_axis < 0 || crossing_before(a, exit_k[a], exit_t, exit_axis))) {
-          exit_axis = a;
-          exit_t = crossing_t(a, exit_k[a]);
-        }
-      }
-      for (int b = 0; b < 3; ++b) {
-        if (g_step[b] == 0) continue;
-        if (b == exit_axis) {
-          k3[b] = exit_k[b];
-          continue;
-        }
-        int k = clamp(int(ceil(exit_t * g_speed[b] - g_off[b])), k3[b], exit_k[b]);
-        while (k < exit_k[b] && crossing_before(b, k, exit_t, exit_axis)) ++k;
-        while (k > k3[b] && !crossing_before(b, k - 1, exit_t, exit_axis)) --k;
-        k3[b] = k;
-      }
-      v = eye_start + g_step * k3;
-      t_next = vec3(crossing_t(0, k3[0]), crossing_t(1, k3[1]), crossing_t(2, k3[2]));
+      v = jump_across_uniform_brick(eye_start, v, k3, t_next);
       // v is still inside the uniform non-solid brick, which does not hold the candidate: step on.
     } else if (is_solid(cell_in(entry, v))) {
       return false;

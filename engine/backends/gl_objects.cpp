@@ -34,10 +34,39 @@ GlVertexArray create_vertex_array() {
 namespace {
 
 // A shader name must exist: a missing one is a build mistake (a file not under shaders/), not bad input.
+std::string_view shader_source(std::string_view name, std::string_view included_by = {}) {
+  const std::string_view source = embedded_shader(name);
+  if (source.empty())
+    throw std::logic_error("no embedded shader named '" + std::string(name) + "'" +
+                           (included_by.empty() ? "" : " (included by " + std::string(included_by) + ")"));
+  return source;
+}
+
+// GLSL has no #include: lines `#include "file.glsl"` are replaced by that embedded shader (one level), followed
+// by a #line directive so that the driver's log still gives line numbers of the including file.
+std::string expand_includes(std::string_view name, std::string_view source) {
+  std::string text;
+  int line_number = 0;
+  for (std::size_t start = 0; start < source.size();) {
+    std::size_t end = source.find('\n', start);
+    if (end == std::string_view::npos) end = source.size();
+    const std::string_view line = source.substr(start, end - start);
+    ++line_number;
+    constexpr std::string_view kInclude = "#include \"";
+    if (line.substr(0, kInclude.size()) == kInclude && line.find('"', kInclude.size()) != std::string_view::npos) {
+      const std::string_view included = line.substr(kInclude.size(), line.find('"', kInclude.size()) - kInclude.size());
+      text.append(shader_source(included, name)).append("\n#line ").append(std::to_string(line_number + 1));
+    } else {
+      text.append(line);
+    }
+    text.push_back('\n');
+    start = end + 1;
+  }
+  return text;
+}
+
 std::string source_with_defines(const ShaderStage& stage) {
-  const std::string_view source = embedded_shader(stage.name);
-  if (source.empty()) throw std::logic_error("no embedded shader named '" + std::string(stage.name) + "'");
-  std::string text(source);
+  std::string text = expand_includes(stage.name, shader_source(stage.name));
   if (stage.defines.empty()) return text;
   const std::size_t version_end = text.find('\n');
   if (text.rfind("#version", 0) != 0 || version_end == std::string::npos)

@@ -78,6 +78,7 @@ struct ShaderStage {
   std::string defines = "";  // "#define ..." lines inserted after the #version line
 };
 
+// Compiles and links the stages; a line `#include "file.glsl"` pulls in another embedded shader (one level).
 // Compiles and links the stages. A compile or link error throws std::runtime_error naming the shader (or the
 // program's stages) with the driver's log.
 GlProgram build_program(std::initializer_list<ShaderStage> stages);
