@@ -2,6 +2,7 @@
 // boxes, ranges of a known wall, analytic segment/plane tests), never from a backend's own output; the random
 // worlds compare each backend against the reference traversal.
 #include "engine/evaluator.h"
+#include "engine/pose_sampling.h"
 #include "engine/view_counting.h"
 
 #include <gtest/gtest.h>
@@ -325,20 +326,6 @@ World random_world(std::mt19937_64& rng) {
   return world;
 }
 
-std::vector<Pose> random_free_poses(const World& world, std::mt19937_64& rng, int count) {
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::vector<Pose> poses;
-  while (int(poses.size()) < count) {
-    const Eigen::Vector3d p = world.bounds().min() + (world.bounds().sizes().array() *
-                                                      Eigen::Array3d(unit(rng), unit(rng), unit(rng))).matrix();
-    const Eigen::Quaterniond q = Eigen::Quaterniond::UnitRandom();
-    Pose pose = Pose::Identity();
-    pose.linear() = q.toRotationMatrix();
-    pose.translation() = p;
-    if (classify_pose(world, pose) == PoseStatus::ok) poses.push_back(pose);
-  }
-  return poses;
-}
 
 TEST_P(Conformance, AgreesWithTheReferenceOnRandomWorlds) {
   if (GetParam() == "reference") GTEST_SKIP() << "the reference is the oracle";
@@ -346,7 +333,7 @@ TEST_P(Conformance, AgreesWithTheReferenceOnRandomWorlds) {
   std::uint64_t pixels = 0, same = 0;
   for (int w = 0; w < 4; ++w) {
     const World world = random_world(rng);
-    const auto poses = random_free_poses(world, rng, 12);
+    const auto poses = random_free_poses(world, 12, rng);
     Camera camera = small_camera(64, 48, 45.0);
     camera.near = 0.05;
     camera.min_range = 0.2;

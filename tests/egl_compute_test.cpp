@@ -5,6 +5,7 @@
 // reference backend) or from the same poses scored one at a time; skipped without an EGL context.
 #include "engine/backends/egl_compute_visibility.h"
 #include "engine/evaluator.h"
+#include "engine/pose_sampling.h"
 #include "engine/view_counting.h"
 #include "engine/voxel_walk.h"
 
@@ -39,19 +40,6 @@ std::unique_ptr<Evaluator> compute_or_null(const World& world, std::string& why)
   }
 }
 
-std::vector<Pose> free_poses(const World& world, std::mt19937_64& rng, int count) {
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::vector<Pose> poses;
-  while (int(poses.size()) < count) {
-    const Eigen::Vector3d p = world.bounds().min() + (world.bounds().sizes().array() *
-                                                      Eigen::Array3d(unit(rng), unit(rng), unit(rng))).matrix();
-    Pose pose = Pose::Identity();
-    pose.linear() = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
-    pose.translation() = p;
-    if (classify_pose(world, pose) == PoseStatus::ok) poses.push_back(pose);
-  }
-  return poses;
-}
 
 // Fraction of pixels whose class and landmark id agree with the reference, over all poses.
 double agreement_with_reference(const World& world, Evaluator& backend, const Camera& camera,
@@ -89,7 +77,7 @@ World blocky_world(std::mt19937_64& rng) {
 TEST(EglCompute, BatchOverSeveralDispatchesEqualsOnePoseAtATime) {
   std::mt19937_64 rng(7);
   const World world = blocky_world(rng);
-  const auto poses = free_poses(world, rng, 11);
+  const auto poses = random_free_poses(world, 11, rng);
   ::setenv("VANTAGE_COMPUTE_MAX_VIEWS", "3", 1);  // 11 views = 4 dispatches of at most 3
   std::string why;
   auto split = compute_or_null(world, why);
@@ -120,7 +108,7 @@ TEST(EglCompute, UniformBrickSkippingAgreesWithTheReferenceAtBrickEdges) {
   std::string why;
   auto backend = compute_or_null(world, why);
   if (!backend) GTEST_SKIP() << why;
-  auto poses = free_poses(world, rng, 10);
+  auto poses = random_free_poses(world, 10, rng);
   // Eyes on brick corners looking along the grid axes: rays run inside brick faces, where the skip must settle
   // the order of equal crossings exactly as the voxel walk does.
   for (const Eigen::Vector3d& eye : {Eigen::Vector3d(0.3 + 0.4, -0.2 + 0.8, 0.4), Eigen::Vector3d(2.3, 1.0, 0.8)}) {
@@ -203,7 +191,7 @@ TEST(EglCompute, GpuVisibilityFlagsAgreeWithCentreVisibleOnRandomCandidates) {
   if (!backend) GTEST_SKIP() << why;
   std::uniform_int_distribution<int> x(0, 63), y(0, 55), z(0, 39);
   std::size_t same = 0, total = 0, visible_count = 0;
-  for (const Pose& pose : free_poses(world, rng, 12)) {
+  for (const Pose& pose : random_free_poses(world, 12, rng)) {
     const Eigen::Vector3d eye = pose.translation();
     // Candidates anywhere in the world, of any label (weighted candidates may be solid), 10 000 per eye: several
     // dispatches of 4096.
@@ -246,7 +234,7 @@ TEST(EglCompute, VolumetricCountsMatchTheReferenceOverDenseAndUniformBricks) {
   Camera camera = test_camera(64, 48);
   camera.min_range = 0.05;
   camera.max_range = 2.5;
-  const auto poses = free_poses(world, rng, 16);
+  const auto poses = random_free_poses(world, 16, rng);
   const EvaluateOptions options{.volumetric = true, .range_weighting = RangeWeighting::gaussian};
   const auto expected = reference->evaluate(camera, poses, options);
   const auto actual = backend->evaluate(camera, poses, options);

@@ -4,6 +4,7 @@
 #include "engine/backends/egl_context.h"
 #include "engine/backends/gl_objects.h"
 #include "engine/evaluator.h"
+#include "engine/pose_sampling.h"
 #include "engine/view_counting.h"
 
 #include <gtest/gtest.h>
@@ -36,17 +37,7 @@ World furnished_world() {
 
 std::vector<Pose> free_poses(const World& world, int count, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::vector<Pose> poses;
-  while (int(poses.size()) < count) {
-    const Eigen::Vector3d p = world.bounds().min() + (world.bounds().sizes().array() *
-                                                      Eigen::Array3d(unit(rng), unit(rng), unit(rng))).matrix();
-    Pose pose = Pose::Identity();
-    pose.linear() = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
-    pose.translation() = p;
-    if (classify_pose(world, pose) == PoseStatus::ok) poses.push_back(pose);
-  }
-  return poses;
+  return random_free_poses(world, count, rng);
 }
 
 Camera tiny_camera() {

@@ -90,6 +90,11 @@ class EglComputeEvaluator final : public Evaluator {
     sync_world();
   }
 
+  // GL objects are deleted in this context, whichever context the thread had current.
+  ~EglComputeEvaluator() override { context_.make_current(); }
+  EglComputeEvaluator(const EglComputeEvaluator&) = delete;
+  EglComputeEvaluator& operator=(const EglComputeEvaluator&) = delete;
+
   std::string name() const override { return "egl-compute"; }
   std::string description() const override {
     const Eigen::Vector3i& b = world_.brick_dims();
