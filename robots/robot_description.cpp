@@ -1,6 +1,7 @@
 #include "robots/robot_description.h"
 
 #include "engine/error.h"
+#include "engine/yaml_fields.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -12,14 +13,6 @@ namespace vantage::robots {
 
 namespace {
 
-int line_of(const YAML::Node& node) { return node.Mark().line >= 0 ? node.Mark().line + 1 : 0; }
-
-std::string text_of(const YAML::Node& node) {
-  if (node.IsScalar()) return node.Scalar();
-  YAML::Emitter emitter;
-  emitter << YAML::Flow << node;
-  return emitter.c_str();
-}
 
 class RobotReader {
  public:
@@ -39,7 +32,7 @@ class RobotReader {
     RobotDescription robot;
     const YAML::Node name = required(root, "name", "");
     robot.name = name.IsScalar() ? name.Scalar() : "";
-    if (robot.name.empty()) throw InputError(path_, line_of(name), "name", text_of(name), "a robot name");
+    if (robot.name.empty()) throw InputError(path_, yaml_line(name), "name", yaml_text(name), "a robot name");
 
     const YAML::Node stereo = required(root, "stereo", "");
     Camera& camera = robot.stereo.camera;
@@ -53,12 +46,12 @@ class RobotReader {
     robot.stereo.min_depth = positive(stereo, "min_depth", "stereo.");
     robot.stereo.max_depth = positive(stereo, "max_depth", "stereo.");
     if (!(robot.stereo.min_depth < robot.stereo.max_depth))
-      throw InputError(path_, line_of(stereo["max_depth"]), "stereo.max_depth", text_of(stereo["max_depth"]),
+      throw InputError(path_, yaml_line(stereo["max_depth"]), "stereo.max_depth", yaml_text(stereo["max_depth"]),
                        "a depth above stereo.min_depth");
     robot.stereo.disparity_noise_px = number(stereo, "disparity_noise_px", "stereo.");
     if (!(robot.stereo.disparity_noise_px >= 0))
-      throw InputError(path_, line_of(stereo["disparity_noise_px"]), "stereo.disparity_noise_px",
-                       text_of(stereo["disparity_noise_px"]), "a non-negative noise in pixels");
+      throw InputError(path_, yaml_line(stereo["disparity_noise_px"]), "stereo.disparity_noise_px",
+                       yaml_text(stereo["disparity_noise_px"]), "a non-negative noise in pixels");
     camera.near = robot.stereo.min_depth;
     camera.far = robot.stereo.max_depth;
     camera.validate(path_);
@@ -69,7 +62,7 @@ class RobotReader {
     std::tie(robot.waist_min, robot.waist_max) = degree_range(head, "waist_limits_deg", "head.");
     const YAML::Node heights = required(head, "camera_heights", "head.");
     if (!heights.IsSequence() || heights.size() == 0)
-      throw InputError(path_, line_of(heights), "head.camera_heights", text_of(heights),
+      throw InputError(path_, yaml_line(heights), "head.camera_heights", yaml_text(heights),
                        "a non-empty list of heights (m), the walking height first");
     for (std::size_t i = 0; i < heights.size(); ++i)
       robot.camera_heights.push_back(as_number(heights[i], "head.camera_heights[" + std::to_string(i) + "]"));
@@ -82,24 +75,24 @@ class RobotReader {
     robot.recognition_min_range = number(recognition, "min_range", "recognition.");
     robot.recognition_max_range = number(recognition, "max_range", "recognition.");
     if (!(robot.recognition_min_range >= 0 && robot.recognition_min_range < robot.recognition_max_range))
-      throw InputError(path_, line_of(recognition["max_range"]), "recognition.max_range",
-                       text_of(recognition["max_range"]), "0 <= recognition.min_range < recognition.max_range");
+      throw InputError(path_, yaml_line(recognition["max_range"]), "recognition.max_range",
+                       yaml_text(recognition["max_range"]), "0 <= recognition.min_range < recognition.max_range");
     return robot;
   }
 
  private:
   YAML::Node required(const YAML::Node& parent, const std::string& key, const std::string& prefix) const {
     if (!parent.IsMap())
-      throw InputError(path_, line_of(parent), prefix.empty() ? "document" : prefix.substr(0, prefix.size() - 1),
-                       text_of(parent), "a mapping");
+      throw InputError(path_, yaml_line(parent), prefix.empty() ? "document" : prefix.substr(0, prefix.size() - 1),
+                       yaml_text(parent), "a mapping");
     YAML::Node node = parent[key];
-    if (!node) throw InputError(path_, line_of(parent), prefix + key, "missing", "the key '" + prefix + key + "'");
+    if (!node) throw InputError(path_, yaml_line(parent), prefix + key, "missing", "the key '" + prefix + key + "'");
     return node;
   }
   double as_number(const YAML::Node& node, const std::string& field) const {
     double value = 0;
     if (!node.IsScalar() || !YAML::convert<double>::decode(node, value) || !std::isfinite(value))
-      throw InputError(path_, line_of(node), field, text_of(node), "a finite number");
+      throw InputError(path_, yaml_line(node), field, yaml_text(node), "a finite number");
     return value;
   }
   double number(const YAML::Node& parent, const std::string& key, const std::string& prefix) const {
@@ -107,17 +100,17 @@ class RobotReader {
   }
   double positive(const YAML::Node& parent, const std::string& key, const std::string& prefix) const {
     const double value = number(parent, key, prefix);
-    if (!(value > 0)) throw InputError(path_, line_of(parent[key]), prefix + key, text_of(parent[key]), "a positive number");
+    if (!(value > 0)) throw InputError(path_, yaml_line(parent[key]), prefix + key, yaml_text(parent[key]), "a positive number");
     return value;
   }
   std::pair<double, double> degree_range(const YAML::Node& parent, const std::string& key,
                                          const std::string& prefix) const {
     const YAML::Node node = required(parent, key, prefix);
     if (!node.IsSequence() || node.size() != 2)
-      throw InputError(path_, line_of(node), prefix + key, text_of(node), "[min_deg, max_deg]");
+      throw InputError(path_, yaml_line(node), prefix + key, yaml_text(node), "[min_deg, max_deg]");
     const double lo = as_number(node[0], prefix + key + "[0]"), hi = as_number(node[1], prefix + key + "[1]");
     if (!(lo < hi) || lo < -180 || hi > 180)
-      throw InputError(path_, line_of(node), prefix + key, text_of(node), "min < max within [-180, 180] degrees");
+      throw InputError(path_, yaml_line(node), prefix + key, yaml_text(node), "min < max within [-180, 180] degrees");
     return {lo * std::numbers::pi / 180, hi * std::numbers::pi / 180};
   }
 
