@@ -5,6 +5,8 @@
 #include "engine/pose_sampling.h"
 #include "engine/view_counting.h"
 
+#include "tests/backend_test_support.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -42,12 +44,7 @@ class Conformance : public ::testing::TestWithParam<std::string> {
  protected:
   // Backends this machine cannot run (no EGL display) skip with the reason instead of failing.
   std::unique_ptr<Evaluator> evaluator(const World& world) {
-    try {
-      return make_evaluator(GetParam(), world, 2);
-    } catch (const BackendUnavailable& unavailable) {
-      skip_reason_ = unavailable.what();
-      return nullptr;
-    }
+    return evaluator_or_null(GetParam(), world, 2, skip_reason_);
   }
   void SetUp() override {
     const World probe({0, 0, 0}, 1.0, {1, 1, 1});

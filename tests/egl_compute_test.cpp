@@ -9,6 +9,8 @@
 #include "engine/view_counting.h"
 #include "engine/voxel_walk.h"
 
+#include "tests/backend_test_support.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -32,12 +34,7 @@ Camera test_camera(int width = 48, int height = 36) {
 }
 
 std::unique_ptr<Evaluator> compute_or_null(const World& world, std::string& why) {
-  try {
-    return make_evaluator("egl-compute", world, 2);
-  } catch (const BackendUnavailable& unavailable) {
-    why = unavailable.what();
-    return nullptr;
-  }
+  return evaluator_or_null("egl-compute", world, 2, why);
 }
 
 

@@ -7,6 +7,8 @@
 #include "engine/pose_sampling.h"
 #include "engine/view_counting.h"
 
+#include "tests/backend_test_support.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,12 +19,7 @@ namespace vantage {
 namespace {
 
 std::unique_ptr<Evaluator> try_egl(const World& world, std::string& why) {
-  try {
-    return make_evaluator("egl", world, 2);
-  } catch (const BackendUnavailable& unavailable) {
-    why = unavailable.what();
-    return nullptr;
-  }
+  return evaluator_or_null("egl", world, 2, why);
 }
 
 World furnished_world() {

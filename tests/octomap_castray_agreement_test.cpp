@@ -6,6 +6,8 @@
 #include "engine/pose_sampling.h"
 #include "engine/view_counting.h"
 
+#include "tests/backend_test_support.h"
+
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
@@ -57,12 +59,9 @@ TEST_P(OctomapCastRayAgreement, PixelLabelsMatchLiboctomapCastRay) {
   octomap::OcTree tree(path);  // liboctomap's own reader: the oracle reads the same file
   const World world = load_octomap(path);
   std::filesystem::remove(path);
-  std::unique_ptr<Evaluator> evaluator;
-  try {
-    evaluator = make_evaluator(GetParam(), world, 2);
-  } catch (const BackendUnavailable& unavailable) {
-    GTEST_SKIP() << GetParam() << " unavailable: " << unavailable.what();
-  }
+  std::string why;
+  auto evaluator = evaluator_or_null(GetParam(), world, 2, why);
+  if (!evaluator) GTEST_SKIP() << GetParam() << " unavailable: " << why;
 
   Camera camera;
   camera.width = 80;
