@@ -12,10 +12,17 @@ SimulatedStereo::SimulatedStereo(const World& truth, const RobotDescription& rob
     : robot_(robot), evaluator_(make_evaluator("embree", truth)), rng_(seed), stride_(std::max(1, pixel_stride)) {}
 
 StereoFrame SimulatedStereo::capture(const HeadConfiguration& configuration) {
+  return capture(left_camera_pose(robot_, configuration), right_camera_pose(robot_, configuration));
+}
+
+StereoFrame SimulatedStereo::capture(const Pose& left_pose) {
+  return capture(left_pose, left_pose * Eigen::Translation3d(robot_.stereo.baseline, 0, 0));
+}
+
+StereoFrame SimulatedStereo::capture(const Pose& left_pose, const Pose& right_pose) {
   const Camera& camera = robot_.stereo.camera;
   StereoFrame frame;
-  frame.left_pose = left_camera_pose(robot_, configuration);
-  const Pose right_pose = right_camera_pose(robot_, configuration);
+  frame.left_pose = left_pose;
   frame.left = evaluator_->render(camera, frame.left_pose);
   const LabelImage right = evaluator_->render(camera, right_pose);
   const Pose right_from_left = right_pose.inverse() * frame.left_pose;
@@ -99,46 +106,72 @@ std::vector<Eigen::Vector3i> traverse_segment(const World& world, const Eigen::V
   return voxels;
 }
 
-MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_depth) {
+OccupancyLogOdds::OccupancyLogOdds(const World& belief) : values_(std::size_t(belief.voxel_count()), 0.0f) {
+  for (int z = 0; z < belief.dims().z(); ++z)
+    for (int y = 0; y < belief.dims().y(); ++y)
+      for (int x = 0; x < belief.dims().x(); ++x) {
+        const Cell c = belief.at({x, y, z});
+        if (c.label != Label::unknown) at(belief, {x, y, z}) = c.is_free() ? clamp_min : clamp_max;
+      }
+}
+
+MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_depth, OccupancyLogOdds* evidence) {
   MapUpdate update;
   const Eigen::Vector3d origin = frame.left_pose.translation();
-  std::vector<Eigen::Vector3i> hits;
-  const auto clear = [&](const std::vector<Eigen::Vector3i>& voxels, std::size_t count) {
-    for (std::size_t n = 0; n < count; ++n)
-      if (belief.at(voxels[n]).label == Label::unknown) {
-        belief.set(voxels[n], Cell::free());
-        ++update.newly_free;
-      }
-  };
-  for (const Eigen::Vector3d& point : frame.points) {
-    const auto voxels = traverse_segment(belief, origin, point);
-    const auto end = belief.voxel_at(point);
-    if (end && !voxels.empty() && voxels.back() == *end) {
-      clear(voxels, voxels.size() - 1);
-      hits.push_back(*end);
-    } else {
-      clear(voxels, voxels.size());
-    }
-  }
-  // Hits after all clearing: occupied wins over free whatever the order of the rays.
   const auto key = [&](const Eigen::Vector3i& v) {
     return (std::int64_t(v.z()) * belief.dims().y() + v.y()) * belief.dims().x() + v.x();
   };
-  std::unordered_set<std::int64_t> seen;
-  for (const Eigen::Vector3i& voxel : hits) {
-    if (!seen.insert(key(voxel)).second) continue;
-    if (!belief.at(voxel).is_solid()) {
-      belief.set(voxel, Cell::occupied());
-      ++update.newly_occupied;
-    }
-    update.hit_voxels.push_back(voxel);
-    update.hit_ranges.push_back((belief.centre(voxel) - origin).norm());
+  std::vector<Eigen::Vector3i> hits, misses;
+  for (const Eigen::Vector3d& point : frame.points) {
+    const auto voxels = traverse_segment(belief, origin, point);
+    const auto end = belief.voxel_at(point);
+    const bool hit = end && !voxels.empty() && voxels.back() == *end;
+    misses.insert(misses.end(), voxels.begin(), voxels.end() - (hit ? 1 : 0));
+    if (hit) hits.push_back(*end);
   }
   for (const Eigen::Vector3d& direction : frame.free_directions) {
     // max_depth is a camera-z limit; along the ray the range to the depth plane is longer, but the nearer
     // sphere is the safe bound.
     const auto voxels = traverse_segment(belief, origin, origin + direction * max_depth);
-    clear(voxels, voxels.size());
+    misses.insert(misses.end(), voxels.begin(), voxels.end());
+  }
+  // Hits first, so that a voxel both hit and crossed in this frame counts as hit (occupied wins, as in OctoMap).
+  std::unordered_set<std::int64_t> seen;
+  for (const Eigen::Vector3i& voxel : hits) {
+    if (!seen.insert(key(voxel)).second) continue;
+    const Cell before = belief.at(voxel);
+    bool occupied = true;
+    if (evidence) {
+      float& l = evidence->at(belief, voxel);
+      l = std::min(OccupancyLogOdds::clamp_max, l + OccupancyLogOdds::hit);
+      occupied = l > 0;
+    }
+    if (occupied && !before.is_solid()) {
+      belief.set(voxel, Cell::occupied());
+      ++update.newly_occupied;
+    } else if (!occupied && before.label == Label::unknown) {
+      belief.set(voxel, Cell::free());
+      ++update.newly_free;
+    }
+    update.hit_voxels.push_back(voxel);
+    update.hit_ranges.push_back((belief.centre(voxel) - origin).norm());
+  }
+  for (const Eigen::Vector3i& voxel : misses) {
+    if (!seen.insert(key(voxel)).second) continue;
+    const Cell before = belief.at(voxel);
+    if (!evidence) {
+      if (before.label == Label::unknown) {
+        belief.set(voxel, Cell::free());
+        ++update.newly_free;
+      }
+      continue;
+    }
+    float& l = evidence->at(belief, voxel);
+    l = std::max(OccupancyLogOdds::clamp_min, l + OccupancyLogOdds::miss);
+    if (l <= 0 && !before.is_free()) {
+      belief.set(voxel, Cell::free());
+      ++update.newly_free;
+    }
   }
   return update;
 }
