@@ -31,7 +31,8 @@ struct SearchOptions {
   double xy_step = 0.1;
   std::size_t max_candidates = 1000;
   int translation_window = 3, rotation_window = 3;
-  bool bench = false;
+  double prior_layer_height = 0.3, prior_layer_weight = 100;
+  bool bench = false, keep_going = false;
 };
 
 void parse_start(const std::string& text, planners::SearchParameters& p) {
@@ -55,17 +56,24 @@ void run_search(const SearchOptions& o) {
   positive(o.lambda_mc, "--lambda-mc");
   if (o.max_views < 1) throw InputError("--max-views", 0, "max-views", std::to_string(o.max_views), "at least 1");
   if (!(o.xy_step > 0)) throw InputError("--xy-step", 0, "xy-step", quote_number(o.xy_step), "a positive step (m)");
+  if (!(o.prior_layer_height >= 0) || !std::isfinite(o.prior_layer_height))
+    throw InputError("--prior-layer-height", 0, "prior-layer-height", quote_number(o.prior_layer_height), "a height >= 0 (m)");
+  if (!(o.prior_layer_weight > 0) || !std::isfinite(o.prior_layer_weight))
+    throw InputError("--prior-layer-weight", 0, "prior-layer-weight", quote_number(o.prior_layer_weight), "a finite weight > 0");
   if (o.max_candidates < 1) throw InputError("--max-candidates", 0, "max-candidates", "0", "at least 1");
   planners::SearchParameters p;
   p.lambda_dp = o.lambda_dp;
   p.lambda_ni = o.lambda_ni;
   p.lambda_mc = o.lambda_mc;
   p.max_views = o.max_views;
+  p.stop_when_found = !o.keep_going;
   p.seed = o.seed;
   p.xy_step = o.xy_step;
   p.max_candidates = o.max_candidates;
   p.translation_window = o.translation_window;
   p.rotation_window = o.rotation_window;
+  p.prior_layer_height = o.prior_layer_height;
+  p.prior_layer_weight = o.prior_layer_weight;
   parse_start(o.start, p);
   const robots::RobotDescription robot = robots::load_robot(o.robot);
   const World truth = load_scene(o.scene);
@@ -124,12 +132,19 @@ void add_search_command(CLI::App& app) {
   cmd->add_option("--lambda-ni", o->lambda_ni, "Weight of the new information NI")->capture_default_str();
   cmd->add_option("--lambda-mc", o->lambda_mc, "Weight of the movement cost MC")->capture_default_str();
   cmd->add_option("--max-views", o->max_views, "Views before giving up")->capture_default_str();
+  cmd->add_flag("--keep-going", o->keep_going, "Go on exploring after the target is found, up to --max-views");
   cmd->add_option("--seed", o->seed, "Seed of the stereo noise and the detector")->capture_default_str();
   cmd->add_option("--start", o->start, "Start x,y,yaw_deg")->capture_default_str();
   cmd->add_option("--xy-step", o->xy_step, "Visibility map x, y step (m)")->capture_default_str();
   cmd->add_option("--max-candidates", o->max_candidates, "Candidate cap by votes")->capture_default_str();
   // Window sizes of the local-maxima extraction (odd, in cells/bins); 1 keeps every non-zero configuration,
   // which with --max-candidates gives a candidate set of exactly that size for timing.
+  cmd->add_option("--prior-layer-height", o->prior_layer_height,
+                  "Presence prior: height of the layer above the floor where the target more likely rests (m)")
+      ->capture_default_str();
+  cmd->add_option("--prior-layer-weight", o->prior_layer_weight,
+                  "Presence prior: weight of that layer's voxels against any other non-free voxel (1 = uniform)")
+      ->capture_default_str();
   cmd->add_option("--translation-window", o->translation_window, "Local-maxima window in x, y, z cells (odd)")->capture_default_str();
   cmd->add_option("--rotation-window", o->rotation_window, "Local-maxima window in pan, tilt bins (odd)")->capture_default_str();
   cmd->add_flag("--bench", o->bench, "Print the planning time split of every view");

@@ -36,6 +36,45 @@ TEST(ObjectSearch, FindsAVisibleTargetInASmallRoom) {
   std::filesystem::remove(path);
 }
 
+TEST(ObjectSearch, AWalkThroughUnknownCellsStopsBeforeARealObstacle) {
+  // A wall (x 1.5-1.6, y 0.5-1.0) the belief does not know yet. Its footprint blocks the navigation cells whose
+  // centres lie within the body radius 0.25 of its cells: along row y = 7 (centre 0.75), cells x = 13 … 17.
+  const std::string path = (std::filesystem::temp_directory_path() / "vantage_walk_stop_room.yaml").string();
+  {
+    std::ofstream out(path);
+    out << "resolution: 0.05\nbounds: {min: [0, 0, 0], max: [3, 3, 1.5]}\ndefault: free\nobjects:\n"
+           "  - {name: floor, box: {size: [3, 3, 0.05]}, pose: {position: [1.5, 1.5, 0.025]}, label: occupied}\n"
+           "  - {name: wall, box: {size: [0.1, 0.5, 1.0]}, pose: {position: [1.55, 0.75, 0.55]}, label: occupied}\n"
+           "  - {name: target, box: {size: [0.15, 0.15, 0.15]}, pose: {position: [2.425, 1.525, 0.125]},"
+           " label: landmark, id: 1}\n";
+  }
+  const World truth = load_scene(path);
+  std::filesystem::remove(path);
+  const robots::RobotDescription robot = robots::load_robot(std::string(VANTAGE_SOURCE_DIR) + "/robots/hrp2.yaml");
+  SearchParameters p;
+  p.start_x = 0.85;
+  p.start_y = 0.75;
+  ObjectSearch search(truth, robot, p);
+  Plan plan;
+  plan.configuration = {2.05, 0.75, 1.4, 0.0, 0.3, 0.0};
+  for (int x = 8; x <= 20; ++x) plan.path.cells.push_back({x, 7});
+  plan.path.length = 1.2;
+  search.execute(plan);
+  // Stopped in cell 12 (centre x 1.25) after 4 steps of 0.1 m, with the planned head.
+  EXPECT_NEAR(search.configuration().x, 1.25, 1e-9);
+  EXPECT_NEAR(search.configuration().y, 0.75, 1e-9);
+  EXPECT_NEAR(search.configuration().tilt, 0.3, 1e-12);
+  EXPECT_NEAR(search.distance(), 0.4, 1e-9);
+  // A free path is walked to its end.
+  Plan back;
+  back.configuration = {0.85, 0.75, 1.4, 0.0, 0.3, 0.0};
+  for (int x = 12; x >= 8; --x) back.path.cells.push_back({x, 7});
+  back.path.length = 0.4;
+  search.execute(back);
+  EXPECT_NEAR(search.configuration().x, 0.85, 1e-9);
+  EXPECT_NEAR(search.distance(), 0.8, 1e-9);
+}
+
 TEST(Hrp2Head, LeftAndRightCamerasSitHalfABaselineEitherSide) {
   const robots::RobotDescription robot = robots::load_robot(std::string(VANTAGE_SOURCE_DIR) + "/robots/hrp2.yaml");
   // Looking north (+y, waist 90°) the right hand points east (+x): the left camera is west of the head.

@@ -90,7 +90,7 @@ TEST(VisibilityMap, IncrementalUpdateEqualsRecomputation) {
       for (int x = 0; x < 48; ++x) {
         if (world.at({x, y, z}).is_free()) continue;
         bool free_neighbour = false;
-        for (const Eigen::Vector3i d : {Eigen::Vector3i(1, 0, 0), Eigen::Vector3i(-1, 0, 0), Eigen::Vector3i(0, 1, 0),
+        for (const Eigen::Vector3i& d : {Eigen::Vector3i(1, 0, 0), Eigen::Vector3i(-1, 0, 0), Eigen::Vector3i(0, 1, 0),
                                         Eigen::Vector3i(0, -1, 0), Eigen::Vector3i(0, 0, 1), Eigen::Vector3i(0, 0, -1)})
           free_neighbour |= world.contains(Eigen::Vector3i(x, y, z) + d) && world.at(Eigen::Vector3i(x, y, z) + d).is_free();
         surface += free_neighbour;
@@ -211,6 +211,55 @@ TEST(ProbabilityMap, MostProbableVoxelsAndSupportOfAUniformPrior) {
   EXPECT_EQ(top[1].first, Eigen::Vector3i(1, 2, 0));
   EXPECT_NEAR(top[0].second, 1.0 / 3, 1e-12);
   EXPECT_EQ(p.most_probable_voxels(10).size(), 3u);
+}
+
+}  // namespace
+}  // namespace vantage::planners
+
+namespace vantage::planners {
+namespace {
+
+TEST(ProbabilityMap, FloorLayerPriorAndSystematicSampling) {
+  // 5 cm voxels, floor top at z = 0.05: layer [0.05, 0.15) holds voxel centres z = 0.075 and 0.125 (z index 1, 2).
+  World world(Eigen::Vector3d::Zero(), 0.05, {4, 4, 6}, Cell::free());
+  world.set({0, 0, 1}, Cell::unknown());  // in the layer: weight 3
+  world.set({1, 0, 2}, Cell::unknown());  // in the layer: weight 3
+  world.set({2, 0, 3}, Cell::unknown());  // z = 0.175, above it: weight 1
+  world.set({3, 0, 0}, Cell::occupied());  // the floor itself (z = 0.025 < floor top): weight 1
+  const ProbabilityMap p(world, PresencePrior{0.05, 0.1, 3.0});
+  EXPECT_NEAR(p.probability({0, 0, 1}), 3.0 / 8, 1e-12);
+  EXPECT_NEAR(p.probability({1, 0, 2}), 3.0 / 8, 1e-12);
+  EXPECT_NEAR(p.probability({2, 0, 3}), 1.0 / 8, 1e-12);
+  EXPECT_NEAR(p.probability({3, 0, 0}), 1.0 / 8, 1e-12);
+  // 8 systematic draws (steps of 1/8 of the mass from offset 0.5/8) land 1, 3, 3, 1 times on the voxels in index
+  // order (z-major): (3,0,0) first, then (0,0,1), (1,0,2), (2,0,3).
+  const auto draws = p.systematic_sample(8, 0.5);
+  ASSERT_EQ(draws.size(), 4u);
+  EXPECT_EQ(draws[0].first, Eigen::Vector3i(3, 0, 0));
+  EXPECT_NEAR(draws[0].second, 1.0 / 8, 1e-12);
+  EXPECT_EQ(draws[1].first, Eigen::Vector3i(0, 0, 1));
+  EXPECT_NEAR(draws[1].second, 3.0 / 8, 1e-12);
+  EXPECT_NEAR(draws[2].second, 3.0 / 8, 1e-12);
+  EXPECT_EQ(draws[3].first, Eigen::Vector3i(2, 0, 3));
+  // Two draws: one per half of the mass, so the light voxels are skipped.
+  const auto two = p.systematic_sample(2, 0.5);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[0].first, Eigen::Vector3i(0, 0, 1));
+  EXPECT_EQ(two[1].first, Eigen::Vector3i(1, 0, 2));
+}
+
+TEST(ProbabilityMap, AVoxelFreedAndOccupiedAgainGetsItsWeightBack) {
+  World world(Eigen::Vector3d::Zero(), 0.05, {4, 4, 4}, Cell::free());
+  world.set({1, 1, 1}, Cell::unknown());
+  world.set({2, 2, 2}, Cell::unknown());
+  ProbabilityMap p(world);
+  DetectorModel model;
+  world.set({1, 1, 1}, Cell::free());
+  p.update(world, {}, Eigen::Vector3d::Zero(), {}, model);
+  EXPECT_EQ(p.probability({1, 1, 1}), 0.0);
+  world.set({1, 1, 1}, Cell::occupied());  // later hits outvoted the misses
+  p.update(world, {}, Eigen::Vector3d::Zero(), {}, model);
+  EXPECT_NEAR(p.probability({1, 1, 1}), 0.5, 1e-12);
 }
 
 }  // namespace

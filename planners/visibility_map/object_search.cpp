@@ -53,15 +53,19 @@ ObjectSearch::ObjectSearch(const World& truth, const robots::RobotDescription& r
       robot_(robot),
       parameters_(parameters),
       belief_(initial_belief(truth, robot, parameters)),
+      evidence_(belief_),
       stereo_(truth, robot, parameters.seed, parameters.stereo_stride),
       detector_rng_(parameters.seed * 7919 + 17),
-      probability_(belief_),
+      probability_(belief_, PresencePrior{truth.origin().z() + truth.resolution(), parameters.prior_layer_height,
+                                          parameters.prior_layer_weight}),
       visibility_(belief_,
                   make_visibility_grid(belief_, parameters.xy_step, robot.camera_heights, parameters.orientation_step,
                                        robot.tilt_min, robot.tilt_max),
                   robots::rating_camera(robot, parameters.rating_width, parameters.rating_height),
                   robot.recognition_min_range, robot.recognition_max_range),
-      rating_camera_(robots::rating_camera(robot, parameters.rating_width, parameters.rating_height)) {
+      rating_camera_(robots::rating_camera(robot, parameters.rating_width, parameters.rating_height)),
+      truth_navigation_(project_world(truth, parameters.xy_step, truth.origin().z() + 2 * truth.resolution(),
+                                      std::min(robot.body_height, truth.bounds().max().z()), robot.body_radius)) {
   parameters_.detector = with_ranges(parameters_.detector, robot);
   configuration_ = {parameters.start_x, parameters.start_y, robot.camera_heights[0], 0.0, parameters.start_tilt,
                     parameters.start_yaw};
@@ -93,7 +97,7 @@ bool ObjectSearch::found_truth() const {
 
 ViewRecord ObjectSearch::observe() {
   robots::StereoFrame frame = stereo_.capture(configuration_);
-  const robots::MapUpdate seen = robots::integrate_frame(belief_, frame, robot_.stereo.max_depth);
+  const robots::MapUpdate seen = robots::integrate_frame(belief_, frame, robot_.stereo.max_depth, &evidence_);
   const std::vector<Detection> detections =
       simulate_detections(frame, parameters_.target_id, parameters_.detector, detector_rng_);
   probability_.update(belief_, seen, frame.left_pose.translation(), detections, parameters_.detector);
@@ -125,18 +129,21 @@ ViewRecord ObjectSearch::observe() {
 }
 
 void ObjectSearch::add_probable_candidates(CandidateSet& set, const std::vector<std::uint8_t>& position_ok) const {
-  // A departure from the paper (which leaves it to the rating to find views of the probable voxels among the
-  // visibility map's maxima): the maxima follow surface votes only, so once a detection has concentrated p on a
-  // few voxels no maximum need look at them (we saw DP ≤ 0.03 for every candidate with 12 % of p at the target).
-  // Here every reachable configuration of the grid that sees one of the most probable voxels (the visibility
-  // look-up table, i.e. the voxel's visibility sphere) scores Σ_k p(v_k)·p(c | v_k) (eq. 1 at the range); the
-  // best configuration of each x, y cell, best cells first, at least two cells apart, join the candidate set,
-  // which the rating then judges like any other (occlusions included). Skipped while p has no peak (its most
-  // probable voxel below 4× the mean over its support): then the visibility map already covers the unknown.
+  // A departure from the paper, which caps its candidates by visibility votes alone: the votes count surface
+  // points, not where the target may be, so the capped set held no configuration looking at the half of the
+  // room that carried half of p (we saw the robot spend 15 views rating only views of the open western half).
+  // Here p itself votes: `probable_voxels` draws from p (systematic sampling, so the draws spread over p's
+  // support when it is flat and pile onto its peak once a detection has made one) each vote, through the
+  // visibility look-up table (the voxel's visibility sphere), for every reachable configuration that sees it,
+  // with its probability times p(c | v) (eq. 1 at the range); occlusions are left to the rating. The best
+  // configuration of each x, y cell, best cells first, at least two cells apart, join the candidate set, which
+  // the rating then judges like any other.
   if (parameters_.probable_voxels == 0 || parameters_.probable_candidates == 0) return;
-  const auto top = probability_.most_probable_voxels(parameters_.probable_voxels);
-  const std::size_t support = probability_.support();
-  if (top.empty() || support == 0 || top.front().second < 4.0 / double(support)) return;
+  // The offset of the systematic sample moves on each view (golden-ratio steps), so successive plans draw
+  // different voxels of a flat p instead of the same lattice.
+  const double offset = std::fmod(0.5 + 0.6180339887498949 * double(views_), 1.0);
+  const auto top = probability_.systematic_sample(parameters_.probable_voxels, offset);
+  if (top.empty()) return;
   const VisibilityGrid& g = visibility_.grid();
   const std::size_t per_xyz = std::size_t(g.n_pan) * g.tilts.size();
   const double m = (parameters_.detector.max_range + parameters_.detector.min_range) / 2;
@@ -155,16 +162,18 @@ void ObjectSearch::add_probable_candidates(CandidateSet& set, const std::vector<
       score[cell] += p * std::exp(-(range - m) * (range - m) / (2 * sigma * sigma));
     }
   }
-  // Best configuration per x, y cell.
-  std::unordered_map<std::size_t, std::pair<std::size_t, double>> best_of_xy;
+  // Best configuration per x, y cell and pan: one cell may look several ways (a corner of the obstacle, seen
+  // past on the left and on the right), and one best view per cell missed the way that mattered.
+  std::unordered_map<std::size_t, std::pair<std::size_t, double>> best_of_xy_pan;
   for (const auto& [cell, value] : score) {
-    const std::size_t xy = cell / (per_xyz * g.heights.size());
-    auto [it, inserted] = best_of_xy.try_emplace(xy, cell, value);
+    const auto c = g.coords(cell);
+    const std::size_t xy_pan = (cell / (per_xyz * g.heights.size())) * std::size_t(g.n_pan) + std::size_t(c[3]);
+    auto [it, inserted] = best_of_xy_pan.try_emplace(xy_pan, cell, value);
     if (!inserted && (value > it->second.second || (value == it->second.second && cell < it->second.first)))
       it->second = {cell, value};
   }
   std::vector<std::pair<std::size_t, double>> ranked;
-  for (const auto& [xy, best] : best_of_xy) ranked.push_back(best);
+  for (const auto& [xy_pan, best] : best_of_xy_pan) ranked.push_back(best);
   std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
     return a.second > b.second || (a.second == b.second && a.first < b.first);
   });
@@ -174,8 +183,10 @@ void ObjectSearch::add_probable_candidates(CandidateSet& set, const std::vector<
   for (const auto& [cell, value] : ranked) {
     if (chosen.size() >= parameters_.probable_candidates) break;
     const auto c = g.coords(cell);
+    // Spread: no two chosen within one cell in x, y that also look within one pan bin of each other.
     const bool near = std::any_of(chosen.begin(), chosen.end(), [&](const std::array<int, 5>& o) {
-      return std::max(std::abs(o[0] - c[0]), std::abs(o[1] - c[1])) < 2;
+      const int pan_gap = std::abs(o[3] - c[3]);
+      return std::max(std::abs(o[0] - c[0]), std::abs(o[1] - c[1])) < 2 && std::min(pan_gap, g.n_pan - pan_gap) < 2;
     });
     if (near) continue;
     chosen.push_back(c);
@@ -195,14 +206,20 @@ std::optional<Plan> ObjectSearch::plan() {
   // The navigation grid comes first (it is counted as path-planning time): the candidates are restricted to
   // the configurations the robot can take now.
   start = std::chrono::steady_clock::now();
-  const NavigationGrid nav = project_world(belief_, parameters_.xy_step, belief_.origin().z() + 2 * belief_.resolution(),
+  NavigationGrid nav = project_world(belief_, parameters_.xy_step, belief_.origin().z() + 2 * belief_.resolution(),
                                            std::min(robot_.body_height, belief_.bounds().max().z()), robot_.body_radius);
+  // Cells where the walk's safety stop fired are blocked: the robot felt what its map does not hold yet.
+  for (const Eigen::Vector2i& c : bumped_cells_) nav.cells[std::size_t(c.y()) * nav.nx + c.x()] = NavCell::blocked;
   const auto here = nav.cell_of({configuration_.x, configuration_.y});
   if (!here) throw std::logic_error("ObjectSearch: the robot stands outside the navigation grid");
-  // NF over known-free cells only. The paper's NF runs on the projected occupancy grid without saying what
-  // unknown cells are; we walk only through known free space (A* below), so the walked length is the honest
-  // movement cost, and a cell NF cannot reach is a configuration the robot cannot take this step.
-  const std::vector<double> nf = navigation_function(nav, *here, false);
+  // The paper's NF runs on the projected occupancy grid without saying what unknown cells are. With
+  // walk_unknown (the default) NF and A* pass through unknown cells, optimistically, and execute() walks the
+  // path with a safety stop at the first cell the real room blocks; without it they keep to known free cells,
+  // and a cell NF cannot reach is a configuration the robot cannot take this step. Walking only through known
+  // space kept the robot in the half of the room it started in: a cell counts as known once half of its body
+  // slice is, and the flanks of the large obstacle needed many views of their own before that (the target
+  // behind it was found in 2 of 10 seeds within 15 views).
+  const std::vector<double> nf = navigation_function(nav, *here, parameters_.walk_unknown);
   const double nav_s = seconds_since(start);
 
   start = std::chrono::steady_clock::now();
@@ -224,7 +241,7 @@ std::optional<Plan> ObjectSearch::plan() {
         const auto cell = nav.cell_of(position.head<2>());
         const auto voxel = belief_.voxel_at(position);
         const bool ok = cell && std::isfinite(nf[std::size_t(cell->y()) * nav.nx + cell->x()]) && voxel &&
-                        belief_.at(*voxel).is_free();
+                        (parameters_.walk_unknown ? !belief_.at(*voxel).is_solid() : belief_.at(*voxel).is_free());
         const std::size_t first = g.index(ix, iy, iz, 0, 0);
         position_ok[first / per_xyz] = ok;
         if (ok) continue;
@@ -280,8 +297,18 @@ std::optional<Plan> ObjectSearch::plan() {
   const double path_prep_s = nav_s + seconds_since(start);
 
   start = std::chrono::steady_clock::now();
+  // A camera in an unknown voxel cannot be rated (PoseStatus::inside_unknown), yet with walk_unknown the robot
+  // may plan to stand where its head is in unknown space: once there, that voxel holds its head and so is free.
+  // The rating assumes exactly that: those camera voxels are free while the batch is rated, then unknown again.
+  std::vector<Eigen::Vector3i> assumed_free;
+  for (const Pose& pose : poses)
+    if (const auto v = belief_.voxel_at(pose.translation()); v && belief_.at(*v).label == Label::unknown) {
+      belief_.set(*v, Cell::free());
+      assumed_free.push_back(*v);
+    }
   const std::vector<ViewCounts> counts = rater_->evaluate(
       rating_camera_, poses, EvaluateOptions{.volumetric = true, .range_weighting = RangeWeighting::gaussian});
+  for (const Eigen::Vector3i& v : assumed_free) belief_.set(v, Cell::unknown());
   std::int64_t unknown = 0;
   for (int z = 0; z < belief_.dims().z(); ++z)
     for (int y = 0; y < belief_.dims().y(); ++y)
@@ -306,7 +333,7 @@ std::optional<Plan> ObjectSearch::plan() {
     if (r.cell == *here && std::abs(robots::wrap_angle(r.candidate->pan - configuration_.waist - configuration_.pan)) < 1e-6 &&
         std::abs(r.candidate->tilt - configuration_.tilt) < 1e-6 && std::abs(r.candidate->position.z() - configuration_.z) < 1e-6)
       continue;
-    const auto path = a_star(nav, *here, r.cell, false);
+    const auto path = a_star(nav, *here, r.cell, parameters_.walk_unknown);
     if (!path) continue;
     plan.path = *path;
     plan.dp = r.dp;
@@ -341,7 +368,22 @@ std::optional<Plan> ObjectSearch::plan() {
 
 void ObjectSearch::execute(const Plan& plan) {
   configuration_ = plan.configuration;
-  distance_ += plan.path.length;
+  // The walk: a path through unknown cells may meet an obstacle the map does not hold yet. The simulated robot
+  // stops in the last cell before the first one the real room blocks (its footprint would collide there) and
+  // takes the planned view from there, as a robot walking with a safety stop would; the walked length counts.
+  double walked = plan.path.length;
+  const auto& cells = plan.path.cells;
+  for (std::size_t k = 1; k < cells.size(); ++k) {
+    if (truth_navigation_.at(cells[k]) != NavCell::blocked) continue;
+    walked = 0;
+    for (std::size_t j = 1; j < k; ++j) walked += (cells[j] - cells[j - 1]).cast<double>().norm() * truth_navigation_.step;
+    const Eigen::Vector2d stop = truth_navigation_.centre(cells[k - 1]);
+    bumped_cells_.push_back(cells[k]);
+    configuration_.x = stop.x();
+    configuration_.y = stop.y();
+    break;
+  }
+  distance_ += walked;
   trajectory_.push_back({configuration_.x, configuration_.y});
   last_plan_ = plan;
 }
@@ -350,24 +392,7 @@ std::vector<ViewRecord> ObjectSearch::run(const std::function<void(const ViewRec
   std::vector<ViewRecord> records;
   records.push_back(observe());
   if (on_view) on_view(records.back(), *this);
-  // Look-around sweep from the start (our addition; the paper starts planning at once): the head pans through
-  // `sweep_pans` at its steepest tilt without walking. The start view looks ahead at a shallow tilt, so the
-  // floor and the body slices of the cells just beyond the start square stay unknown, and the robot, which walks
-  // only through known free cells, spent its first views looking at the near floor around the start.
-  for (const double pan : parameters_.sweep_pans) {
-    if (found_ || int(records.size()) >= parameters_.max_views) break;
-    Plan sweep;
-    sweep.configuration = configuration_;
-    sweep.configuration.pan = std::clamp(pan, robot_.pan_min, robot_.pan_max);
-    sweep.configuration.tilt = robot_.tilt_max;
-    sweep.mc = std::sqrt(parameters_.alpha_pan * std::pow(sweep.configuration.pan - configuration_.pan, 2) +
-                         parameters_.alpha_tilt * std::pow(sweep.configuration.tilt - configuration_.tilt, 2));
-    sweep.rf = -parameters_.lambda_mc * sweep.mc;
-    execute(sweep);
-    records.push_back(observe());
-    if (on_view) on_view(records.back(), *this);
-  }
-  while (!found_ && int(records.size()) < parameters_.max_views) {
+  while (!(found_ && parameters_.stop_when_found) && int(records.size()) < parameters_.max_views) {
     const std::optional<Plan> next = plan();
     if (!next) break;
     execute(*next);

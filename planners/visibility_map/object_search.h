@@ -11,9 +11,8 @@
 //
 // Candidates (our addition to the paper's chain, see plan()): the local maxima are taken over the visibility
 // map masked to the configurations the robot can take now (x, y reachable through known free cells, camera in
-// a known free voxel), so every candidate can be rated and walked to. Once p has a peak, the reachable
-// configurations that best see the most probable voxels join the candidates (a departure from the paper, see
-// add_probable_candidates).
+// a known free voxel), so every candidate can be rated and walked to. The reachable configurations that best
+// see draws from p join the candidates (a departure from the paper, see add_probable_candidates).
 #pragma once
 
 #include "planners/visibility_map/navigation.h"
@@ -33,6 +32,7 @@ namespace vantage::planners {
 struct SearchParameters {
   double lambda_dp = 1000, lambda_ni = 1000, lambda_mc = 1.0;
   int max_views = 15;
+  bool stop_when_found = true;      // false: explore all max_views views (the paper's λ_MC table is over 50 views)
   std::uint64_t seed = 1;
   double found_threshold = 0.9;     // p mass within one voxel of the most probable voxel
   std::uint16_t target_id = 1;
@@ -40,16 +40,18 @@ struct SearchParameters {
   double orientation_step = std::numbers::pi / 10;  // 18°
   int rotation_window = 3, translation_window = 3;  // 3 cells of 0.1 m (the paper: 9 of 5 cm); 5 leaves ~90 maxima here
   std::size_t max_candidates = 1000;
-  // Candidates aimed at the probable voxels (our addition, see add_probable_candidates): how many of the most
-  // probable voxels vote, and how many configurations join the candidate set (0 turns it off).
-  std::size_t probable_voxels = 64, probable_candidates = 64;
-  // Head pans (relative to the waist) of the look-around sweep at the steepest tilt after the first view (our
-  // addition, see run()); empty: none.
-  std::vector<double> sweep_pans = {-std::numbers::pi / 4, 0.0, std::numbers::pi / 4};
+  // Candidates aimed at where the target may be (our addition, see add_probable_candidates): how many draws
+  // from p vote, and how many configurations join the candidate set (0 turns it off).
+  std::size_t probable_voxels = 256, probable_candidates = 64;
   int rating_width = 64, rating_height = 48;
   double alpha_pan = 0.1, alpha_tilt = 0.1, alpha_waist = 0.5, alpha_nf = 1.0;
   DetectorModel detector;           // min_range/max_range are taken from the robot
+  // The presence prior (see PresencePrior): the layer above the floor the robot stands on weighs more. The floor
+  // top is the world's lowest voxel layer (the floor the scene stands on).
+  double prior_layer_height = 0.3, prior_layer_weight = 100;
   int stereo_stride = 2;
+  // Plan walks through unknown cells (optimistic; the walk stops before a real obstacle, see execute()).
+  bool walk_unknown = true;
   double start_x = 0.8, start_y = 2.0, start_yaw = 0.0;
   double start_free_radius = 0.5;   // the belief is free in this square (half side) around the start
   double start_tilt = 0.3;
@@ -112,12 +114,15 @@ class ObjectSearch {
   const robots::RobotDescription& robot_;
   SearchParameters parameters_;
   World belief_;
+  robots::OccupancyLogOdds evidence_;
   robots::SimulatedStereo stereo_;
   std::mt19937_64 detector_rng_;
   ProbabilityMap probability_;
   VisibilityMap visibility_;
   std::unique_ptr<Evaluator> rater_;
   Camera rating_camera_;
+  NavigationGrid truth_navigation_;  // the real room's footprint map: only the simulated walk's safety stop reads it
+  std::vector<Eigen::Vector2i> bumped_cells_;  // cells where that stop fired, blocked for planning from then on
   robots::HeadConfiguration configuration_;
   std::vector<Eigen::Vector2d> trajectory_;
   std::vector<Eigen::Vector3i> target_voxels_;

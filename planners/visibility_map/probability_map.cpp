@@ -47,12 +47,15 @@ std::vector<Detection> simulate_detections(const robots::StereoFrame& frame, std
   return detections;
 }
 
-ProbabilityMap::ProbabilityMap(const World& belief)
-    : dims_(belief.dims()), weights_(std::size_t(belief.voxel_count()), 0.0), written_(weights_.size(), 0.0f) {
+ProbabilityMap::ProbabilityMap(const World& belief, const PresencePrior& prior)
+    : dims_(belief.dims()),
+      weights_(std::size_t(belief.voxel_count()), 0.0),
+      held_(weights_.size(), 0.0),
+      written_(weights_.size(), 0.0f) {
   for (int z = 0; z < dims_.z(); ++z)
     for (int y = 0; y < dims_.y(); ++y)
       for (int x = 0; x < dims_.x(); ++x)
-        if (!belief.at({x, y, z}).is_free()) weights_[key({x, y, z})] = 1.0;
+        (belief.at({x, y, z}).is_free() ? held_ : weights_)[key({x, y, z})] = prior.weight(belief.centre({x, y, z}).z());
   total_ = 0;
   for (double w : weights_) total_ += w;
 }
@@ -61,8 +64,16 @@ void ProbabilityMap::update(const World& belief, const robots::MapUpdate& seen, 
                             const std::vector<Detection>& detections, const DetectorModel& model) {
   for (int z = 0; z < dims_.z(); ++z)
     for (int y = 0; y < dims_.y(); ++y)
-      for (int x = 0; x < dims_.x(); ++x)
-        if (belief.at({x, y, z}).is_free()) weights_[key({x, y, z})] = 0.0;
+      for (int x = 0; x < dims_.x(); ++x) {
+        const std::size_t k = key({x, y, z});
+        if (belief.at({x, y, z}).is_free()) {
+          if (weights_[k] > 0) held_[k] = weights_[k];
+          weights_[k] = 0.0;
+        } else if (held_[k] > 0) {
+          weights_[k] = held_[k];
+          held_[k] = 0.0;
+        }
+      }
   if (detections.empty()) {
     for (std::size_t k = 0; k < seen.hit_voxels.size(); ++k)
       weights_[key(seen.hit_voxels[k])] *= 1.0 - model.detection_probability * eq1(seen.hit_ranges[k], model);
@@ -107,6 +118,7 @@ void ProbabilityMap::update(const World& belief, const robots::MapUpdate& seen, 
   // Keep the weights inside float range for the world's weight layer.
   if (largest > 1e30 || (largest > 0 && largest < 1e-30)) {
     for (double& w : weights_) w /= largest;
+    for (double& w : held_) w /= largest;
     total_ /= largest;
   }
 }
@@ -133,6 +145,24 @@ std::vector<std::pair<Eigen::Vector3i, double>> ProbabilityMap::most_probable_vo
     out.push_back({{int(k % std::size_t(dims_.x())), int((k / std::size_t(dims_.x())) % std::size_t(dims_.y())),
                     int(k / (std::size_t(dims_.x()) * dims_.y()))},
                    total_ > 0 ? weights_[k] / total_ : 0.0});
+  }
+  return out;
+}
+
+std::vector<std::pair<Eigen::Vector3i, double>> ProbabilityMap::systematic_sample(std::size_t count, double u) const {
+  std::vector<std::pair<Eigen::Vector3i, double>> out;
+  if (count == 0 || !(total_ > 0)) return out;
+  const double step = total_ / double(count);
+  double next = u * step, cumulative = 0;
+  std::size_t drawn = 0;
+  for (std::size_t k = 0; k < weights_.size() && drawn < count; ++k) {
+    cumulative += weights_[k];
+    int draws = 0;
+    for (; next < cumulative && drawn < count; ++drawn, ++draws) next += step;
+    if (draws == 0) continue;
+    out.push_back({{int(k % std::size_t(dims_.x())), int((k / std::size_t(dims_.x())) % std::size_t(dims_.y())),
+                    int(k / (std::size_t(dims_.x()) * dims_.y()))},
+                   double(draws) / double(count)});
   }
   return out;
 }

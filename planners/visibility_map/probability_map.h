@@ -8,7 +8,7 @@
 //   L(v) ∝ (1 − a(v))·f/|imaged| + Σ_k P_d·q_k·N(y_k; v)   (at most one detection is the target's; a(v) = 0
 //   where v was not imaged),
 // and after a view without: L(v) = 1 − P_d·g(range(v)) on the imaged voxels, 1 elsewhere. Free voxels cannot
-// hold the target: p = 0. The map keeps unnormalised weights w(v) (p = w / Σ w) so that an update touches only
+// hold the target: p = 0 while they are free. The map keeps unnormalised weights w(v) (p = w / Σ w) so that an update touches only
 // the voxels whose likelihood is not 1, and so only those bricks of the world's weight layer change.
 #pragma once
 
@@ -39,10 +39,23 @@ struct Detection {
 std::vector<Detection> simulate_detections(const robots::StereoFrame& frame, std::uint16_t target_id,
                                            const DetectorModel& model, std::mt19937_64& rng);
 
+// The initial knowledge of where the target is (paper 000: "encoded in a discrete presence probability"; the
+// paper does not say which). Objects rest on surfaces, and before the first view the only surface the robot
+// knows is the floor it stands on: the non-free voxels whose centres lie less than `layer_height` above
+// `floor_top` weigh `layer_weight` times as much as any other non-free voxel. layer_weight = 1 is the uniform
+// prior. The layer only shapes the start: negative views drain it like any other voxel, so a target on a table
+// is still found once the floor has been seen.
+struct PresencePrior {
+  double floor_top = 0;
+  double layer_height = 0;
+  double layer_weight = 1;
+  double weight(double z) const { return z > floor_top && z - floor_top < layer_height ? layer_weight : 1.0; }
+};
+
 class ProbabilityMap {
  public:
-  // Uniform over the non-free voxels of `belief`.
-  explicit ProbabilityMap(const World& belief);
+  // Over the non-free voxels of `belief`, in proportion to prior.weight (uniform by default).
+  explicit ProbabilityMap(const World& belief, const PresencePrior& prior = {});
   void update(const World& belief, const robots::MapUpdate& seen, const Eigen::Vector3d& camera_centre,
               const std::vector<Detection>& detections, const DetectorModel& model);
   double probability(const Eigen::Vector3i& voxel) const { return weights_[key(voxel)] / total_; }
@@ -50,6 +63,11 @@ class ProbabilityMap {
   Eigen::Vector3i most_probable() const;
   // The `count` most probable voxels with their probabilities, most probable first (ties by lower index).
   std::vector<std::pair<Eigen::Vector3i, double>> most_probable_voxels(std::size_t count) const;
+  // `count` draws from p by systematic sampling (one uniform offset `u` in [0, 1), then evenly spaced steps of
+  // 1/count along the cumulative distribution in voxel index order), merged per voxel: each pair is a voxel
+  // and the probability its draws stand for (a multiple of 1/count). Unbiased for any Σ_v p(v)·f(v), with far
+  // less spread than independent draws; a voxel with p ≥ 1/count is always drawn.
+  std::vector<std::pair<Eigen::Vector3i, double>> systematic_sample(std::size_t count, double u) const;
   // Number of voxels with p > 0 (the support of p; 1/support is the mean probability over it).
   std::size_t support() const;
   // Σ p over the voxels within `radius` voxels (Chebyshev) of `voxel`.
@@ -65,6 +83,9 @@ class ProbabilityMap {
   }
   Eigen::Vector3i dims_;
   std::vector<double> weights_;
+  // The weight a voxel had when it became free (p = 0 there): the occupancy map can turn a free voxel occupied
+  // again (later hits outvote earlier misses), and it then gets back what it had, not zero for ever.
+  std::vector<double> held_;
   std::vector<float> written_;
   bool written_once_ = false;
   double total_ = 0;

@@ -1,6 +1,6 @@
 #include "planners/visibility_map/search_images.h"
 
-#include <png.h>
+#include "engine/rgb_png.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,45 +10,13 @@ namespace vantage::planners {
 
 namespace {
 
-struct Rgb8 {
-  std::uint8_t r, g, b;
-};
-
-void append(png_structp png, png_bytep data, png_size_t length) {
-  static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), length);
-}
-
-// Rows are written top to bottom; callers pass y up (world) images flipped already.
-std::string encode_rgb(int width, int height, const std::vector<Rgb8>& pixels) {
-  std::string out;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!png || !info) {
-    png_destroy_write_struct(&png, &info);
-    throw std::runtime_error("libpng: cannot create a writer");
-  }
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    throw std::runtime_error("libpng: encoding failed");
-  }
-  png_set_write_fn(png, &out, append, nullptr);
-  png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  for (int y = 0; y < height; ++y)
-    png_write_row(png, reinterpret_cast<png_const_bytep>(&pixels[std::size_t(y) * width]));
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  return out;
-}
-
-std::string upscale(int nx, int ny, const std::vector<Rgb8>& cells, int scale) {
+std::string upscale(int nx, int ny, const std::vector<Rgb>& cells, int scale) {
   const int w = nx * scale, h = ny * scale;
-  std::vector<Rgb8> pixels(std::size_t(w) * h);
+  std::vector<Rgb> pixels(std::size_t(w) * h);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       pixels[std::size_t(y) * w + x] = cells[std::size_t(ny - 1 - y / scale) * nx + x / scale];  // north up
-  return encode_rgb(w, h, pixels);
+  return encode_rgb_png(w, h, pixels);
 }
 
 }  // namespace
@@ -56,7 +24,7 @@ std::string upscale(int nx, int ny, const std::vector<Rgb8>& cells, int scale) {
 std::string encode_top_down_png(const ObjectSearch& search, int scale) {
   const World& world = search.belief();
   const int nx = world.dims().x(), ny = world.dims().y();
-  std::vector<Rgb8> cells(std::size_t(nx) * ny);
+  std::vector<Rgb> cells(std::size_t(nx) * ny);
   const std::vector<double> mass = search.probability().column_mass();
   const double top = std::max(1e-300, *std::max_element(mass.begin(), mass.end()));
   for (int y = 0; y < ny; ++y)
@@ -67,7 +35,7 @@ std::string encode_top_down_png(const ObjectSearch& search, int scale) {
         solid += c.is_solid();
         unknown += c.label == Label::unknown;
       }
-      Rgb8 colour = solid > 0 ? Rgb8{60, 60, 60} : (unknown * 2 > world.dims().z() ? Rgb8{140, 140, 140} : Rgb8{230, 230, 230});
+      Rgb colour = solid > 0 ? Rgb{60, 60, 60} : (unknown * 2 > world.dims().z() ? Rgb{140, 140, 140} : Rgb{230, 230, 230});
       const double p = std::sqrt(mass[std::size_t(y) * nx + x] / top);
       colour.r = std::uint8_t(std::min(255.0, colour.r * (1 - p) + 255 * p));
       colour.g = std::uint8_t(colour.g * (1 - p));
@@ -98,7 +66,7 @@ std::string encode_visibility_slice_png(const VisibilityMap& map, int level, int
       for (int p = 0; p < g.n_pan; ++p)
         for (int t = 0; t < int(g.tilts.size()); ++t) sum[std::size_t(y) * g.nx + x] += map.votes()[g.index(x, y, level, p, t)];
   const double top = std::max(1.0, *std::max_element(sum.begin(), sum.end()));
-  std::vector<Rgb8> cells(sum.size());
+  std::vector<Rgb> cells(sum.size());
   for (std::size_t k = 0; k < sum.size(); ++k) {
     const double v = std::clamp(sum[k] / top, 0.0, 1.0) * 3;  // a colour scale, not a value
     cells[k] = {std::uint8_t(255 * std::min(1.0, v)), std::uint8_t(255 * std::clamp(v - 1, 0.0, 1.0)),
