@@ -21,6 +21,15 @@ find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
+# NEWUOA for the next-best-view planner (paper 001). Debian ships two configs named NLopt (libnlopt-dev: the C
+# library, target NLopt::nlopt; libnlopt-cxx-dev: nlopt.hpp and NLopt::nlopt_cxx). nlopt.hpp is a header-only
+# wrapper over the C API, so either library serves; take whichever config was found.
+find_package(NLopt 2.7 REQUIRED CONFIG)
+if(TARGET NLopt::nlopt)
+  set(VANTAGE_NLOPT NLopt::nlopt)
+else()
+  set(VANTAGE_NLOPT NLopt::nlopt_cxx)
+endif()
 
 set(VANTAGE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 
@@ -81,7 +90,7 @@ endif()
 add_library(vantage::planners ALIAS vantage_planners)
 if(VANTAGE_PLANNER_SOURCES)
   target_compile_options(vantage_planners PRIVATE ${VANTAGE_WARNINGS})
-  target_link_libraries(vantage_planners PUBLIC vantage::robots PRIVATE yaml-cpp TBB::tbb PNG::PNG)
+  target_link_libraries(vantage_planners PUBLIC vantage::robots PRIVATE yaml-cpp TBB::tbb PNG::PNG ${VANTAGE_NLOPT})
   target_include_directories(vantage_planners SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 else()
   target_link_libraries(vantage_planners INTERFACE vantage::robots)

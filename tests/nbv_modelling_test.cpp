@@ -1,0 +1,165 @@
+// Paper 001's modelling loop end to end on a small object, the baselines' geometry, and `vantage model`'s bad
+// input contract (exit 2, one line naming the field, no output files).
+#include "engine/scene.h"
+#include "planners/nbv_modelling/object_modelling.h"
+#include "robots/robot_description.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace vantage::planners {
+namespace {
+
+namespace fs = std::filesystem;
+
+class NbvModelling : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("vantage_nbv_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+                                        "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    // A 0.24 × 0.24 × 0.40 m block with a 0.08 m notch cut into its top, on the floor of a 2.4 × 2.4 × 1.6 m room
+    // at 4 cm (faces on multiples of 4 cm).
+    scene_ = (dir_ / "block.yaml").string();
+    std::ofstream(scene_) << "resolution: 0.04\nbounds: {min: [-1.2, -1.2, 0], max: [1.2, 1.2, 1.6]}\ndefault: free\n"
+                             "objects:\n"
+                             "  - {name: floor, box: {size: [2.4, 2.4, 0.04]}, pose: {position: [0, 0, 0.02]}, label: occupied}\n"
+                             "  - {name: block, box: {size: [0.24, 0.24, 0.40]}, pose: {position: [0, 0, 0.24]}, label: occupied}\n"
+                             "  - {name: notch, box: {size: [0.08, 0.24, 0.08]}, pose: {position: [0, 0, 0.40]}, label: free}\n";
+    parameters_.grid = Eigen::AlignedBox3d(Eigen::Vector3d(-0.2, -0.2, 0.04), Eigen::Vector3d(0.2, 0.2, 0.56));
+    parameters_.start_position = {1.0, 0.0, 1.2};
+    parameters_.newuoa.start_offsets = {{0, 0.4, 0}, {0, -0.4, 0}, {0, 0, -0.2}};
+    parameters_.newuoa.max_evaluations = 150;
+    parameters_.objective.d_min = 0.7;
+    parameters_.rating_width = 48;
+    parameters_.rating_height = 36;
+    parameters_.landscape_cells = 4;
+    parameters_.max_views = 20;
+    parameters_.circle_radius = 1.0;
+    parameters_.circle_camera_z = 1.2;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path dir_;
+  std::string scene_;
+  ModellingParameters parameters_;
+  robots::RobotDescription robot_ = robots::load_robot(std::string(VANTAGE_SOURCE_DIR) + "/robots/hrp2.yaml");
+};
+
+TEST_F(NbvModelling, NewuoaModelsASmallBlock) {
+  const World truth = load_scene(scene_);
+  ObjectModelling modelling(truth, robot_, parameters_, ViewStrategy::newuoa, 2);
+  // Before any view the unknown surface is the grid box's boundary minus its floor face: 10 × 10 × 13 voxels,
+  // of which the 8 × 8 × 12 not on a wall or the top face are enclosed.
+  EXPECT_EQ(modelling.initial_unknown_surface(), 10 * 10 * 13 - 8 * 8 * 12);
+  const auto views = modelling.run();
+  ASSERT_FALSE(views.empty());
+  EXPECT_TRUE(modelling.modelled()) << modelling.stop_reason();
+  EXPECT_LE(views.back().unknown_surface, std::int64_t(0.05 * double(modelling.initial_unknown_surface())));
+  EXPECT_LT(views.size(), 20u);
+  EXPECT_EQ(modelling.first_landscape().size(), 16u);
+  for (std::size_t i = 1; i < views.size(); ++i) {
+    EXPECT_GT(views[i].evaluations, 1);  // each later view comes out of an optimisation
+    EXPECT_LE(views[i].widest_batch, views[i].starts);
+    EXPECT_TRUE(check_feasibility(robot_, parameters_.feasibility, parameters_.grid, modelling.belief(),
+                                  pose_from_vector(views[i].vector)).feasible());
+  }
+  // Checked against the truth, not the belief's own count: the block's exposed voxels (a free 6-neighbour in
+  // the truth; the layer on the floor left out) are mostly known, and none was carved free.
+  int exposed = 0, unknown = 0, freed = 0;
+  for (int z = 2; z < truth.dims().z(); ++z)
+    for (int y = 0; y < truth.dims().y(); ++y)
+      for (int x = 0; x < truth.dims().x(); ++x) {
+        const Eigen::Vector3i v{x, y, z};
+        if (!truth.at(v).is_solid()) continue;
+        bool open = false;
+        for (int a = 0; a < 3; ++a)
+          for (int s : {-1, 1}) {
+            Eigen::Vector3i n = v;
+            n[a] += s;
+            open = open || (truth.contains(n) && truth.at(n).is_free());
+          }
+        if (!open) continue;
+        ++exposed;
+        unknown += modelling.belief().at(v).label == Label::unknown;
+        freed += modelling.belief().at(v).is_free();
+      }
+  // 6 × 6 × 10 voxels less the 2 × 6 × 2 notch. Above the bottom layer: layers 2–8 expose their 20-voxel ring
+  // (140), layer 8 also the 8 voxels under the notch not on the ring, and in layers 9–10 every voxel of the two
+  // 2 × 6 slabs either side of the notch is exposed (48): 196.
+  EXPECT_EQ(exposed, 196);
+  // The stop rule bounds the belief's unknown surface (5 % of the grid box's), not the truth's, so the check
+  // against the truth is looser: at least 90 % of the object's surface is known.
+  EXPECT_LE(unknown, exposed / 10);
+  EXPECT_EQ(freed, 0);
+}
+
+TEST_F(NbvModelling, CircleBaselineViewsLieOnItsCircleLookingAtTheGridCentre) {
+  const World truth = load_scene(scene_);
+  parameters_.max_views = 4;
+  ObjectModelling modelling(truth, robot_, parameters_, ViewStrategy::circle, 1);
+  const auto views = modelling.run();
+  ASSERT_GE(views.size(), 3u);
+  const Eigen::Vector3d g = parameters_.grid_centre();
+  for (std::size_t i = 1; i < views.size(); ++i) {
+    const Eigen::Vector3d c(views[i].vector[0], views[i].vector[1], views[i].vector[2]);
+    EXPECT_NEAR((c - g).head<2>().norm(), 1.0, 1e-9);
+    EXPECT_NEAR(c.z(), 1.2, 1e-9);
+    // 45° steps from the first view's bearing (+x): view i at i·45°.
+    EXPECT_NEAR(std::atan2(c.y() - g.y(), c.x() - g.x()), double(i) * std::numbers::pi / 4, 1e-9);
+    const Eigen::Vector3d axis = pose_from_vector(views[i].vector).linear().col(2);
+    EXPECT_TRUE(axis.isApprox((g - c).normalized(), 1e-9));
+  }
+}
+
+// --- the CLI ---
+
+struct Run {
+  int status = -1;
+  std::string err;
+};
+
+Run run_cli(const std::string& arguments, const fs::path& dir) {
+  const fs::path err = dir / "stderr.txt";
+  const std::string command = std::string("'") + VANTAGE_CLI_PATH + "' model " + arguments + " > /dev/null 2> '" + err.string() + "'";
+  const int raw = std::system(command.c_str());
+  std::ifstream in(err);
+  std::stringstream text;
+  text << in.rdbuf();
+  fs::remove(err);
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, text.str()};
+}
+
+void expect_one_line_error(const Run& run, const std::string& needle) {
+  EXPECT_EQ(run.status, 2) << run.err;
+  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+  EXPECT_EQ(run.err.rfind("vantage: error: ", 0), 0u) << run.err;
+  EXPECT_NE(run.err.find(needle), std::string::npos) << needle << " in " << run.err;
+}
+
+TEST_F(NbvModelling, CliRejectsBadInputWithExit2AndNoOutput) {
+  const std::string robot = std::string(VANTAGE_SOURCE_DIR) + "/robots/hrp2.yaml";
+  const fs::path out = dir_ / "out";
+  const std::string common = "--scene '" + scene_ + "' --robot '" + robot + "' --out '" + out.string() + "'";
+  expect_one_line_error(run_cli(common + " --strategy spiral", dir_), "field 'strategy' value 'spiral'");
+  expect_one_line_error(run_cli(common + " --backend nonesuch", dir_), "field 'backend' value 'nonesuch'");
+  const fs::path bad = dir_ / "bad.yaml";
+  std::ofstream(bad) << "objective:\n  p: 7\n";
+  expect_one_line_error(run_cli(common + " --parameters '" + bad.string() + "'", dir_), bad.string() + ":2: field 'objective.p'");
+  // A grid off the scene is found once the scene is known, still before any output.
+  std::ofstream(bad) << "grid: {min: [-5, -5, 0], max: [5, 5, 1]}\n";
+  expect_one_line_error(run_cli(common + " --parameters '" + bad.string() + "'", dir_), "field 'grid'");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace vantage::planners
