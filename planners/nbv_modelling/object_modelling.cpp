@@ -208,6 +208,15 @@ std::optional<ObjectModelling::Choice> ObjectModelling::next_newuoa() {
   return std::nullopt;
 }
 
+ObjectModelling::Choice ObjectModelling::scored_baseline_view(const PoseVector& v, int skipped) {
+  Choice choice;
+  choice.vector = v;
+  choice.terms = evaluate({v}).front();
+  choice.evaluations = 1;
+  choice.skipped = skipped;
+  return choice;
+}
+
 std::optional<ObjectModelling::Choice> ObjectModelling::next_circle() {
   // Views on a fixed circle round the grid centre, step_deg apart, from the bearing of the first view on.
   const Eigen::Vector3d g = parameters_.grid_centre();
@@ -224,10 +233,7 @@ std::optional<ObjectModelling::Choice> ObjectModelling::next_circle() {
       ++choice.skipped;
       continue;
     }
-    choice.vector = v;
-    choice.terms = evaluate({v}).front();
-    choice.evaluations = 1;
-    return choice;
+    return scored_baseline_view(v, choice.skipped);
   }
   return std::nullopt;
 }
@@ -252,10 +258,7 @@ std::optional<ObjectModelling::Choice> ObjectModelling::next_random() {
       ++choice.skipped;
       continue;
     }
-    choice.vector = v;
-    choice.terms = evaluate({v}).front();
-    choice.evaluations = 1;
-    return choice;
+    return scored_baseline_view(v, choice.skipped);
   }
   return std::nullopt;
 }

@@ -92,6 +92,8 @@ class ObjectModelling {
     double seconds = 0;
   };
   std::optional<Choice> next_newuoa();
+  // A baseline's chosen view, scored by the engine like an optimum (one evaluation).
+  Choice scored_baseline_view(const PoseVector& v, int skipped);
   std::optional<Choice> next_circle();
   std::optional<Choice> next_random();
   FeasibilityCheck feasibility(const PoseVector& v) const;
