@@ -10,9 +10,11 @@
 // metres = the length A* walks).
 //
 // Candidates (our addition to the paper's chain, see plan()): the local maxima are taken over the visibility
-// map masked to the configurations the robot can take now (x, y reachable through known free cells, camera in
-// a known free voxel), so every candidate can be rated and walked to. The reachable configurations that best
-// see draws from p join the candidates (a departure from the paper, see add_probable_candidates).
+// map masked to the configurations the robot can take now (x, y reachable by NF — through unknown cells too
+// with walk_unknown, the default — and the camera not in a known solid voxel), so every candidate can be rated
+// and walked to. The reachable configurations that best see draws from p join the candidates (a departure
+// from the paper, see add_probable_candidates). p starts from a floor-layer prior (PresencePrior); the walk
+// stops before obstacles the map does not hold yet (execute()).
 #pragma once
 
 #include "planners/visibility_map/navigation.h"
