@@ -32,6 +32,14 @@ DetectorModel with_ranges(DetectorModel model, const robots::RobotDescription& r
   return model;
 }
 
+// The 2-D navigation map of a world for the robot's body: the slice from above the floor layer to the body's
+// height, inflated by its radius. The planner's map (of the belief) and the walk's safety stop (of the truth)
+// must use the same one.
+NavigationGrid footprint_map(const World& world, const robots::RobotDescription& robot, const SearchParameters& p) {
+  return project_world(world, p.xy_step, world.origin().z() + 2 * world.resolution(),
+                       std::min(robot.body_height, world.bounds().max().z()), robot.body_radius);
+}
+
 }  // namespace
 
 World initial_belief(const World& truth, const robots::RobotDescription& robot, const SearchParameters& p) {
@@ -64,8 +72,7 @@ ObjectSearch::ObjectSearch(const World& truth, const robots::RobotDescription& r
                   robots::rating_camera(robot, parameters.rating_width, parameters.rating_height),
                   robot.recognition_min_range, robot.recognition_max_range),
       rating_camera_(robots::rating_camera(robot, parameters.rating_width, parameters.rating_height)),
-      truth_navigation_(project_world(truth, parameters.xy_step, truth.origin().z() + 2 * truth.resolution(),
-                                      std::min(robot.body_height, truth.bounds().max().z()), robot.body_radius)) {
+      truth_navigation_(footprint_map(truth, robot, parameters)) {
   parameters_.detector = with_ranges(parameters_.detector, robot);
   configuration_ = {parameters.start_x, parameters.start_y, robot.camera_heights[0], 0.0, parameters.start_tilt,
                     parameters.start_yaw};
@@ -136,7 +143,7 @@ void ObjectSearch::add_probable_candidates(CandidateSet& set, const std::vector<
   // support when it is flat and pile onto its peak once a detection has made one) each vote, through the
   // visibility look-up table (the voxel's visibility sphere), for every reachable configuration that sees it,
   // with its probability times p(c | v) (eq. 1 at the range); occlusions are left to the rating. The best
-  // configuration of each x, y cell, best cells first, at least two cells apart, join the candidate set, which
+  // configuration of each x, y cell and pan, best first, spread apart (below), join the candidate set, which
   // the rating then judges like any other.
   if (parameters_.probable_voxels == 0 || parameters_.probable_candidates == 0) return;
   // The offset of the systematic sample moves on each view (golden-ratio steps), so successive plans draw
@@ -206,8 +213,7 @@ std::optional<Plan> ObjectSearch::plan() {
   // The navigation grid comes first (it is counted as path-planning time): the candidates are restricted to
   // the configurations the robot can take now.
   start = std::chrono::steady_clock::now();
-  NavigationGrid nav = project_world(belief_, parameters_.xy_step, belief_.origin().z() + 2 * belief_.resolution(),
-                                           std::min(robot_.body_height, belief_.bounds().max().z()), robot_.body_radius);
+  NavigationGrid nav = footprint_map(belief_, robot_, parameters_);
   // Cells where the walk's safety stop fired are blocked: the robot felt what its map does not hold yet.
   for (const Eigen::Vector2i& c : bumped_cells_) nav.cells[std::size_t(c.y()) * nav.nx + c.x()] = NavCell::blocked;
   const auto here = nav.cell_of({configuration_.x, configuration_.y});
