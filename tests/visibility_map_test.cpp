@@ -198,27 +198,6 @@ TEST(ProbabilityMap, BayesUpdateWithoutAndWithDetection) {
 namespace vantage::planners {
 namespace {
 
-TEST(ProbabilityMap, MostProbableVoxelsAndSupportOfAUniformPrior) {
-  World world(Eigen::Vector3d::Zero(), 0.05, {4, 4, 4}, Cell::free());
-  world.set({3, 0, 0}, Cell::unknown());
-  world.set({1, 2, 0}, Cell::occupied());
-  world.set({0, 0, 3}, Cell::unknown());
-  const ProbabilityMap p(world);  // uniform over the three non-free voxels
-  EXPECT_EQ(p.support(), 3u);
-  const auto top = p.most_probable_voxels(2);  // equal p: lower index (x fastest, then y, then z) first
-  ASSERT_EQ(top.size(), 2u);
-  EXPECT_EQ(top[0].first, Eigen::Vector3i(3, 0, 0));
-  EXPECT_EQ(top[1].first, Eigen::Vector3i(1, 2, 0));
-  EXPECT_NEAR(top[0].second, 1.0 / 3, 1e-12);
-  EXPECT_EQ(p.most_probable_voxels(10).size(), 3u);
-}
-
-}  // namespace
-}  // namespace vantage::planners
-
-namespace vantage::planners {
-namespace {
-
 TEST(ProbabilityMap, FloorLayerPriorAndSystematicSampling) {
   // 5 cm voxels, floor top at z = 0.05: layer [0.05, 0.15) holds voxel centres z = 0.075 and 0.125 (z index 1, 2).
   World world(Eigen::Vector3d::Zero(), 0.05, {4, 4, 6}, Cell::free());

@@ -131,24 +131,6 @@ Eigen::Vector3i ProbabilityMap::most_probable() const {
           int(best / (std::size_t(dims_.x()) * dims_.y()))};
 }
 
-std::vector<std::pair<Eigen::Vector3i, double>> ProbabilityMap::most_probable_voxels(std::size_t count) const {
-  std::vector<std::size_t> order;
-  for (std::size_t k = 0; k < weights_.size(); ++k)
-    if (weights_[k] > 0) order.push_back(k);
-  count = std::min(count, order.size());
-  std::partial_sort(order.begin(), order.begin() + std::ptrdiff_t(count), order.end(), [&](std::size_t a, std::size_t b) {
-    return weights_[a] > weights_[b] || (weights_[a] == weights_[b] && a < b);
-  });
-  std::vector<std::pair<Eigen::Vector3i, double>> out;
-  for (std::size_t i = 0; i < count; ++i) {
-    const std::size_t k = order[i];
-    out.push_back({{int(k % std::size_t(dims_.x())), int((k / std::size_t(dims_.x())) % std::size_t(dims_.y())),
-                    int(k / (std::size_t(dims_.x()) * dims_.y()))},
-                   total_ > 0 ? weights_[k] / total_ : 0.0});
-  }
-  return out;
-}
-
 std::vector<std::pair<Eigen::Vector3i, double>> ProbabilityMap::systematic_sample(std::size_t count, double u) const {
   std::vector<std::pair<Eigen::Vector3i, double>> out;
   if (count == 0 || !(total_ > 0)) return out;
@@ -165,10 +147,6 @@ std::vector<std::pair<Eigen::Vector3i, double>> ProbabilityMap::systematic_sampl
                    double(draws) / double(count)});
   }
   return out;
-}
-
-std::size_t ProbabilityMap::support() const {
-  return std::size_t(std::count_if(weights_.begin(), weights_.end(), [](double w) { return w > 0; }));
 }
 
 double ProbabilityMap::mass_near(const Eigen::Vector3i& voxel, int radius) const {

@@ -61,15 +61,11 @@ class ProbabilityMap {
   double probability(const Eigen::Vector3i& voxel) const { return weights_[key(voxel)] / total_; }
   double total_weight() const { return total_; }
   Eigen::Vector3i most_probable() const;
-  // The `count` most probable voxels with their probabilities, most probable first (ties by lower index).
-  std::vector<std::pair<Eigen::Vector3i, double>> most_probable_voxels(std::size_t count) const;
   // `count` draws from p by systematic sampling (one uniform offset `u` in [0, 1), then evenly spaced steps of
   // 1/count along the cumulative distribution in voxel index order), merged per voxel: each pair is a voxel
   // and the probability its draws stand for (a multiple of 1/count). Unbiased for any Σ_v p(v)·f(v), with far
   // less spread than independent draws; a voxel with p ≥ 1/count is always drawn.
   std::vector<std::pair<Eigen::Vector3i, double>> systematic_sample(std::size_t count, double u) const;
-  // Number of voxels with p > 0 (the support of p; 1/support is the mean probability over it).
-  std::size_t support() const;
   // Σ p over the voxels within `radius` voxels (Chebyshev) of `voxel`.
   double mass_near(const Eigen::Vector3i& voxel, int radius) const;
   // Writes w(v) into the world's weight layer where it changed since the last call (all of it the first time).
