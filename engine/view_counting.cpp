@@ -214,6 +214,50 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
     batch.clear();
   };
 
+  // Per row of voxels along x (fixed y, z) the camera-frame centre is linear in x, p(t) = a + t·d, so each
+  // frustum plane and the far plane bound t by a linear inequality and the recognition range by a quadratic
+  // one. Their solution, widened by a voxel at each end (and planes the row runs along kept whole), is a
+  // conservative span: the exact per-voxel test below then sees only voxels near the view instead of every
+  // voxel of the brick box, most of which lie outside it (that loop was a third of the object search's time).
+  const int row_length = hi.x() - lo.x() + 1, ny = hi.y() - lo.y() + 1;
+  std::vector<std::pair<int, int>> row_spans(std::size_t(ny) * std::size_t(hi.z() - lo.z() + 1));
+  const Eigen::Vector3d step_x = camera_R_world.col(0) * res;
+  for (int z = lo.z(); z <= hi.z(); ++z)
+    for (int y = lo.y(); y <= hi.y(); ++y) {
+      const Eigen::Vector3d a = camera_R_world * (world.centre({lo.x(), y, z}) - eye);
+      double t_lo = 0, t_hi = row_length - 1;
+      bool empty = false;
+      auto at_least_zero = [&](double alpha, double beta, double scale) {  // alpha + beta·t ≥ 0
+        const double tolerance = 1e-9 * scale;
+        if (std::abs(beta) <= tolerance) {
+          empty = empty || alpha < -tolerance;
+        } else if (beta > 0) {
+          t_lo = std::max(t_lo, std::floor(-alpha / beta) - 1);
+        } else {
+          t_hi = std::min(t_hi, std::ceil(-alpha / beta) + 1);
+        }
+      };
+      const double scale = 1.0 + a.norm() + step_x.norm() * row_length;
+      for (const auto& normal : side_normals)
+        at_least_zero(normal.dot(a), normal.dot(step_x), scale * normal.norm());
+      at_least_zero(a.z() - camera.near, step_x.z(), scale);
+      if (std::isfinite(camera.far)) at_least_zero(camera.far - a.z(), -step_x.z(), scale);
+      if (std::isfinite(camera.max_range)) {
+        // |a + t·d|² ≤ (max_range + res)²
+        const double r = camera.max_range + res, dd = step_x.squaredNorm(), ad = a.dot(step_x);
+        const double discriminant = ad * ad - dd * (a.squaredNorm() - r * r);
+        if (discriminant < 0) {
+          empty = true;
+        } else {
+          const double root = std::sqrt(discriminant);
+          t_lo = std::max(t_lo, std::floor((-ad - root) / dd) - 1);
+          t_hi = std::min(t_hi, std::ceil((-ad + root) / dd) + 1);
+        }
+      }
+      auto& span = row_spans[std::size_t(z - lo.z()) * std::size_t(ny) + std::size_t(y - lo.y())];
+      span = empty || t_lo > t_hi ? std::pair{1, 0} : std::pair{lo.x() + int(t_lo), lo.x() + int(t_hi)};
+    }
+
   const Eigen::Vector3i brick_lo = lo / kBrickEdge, brick_hi = hi / kBrickEdge;
   for (int bz = brick_lo.z(); bz <= brick_hi.z(); ++bz)
     for (int by = brick_lo.y(); by <= brick_hi.y(); ++by)
@@ -230,8 +274,10 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
                                       Eigen::Vector3i::Constant(kBrickEdge - 1)).cwiseMin(hi);
         if (!may_hold_candidates(world.centre(first), world.centre(last))) continue;
         for (int z = first.z(); z <= last.z(); ++z)
-          for (int y = first.y(); y <= last.y(); ++y)
-            for (int x = first.x(); x <= last.x(); ++x) {
+          for (int y = first.y(); y <= last.y(); ++y) {
+            const auto [span_first, span_last] =
+                row_spans[std::size_t(z - lo.z()) * std::size_t(ny) + std::size_t(y - lo.y())];
+            for (int x = std::max(first.x(), span_first); x <= std::min(last.x(), span_last); ++x) {
               const Eigen::Vector3i voxel(x, y, z);
               const Cell cell = world.at(voxel);
               const bool unknown = cell.label == Label::unknown;
@@ -248,6 +294,7 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
               batch.push_back({voxel, centre, range, unknown, weight});
               if (batch.size() == kBatch) flush();
             }
+          }
       }
   flush();
 }
