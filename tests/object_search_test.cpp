@@ -59,7 +59,7 @@ TEST(ObjectSearch, AWalkThroughUnknownCellsStopsBeforeARealObstacle) {
   plan.configuration = {2.05, 0.75, 1.4, 0.0, 0.3, 0.0};
   for (int x = 8; x <= 20; ++x) plan.path.cells.push_back({x, 7});
   plan.path.length = 1.2;
-  search.execute(plan);
+  EXPECT_FALSE(search.execute(plan));  // cut short
   // Stopped in cell 12 (centre x 1.25) after 4 steps of 0.1 m, with the planned head.
   EXPECT_NEAR(search.configuration().x, 1.25, 1e-9);
   EXPECT_NEAR(search.configuration().y, 0.75, 1e-9);
@@ -70,7 +70,7 @@ TEST(ObjectSearch, AWalkThroughUnknownCellsStopsBeforeARealObstacle) {
   back.configuration = {0.85, 0.75, 1.4, 0.0, 0.3, 0.0};
   for (int x = 12; x >= 8; --x) back.path.cells.push_back({x, 7});
   back.path.length = 0.4;
-  search.execute(back);
+  EXPECT_TRUE(search.execute(back));
   EXPECT_NEAR(search.configuration().x, 0.85, 1e-9);
   EXPECT_NEAR(search.distance(), 0.8, 1e-9);
 }

@@ -372,11 +372,11 @@ std::optional<Plan> ObjectSearch::plan() {
   return chosen;
 }
 
-void ObjectSearch::execute(const Plan& plan) {
+bool ObjectSearch::execute(const Plan& plan) {
   configuration_ = plan.configuration;
   // The walk: a path through unknown cells may meet an obstacle the map does not hold yet. The simulated robot
-  // stops in the last cell before the first one the real room blocks (its footprint would collide there) and
-  // takes the planned view from there, as a robot walking with a safety stop would; the walked length counts.
+  // stops in the last cell before the first one the real room blocks (its footprint would collide there), as a
+  // robot walking with a safety stop would, with the planned head; the walked length counts.
   double walked = plan.path.length;
   const auto& cells = plan.path.cells;
   for (std::size_t k = 1; k < cells.size(); ++k) {
@@ -387,11 +387,15 @@ void ObjectSearch::execute(const Plan& plan) {
     bumped_cells_.push_back(cells[k]);
     configuration_.x = stop.x();
     configuration_.y = stop.y();
-    break;
+    distance_ += walked;
+    trajectory_.push_back({configuration_.x, configuration_.y});
+    last_plan_ = plan;
+    return false;
   }
   distance_ += walked;
   trajectory_.push_back({configuration_.x, configuration_.y});
   last_plan_ = plan;
+  return true;
 }
 
 std::vector<ViewRecord> ObjectSearch::run(const std::function<void(const ViewRecord&, const ObjectSearch&)>& on_view) {
@@ -399,9 +403,23 @@ std::vector<ViewRecord> ObjectSearch::run(const std::function<void(const ViewRec
   records.push_back(observe());
   if (on_view) on_view(records.back(), *this);
   while (!(found_ && parameters_.stop_when_found) && int(records.size()) < parameters_.max_views) {
-    const std::optional<Plan> next = plan();
+    // A walk the safety stop cut short plans again from where it stopped (the blocked cell now known) before
+    // looking: the planned view was rated from elsewhere, and from the stop it mostly looked at nothing new (we
+    // saw three views in a row wasted beside the target, each facing away from it). At most
+    // max_replans_per_view extra plans; their planning time counts towards the view's.
+    PlanningTimes spent;
+    std::optional<Plan> next;
+    for (int attempt = 0; attempt <= parameters_.max_replans_per_view; ++attempt) {
+      next = plan();
+      if (!next) break;
+      next->times.visibility_map_s += spent.visibility_map_s;
+      next->times.candidates_s += spent.candidates_s;
+      next->times.rating_s += spent.rating_s;
+      next->times.path_s += spent.path_s;
+      spent = next->times;
+      if (execute(*next)) break;
+    }
     if (!next) break;
-    execute(*next);
     records.push_back(observe());
     if (on_view) on_view(records.back(), *this);
   }

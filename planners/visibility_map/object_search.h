@@ -54,6 +54,7 @@ struct SearchParameters {
   int stereo_stride = 2;
   // Plan walks through unknown cells (optimistic; the walk stops before a real obstacle, see execute()).
   bool walk_unknown = true;
+  int max_replans_per_view = 5;     // after safety stops, before the view is taken anyway (see run())
   double start_x = 0.8, start_y = 2.0, start_yaw = 0.0;
   double start_free_radius = 0.5;   // the belief is free in this square (half side) around the start
   double start_tilt = 0.3;
@@ -94,7 +95,8 @@ class ObjectSearch {
   ViewRecord observe();
   // The best reachable candidate, or nothing when none is.
   std::optional<Plan> plan();
-  void execute(const Plan& plan);
+  // Walks the plan's path; false when the safety stop cut it short (see the comment in the definition).
+  bool execute(const Plan& plan);
 
   // The whole loop until found or max_views views; on_view sees each record as it is made.
   std::vector<ViewRecord> run(const std::function<void(const ViewRecord&, const ObjectSearch&)>& on_view = {});
