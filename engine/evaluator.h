@@ -40,6 +40,9 @@ struct EvaluateOptions {
   // counts turn them off.
   bool volumetric = true;
   RangeWeighting range_weighting = RangeWeighting::none;
+  // The pixel fields (the render of each view); planners that rate by volumetric counts alone turn them off,
+  // and they are then all zero. A pose's status is set either way.
+  bool pixel_counts = true;
 };
 
 struct ViewCounts {

@@ -263,12 +263,12 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
     for (int by = brick_lo.y(); by <= brick_hi.y(); ++by)
       for (int bx = brick_lo.x(); bx <= brick_hi.x(); ++bx) {
         const std::int64_t brick = world.brick_index({bx, by, bz});
-        const bool brick_weighted = weighted && world.brick_has_weights(brick);
-        if (!brick_weighted) {
-          // Only unknown voxels can count in a brick without weights: skip bricks that are uniformly something else.
-          const auto uniform = world.uniform_cell(brick);
-          if (uniform && uniform->label != Label::unknown) continue;
-        }
+        // Read the brick's arrays directly: this loop runs over every voxel near every candidate view.
+        const Cell* cells = world.brick_cells(brick);
+        const Cell fill = world.brick_fill(brick);
+        const float* weights = weighted ? world.brick_weights(brick) : nullptr;
+        // Without weights only unknown voxels count: skip bricks that are uniformly something else.
+        if (!weights && !cells && fill.label != Label::unknown) continue;
         const Eigen::Vector3i first = (Eigen::Vector3i(bx, by, bz) * kBrickEdge).cwiseMax(lo);
         const Eigen::Vector3i last = (Eigen::Vector3i(bx, by, bz) * kBrickEdge +
                                       Eigen::Vector3i::Constant(kBrickEdge - 1)).cwiseMin(hi);
@@ -279,9 +279,9 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
                 row_spans[std::size_t(z - lo.z()) * std::size_t(ny) + std::size_t(y - lo.y())];
             for (int x = std::max(first.x(), span_first); x <= std::min(last.x(), span_last); ++x) {
               const Eigen::Vector3i voxel(x, y, z);
-              const Cell cell = world.at(voxel);
-              const bool unknown = cell.label == Label::unknown;
-              const float weight = weighted ? world.weight(voxel) : (unknown ? 1.0f : 0.0f);
+              const int offset = World::brick_offset(voxel);
+              const bool unknown = (cells ? cells[offset] : fill).label == Label::unknown;
+              const float weight = weighted ? (weights ? weights[offset] : 0.0f) : (unknown ? 1.0f : 0.0f);
               if (!unknown && weight == 0.0f) continue;
               const Eigen::Vector3d centre = world.centre(voxel);
               const Eigen::Vector3d p = camera_R_world * (centre - eye);

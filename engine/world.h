@@ -89,6 +89,18 @@ class World {
   // (the last brick along an axis may stick out) count as its uniform value.
   std::optional<Cell> uniform_cell(std::int64_t brick) const;
   bool brick_has_weights(std::int64_t brick) const;
+  // Direct reads for loops over a brick's voxels (index with brick_offset): the brick's cells, or nullptr while it
+  // is uniform (then every voxel is brick_fill); its weights, or nullptr when they are all 0 or there is no layer.
+  const Cell* brick_cells(std::int64_t brick) const {
+    const Brick& b = bricks_[std::size_t(brick)];
+    return b.dense ? b.dense->data() : nullptr;
+  }
+  Cell brick_fill(std::int64_t brick) const { return bricks_[std::size_t(brick)].uniform; }
+  const float* brick_weights(std::int64_t brick) const {
+    return weights_.empty() || !weights_[std::size_t(brick)] ? nullptr : weights_[std::size_t(brick)]->data();
+  }
+  // Where a voxel sits in its brick's arrays.
+  static int brick_offset(const Eigen::Vector3i& voxel) { return offset_in_brick(voxel); }
   std::int64_t dense_brick_count() const;
   std::size_t memory_bytes() const;
 

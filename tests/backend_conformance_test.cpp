@@ -289,6 +289,32 @@ TEST_P(Conformance, WeightLayerSumsVisibleWeightedVoxelsIncludingSolidOnes) {
   EXPECT_EQ(counts.unknown_voxels, 0u);
 }
 
+TEST_P(Conformance, WithoutPixelCountsOnlyTheVolumetricFieldsAndStatusAreFilled) {
+  // The hand-countable block of VolumetricCountsOnAHandCountableWorld (27 unknown voxels in view, one weighted)
+  // in front of a wall, and a second pose inside the wall, which cannot see.
+  World world({0, 0, 0}, 0.1, {30, 30, 30});
+  fill_metres(world, {2.0, 1.4, 1.4}, {2.3, 1.7, 1.7}, Cell::unknown());
+  fill_metres(world, {2.8, 0.0, 0.0}, {2.9, 3.0, 3.0}, Cell::occupied());
+  world.set_weight({21, 15, 15}, 0.5f);
+  const Camera camera = small_camera(64, 48, 40.0);
+  const std::vector<Pose> poses{looking_along_x({0.52, 1.52, 1.55}), looking_along_x({2.85, 1.5, 1.5})};
+  const auto counts = evaluator(world)->evaluate(camera, poses, {.pixel_counts = false});
+  ASSERT_EQ(counts.size(), 2u);
+  EXPECT_EQ(counts[0].status, PoseStatus::ok);
+  EXPECT_EQ(counts[0].unknown_voxels, 27u);
+  EXPECT_DOUBLE_EQ(counts[0].weighted_sum, 0.5);
+  EXPECT_EQ(counts[0].unknown_px + counts[0].occupied_px + counts[0].landmark_px + counts[0].background_px +
+                counts[0].out_of_range_px,
+            0u);
+  EXPECT_TRUE(counts[0].landmark_px_by_id.empty());
+  EXPECT_EQ(counts[1].status, PoseStatus::inside_occupied);
+  // With pixel counts on, the same pose sees the block's faces and the wall beside them.
+  const ViewCounts full = evaluate_one(world, camera, poses[0]);
+  EXPECT_EQ(full.unknown_voxels, 27u);
+  EXPECT_GT(full.unknown_px, 0u);
+  EXPECT_GT(full.occupied_px, 0u);
+}
+
 TEST_P(Conformance, PosesThatCannotSeeGetTheirStatusAndTheBatchGoesOn) {
   World world({0, 0, 0}, 0.1, {20, 20, 20});
   fill_metres(world, {1.0, 0, 0}, {1.2, 2, 2}, Cell::occupied());

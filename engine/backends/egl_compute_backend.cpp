@@ -122,7 +122,7 @@ class EglComputeEvaluator final : public Evaluator {
     const std::int64_t by_counts = std::max<std::int64_t>(1, std::int64_t(max_block_bytes_ / (stride * 4)));
     const std::size_t batch = std::size_t(std::min({by_rays, by_counts, std::int64_t(max_groups_z_)}));
     std::vector<std::uint32_t> host;
-    for (std::size_t first = 0; first < ok.size(); first += batch) {
+    for (std::size_t first = 0; options.pixel_counts && first < ok.size(); first += batch) {
       const std::size_t n = std::min(batch, ok.size() - first);
       upload_views(poses, std::span<const std::size_t>(ok.data() + first, n));
       const std::size_t bytes = n * stride * 4;

@@ -334,7 +334,7 @@ class EglRasterEvaluator final : public Evaluator {
       throw std::runtime_error("egl raster: per-view counts of " + std::to_string(slots) + " bins exceed "
                                "GL_MAX_SHADER_STORAGE_BLOCK_SIZE = " + std::to_string(max_storage_block_));
     std::vector<std::uint32_t> counts(views * slots);
-    for (std::size_t begin = 0; begin < ok.size(); begin += views) {
+    for (std::size_t begin = 0; options.pixel_counts && begin < ok.size(); begin += views) {
       const std::size_t n = std::min(views, ok.size() - begin);
       atlas_->clear(int((n + std::size_t(layout.tiles_x) - 1) / std::size_t(layout.tiles_x)) * camera.height);
       draw_begin(*atlas_, labels_program_, camera);

@@ -223,7 +223,7 @@ class EmbreeEvaluator final : public Evaluator {
       // Work items are (pose, tile row) so that one pose alone still spreads over every thread.
       const int tile_rows = (camera.height + kTile - 1) / kTile;
       const PixelRays rays(camera);
-      std::vector<PixelTally> tallies(poses.size() * std::size_t(tile_rows));
+      std::vector<PixelTally> tallies(options.pixel_counts ? poses.size() * std::size_t(tile_rows) : 0);
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tallies.size()), [&](const auto& range) {
         FlushDenormals flush;
         for (std::size_t item = range.begin(); item != range.end(); ++item) {
@@ -240,9 +240,11 @@ class EmbreeEvaluator final : public Evaluator {
       tbb::parallel_for(std::size_t(0), poses.size(), [&](std::size_t p) {
         ViewCounts& counts = results[p];
         if (counts.status != PoseStatus::ok) return;
-        PixelTally total;
-        for (int row = 0; row < tile_rows; ++row) total.merge(tallies[p * std::size_t(tile_rows) + std::size_t(row)]);
-        total.finish(options, counts);
+        if (options.pixel_counts) {
+          PixelTally total;
+          for (int row = 0; row < tile_rows; ++row) total.merge(tallies[p * std::size_t(tile_rows) + std::size_t(row)]);
+          total.finish(options, counts);
+        }
         if (options.volumetric) {
           FlushDenormals flush;
           const Eigen::Vector3d eye = poses[p].translation();
@@ -429,15 +431,10 @@ class EmbreeEvaluator final : public Evaluator {
         packet.flags[lane] = 0;
         if (c >= candidates.size()) continue;
         const Eigen::Vector3d segment = candidates[c].centre - eye;
-        // Ray/box entry into the candidate voxel, the segment running t = 0 (eye) to 1 (centre).
-        const Eigen::Vector3d box_lo = world_.origin() + candidates[c].voxel.cast<double>() * res;
-        double entry = -std::numeric_limits<double>::infinity();
-        for (int axis = 0; axis < 3; ++axis) {
-          if (segment[axis] == 0.0) continue;
-          const double t0 = (box_lo[axis] - eye[axis]) / segment[axis];
-          const double t1 = (box_lo[axis] + res - eye[axis]) / segment[axis];
-          entry = std::max(entry, std::min(t0, t1));
-        }
+        // Entry into the candidate voxel, the segment running t = 0 (eye) to 1 (centre): the segment ends at the
+        // cube's centre, so it crosses the slab of each axis from t = 1 − (res/2)/|segment_axis| and enters the
+        // cube at the latest of those, set by the longest component.
+        const double entry = 1.0 - 0.5 * res / segment.cwiseAbs().maxCoeff();
         // A thousandth of a voxel short of the entry face: well above single-precision noise, well below a voxel.
         const double t_far = entry - 1e-3 * res / segment.norm();
         visible[c] = 1;

@@ -83,14 +83,16 @@ class ReferenceEvaluator final : public Evaluator {
     ViewCounts counts;
     counts.status = classify_pose(world_, pose);
     if (counts.status != PoseStatus::ok) return counts;
-    PixelTally tally;
-    for (int j = 0; j < camera.height; ++j)
-      for (int i = 0; i < camera.width; ++i) {
-        const Eigen::Vector3d direction = pixel_ray_world(camera, pose, i, j);
-        const RayHit hit = first_surface(world_, pose.translation(), direction, camera.near, camera.far);
-        tally.add(classify_pixel(camera, hit.hit, hit.t, direction.norm(), hit.cell), hit.cell.landmark_id);
-      }
-    tally.finish(options, counts);
+    if (options.pixel_counts) {
+      PixelTally tally;
+      for (int j = 0; j < camera.height; ++j)
+        for (int i = 0; i < camera.width; ++i) {
+          const Eigen::Vector3d direction = pixel_ray_world(camera, pose, i, j);
+          const RayHit hit = first_surface(world_, pose.translation(), direction, camera.near, camera.far);
+          tally.add(classify_pixel(camera, hit.hit, hit.t, direction.norm(), hit.cell), hit.cell.landmark_id);
+        }
+      tally.finish(options, counts);
+    }
     if (options.volumetric) {
       const Eigen::Vector3d eye = pose.translation();
       count_volumetric(world_, camera, pose, options,

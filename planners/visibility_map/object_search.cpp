@@ -313,7 +313,8 @@ std::optional<Plan> ObjectSearch::plan() {
       assumed_free.push_back(*v);
     }
   const std::vector<ViewCounts> counts = rater_->evaluate(
-      rating_camera_, poses, EvaluateOptions{.volumetric = true, .range_weighting = RangeWeighting::gaussian});
+      rating_camera_, poses,
+      EvaluateOptions{.volumetric = true, .range_weighting = RangeWeighting::gaussian, .pixel_counts = false});
   for (const Eigen::Vector3i& v : assumed_free) belief_.set(v, Cell::unknown());
   std::int64_t unknown = 0;
   for (int z = 0; z < belief_.dims().z(); ++z)
