@@ -90,6 +90,13 @@ ObjectSearch::ObjectSearch(const World& truth, const robots::RobotDescription& r
   if (target_voxels_.empty())
     throw InputError("--scene", 0, "target", std::to_string(parameters.target_id), "a scene holding the target landmark");
   probability_.write_weights(belief_);
+  const double m = (parameters_.detector.max_range + parameters_.detector.min_range) / 2;
+  const double sigma = (parameters_.detector.max_range - parameters_.detector.min_range) / 2;
+  for (const std::vector<LutEntry>& entries : visibility_.lut()) {
+    lut_detection_weight_.emplace_back();
+    for (const LutEntry& e : entries)
+      lut_detection_weight_.back().push_back(float(std::exp(-(e.range - m) * (e.range - m) / (2 * sigma * sigma))));
+  }
   rater_ = make_evaluator("embree", belief_);
   trajectory_.push_back({configuration_.x, configuration_.y});
 }
@@ -153,26 +160,33 @@ void ObjectSearch::add_probable_candidates(CandidateSet& set, const std::vector<
   if (top.empty()) return;
   const VisibilityGrid& g = visibility_.grid();
   const std::size_t per_xyz = std::size_t(g.n_pan) * g.tilts.size();
-  const double m = (parameters_.detector.max_range + parameters_.detector.min_range) / 2;
-  const double sigma = (parameters_.detector.max_range - parameters_.detector.min_range) / 2;
-  std::unordered_map<std::size_t, double> score;
+  // p(c | v) at the look-up table's range (to the centre of the voxel's x, y cell, so within half a cell
+  // diagonal of the voxel's own), computed once per entry (lut_detection_weight_), not once per draw and entry
+  // (~3·10^6 per plan). A dense score array for the same reason: a hash map per entry was most of this time.
+  std::vector<double> score(g.size(), 0.0);
+  std::vector<std::size_t> scored;
   for (const auto& [voxel, p] : top) {
     const Eigen::Vector3d centre = belief_.centre(voxel);
     const int cx = int(std::floor((centre.x() - g.origin.x()) / g.xy_step));
     const int cy = int(std::floor((centre.y() - g.origin.y()) / g.xy_step));
-    for (const LutEntry& e : visibility_.lut()[std::size_t(voxel.z())]) {
+    const std::vector<LutEntry>& entries = visibility_.lut()[std::size_t(voxel.z())];
+    const std::vector<float>& weights = lut_detection_weight_[std::size_t(voxel.z())];
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+      const LutEntry& e = entries[k];
       const int ix = cx + e.dx, iy = cy + e.dy;
       if (ix < 0 || iy < 0 || ix >= g.nx || iy >= g.ny) continue;
       const std::size_t cell = g.index(ix, iy, e.iz, e.ipan, e.itilt);
       if (!position_ok[cell / per_xyz]) continue;
-      const double range = (g.position(ix, iy, e.iz) - centre).norm();
-      score[cell] += p * std::exp(-(range - m) * (range - m) / (2 * sigma * sigma));
+      if (score[cell] == 0.0) scored.push_back(cell);
+      score[cell] += p * weights[k];
     }
   }
   // Best configuration per x, y cell and pan: one cell may look several ways (a corner of the obstacle, seen
-  // past on the left and on the right), and one best view per cell missed the way that mattered.
+  // past on the left and on the right), and one best view per cell missed the way that mattered. `scored` is
+  // ascending within each draw only, so ties are broken by the lower cell explicitly.
   std::unordered_map<std::size_t, std::pair<std::size_t, double>> best_of_xy_pan;
-  for (const auto& [cell, value] : score) {
+  for (const std::size_t cell : scored) {
+    const double value = score[cell];
     const auto c = g.coords(cell);
     const std::size_t xy_pan = (cell / (per_xyz * g.heights.size())) * std::size_t(g.n_pan) + std::size_t(c[3]);
     auto [it, inserted] = best_of_xy_pan.try_emplace(xy_pan, cell, value);

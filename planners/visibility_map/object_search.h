@@ -123,6 +123,7 @@ class ObjectSearch {
   std::mt19937_64 detector_rng_;
   ProbabilityMap probability_;
   VisibilityMap visibility_;
+  std::vector<std::vector<float>> lut_detection_weight_;  // p(c | v) (eq. 1) at each look-up table entry's range
   std::unique_ptr<Evaluator> rater_;
   Camera rating_camera_;
   NavigationGrid truth_navigation_;  // the real room's footprint map: only the simulated walk's safety stop reads it

@@ -52,15 +52,23 @@ VisibilityGrid make_visibility_grid(const World& world, double xy_step, const st
   return grid;
 }
 
+namespace {
+
+// A point at camera-frame offset c lies ahead of the camera and projects into the image rectangle.
+bool projects_into_image(const Camera& camera, const Eigen::Vector3d& c) {
+  if (c.z() <= 0) return false;
+  const double u = camera.fx * c.x() / c.z() + camera.cx, v = camera.fy * c.y() / c.z() + camera.cy;
+  return u >= -0.5 && u < camera.width - 0.5 && v >= -0.5 && v < camera.height - 0.5;
+}
+
+}  // namespace
+
 bool sees_point(const Camera& camera, const Eigen::Vector3d& position, double pan, double tilt,
                 const Eigen::Vector3d& point, double min_range, double max_range) {
   const Eigen::Vector3d offset = point - position;
   const double range = offset.norm();
   if (range < min_range || range > max_range) return false;
-  const Eigen::Vector3d c = pose_from_pan_tilt(position, pan, tilt).linear().transpose() * offset;
-  if (c.z() <= 0) return false;
-  const double u = camera.fx * c.x() / c.z() + camera.cx, v = camera.fy * c.y() / c.z() + camera.cy;
-  return u >= -0.5 && u < camera.width - 0.5 && v >= -0.5 && v < camera.height - 0.5;
+  return projects_into_image(camera, pose_from_pan_tilt(position, pan, tilt).linear().transpose() * offset);
 }
 
 std::vector<std::vector<LutEntry>> build_visibility_lut(const VisibilityGrid& grid, const World& world,
@@ -68,6 +76,12 @@ std::vector<std::vector<LutEntry>> build_visibility_lut(const VisibilityGrid& gr
   std::vector<std::vector<LutEntry>> table(std::size_t(world.dims().z()));
   const int reach = int(std::ceil(max_range / grid.xy_step));
   const auto d = grid.dims();
+  // The rotation of each pan, tilt bin once, not once per position and point (the table has ~10^8 tests).
+  std::vector<Eigen::Matrix3d> camera_R_world;
+  for (int ipan = 0; ipan < d[3]; ++ipan)
+    for (int itilt = 0; itilt < d[4]; ++itilt)
+      camera_R_world.push_back(
+          pose_from_pan_tilt(Eigen::Vector3d::Zero(), grid.pan(ipan), grid.tilts[std::size_t(itilt)]).linear().transpose());
   for (int vz = 0; vz < world.dims().z(); ++vz) {
     // The point at the centre of cell (reach, reach): offsets are then cell differences.
     const Eigen::Vector3d point(grid.origin.x() + (reach + 0.5) * grid.xy_step,
@@ -82,10 +96,9 @@ std::vector<std::vector<LutEntry>> build_visibility_lut(const VisibilityGrid& gr
           if (range < min_range || range > max_range) continue;
           for (int ipan = 0; ipan < d[3]; ++ipan)
             for (int itilt = 0; itilt < d[4]; ++itilt)
-              if (sees_point(camera, position, grid.pan(ipan), grid.tilts[std::size_t(itilt)], point, min_range,
-                             max_range))
-                table[std::size_t(vz)].push_back(
-                    {std::int16_t(dx), std::int16_t(dy), std::uint8_t(iz), std::uint8_t(ipan), std::uint8_t(itilt)});
+              if (projects_into_image(camera, camera_R_world[std::size_t(ipan * d[4] + itilt)] * (point - position)))
+                table[std::size_t(vz)].push_back({std::int16_t(dx), std::int16_t(dy), std::uint8_t(iz),
+                                                  std::uint8_t(ipan), std::uint8_t(itilt), float(range)});
         }
   }
   return table;
@@ -245,18 +258,23 @@ CandidateSet extract_candidates(const VisibilityGrid& grid, const std::vector<st
   set.nonzero_cells = std::size_t(std::count_if(votes.begin(), votes.end(), [](std::int32_t v) { return v > 0; }));
   const std::vector<std::size_t> peaks = local_maxima(grid, votes, rotation_window, translation_window);
   set.local_maxima = peaks.size();
-  std::vector<std::size_t> xy;
-  for (const std::size_t cell : peaks) {
+  // Clusters: the x, y cells holding peaks. x, y lead the cell index and the peaks ascend, so equal x, y cells
+  // are adjacent.
+  const std::size_t per_xy = grid.heights.size() * std::size_t(grid.n_pan) * grid.tilts.size();
+  for (std::size_t k = 0; k < peaks.size(); ++k)
+    if (k == 0 || peaks[k] / per_xy != peaks[k - 1] / per_xy) ++set.clusters;
+  // The cap by votes, ties to the lower cell: only the kept peaks become candidates (with windows of 1 every
+  // voted cell is a peak, ~10^5 of them).
+  std::vector<std::size_t> kept = peaks;
+  const auto by_votes = [&](std::size_t a, std::size_t b) { return votes[a] > votes[b] || (votes[a] == votes[b] && a < b); };
+  const std::size_t count = std::min(max_candidates, kept.size());
+  std::partial_sort(kept.begin(), kept.begin() + std::ptrdiff_t(count), kept.end(), by_votes);
+  kept.resize(count);
+  for (const std::size_t cell : kept) {
     const auto c = grid.coords(cell);
-    xy.push_back(std::size_t(c[0]) * grid.ny + c[1]);
     set.candidates.push_back({cell, grid.position(c[0], c[1], c[2]), grid.pan(c[3]), grid.tilts[std::size_t(c[4])],
                               votes[cell]});
   }
-  std::sort(xy.begin(), xy.end());
-  set.clusters = std::size_t(std::unique(xy.begin(), xy.end()) - xy.begin());
-  std::stable_sort(set.candidates.begin(), set.candidates.end(),
-                   [](const Candidate& a, const Candidate& b) { return a.votes > b.votes; });
-  if (set.candidates.size() > max_candidates) set.candidates.resize(max_candidates);
   return set;
 }
 

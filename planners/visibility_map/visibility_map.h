@@ -54,6 +54,7 @@ bool sees_point(const Camera& camera, const Eigen::Vector3d& position, double pa
 struct LutEntry {
   std::int16_t dx, dy;
   std::uint8_t iz, ipan, itilt;
+  float range;  // from the configuration's position to the point
 };
 
 // table[vz] = the configurations (as offsets from the point's x, y cell) that see a point at the centre of a
