@@ -32,6 +32,8 @@ struct SearchOptions {
   std::size_t max_candidates = 1000;
   int translation_window = 3, rotation_window = 3;
   double prior_layer_height = 0.3, prior_layer_weight = 100;
+  std::size_t probable_draws = planners::SearchParameters{}.probable_voxels;
+  std::size_t probable_candidates = planners::SearchParameters{}.probable_candidates;
   bool bench = false, keep_going = false;
 };
 
@@ -74,6 +76,8 @@ void run_search(const SearchOptions& o) {
   p.rotation_window = o.rotation_window;
   p.prior_layer_height = o.prior_layer_height;
   p.prior_layer_weight = o.prior_layer_weight;
+  p.probable_voxels = o.probable_draws;
+  p.probable_candidates = o.probable_candidates;
   parse_start(o.start, p);
   const robots::RobotDescription robot = robots::load_robot(o.robot);
   const World truth = load_scene(o.scene);
@@ -85,17 +89,17 @@ void run_search(const SearchOptions& o) {
   planners::ObjectSearch search(truth, robot, p);
   std::ostringstream csv;
   csv << "view,x,y,z,pan_deg,tilt_deg,waist_deg,dp,ni,mc,rf,candidates,rated,planning_s,visibility_map_s,"
-         "candidates_s,rating_s,path_s,distance_m,unknown_pct,max_target_prob,detected\n";
+         "candidates_s,rating_s,path_s,distance_m,unknown_pct,max_target_prob,detected,target_points,false_detections\n";
   std::vector<std::pair<std::string, std::string>> files;
   const double deg = 180 / std::numbers::pi;
   const auto records = search.run([&](const planners::ViewRecord& r, const planners::ObjectSearch& s) {
     char line[512];
     std::snprintf(line, sizeof line,
-                  "%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.2f,%.4f,%d\n",
+                  "%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.2f,%.4f,%d,%d,%d\n",
                   r.view, r.configuration.x, r.configuration.y, r.configuration.z, r.configuration.pan * deg,
                   r.configuration.tilt * deg, r.configuration.waist * deg, r.dp, r.ni, r.mc, r.rf, r.candidates,
                   r.rated, r.times.total(), r.times.visibility_map_s, r.times.candidates_s, r.times.rating_s,
-                  r.times.path_s, r.distance, 100 * r.unknown_fraction, r.target_mass, int(r.detected));
+                  r.times.path_s, r.distance, 100 * r.unknown_fraction, r.target_mass, int(r.detected), r.target_points, r.false_detections);
     csv << line;
     char name[64];
     std::snprintf(name, sizeof name, "view_%03d.png", r.view);
@@ -144,6 +148,12 @@ void add_search_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--prior-layer-weight", o->prior_layer_weight,
                   "Presence prior: weight of that layer's voxels against any other non-free voxel (1 = uniform)")
+      ->capture_default_str();
+  cmd->add_option("--probable-draws", o->probable_draws,
+                  "Draws from the target probability that vote for candidates aimed at it (0: none)")
+      ->capture_default_str();
+  cmd->add_option("--probable-candidates", o->probable_candidates,
+                  "Candidates aimed at the target probability added to the visibility-map ones (0: none)")
       ->capture_default_str();
   cmd->add_option("--translation-window", o->translation_window, "Local-maxima window in x, y, z cells (odd)")->capture_default_str();
   cmd->add_option("--rotation-window", o->rotation_window, "Local-maxima window in pan, tilt bins (odd)")->capture_default_str();

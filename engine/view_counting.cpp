@@ -277,18 +277,19 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
           for (int y = first.y(); y <= last.y(); ++y) {
             const auto [span_first, span_last] =
                 row_spans[std::size_t(z - lo.z()) * std::size_t(ny) + std::size_t(y - lo.y())];
+            const int row_offset = World::brick_offset({0, y, z});
             for (int x = std::max(first.x(), span_first); x <= std::min(last.x(), span_last); ++x) {
-              const Eigen::Vector3i voxel(x, y, z);
-              const int offset = World::brick_offset(voxel);
+              const int offset = row_offset + (x & (kBrickEdge - 1));
               const bool unknown = (cells ? cells[offset] : fill).label == Label::unknown;
               const float weight = weighted ? (weights ? weights[offset] : 0.0f) : (unknown ? 1.0f : 0.0f);
               if (!unknown && weight == 0.0f) continue;
+              const Eigen::Vector3i voxel(x, y, z);
               const Eigen::Vector3d centre = world.centre(voxel);
               const Eigen::Vector3d p = camera_R_world * (centre - eye);
               if (p.z() < camera.near || p.z() > camera.far) continue;
-              const double u = camera.fx * p.x() / p.z() + camera.cx;
-              const double v = camera.fy * p.y() / p.z() + camera.cy;
-              if (u < u_min || u >= u_max || v < v_min || v >= v_max) continue;
+              // u = fx·x/z + cx in [u_min, u_max) and likewise v, multiplied out by z > 0 (no divisions).
+              const double u_z = camera.fx * p.x() + camera.cx * p.z(), v_z = camera.fy * p.y() + camera.cy * p.z();
+              if (u_z < u_min * p.z() || u_z >= u_max * p.z() || v_z < v_min * p.z() || v_z >= v_max * p.z()) continue;
               const double range = p.norm();
               if (range < camera.min_range || range > camera.max_range) continue;
               batch.push_back({voxel, centre, range, unknown, weight});

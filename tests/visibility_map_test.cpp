@@ -161,8 +161,9 @@ TEST(ProbabilityMap, BayesUpdateWithoutAndWithDetection) {
   World world(Eigen::Vector3d::Zero(), 0.05, {8, 8, 8}, Cell::free());
   world.set({2, 2, 2}, Cell::unknown());
   world.set({6, 6, 6}, Cell::unknown());
+  world.set({6, 6, 5}, Cell::unknown());  // next to (6,6,6), never imaged
   ProbabilityMap map(world);
-  EXPECT_NEAR(map.probability({2, 2, 2}), 0.5, 1e-12);
+  EXPECT_NEAR(map.probability({2, 2, 2}), 1.0 / 3, 1e-12);
   DetectorModel model;
   model.detection_probability = 0.9;
   model.min_range = 1.0;
@@ -171,23 +172,28 @@ TEST(ProbabilityMap, BayesUpdateWithoutAndWithDetection) {
   seen.hit_voxels = {{2, 2, 2}};
   seen.hit_ranges = {2.0};
   map.update(world, seen, Eigen::Vector3d::Zero(), {}, model);
-  // Not detected although imaged at the best range: p ∝ 0.5·(1 − 0.9) and 0.5·1.
-  EXPECT_NEAR(map.probability({2, 2, 2}), 0.1 / 1.1, 1e-9);
-  EXPECT_NEAR(map.probability({6, 6, 6}), 1.0 / 1.1, 1e-9);
-  // A detection at the centre of voxel (6,6,6), with σ so small that only that voxel is near: the ratio is
-  // (P_d·q·K + floor)/floor with K = 1/norm, floor = f/|imaged|.
+  // Not detected although imaged at the best range: w = 1·(1 − 0.9) there, 1 elsewhere.
+  EXPECT_NEAR(map.probability({2, 2, 2}), 0.1 / 2.1, 1e-9);
+  EXPECT_NEAR(map.probability({6, 6, 6}), 1.0 / 2.1, 1e-9);
+  // A view imaging (2,2,2) and (6,6,6), both at range 2, with a detection at the centre of (6,6,6); σ so small
+  // that the kernel is 1/norm there. The ratio of an imaged voxel is (1 − a(v)) + P_d·q·K/floor with
+  // floor = f/|imaged|; a voxel the view did not image cannot have made the detection (a(v) = 0): its ratio is 1,
+  // however close it lies.
   model.location_sigma = 0.01;
   model.false_rate = 0.1;
+  seen.hit_voxels = {{2, 2, 2}, {6, 6, 6}};
+  seen.hit_ranges = {2.0, 2.0};
   const Eigen::Vector3d y = world.centre({6, 6, 6});
   map.update(world, seen, Eigen::Vector3d::Zero(), {{y, 1.0, false}}, model);
   const double norm = std::pow(2 * kPi * 1e-4, 1.5) / std::pow(0.05, 3);
-  const double ratio = (0.9 / norm + 0.1) / 0.1;
-  // (2,2,2) was imaged again in the view with the detection and the target was not seen there: its factor is
-  // 1 − P_d·g(2) = 0.1 as in a view without detections (the negative information of the rest of the view).
-  const double a = 0.1 / 1.1 * 0.1, b = ratio / 1.1;
-  EXPECT_NEAR(map.probability({6, 6, 6}), b / (a + b), 1e-9);
+  const double w222 = 0.1 * 0.1, w666 = 1.0 * (0.1 + 0.9 / norm / (0.1 / 2)), w665 = 1.0;
+  const double total = w222 + w666 + w665;
+  EXPECT_NEAR(map.probability({6, 6, 6}), w666 / total, 1e-9);
+  EXPECT_NEAR(map.probability({6, 6, 5}), w665 / total, 1e-9);
+  EXPECT_NEAR(map.probability({2, 2, 2}), w222 / total, 1e-9);
   // Freed voxels drop out.
   world.set({2, 2, 2}, Cell::free());
+  world.set({6, 6, 5}, Cell::free());
   map.update(world, {}, Eigen::Vector3d::Zero(), {}, model);
   EXPECT_NEAR(map.probability({6, 6, 6}), 1.0, 1e-12);
 }

@@ -217,7 +217,7 @@ class EmbreeEvaluator final : public Evaluator {
     camera.validate();
     std::vector<ViewCounts> results(poses.size());
     arena_.execute([&] {
-      sync(options.volumetric);
+      sync(options.pixel_counts, options.volumetric);
       for (std::size_t p = 0; p < poses.size(); ++p) results[p].status = classify_pose(world_, poses[p]);
 
       // Work items are (pose, tile row) so that one pose alone still spreads over every thread.
@@ -262,7 +262,7 @@ class EmbreeEvaluator final : public Evaluator {
   LabelImage render(const Camera& camera, const Pose& pose) override {
     LabelImage image = background_image(world_, camera, pose);
     arena_.execute([&] {
-      sync(false);
+      sync(true, false);
       const int tile_rows = (camera.height + kTile - 1) / kTile;
       const PixelRays rays(camera);
       tbb::parallel_for(0, tile_rows, [&](int row) {
@@ -283,9 +283,10 @@ class EmbreeEvaluator final : public Evaluator {
   }
 
  private:
-  // Brings the scenes up to the world's version; the occluder scene only once volumetric counts are asked for.
-  void sync(bool need_occluders) {
-    visible_->update(world_);
+  // Brings the scenes a call needs up to the world's version (each scene catches up on its own changes when it
+  // is next needed): the visible faces for pixels, the occluders for volumetric counts.
+  void sync(bool need_visible, bool need_occluders) {
+    if (need_visible) visible_->update(world_);
     if (need_occluders) occluders_->update(world_);
   }
 
@@ -414,6 +415,7 @@ class EmbreeEvaluator final : public Evaluator {
     const double res = world_.resolution();
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     for (std::size_t first = 0; first < candidates.size(); first += kPacket) {
       RTCRay16 packet;
       alignas(64) int valid[kPacket];  // Embree requires the mask aligned like the packet

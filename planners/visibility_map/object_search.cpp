@@ -112,8 +112,9 @@ bool ObjectSearch::found_truth() const {
 ViewRecord ObjectSearch::observe() {
   robots::StereoFrame frame = stereo_.capture(configuration_);
   const robots::MapUpdate seen = robots::integrate_frame(belief_, frame, robot_.stereo.max_depth, &evidence_);
+  int target_points = 0;
   const std::vector<Detection> detections =
-      simulate_detections(frame, parameters_.target_id, parameters_.detector, detector_rng_);
+      simulate_detections(frame, parameters_.target_id, parameters_.detector, detector_rng_, &target_points);
   probability_.update(belief_, seen, frame.left_pose.translation(), detections, parameters_.detector);
   probability_.write_weights(belief_);
   last_view_ = std::move(frame.left);
@@ -136,6 +137,8 @@ ViewRecord ObjectSearch::observe() {
   const Eigen::Vector3i best = probability_.most_probable();
   record.target_mass = probability_.mass_near(best, 1);
   record.estimate = belief_.centre(best);
+  record.target_points = target_points;
+  record.false_detections = int(std::count_if(detections.begin(), detections.end(), [](const Detection& d) { return d.false_alarm; }));
   record.detected = std::any_of(detections.begin(), detections.end(), [](const Detection& d) { return !d.false_alarm; });
   found_ = record.target_mass >= parameters_.found_threshold;
   record.found = found_;

@@ -77,6 +77,8 @@ struct ViewRecord {
   double target_mass = 0;       // p mass within one voxel of the most probable voxel
   Eigen::Vector3d estimate{0, 0, 0};
   bool detected = false, found = false;
+  int target_points = 0;  // the target's stereo points within the recognition range (in view from min_pixels on)
+  int false_detections = 0;  // the simulator's false alarms in this view (bookkeeping; the update cannot tell)
 };
 
 struct Plan {

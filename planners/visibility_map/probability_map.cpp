@@ -18,7 +18,7 @@ double eq1(double range, const DetectorModel& model) {
 }  // namespace
 
 std::vector<Detection> simulate_detections(const robots::StereoFrame& frame, std::uint16_t target_id,
-                                           const DetectorModel& model, std::mt19937_64& rng) {
+                                           const DetectorModel& model, std::mt19937_64& rng, int* target_points) {
   std::vector<Detection> detections;
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const Eigen::Vector3d centre = frame.left_pose.translation();
@@ -31,6 +31,7 @@ std::vector<Detection> simulate_detections(const robots::StereoFrame& frame, std
     sum += frame.points[k];
     ++count;
   }
+  if (target_points) *target_points = count;
   // Decide the true detection and the false one with separate draws so that one seed gives one sequence.
   const double draw_true = uniform(rng), draw_false = uniform(rng);
   if (count >= model.min_pixels) {
@@ -79,9 +80,9 @@ void ProbabilityMap::update(const World& belief, const robots::MapUpdate& seen, 
       weights_[key(seen.hit_voxels[k])] *= 1.0 - model.detection_probability * eq1(seen.hit_ranges[k], model);
   } else {
     // The simulator raises at most one true detection per view, so the likelihood is a sum over which
-    // detection (if any) the target made: L(v) ∝ (1 − a(v))·f/|imaged| + Σ_k P_d·q_k·N(y_k; v)·f'/... ; divided
-    // by the constant f/|imaged| of a voxel far from every detection and not imaged, the ratio is
-    //   (1 − a(v)) [imaged] or 1 [not imaged]   +   Σ_k P_d·q_k·kernel_k(v) / floor.
+    // detection (if any) the target made: L(v) ∝ (1 − a(v))·f/|imaged| + [v imaged]·Σ_k P_d·q_k·N(y_k; v); divided
+    // by the constant f/|imaged| of a voxel not imaged, the ratio is
+    //   imaged: (1 − a(v)) + Σ_k P_d·q_k·kernel_k(v) / floor;   not imaged: 1.
     // The first term is the negative information of the rest of the view (the earlier version dropped it, so a
     // view with a detection taught nothing about the other imaged voxels); the sum (rather than a product over
     // detections) is what "at most one true detection" gives.
@@ -100,10 +101,13 @@ void ProbabilityMap::update(const World& belief, const robots::MapUpdate& seen, 
           for (int dx = -reach; dx <= reach; ++dx) {
             const Eigen::Vector3i v = *centre_voxel + Eigen::Vector3i(dx, dy, dz);
             if (!belief.contains(v)) continue;
+            // Only an imaged voxel can have made the detection (a(v) = 0 elsewhere). Spreading it over hidden
+            // voxels too (the inside of the floor under a false detection) left mass that no later view could
+            // drain, and a single false detection ended a search at the wrong place.
+            const auto it = ratio.find(key(v));
+            if (it == ratio.end()) continue;
             const double r2 = (belief.centre(v) - d.position).squaredNorm();
-            const double kernel = std::exp(-r2 / (2 * s * s)) / norm;
-            const auto [it, inserted] = ratio.try_emplace(key(v), 1.0);
-            it->second += model.detection_probability * d.likelihood * kernel / floor;
+            it->second += model.detection_probability * d.likelihood * std::exp(-r2 / (2 * s * s)) / norm / floor;
           }
     }
     for (const auto& [k, r] : ratio) weights_[k] *= r;

@@ -5,8 +5,8 @@
 // at v with probability a(v) = P_d·g(range) when v was imaged (a voxel the stereo hit), g = eq. 1; a detection
 // lands near the target (Gaussian, σ = location_sigma); a view raises a false detection with probability f,
 // anywhere among the imaged voxels. So after a view with detections y_k of likelihood q_k:
-//   L(v) ∝ (1 − a(v))·f/|imaged| + Σ_k P_d·q_k·N(y_k; v)   (at most one detection is the target's; a(v) = 0
-//   where v was not imaged),
+//   L(v) ∝ (1 − a(v))·f/|imaged| + [v imaged]·Σ_k P_d·q_k·N(y_k; v)   (at most one detection is the
+//   target's; a(v) = 0 where v was not imaged, so a detection raises only the voxels the view imaged),
 // and after a view without: L(v) = 1 − P_d·g(range(v)) on the imaged voxels, 1 elsewhere. Free voxels cannot
 // hold the target: p = 0 while they are free. The map keeps unnormalised weights w(v) (p = w / Σ w) so that an update touches only
 // the voxels whose likelihood is not 1, and so only those bricks of the world's weight layer change.
@@ -36,8 +36,11 @@ struct Detection {
 };
 
 // The simulated detector: reads the ground-truth landmark ids of the frame's points (target = `target_id`).
+// `target_points`, when given, receives the number of the target's points within the recognition range (the
+// target is in view when it reaches model.min_pixels), for the record.
 std::vector<Detection> simulate_detections(const robots::StereoFrame& frame, std::uint16_t target_id,
-                                           const DetectorModel& model, std::mt19937_64& rng);
+                                           const DetectorModel& model, std::mt19937_64& rng,
+                                           int* target_points = nullptr);
 
 // The initial knowledge of where the target is (paper 000: "encoded in a discrete presence probability"; the
 // paper does not say which). Objects rest on surfaces, and before the first view the only surface the robot
