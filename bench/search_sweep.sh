@@ -29,7 +29,7 @@ for mc in 0.01 0.1 0.2 0.5 2 3; do
   for seed in 1 2 3; do
     "$build/vantage" search --scene $scene --robot $robot --out "$out/mc$mc-$seed" --seed $seed --max-views 50 \
       --keep-going --lambda-ni 1000 --lambda-mc $mc > /dev/null 2>&1
-    tail -1 "$out/mc$mc-$seed/views.csv" | awk -F, -v mc=$mc -v seed=$seed '{print mc "," seed "," $1 "," $19 "," $20}'
+    tail -1 "$out/mc$mc-$seed/views.csv" | awk -F, -v mc=$mc -v seed=$seed '{print mc "," seed "," $1 "," $20 "," $21}'
   done
 done | tee "$out/lambda_mc.csv"
 python3 - "$out/lambda_mc.csv" <<'PY'

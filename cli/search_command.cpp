@@ -34,7 +34,7 @@ struct SearchOptions {
   double prior_layer_height = 0.3, prior_layer_weight = 100;
   std::size_t probable_draws = planners::SearchParameters{}.probable_voxels;
   std::size_t probable_candidates = planners::SearchParameters{}.probable_candidates;
-  bool bench = false, keep_going = false;
+  bool bench = false, keep_going = false, rate_all = false;
 };
 
 void parse_start(const std::string& text, planners::SearchParameters& p) {
@@ -78,6 +78,7 @@ void run_search(const SearchOptions& o) {
   p.prior_layer_weight = o.prior_layer_weight;
   p.probable_voxels = o.probable_draws;
   p.probable_candidates = o.probable_candidates;
+  p.rate_every_candidate = o.rate_all;
   parse_start(o.start, p);
   const robots::RobotDescription robot = robots::load_robot(o.robot);
   const World truth = load_scene(o.scene);
@@ -88,26 +89,26 @@ void run_search(const SearchOptions& o) {
   const auto started = std::chrono::steady_clock::now();
   planners::ObjectSearch search(truth, robot, p);
   std::ostringstream csv;
-  csv << "view,x,y,z,pan_deg,tilt_deg,waist_deg,dp,ni,mc,rf,candidates,rated,planning_s,visibility_map_s,"
+  csv << "view,x,y,z,pan_deg,tilt_deg,waist_deg,dp,ni,mc,rf,candidates,rated,rated_exactly,planning_s,visibility_map_s,"
          "candidates_s,rating_s,path_s,distance_m,unknown_pct,max_target_prob,detected,target_points,false_detections\n";
   std::vector<std::pair<std::string, std::string>> files;
   const double deg = 180 / std::numbers::pi;
   const auto records = search.run([&](const planners::ViewRecord& r, const planners::ObjectSearch& s) {
     char line[512];
     std::snprintf(line, sizeof line,
-                  "%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.2f,%.4f,%d,%d,%d\n",
+                  "%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.2f,%.4f,%d,%d,%d\n",
                   r.view, r.configuration.x, r.configuration.y, r.configuration.z, r.configuration.pan * deg,
                   r.configuration.tilt * deg, r.configuration.waist * deg, r.dp, r.ni, r.mc, r.rf, r.candidates,
-                  r.rated, r.times.total(), r.times.visibility_map_s, r.times.candidates_s, r.times.rating_s,
+                  r.rated, r.rated_exactly, r.times.total(), r.times.visibility_map_s, r.times.candidates_s, r.times.rating_s,
                   r.times.path_s, r.distance, 100 * r.unknown_fraction, r.target_mass, int(r.detected), r.target_points, r.false_detections);
     csv << line;
     char name[64];
     std::snprintf(name, sizeof name, "view_%03d.png", r.view);
     files.emplace_back((std::filesystem::path(o.out) / name).string(), encode_label_png(s.last_view()));
     if (o.bench && r.view > 1)
-      std::printf("bench view %d: %zu candidates (%zu rated): visibility map %.3f s, candidates %.3f s, rating %.3f s, "
+      std::printf("bench view %d: %zu candidates (%zu rated, %zu of them exactly): visibility map %.3f s, candidates %.3f s, rating %.3f s, "
                   "path %.3f s, total %.3f s\n",
-                  r.view, r.candidates, r.rated, r.times.visibility_map_s, r.times.candidates_s, r.times.rating_s,
+                  r.view, r.candidates, r.rated, r.rated_exactly, r.times.visibility_map_s, r.times.candidates_s, r.times.rating_s,
                   r.times.path_s, r.times.total());
   });
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -158,6 +159,8 @@ void add_search_command(CLI::App& app) {
   cmd->add_option("--translation-window", o->translation_window, "Local-maxima window in x, y, z cells (odd)")->capture_default_str();
   cmd->add_option("--rotation-window", o->rotation_window, "Local-maxima window in pan, tilt bins (odd)")->capture_default_str();
   cmd->add_flag("--bench", o->bench, "Print the planning time split of every view");
+  cmd->add_flag("--rate-all", o->rate_all,
+                "Rate every candidate with occlusion instead of bounding first (same choice, slower; for comparison)");
   cmd->callback([o] { run_search(*o); });
 }
 

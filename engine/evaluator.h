@@ -43,6 +43,10 @@ struct EvaluateOptions {
   // The pixel fields (the render of each view); planners that rate by volumetric counts alone turn them off,
   // and they are then all zero. A pose's status is set either way.
   bool pixel_counts = true;
+  // false: the volumetric counts ignore occlusion, every candidate voxel in the frustum and range counting as
+  // visible. That is an upper bound of the true counts for the cost of the enumeration alone (no visibility
+  // test); planners use it to skip candidates that cannot win (see planners/visibility_map/object_search.cpp).
+  bool occlusion = true;
 };
 
 struct ViewCounts {
@@ -55,7 +59,7 @@ struct ViewCounts {
   std::vector<std::pair<std::uint16_t, std::uint64_t>> landmark_px_by_id;  // ascending id, non-zero counts only
   std::uint32_t distinct_landmarks = 0;
   // Distinct unknown voxels whose centre is in the view frustum, within the recognition range and not hidden
-  // behind a solid (occupied or landmark) voxel.
+  // behind a solid (occupied or landmark) voxel (hidden or not with EvaluateOptions::occlusion off).
   std::uint64_t unknown_voxels = 0;
   // Σ w(v)·g(range) over the distinct visible voxels (visible as above, any label). Without a weight layer
   // w = 1 on unknown voxels and 0 elsewhere, so with g = 1 it equals unknown_voxels.

@@ -203,8 +203,8 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
   constexpr std::size_t kBatch = 4096;
   auto flush = [&] {
     if (batch.empty()) return;
-    visible.assign(batch.size(), 0);
-    is_visible(batch, visible);
+    visible.assign(batch.size(), options.occlusion ? 0 : 1);
+    if (options.occlusion) is_visible(batch, visible);
     for (std::size_t i = 0; i < batch.size(); ++i) {
       if (!visible[i]) continue;
       if (batch[i].unknown) ++counts.unknown_voxels;
@@ -278,21 +278,34 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
             const auto [span_first, span_last] =
                 row_spans[std::size_t(z - lo.z()) * std::size_t(ny) + std::size_t(y - lo.y())];
             const int row_offset = World::brick_offset({0, y, z});
-            for (int x = std::max(first.x(), span_first); x <= std::min(last.x(), span_last); ++x) {
+            const int x_first = std::max(first.x(), span_first), x_last = std::min(last.x(), span_last);
+            if (x_first > x_last) continue;
+            // Along the row the camera-frame centre moves by step_x per voxel: one product per row, not per voxel.
+            const Eigen::Vector3d row_start = camera_R_world * (world.centre({x_first, y, z}) - eye);
+            for (int x = x_first; x <= x_last; ++x) {
               const int offset = row_offset + (x & (kBrickEdge - 1));
               const bool unknown = (cells ? cells[offset] : fill).label == Label::unknown;
               const float weight = weighted ? (weights ? weights[offset] : 0.0f) : (unknown ? 1.0f : 0.0f);
               if (!unknown && weight == 0.0f) continue;
-              const Eigen::Vector3i voxel(x, y, z);
-              const Eigen::Vector3d centre = world.centre(voxel);
-              const Eigen::Vector3d p = camera_R_world * (centre - eye);
-              if (p.z() < camera.near || p.z() > camera.far) continue;
+              const double k = double(x - x_first);
+              const double px = row_start.x() + k * step_x.x(), py = row_start.y() + k * step_x.y(),
+                           pz = row_start.z() + k * step_x.z();
+              if (pz < camera.near || pz > camera.far) continue;
               // u = fx·x/z + cx in [u_min, u_max) and likewise v, multiplied out by z > 0 (no divisions).
-              const double u_z = camera.fx * p.x() + camera.cx * p.z(), v_z = camera.fy * p.y() + camera.cy * p.z();
-              if (u_z < u_min * p.z() || u_z >= u_max * p.z() || v_z < v_min * p.z() || v_z >= v_max * p.z()) continue;
-              const double range = p.norm();
+              const double u_z = camera.fx * px + camera.cx * pz, v_z = camera.fy * py + camera.cy * pz;
+              if (u_z < u_min * pz || u_z >= u_max * pz || v_z < v_min * pz || v_z >= v_max * pz) continue;
+              const double range = std::sqrt(px * px + py * py + pz * pz);
               if (range < camera.min_range || range > camera.max_range) continue;
-              batch.push_back({voxel, centre, range, unknown, weight});
+              // Field by field: building an Eigen::Vector3i and copying it in stalled on store forwarding (a
+              // seventh of this loop's time in a profile).
+              VolumetricCandidate& candidate = batch.emplace_back();
+              candidate.voxel.x() = x;
+              candidate.voxel.y() = y;
+              candidate.voxel.z() = z;
+              candidate.centre = world.centre(candidate.voxel);
+              candidate.range = range;
+              candidate.unknown = unknown;
+              candidate.weight = weight;
               if (batch.size() == kBatch) flush();
             }
           }

@@ -276,6 +276,37 @@ TEST_P(Conformance, VolumetricCountsOnAHandCountableWorld) {
   EXPECT_NEAR(counts.weighted_sum, gaussian, 1e-9);
 }
 
+TEST_P(Conformance, WithoutOcclusionEveryVoxelInViewAndRangeCounts) {
+  // The block and plate of VolumetricCountsOnAHandCountableWorld: the plate hides part of the block, which
+  // counts again once occlusion is off; the range limits still apply.
+  World world({0, 0, 0}, 0.1, {30, 30, 30});
+  fill_metres(world, {2.0, 1.4, 1.4}, {2.3, 1.7, 1.7}, Cell::unknown());
+  fill_metres(world, {1.0, 0.0, 0.0}, {1.1, 1.5, 3.0}, Cell::occupied());
+  Camera camera = small_camera(64, 48, 40.0);
+  camera.min_range = 1.0;
+  camera.max_range = 1.65;  // the block's centres lie 1.53 to 1.74 m away: the range cuts some
+  const Eigen::Vector3d eye(0.52, 1.52, 1.55);
+  const double m = (camera.min_range + camera.max_range) / 2, sigma = (camera.max_range - camera.min_range) / 2;
+  int in_range = 0;
+  double gaussian = 0.0;
+  for (int x = 20; x < 23; ++x)
+    for (int y = 14; y < 17; ++y)
+      for (int z = 14; z < 17; ++z) {
+        const double range = (world.centre({x, y, z}) - eye).norm();
+        if (range < camera.min_range || range > camera.max_range) continue;
+        ++in_range;
+        gaussian += std::exp(-(range - m) * (range - m) / (2 * sigma * sigma));
+      }
+  ASSERT_GT(in_range, 3);
+  ASSERT_LT(in_range, 27);
+  const EvaluateOptions options{.range_weighting = RangeWeighting::gaussian, .occlusion = false};
+  const ViewCounts bound = evaluate_one(world, camera, looking_along_x(eye), options);
+  EXPECT_EQ(bound.unknown_voxels, std::uint64_t(in_range));
+  EXPECT_NEAR(bound.weighted_sum, gaussian, 1e-9);
+  const ViewCounts occluded = evaluate_one(world, camera, looking_along_x(eye), {.range_weighting = RangeWeighting::gaussian});
+  EXPECT_LT(occluded.unknown_voxels, bound.unknown_voxels);
+}
+
 TEST_P(Conformance, WeightLayerSumsVisibleWeightedVoxelsIncludingSolidOnes) {
   World world({0, 0, 0}, 0.1, {30, 30, 30});
   fill_metres(world, {2.0, 1.4, 1.4}, {2.1, 1.7, 1.7}, Cell::occupied());  // a 1×3×3 plate facing the camera

@@ -36,6 +36,44 @@ TEST(ObjectSearch, FindsAVisibleTargetInASmallRoom) {
   std::filesystem::remove(path);
 }
 
+TEST(ObjectSearch, BoundingFirstChoosesWhatRatingEveryCandidateChooses) {
+  // The search room of the issue, six views: rating every candidate with occlusion is the oracle; the
+  // branch and bound on the occlusion-free bound must pick the same configuration with the same DP, NI and RF
+  // at every view, while rating far fewer candidates exactly.
+  const World truth = load_scene(std::string(VANTAGE_SOURCE_DIR) + "/assets/scenes/search_room.yaml");
+  const robots::RobotDescription robot = robots::load_robot(std::string(VANTAGE_SOURCE_DIR) + "/robots/hrp2.yaml");
+  SearchParameters p;
+  p.max_views = 6;
+  p.seed = 2;
+  std::vector<ViewRecord> runs[2];
+  for (const bool every : {true, false}) {
+    p.rate_every_candidate = every;
+    ObjectSearch search(truth, robot, p);
+    runs[every ? 0 : 1] = search.run();
+  }
+  ASSERT_EQ(runs[0].size(), 6u);
+  ASSERT_EQ(runs[1].size(), runs[0].size());
+  std::size_t exact_all = 0, exact_bounded = 0;
+  for (std::size_t v = 0; v < runs[0].size(); ++v) {
+    const ViewRecord &all = runs[0][v], &bounded = runs[1][v];
+    EXPECT_EQ(bounded.configuration.x, all.configuration.x) << "view " << v + 1;
+    EXPECT_EQ(bounded.configuration.y, all.configuration.y) << "view " << v + 1;
+    EXPECT_EQ(bounded.configuration.z, all.configuration.z) << "view " << v + 1;
+    EXPECT_EQ(bounded.configuration.pan, all.configuration.pan) << "view " << v + 1;
+    EXPECT_EQ(bounded.configuration.tilt, all.configuration.tilt) << "view " << v + 1;
+    EXPECT_EQ(bounded.configuration.waist, all.configuration.waist) << "view " << v + 1;
+    EXPECT_EQ(bounded.dp, all.dp) << "view " << v + 1;
+    EXPECT_EQ(bounded.ni, all.ni) << "view " << v + 1;
+    EXPECT_EQ(bounded.rf, all.rf) << "view " << v + 1;
+    EXPECT_EQ(bounded.rated, all.rated) << "view " << v + 1;
+    EXPECT_EQ(all.rated_exactly, all.rated) << "view " << v + 1;
+    exact_all += all.rated_exactly;
+    exact_bounded += bounded.rated_exactly;
+  }
+  EXPECT_GT(exact_all, 0u);
+  EXPECT_LT(exact_bounded * 4, exact_all);  // the point of bounding: most candidates never need the exact count
+}
+
 TEST(ObjectSearch, AWalkThroughUnknownCellsStopsBeforeARealObstacle) {
   // A wall (x 1.5-1.6, y 0.5-1.0) the belief does not know yet. Its footprint blocks the navigation cells whose
   // centres lie within the body radius 0.25 of its cells: along row y = 7 (centre 0.75), cells x = 13 … 17.

@@ -217,7 +217,7 @@ class EmbreeEvaluator final : public Evaluator {
     camera.validate();
     std::vector<ViewCounts> results(poses.size());
     arena_.execute([&] {
-      sync(options.pixel_counts, options.volumetric);
+      sync(options.pixel_counts, options.volumetric && options.occlusion);
       for (std::size_t p = 0; p < poses.size(); ++p) results[p].status = classify_pose(world_, poses[p]);
 
       // Work items are (pose, tile row) so that one pose alone still spreads over every thread.

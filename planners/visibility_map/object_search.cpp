@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <numeric>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -130,6 +131,7 @@ ViewRecord ObjectSearch::observe() {
     record.rf = last_plan_->rf;
     record.candidates = last_plan_->candidates;
     record.rated = last_plan_->rated;
+    record.rated_exactly = last_plan_->rated_exactly;
     record.times = last_plan_->times;
   }
   record.distance = distance_;
@@ -320,6 +322,10 @@ std::optional<Plan> ObjectSearch::plan() {
   const double path_prep_s = nav_s + seconds_since(start);
 
   start = std::chrono::steady_clock::now();
+  std::int64_t unknown = 0;
+  for (int z = 0; z < belief_.dims().z(); ++z)
+    for (int y = 0; y < belief_.dims().y(); ++y)
+      for (int x = 0; x < belief_.dims().x(); ++x) unknown += belief_.at({x, y, z}).label == Label::unknown;
   // A camera in an unknown voxel cannot be rated (PoseStatus::inside_unknown), yet with walk_unknown the robot
   // may plan to stand where its head is in unknown space: once there, that voxel holds its head and so is free.
   // The rating assumes exactly that: those camera voxels are free while the batch is rated, then unknown again.
@@ -329,36 +335,84 @@ std::optional<Plan> ObjectSearch::plan() {
       belief_.set(*v, Cell::free());
       assumed_free.push_back(*v);
     }
-  const std::vector<ViewCounts> counts = rater_->evaluate(
-      rating_camera_, poses,
-      EvaluateOptions{.volumetric = true, .range_weighting = RangeWeighting::gaussian, .pixel_counts = false});
-  for (const Eigen::Vector3i& v : assumed_free) belief_.set(v, Cell::unknown());
-  std::int64_t unknown = 0;
-  for (int z = 0; z < belief_.dims().z(); ++z)
-    for (int y = 0; y < belief_.dims().y(); ++y)
-      for (int x = 0; x < belief_.dims().x(); ++x) unknown += belief_.at({x, y, z}).label == Label::unknown;
-  std::vector<Rated> usable;
-  for (std::size_t k = 0; k < rated.size(); ++k) {
-    if (counts[k].status != PoseStatus::ok) continue;
-    Rated r = rated[k];
-    r.dp = probability_.total_weight() > 0 ? counts[k].weighted_sum / probability_.total_weight() : 0.0;
-    r.ni = unknown > 0 ? double(counts[k].unknown_voxels) / double(unknown) : 0.0;
+  const auto rf_of = [&](const ViewCounts& counts, Rated& r) {
+    r.dp = probability_.total_weight() > 0 ? counts.weighted_sum / probability_.total_weight() : 0.0;
+    r.ni = unknown > 0 ? double(counts.unknown_voxels) / double(unknown) : 0.0;
     r.rf = parameters_.lambda_dp * r.dp + parameters_.lambda_ni * r.ni - parameters_.lambda_mc * r.mc;
+  };
+  const EvaluateOptions exact{.volumetric = true, .range_weighting = RangeWeighting::gaussian, .pixel_counts = false};
+  // Branch and bound (ours; the paper rates every candidate): DP and NI without occlusion are upper bounds of
+  // the true ones, and cost only the enumeration of the voxels in view, not a visibility test per voxel (which
+  // was ~60 % of the rating). So the whole batch is bounded first, then candidates are rated exactly in the
+  // order of their bound until no unrated bound reaches the best exact RF: the chosen view is the one rating
+  // every candidate would choose (rate_every_candidate does that, and the tests compare the two), usually after
+  // a handful of exact ratings instead of ~1000.
+  EvaluateOptions bound_options = exact;
+  bound_options.occlusion = parameters_.rate_every_candidate;
+  const std::vector<ViewCounts> bounds = rater_->evaluate(rating_camera_, poses, bound_options);
+  std::vector<Rated> usable;    // rateable candidates, in candidate order (ties go to the earlier one)
+  std::vector<double> bound;    // their RF bound
+  std::vector<std::size_t> pose_of;
+  for (std::size_t k = 0; k < rated.size(); ++k) {
+    if (bounds[k].status != PoseStatus::ok) continue;
+    Rated r = rated[k];
+    rf_of(bounds[k], r);
     usable.push_back(r);
+    bound.push_back(r.rf);
+    pose_of.push_back(k);
   }
-  plan.rated = usable.size();
-  plan.times.rating_s = seconds_since(start);
+  std::vector<std::size_t> by_bound(usable.size());
+  std::iota(by_bound.begin(), by_bound.end(), std::size_t(0));
+  std::stable_sort(by_bound.begin(), by_bound.end(), [&](std::size_t a, std::size_t b) { return bound[a] > bound[b]; });
+  std::vector<std::uint8_t> is_exact(usable.size(), parameters_.rate_every_candidate ? 1 : 0);
+  std::size_t next_unrated = parameters_.rate_every_candidate ? usable.size() : 0;  // into by_bound
+  std::size_t exact_count = parameters_.rate_every_candidate ? usable.size() : 0;
+  std::vector<std::uint8_t> skipped(usable.size(), 0);  // the current view, or no path
+  double rating_s = seconds_since(start), selection_s = 0;
+  const std::size_t chunk = 8;  // exact ratings per engine call: enough to keep every thread busy
 
-  start = std::chrono::steady_clock::now();
-  std::stable_sort(usable.begin(), usable.end(), [](const Rated& a, const Rated& b) { return a.rf > b.rf; });
   std::optional<Plan> chosen;
-  for (const Rated& r : usable) {
+  for (;;) {
+    start = std::chrono::steady_clock::now();
+    // The best exactly rated candidate not skipped (ties to the earlier candidate, as a stable sort by RF gives).
+    const auto best_exact = [&]() -> std::optional<std::size_t> {
+      std::optional<std::size_t> best;
+      for (std::size_t i = 0; i < usable.size(); ++i)
+        if (is_exact[i] && !skipped[i] && (!best || usable[i].rf > usable[*best].rf)) best = i;
+      return best;
+    };
+    std::optional<std::size_t> best = best_exact();
+    // Rate on while an unrated candidate's bound reaches the best exact RF (>=, so that ties are rated too).
+    while (next_unrated < by_bound.size() && (!best || bound[by_bound[next_unrated]] >= usable[*best].rf)) {
+      std::vector<std::size_t> batch;
+      std::vector<Pose> batch_poses;
+      while (next_unrated < by_bound.size() && batch.size() < chunk) {
+        batch.push_back(by_bound[next_unrated++]);
+        batch_poses.push_back(poses[pose_of[batch.back()]]);
+      }
+      const std::vector<ViewCounts> counts = rater_->evaluate(rating_camera_, batch_poses, exact);
+      for (std::size_t j = 0; j < batch.size(); ++j) {
+        rf_of(counts[j], usable[batch[j]]);
+        is_exact[batch[j]] = 1;
+      }
+      exact_count += batch.size();
+      best = best_exact();
+    }
+    rating_s += seconds_since(start);
+    if (!best) break;
+    start = std::chrono::steady_clock::now();
+    const Rated& r = usable[*best];
     // The current view again teaches nothing new but costs nothing: never pick it.
-    if (r.cell == *here && std::abs(robots::wrap_angle(r.candidate->pan - configuration_.waist - configuration_.pan)) < 1e-6 &&
-        std::abs(r.candidate->tilt - configuration_.tilt) < 1e-6 && std::abs(r.candidate->position.z() - configuration_.z) < 1e-6)
+    const bool current = r.cell == *here &&
+                         std::abs(robots::wrap_angle(r.candidate->pan - configuration_.waist - configuration_.pan)) < 1e-6 &&
+                         std::abs(r.candidate->tilt - configuration_.tilt) < 1e-6 &&
+                         std::abs(r.candidate->position.z() - configuration_.z) < 1e-6;
+    const auto path = current ? std::nullopt : a_star(nav, *here, r.cell, parameters_.walk_unknown);
+    selection_s += seconds_since(start);
+    if (!path) {
+      skipped[*best] = 1;
       continue;
-    const auto path = a_star(nav, *here, r.cell, parameters_.walk_unknown);
-    if (!path) continue;
+    }
     plan.path = *path;
     plan.dp = r.dp;
     plan.ni = r.ni;
@@ -377,16 +431,26 @@ std::optional<Plan> ObjectSearch::plan() {
     chosen = plan;
     break;
   }
+  for (const Eigen::Vector3i& v : assumed_free) belief_.set(v, Cell::unknown());
+  plan.rated = usable.size();
+  plan.rated_exactly = exact_count;
+  plan.times.rating_s = rating_s;
+  if (chosen) {
+    chosen->rated = plan.rated;
+    chosen->rated_exactly = exact_count;
+    chosen->times.rating_s = rating_s;
+  }
+  const double path_s = path_prep_s + selection_s;
   if (!chosen && !fallback) {
     // Nothing the visibility map proposes can be reached through known space yet: look around from here (the
     // current cell's configurations), which always can.
     fallback_here_ = true;
     auto turned = ObjectSearch::plan();
     fallback_here_ = false;
-    if (turned) turned->times.path_s += path_prep_s + seconds_since(start);
+    if (turned) turned->times.path_s += path_s;
     return turned;
   }
-  if (chosen) chosen->times.path_s = path_prep_s + seconds_since(start);
+  if (chosen) chosen->times.path_s = path_s;
   return chosen;
 }
 

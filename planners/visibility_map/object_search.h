@@ -46,6 +46,8 @@ struct SearchParameters {
   // from p vote, and how many configurations join the candidate set (0 turns it off).
   std::size_t probable_voxels = 256, probable_candidates = 64;
   int rating_width = 64, rating_height = 48;
+  // Rate every candidate with occlusion instead of bounding first (see plan()): the same choice, slower.
+  bool rate_every_candidate = false;
   double alpha_pan = 0.1, alpha_tilt = 0.1, alpha_waist = 0.5, alpha_nf = 1.0;
   DetectorModel detector;           // min_range/max_range are taken from the robot
   // The presence prior (see PresencePrior): the layer above the floor the robot stands on weighs more. The floor
@@ -71,6 +73,7 @@ struct ViewRecord {
   Pose pose;  // left camera
   double dp = 0, ni = 0, mc = 0, rf = 0;
   std::size_t candidates = 0, rated = 0;
+  std::size_t rated_exactly = 0;  // of the rated, those whose RF bound made an exact rating necessary
   PlanningTimes times;
   double distance = 0;          // walked so far (m)
   double unknown_fraction = 0;  // of the belief's voxels
@@ -84,7 +87,7 @@ struct ViewRecord {
 struct Plan {
   robots::HeadConfiguration configuration;
   double dp = 0, ni = 0, mc = 0, rf = 0;
-  std::size_t candidates = 0, rated = 0, local_maxima = 0, clusters = 0;
+  std::size_t candidates = 0, rated = 0, rated_exactly = 0, local_maxima = 0, clusters = 0;
   PlanningTimes times;
   Path path;
 };
