@@ -34,7 +34,7 @@ struct SearchOptions {
   double prior_layer_height = 0.3, prior_layer_weight = 100;
   std::size_t probable_draws = planners::SearchParameters{}.probable_voxels;
   std::size_t probable_candidates = planners::SearchParameters{}.probable_candidates;
-  bool bench = false, keep_going = false, rate_all = false;
+  bool bench = false, keep_going = false, rate_all = false, detector_misses = false;
 };
 
 void parse_start(const std::string& text, planners::SearchParameters& p) {
@@ -79,6 +79,7 @@ void run_search(const SearchOptions& o) {
   p.probable_voxels = o.probable_draws;
   p.probable_candidates = o.probable_candidates;
   p.rate_every_candidate = o.rate_all;
+  p.detector.simulate_misses = o.detector_misses;
   parse_start(o.start, p);
   const robots::RobotDescription robot = robots::load_robot(o.robot);
   const World truth = load_scene(o.scene);
@@ -159,6 +160,8 @@ void add_search_command(CLI::App& app) {
   cmd->add_option("--translation-window", o->translation_window, "Local-maxima window in x, y, z cells (odd)")->capture_default_str();
   cmd->add_option("--rotation-window", o->rotation_window, "Local-maxima window in pan, tilt bins (odd)")->capture_default_str();
   cmd->add_flag("--bench", o->bench, "Print the planning time split of every view");
+  cmd->add_flag("--detector-misses", o->detector_misses,
+                "The simulated detector also misses a target it sees, with probability 1 - P_d*eq1(range)");
   cmd->add_flag("--rate-all", o->rate_all,
                 "Rate every candidate with occlusion instead of bounding first (same choice, slower; for comparison)");
   cmd->callback([o] { run_search(*o); });

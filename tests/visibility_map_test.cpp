@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <numbers>
 
 namespace vantage::planners {
@@ -155,6 +156,41 @@ TEST(Navigation, NavigationFunctionDistancesAndAStar) {
   for (int y = 0; y < 10; ++y) at(5, y) = NavCell::unknown;
   EXPECT_FALSE(a_star(grid, {4, 0}, {6, 0}, false));
   EXPECT_NEAR(navigation_function(grid, {4, 0}, true)[6], 0.2, 1e-9);
+}
+
+TEST(SimulatedDetector, ReturnsASeenTargetWithItsEq1LikelihoodAndMissesOnlyWhenAskedTo) {
+  // 20 target points about 2.4 m ahead of the camera (eq. 1 with [0.6, 2.6]: m = 1.6, σ = 1, q ≈ 0.725), and
+  // a frame with only 5 of them (below min_pixels = 10).
+  robots::StereoFrame frame;
+  frame.left_pose = Pose::Identity();
+  for (int k = 0; k < 20; ++k) {
+    frame.points.push_back({0.01 * k, 0.0, 2.4});
+    frame.point_landmarks.push_back(1);
+  }
+  DetectorModel model;
+  model.false_rate = 0.0;
+  const double mean_range = std::hypot(0.095, 2.4);  // the detection sits at the points' mean
+  const double q = std::exp(-(mean_range - 1.6) * (mean_range - 1.6) / 2);
+  std::mt19937_64 rng(5);
+  int detected = 0;
+  constexpr int kTrials = 4000;
+  for (int t = 0; t < kTrials; ++t) {
+    int points = 0;
+    const auto detections = simulate_detections(frame, 1, model, rng, &points);
+    EXPECT_EQ(points, 20);
+    ASSERT_EQ(detections.size(), 1u);
+    EXPECT_NEAR(detections[0].likelihood, q, 1e-12);
+    EXPECT_FALSE(detections[0].false_alarm);
+  }
+  model.simulate_misses = true;
+  for (int t = 0; t < kTrials; ++t) detected += int(simulate_detections(frame, 1, model, rng).size());
+  // Binomial(4000, 0.9·q ≈ 0.65): σ ≈ 0.0075 in the rate; about 5σ either side.
+  EXPECT_NEAR(double(detected) / kTrials, model.detection_probability * q, 0.04);
+  robots::StereoFrame few = frame;
+  few.points.resize(5);
+  few.point_landmarks.resize(5);
+  model.simulate_misses = false;
+  EXPECT_TRUE(simulate_detections(few, 1, model, rng).empty());
 }
 
 TEST(ProbabilityMap, BayesUpdateWithoutAndWithDetection) {

@@ -37,7 +37,7 @@ std::vector<Detection> simulate_detections(const robots::StereoFrame& frame, std
   if (count >= model.min_pixels) {
     const Eigen::Vector3d position = sum / count;
     const double q = eq1((position - centre).norm(), model);
-    if (draw_true < model.detection_probability * q) detections.push_back({position, q, false});
+    if (!model.simulate_misses || draw_true < model.detection_probability * q) detections.push_back({position, q, false});
   }
   if (draw_false < model.false_rate && !frame.points.empty()) {
     const std::size_t k = std::size_t(uniform(rng) * double(frame.points.size())) % frame.points.size();

@@ -22,8 +22,12 @@
 namespace vantage::planners {
 
 struct DetectorModel {
-  double detection_probability = 0.9;  // P_d
+  double detection_probability = 0.9;  // P_d of the update's sensor model
   double false_rate = 0.05;            // f: false detections per view
+  // The simulator returns a target it sees (min_pixels within range) with its eq. 1 likelihood, as the issue's
+  // detector does. true: it also misses it, with probability 1 − P_d·eq1(range) (the update's own model, a
+  // stricter test; see bench/RESULTS.md for both).
+  bool simulate_misses = false;
   double location_sigma = 0.05;        // m
   int min_pixels = 10;                 // landmark pixels within the recognition range needed to see the target
   double min_range = 0.6, max_range = 2.6;
