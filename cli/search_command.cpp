@@ -34,6 +34,7 @@ struct SearchOptions {
   double prior_layer_height = 0.3, prior_layer_weight = 100;
   std::size_t probable_draws = planners::SearchParameters{}.probable_voxels;
   std::size_t probable_candidates = planners::SearchParameters{}.probable_candidates;
+  double false_rate = planners::DetectorModel{}.false_rate;
   bool bench = false, keep_going = false, rate_all = false, detector_misses = false;
 };
 
@@ -62,6 +63,12 @@ void run_search(const SearchOptions& o) {
     throw InputError("--prior-layer-height", 0, "prior-layer-height", quote_number(o.prior_layer_height), "a height >= 0 (m)");
   if (!(o.prior_layer_weight > 0) || !std::isfinite(o.prior_layer_weight))
     throw InputError("--prior-layer-weight", 0, "prior-layer-weight", quote_number(o.prior_layer_weight), "a finite weight > 0");
+  if (!(o.false_rate >= 0 && o.false_rate <= 1))
+    throw InputError("--false-rate", 0, "false-rate", quote_number(o.false_rate), "a probability in [0, 1]");
+  for (const auto& [value, name] : {std::pair{o.translation_window, "translation-window"},
+                                    std::pair{o.rotation_window, "rotation-window"}})
+    if (value < 1 || value % 2 == 0)
+      throw InputError(std::string("--") + name, 0, name, std::to_string(value), "an odd window size >= 1");
   if (o.max_candidates < 1) throw InputError("--max-candidates", 0, "max-candidates", "0", "at least 1");
   planners::SearchParameters p;
   p.lambda_dp = o.lambda_dp;
@@ -80,15 +87,16 @@ void run_search(const SearchOptions& o) {
   p.probable_candidates = o.probable_candidates;
   p.rate_every_candidate = o.rate_all;
   p.detector.simulate_misses = o.detector_misses;
+  p.detector.false_rate = o.false_rate;
   parse_start(o.start, p);
   const robots::RobotDescription robot = robots::load_robot(o.robot);
   const World truth = load_scene(o.scene);
+  const auto started = std::chrono::steady_clock::now();
+  planners::ObjectSearch search(truth, robot, p);  // checks the start and the target before any output
   std::error_code error;
   std::filesystem::create_directories(o.out, error);
   if (error || !std::filesystem::is_directory(o.out)) throw InputError("--out", 0, "out", o.out, "a folder that can be created");
 
-  const auto started = std::chrono::steady_clock::now();
-  planners::ObjectSearch search(truth, robot, p);
   std::ostringstream csv;
   csv << "view,x,y,z,pan_deg,tilt_deg,waist_deg,dp,ni,mc,rf,candidates,rated,rated_exactly,planning_s,visibility_map_s,"
          "candidates_s,rating_s,path_s,distance_m,unknown_pct,max_target_prob,detected,target_points,false_detections\n";
@@ -160,6 +168,8 @@ void add_search_command(CLI::App& app) {
   cmd->add_option("--translation-window", o->translation_window, "Local-maxima window in x, y, z cells (odd)")->capture_default_str();
   cmd->add_option("--rotation-window", o->rotation_window, "Local-maxima window in pan, tilt bins (odd)")->capture_default_str();
   cmd->add_flag("--bench", o->bench, "Print the planning time split of every view");
+  cmd->add_option("--false-rate", o->false_rate, "False detections per view of the simulated detector")
+      ->capture_default_str();
   cmd->add_flag("--detector-misses", o->detector_misses,
                 "The simulated detector also misses a target it sees, with probability 1 - P_d*eq1(range)");
   cmd->add_flag("--rate-all", o->rate_all,

@@ -220,6 +220,23 @@ TEST(Cli, RenderWritesThePngs) {
   EXPECT_NEAR(double(depth_png.sample(80, 60, 0)), expected_depth_m * 1000.0, 2.0);
 }
 
+TEST(Cli, SearchRejectsBadOptionsWithExit2AndNoOutput) {
+  CliFolder folder;
+  const std::string robot = kSource + "/robots/hrp2.yaml", out = folder.file("search");
+  const std::vector<std::string> common{"search", "--scene", kRoom, "--robot", robot, "--out", out};
+  auto with = [&](std::initializer_list<std::string> extra) {
+    std::vector<std::string> arguments = common;
+    arguments.insert(arguments.end(), extra);
+    return arguments;
+  };
+  expect_one_line_error(folder.run(with({"--false-rate", "1.5"})), {"field 'false-rate'", "value '1.5'"});
+  expect_one_line_error(folder.run(with({"--lambda-mc", "-1"})), {"field 'lambda-mc'", "value '-1'"});
+  expect_one_line_error(folder.run(with({"--translation-window", "2"})), {"field 'translation-window'", "value '2'"});
+  expect_one_line_error(folder.run(with({"--start", "9,9,0"})), {"field 'start'", "inside the scene bounds"});
+  expect_one_line_error(folder.run(with({"--start", "1,2"})), {"field 'start'", "x,y,yaw_deg"});
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST(Cli, InfoListsBackends) {
   CliFolder folder;
   const auto run = folder.run({"info"});

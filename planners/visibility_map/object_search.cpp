@@ -79,6 +79,7 @@ ObjectSearch::ObjectSearch(const World& truth, const robots::RobotDescription& r
                     parameters.start_yaw};
   if (const std::string violation = robots::limit_violation(robot, configuration_); !violation.empty())
     throw InputError("--start", 0, "start", violation, "a start configuration within the joint limits");
+  // initial_belief has checked that the start's free square lies inside the scene.
   if (truth.at(*truth.voxel_at({parameters.start_x, parameters.start_y, robot.camera_heights[0]})).is_solid())
     throw InputError("--start", 0, "start", quote_number(parameters.start_x) + "," + quote_number(parameters.start_y),
                      "a start in free space");
@@ -91,12 +92,10 @@ ObjectSearch::ObjectSearch(const World& truth, const robots::RobotDescription& r
   if (target_voxels_.empty())
     throw InputError("--scene", 0, "target", std::to_string(parameters.target_id), "a scene holding the target landmark");
   probability_.write_weights(belief_);
-  const double m = (parameters_.detector.max_range + parameters_.detector.min_range) / 2;
-  const double sigma = (parameters_.detector.max_range - parameters_.detector.min_range) / 2;
   for (const std::vector<LutEntry>& entries : visibility_.lut()) {
     lut_detection_weight_.emplace_back();
     for (const LutEntry& e : entries)
-      lut_detection_weight_.back().push_back(float(std::exp(-(e.range - m) * (e.range - m) / (2 * sigma * sigma))));
+      lut_detection_weight_.back().push_back(float(recognition_likelihood(e.range, parameters_.detector)));
   }
   rater_ = make_evaluator("embree", belief_);
   trajectory_.push_back({configuration_.x, configuration_.y});

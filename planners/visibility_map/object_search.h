@@ -1,10 +1,12 @@
 // The object search loop of paper 000 on a simulated stereo head: view → map update → recognition → Bayes
 // update of p(v, t) → visibility map → local maxima → candidate cap → rating → A* → move → view ...
 //
-// Rating (eq. 3): RF = λ_DP·DP + λ_NI·NI − λ_MC·MC. DP (eq. 4) and NI (eq. 5) come from one engine call over
-// the whole candidate batch: the belief world carries p(v) (unnormalised) as its weight layer, so with the
-// Gaussian range weighting (eq. 1) weighted_sum / Σw = DP, and unknown_voxels / (unknown voxels in the map) =
-// NI (we read eq. 5's garbled denominator as all unknown voxels of the map). MC: without walking, the head
+// Rating (eq. 3): RF = λ_DP·DP + λ_NI·NI − λ_MC·MC. DP (eq. 4) and NI (eq. 5) come from the engine's
+// volumetric counts: the belief world carries p(v) (unnormalised) as its weight layer, so with the Gaussian
+// range weighting (eq. 1) weighted_sum / Σw = DP, and unknown_voxels / (unknown voxels in the map) = NI (we
+// read eq. 5's garbled denominator as all unknown voxels of the map). One engine call bounds the whole
+// candidate batch (the counts without occlusion); exact calls then rate candidates in bound order until no
+// bound can beat the best (branch and bound, same choice as rating all; see plan()). MC: without walking, the head
 // metric sqrt(α_pan Δpan² + α_tilt Δtilt²) when the new yaw is within the pan limits of the current waist,
 // α_wr·|Δyaw| when the waist must turn; with walking, α_NF·NF (the navigation function over known free cells,
 // metres = the length A* walks).

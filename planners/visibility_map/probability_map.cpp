@@ -8,14 +8,10 @@
 
 namespace vantage::planners {
 
-namespace {
-
-double eq1(double range, const DetectorModel& model) {
+double recognition_likelihood(double range, const DetectorModel& model) {
   const double m = (model.min_range + model.max_range) / 2, s = (model.max_range - model.min_range) / 2;
   return std::exp(-(range - m) * (range - m) / (2 * s * s));
 }
-
-}  // namespace
 
 std::vector<Detection> simulate_detections(const robots::StereoFrame& frame, std::uint16_t target_id,
                                            const DetectorModel& model, std::mt19937_64& rng, int* target_points) {
@@ -36,14 +32,14 @@ std::vector<Detection> simulate_detections(const robots::StereoFrame& frame, std
   const double draw_true = uniform(rng), draw_false = uniform(rng);
   if (count >= model.min_pixels) {
     const Eigen::Vector3d position = sum / count;
-    const double q = eq1((position - centre).norm(), model);
+    const double q = recognition_likelihood((position - centre).norm(), model);
     if (!model.simulate_misses || draw_true < model.detection_probability * q) detections.push_back({position, q, false});
   }
   if (draw_false < model.false_rate && !frame.points.empty()) {
     const std::size_t k = std::size_t(uniform(rng) * double(frame.points.size())) % frame.points.size();
     const double range = (frame.points[k] - centre).norm();
     if (range >= model.min_range && range <= model.max_range)
-      detections.push_back({frame.points[k], eq1(range, model), true});
+      detections.push_back({frame.points[k], recognition_likelihood(range, model), true});
   }
   return detections;
 }
@@ -77,7 +73,8 @@ void ProbabilityMap::update(const World& belief, const robots::MapUpdate& seen, 
       }
   if (detections.empty()) {
     for (std::size_t k = 0; k < seen.hit_voxels.size(); ++k)
-      weights_[key(seen.hit_voxels[k])] *= 1.0 - model.detection_probability * eq1(seen.hit_ranges[k], model);
+      weights_[key(seen.hit_voxels[k])] *=
+          1.0 - model.detection_probability * recognition_likelihood(seen.hit_ranges[k], model);
   } else {
     // The simulator raises at most one true detection per view, so the likelihood is a sum over which
     // detection (if any) the target made: L(v) ∝ (1 − a(v))·f/|imaged| + [v imaged]·Σ_k P_d·q_k·N(y_k; v); divided
@@ -91,7 +88,8 @@ void ProbabilityMap::update(const World& belief, const robots::MapUpdate& seen, 
     const double norm = std::pow(2 * 3.14159265358979 * s * s, 1.5) / (res * res * res);  // Σ of the kernel over voxels
     std::unordered_map<std::size_t, double> ratio;
     for (std::size_t k = 0; k < seen.hit_voxels.size(); ++k)
-      ratio[key(seen.hit_voxels[k])] = 1.0 - model.detection_probability * eq1(seen.hit_ranges[k], model);
+      ratio[key(seen.hit_voxels[k])] =
+          1.0 - model.detection_probability * recognition_likelihood(seen.hit_ranges[k], model);
     for (const Detection& d : detections) {
       const int reach = int(std::ceil(4 * s / res));
       const auto centre_voxel = belief.voxel_at(d.position);

@@ -33,6 +33,9 @@ struct DetectorModel {
   double min_range = 0.6, max_range = 2.6;
 };
 
+// Paper 000, eq. 1: p(c | v) = exp(−(z − m)² / (2σ²)) at distance z, m = (R_min + R_max)/2, σ = (R_max − R_min)/2.
+double recognition_likelihood(double range, const DetectorModel& model);
+
 struct Detection {
   Eigen::Vector3d position;
   double likelihood;  // eq. 1 at the detection's range
