@@ -346,8 +346,10 @@ std::optional<Plan> ObjectSearch::plan() {
   // order of their bound until no unrated bound reaches the best exact RF: the chosen view is the one rating
   // every candidate would choose (rate_every_candidate does that, and the tests compare the two), usually after
   // a handful of exact ratings instead of ~1000.
+  // The bound holds for λ_DP, λ_NI >= 0 (the CLI's range); a library caller with a negative one rates all.
+  const bool rate_all = parameters_.rate_every_candidate || parameters_.lambda_dp < 0 || parameters_.lambda_ni < 0;
   EvaluateOptions bound_options = exact;
-  bound_options.occlusion = parameters_.rate_every_candidate;
+  bound_options.occlusion = rate_all;
   const std::vector<ViewCounts> bounds = rater_->evaluate(rating_camera_, poses, bound_options);
   std::vector<Rated> usable;    // rateable candidates, in candidate order (ties go to the earlier one)
   std::vector<double> bound;    // their RF bound
@@ -363,9 +365,9 @@ std::optional<Plan> ObjectSearch::plan() {
   std::vector<std::size_t> by_bound(usable.size());
   std::iota(by_bound.begin(), by_bound.end(), std::size_t(0));
   std::stable_sort(by_bound.begin(), by_bound.end(), [&](std::size_t a, std::size_t b) { return bound[a] > bound[b]; });
-  std::vector<std::uint8_t> is_exact(usable.size(), parameters_.rate_every_candidate ? 1 : 0);
-  std::size_t next_unrated = parameters_.rate_every_candidate ? usable.size() : 0;  // into by_bound
-  std::size_t exact_count = parameters_.rate_every_candidate ? usable.size() : 0;
+  std::vector<std::uint8_t> is_exact(usable.size(), rate_all ? 1 : 0);
+  std::size_t next_unrated = rate_all ? usable.size() : 0;  // into by_bound
+  std::size_t exact_count = rate_all ? usable.size() : 0;
   std::vector<std::uint8_t> skipped(usable.size(), 0);  // the current view, or no path
   double rating_s = seconds_since(start), selection_s = 0;
   const std::size_t chunk = 8;  // exact ratings per engine call: enough to keep every thread busy
