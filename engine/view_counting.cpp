@@ -278,34 +278,29 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
             const auto [span_first, span_last] =
                 row_spans[std::size_t(z - lo.z()) * std::size_t(ny) + std::size_t(y - lo.y())];
             const int row_offset = World::brick_offset({0, y, z});
-            const int x_first = std::max(first.x(), span_first), x_last = std::min(last.x(), span_last);
-            if (x_first > x_last) continue;
-            // Along the row the camera-frame centre moves by step_x per voxel: one product per row, not per voxel.
-            const Eigen::Vector3d row_start = camera_R_world * (world.centre({x_first, y, z}) - eye);
-            for (int x = x_first; x <= x_last; ++x) {
+            for (int x = std::max(first.x(), span_first); x <= std::min(last.x(), span_last); ++x) {
               const int offset = row_offset + (x & (kBrickEdge - 1));
               const bool unknown = (cells ? cells[offset] : fill).label == Label::unknown;
               const float weight = weighted ? (weights ? weights[offset] : 0.0f) : (unknown ? 1.0f : 0.0f);
               if (!unknown && weight == 0.0f) continue;
-              const double k = double(x - x_first);
-              const double px = row_start.x() + k * step_x.x(), py = row_start.y() + k * step_x.y(),
-                           pz = row_start.z() + k * step_x.z();
-              if (pz < camera.near || pz > camera.far) continue;
-              // u = fx·x/z + cx in [u_min, u_max) and likewise v, multiplied out by z > 0 (no divisions).
-              const double u_z = camera.fx * px + camera.cx * pz, v_z = camera.fy * py + camera.cy * pz;
-              if (u_z < u_min * pz || u_z >= u_max * pz || v_z < v_min * pz || v_z >= v_max * pz) continue;
-              const double range = std::sqrt(px * px + py * py + pz * pz);
-              if (range < camera.min_range || range > camera.max_range) continue;
               // Field by field: building an Eigen::Vector3i and copying it in stalled on store forwarding (a
               // seventh of this loop's time in a profile).
-              VolumetricCandidate& candidate = batch.emplace_back();
+              VolumetricCandidate candidate;
               candidate.voxel.x() = x;
               candidate.voxel.y() = y;
               candidate.voxel.z() = z;
               candidate.centre = world.centre(candidate.voxel);
+              const Eigen::Vector3d p = camera_R_world * (candidate.centre - eye);
+              if (p.z() < camera.near || p.z() > camera.far) continue;
+              const double u = camera.fx * p.x() / p.z() + camera.cx;
+              const double v = camera.fy * p.y() / p.z() + camera.cy;
+              if (u < u_min || u >= u_max || v < v_min || v >= v_max) continue;
+              const double range = p.norm();
+              if (range < camera.min_range || range > camera.max_range) continue;
               candidate.range = range;
               candidate.unknown = unknown;
               candidate.weight = weight;
+              batch.push_back(candidate);
               if (batch.size() == kBatch) flush();
             }
           }
