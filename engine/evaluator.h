@@ -32,6 +32,8 @@ enum class RangeWeighting {
 };
 RangeWeighting range_weighting_from_name(std::string_view name);  // "none" | "gaussian"; throws InputError
 double range_weight(RangeWeighting weighting, const Camera& camera, double range);
+// Paper 000, eq. 1: exp(−(range − m)² / (2σ²)) with m, σ the middle and half width of [min_range, max_range].
+double recognition_weight(double min_range, double max_range, double range);
 
 struct EvaluateOptions {
   // Ids with at least this many pixels count towards distinct_landmarks.

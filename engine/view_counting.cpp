@@ -37,13 +37,17 @@ RangeWeighting range_weighting_from_name(std::string_view name) {
   throw InputError("", 0, "range-weighting", std::string(name), "one of: none, gaussian");
 }
 
-double range_weight(RangeWeighting weighting, const Camera& camera, double range) {
-  if (weighting == RangeWeighting::none) return 1.0;
-  // Paper 000, eq. 1. Needs a finite recognition range, which the CLI checks before it gets here.
-  const double mean = 0.5 * (camera.max_range + camera.min_range);
-  const double sigma = 0.5 * (camera.max_range - camera.min_range);
+double recognition_weight(double min_range, double max_range, double range) {
+  const double mean = 0.5 * (max_range + min_range);
+  const double sigma = 0.5 * (max_range - min_range);
   const double d = range - mean;
   return std::exp(-d * d / (2.0 * sigma * sigma));
+}
+
+double range_weight(RangeWeighting weighting, const Camera& camera, double range) {
+  if (weighting == RangeWeighting::none) return 1.0;
+  // Needs a finite recognition range, which the CLI checks before it gets here.
+  return recognition_weight(camera.min_range, camera.max_range, range);
 }
 
 PoseStatus classify_pose(const World& world, const Pose& pose) {

@@ -19,12 +19,12 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-double unknown_fraction(const World& world) {
+std::int64_t unknown_voxels(const World& world) {
   std::int64_t unknown = 0;
   for (int z = 0; z < world.dims().z(); ++z)
     for (int y = 0; y < world.dims().y(); ++y)
       for (int x = 0; x < world.dims().x(); ++x) unknown += world.at({x, y, z}).label == Label::unknown;
-  return double(unknown) / double(world.voxel_count());
+  return unknown;
 }
 
 DetectorModel with_ranges(DetectorModel model, const robots::RobotDescription& robot) {
@@ -134,7 +134,7 @@ ViewRecord ObjectSearch::observe() {
     record.times = last_plan_->times;
   }
   record.distance = distance_;
-  record.unknown_fraction = unknown_fraction(belief_);
+  record.unknown_fraction = double(unknown_voxels(belief_)) / double(belief_.voxel_count());
   const Eigen::Vector3i best = probability_.most_probable();
   record.target_mass = probability_.mass_near(best, 1);
   record.estimate = belief_.centre(best);
@@ -321,10 +321,7 @@ std::optional<Plan> ObjectSearch::plan() {
   const double path_prep_s = nav_s + seconds_since(start);
 
   start = std::chrono::steady_clock::now();
-  std::int64_t unknown = 0;
-  for (int z = 0; z < belief_.dims().z(); ++z)
-    for (int y = 0; y < belief_.dims().y(); ++y)
-      for (int x = 0; x < belief_.dims().x(); ++x) unknown += belief_.at({x, y, z}).label == Label::unknown;
+  const std::int64_t unknown = unknown_voxels(belief_);
   // A camera in an unknown voxel cannot be rated (PoseStatus::inside_unknown), yet with walk_unknown the robot
   // may plan to stand where its head is in unknown space: once there, that voxel holds its head and so is free.
   // The rating assumes exactly that: those camera voxels are free while the batch is rated, then unknown again.
@@ -367,21 +364,21 @@ std::optional<Plan> ObjectSearch::plan() {
   std::stable_sort(by_bound.begin(), by_bound.end(), [&](std::size_t a, std::size_t b) { return bound[a] > bound[b]; });
   std::vector<std::uint8_t> is_exact(usable.size(), rate_all ? 1 : 0);
   std::size_t next_unrated = rate_all ? usable.size() : 0;  // into by_bound
-  std::size_t exact_count = rate_all ? usable.size() : 0;
   std::vector<std::uint8_t> skipped(usable.size(), 0);  // the current view, or no path
   double rating_s = seconds_since(start), selection_s = 0;
   const std::size_t chunk = 8;  // exact ratings per engine call: enough to keep every thread busy
 
+  // The best exactly rated candidate not skipped (ties to the earlier candidate, as a stable sort by RF gives).
+  const auto best_exact = [&]() -> std::optional<std::size_t> {
+    std::optional<std::size_t> best;
+    for (std::size_t i = 0; i < usable.size(); ++i)
+      if (is_exact[i] && !skipped[i] && (!best || usable[i].rf > usable[*best].rf)) best = i;
+    return best;
+  };
+
   std::optional<Plan> chosen;
   for (;;) {
     start = std::chrono::steady_clock::now();
-    // The best exactly rated candidate not skipped (ties to the earlier candidate, as a stable sort by RF gives).
-    const auto best_exact = [&]() -> std::optional<std::size_t> {
-      std::optional<std::size_t> best;
-      for (std::size_t i = 0; i < usable.size(); ++i)
-        if (is_exact[i] && !skipped[i] && (!best || usable[i].rf > usable[*best].rf)) best = i;
-      return best;
-    };
     std::optional<std::size_t> best = best_exact();
     // Rate on while an unrated candidate's bound reaches the best exact RF (>=, so that ties are rated too).
     while (next_unrated < by_bound.size() && (!best || bound[by_bound[next_unrated]] >= usable[*best].rf)) {
@@ -396,7 +393,6 @@ std::optional<Plan> ObjectSearch::plan() {
         rf_of(counts[j], usable[batch[j]]);
         is_exact[batch[j]] = 1;
       }
-      exact_count += batch.size();
       best = best_exact();
     }
     rating_s += seconds_since(start);
@@ -433,12 +429,9 @@ std::optional<Plan> ObjectSearch::plan() {
     break;
   }
   for (const Eigen::Vector3i& v : assumed_free) belief_.set(v, Cell::unknown());
-  plan.rated = usable.size();
-  plan.rated_exactly = exact_count;
-  plan.times.rating_s = rating_s;
   if (chosen) {
-    chosen->rated = plan.rated;
-    chosen->rated_exactly = exact_count;
+    chosen->rated = usable.size();
+    chosen->rated_exactly = std::size_t(std::count(is_exact.begin(), is_exact.end(), 1));
     chosen->times.rating_s = rating_s;
   }
   const double path_s = path_prep_s + selection_s;

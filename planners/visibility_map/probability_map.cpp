@@ -9,8 +9,7 @@
 namespace vantage::planners {
 
 double recognition_likelihood(double range, const DetectorModel& model) {
-  const double m = (model.min_range + model.max_range) / 2, s = (model.max_range - model.min_range) / 2;
-  return std::exp(-(range - m) * (range - m) / (2 * s * s));
+  return recognition_weight(model.min_range, model.max_range, range);
 }
 
 std::vector<Detection> simulate_detections(const robots::StereoFrame& frame, std::uint16_t target_id,

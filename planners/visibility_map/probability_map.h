@@ -33,7 +33,7 @@ struct DetectorModel {
   double min_range = 0.6, max_range = 2.6;
 };
 
-// Paper 000, eq. 1: p(c | v) = exp(−(z − m)² / (2σ²)) at distance z, m = (R_min + R_max)/2, σ = (R_max − R_min)/2.
+// Paper 000, eq. 1, p(c | v) at distance `range` for the model's [R_min, R_max] (the engine's recognition_weight).
 double recognition_likelihood(double range, const DetectorModel& model);
 
 struct Detection {

@@ -63,14 +63,6 @@ bool projects_into_image(const Camera& camera, const Eigen::Vector3d& c) {
 
 }  // namespace
 
-bool sees_point(const Camera& camera, const Eigen::Vector3d& position, double pan, double tilt,
-                const Eigen::Vector3d& point, double min_range, double max_range) {
-  const Eigen::Vector3d offset = point - position;
-  const double range = offset.norm();
-  if (range < min_range || range > max_range) return false;
-  return projects_into_image(camera, pose_from_pan_tilt(position, pan, tilt).linear().transpose() * offset);
-}
-
 std::vector<std::vector<LutEntry>> build_visibility_lut(const VisibilityGrid& grid, const World& world,
                                                         const Camera& camera, double min_range, double max_range) {
   std::vector<std::vector<LutEntry>> table(std::size_t(world.dims().z()));

@@ -46,11 +46,6 @@ struct VisibilityGrid {
 VisibilityGrid make_visibility_grid(const World& world, double xy_step, const std::vector<double>& heights,
                                     double orientation_step, double tilt_min, double tilt_max);
 
-// True when a camera at `position` with orientation (pan, tilt) images `point` within the camera's field of
-// view (in front of it, projecting into the image rectangle) at a range in [min_range, max_range].
-bool sees_point(const Camera& camera, const Eigen::Vector3d& position, double pan, double tilt,
-                const Eigen::Vector3d& point, double min_range, double max_range);
-
 struct LutEntry {
   std::int16_t dx, dy;
   std::uint8_t iz, ipan, itilt;
