@@ -49,7 +49,7 @@ BENCHMARK(BM_FaceMeshFull)->Unit(benchmark::kMillisecond);
 // The backend must pick the change up incrementally; this times that update plus one 160×120 view.
 void BM_BrickUpdateThenView(benchmark::State& state, const char* backend) {
   World world = load_scene(VANTAGE_SOURCE_DIR "/assets/scenes/search_room.yaml");  // mutated: not the shared one
-  auto evaluator = make_evaluator(backend, world, 1);
+  auto evaluator = make_evaluator(backend, world, {.threads = 1});
   const std::vector<Pose> poses = poses_in(world, 1);
   const Camera camera;
   const EvaluateOptions options{.volumetric = false};
@@ -66,7 +66,7 @@ void BM_BrickUpdateThenView(benchmark::State& state, const char* backend) {
 
 void BM_OneView(benchmark::State& state, const char* backend) {
   const World& world = search_room();
-  auto evaluator = make_evaluator(backend, world, 1);
+  auto evaluator = make_evaluator(backend, world, {.threads = 1});
   const std::vector<Pose> poses = poses_in(world, 16);
   const Camera camera;
   std::size_t k = 0;
@@ -79,7 +79,7 @@ void BM_OneView(benchmark::State& state, const char* backend) {
 
 void BM_Batch256(benchmark::State& state, const char* backend) {
   const World& world = search_room();
-  auto evaluator = make_evaluator(backend, world, int(state.range(0)));
+  auto evaluator = make_evaluator(backend, world, {.threads = int(state.range(0))});
   const std::vector<Pose> poses = poses_in(world, 256);
   const Camera camera;
   for (auto _ : state) benchmark::DoNotOptimize(evaluator->evaluate(camera, poses, {.volumetric = false}));

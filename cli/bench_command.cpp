@@ -35,6 +35,7 @@ struct BenchOptions {
   std::vector<std::string> sizes{"160x120"};
   std::vector<int> batches{1, 16, 256};
   std::vector<int> threads{0};
+  BackendOptions gl;  // --egl-device, --require-gpu, --compute-max-views
   int poses = 1000, repeats = 5;
   double target_s = 0.25, max_call_s = 5.0;
   std::uint64_t seed = 1;
@@ -59,10 +60,11 @@ void run_bench(const BenchOptions& options) {
   const Camera base = options.camera.empty() ? Camera{} : load_camera(options.camera);
   std::vector<Camera> cameras;
   for (const auto& size : options.sizes) cameras.push_back(bench::camera_of_size(base, size));
-  const std::vector<std::string> backends = options.backends.empty() ? backend_names() : options.backends;
+  const std::vector<std::string> known = backend_names();
+  const std::vector<std::string> backends = options.backends.empty() ? known : options.backends;
   for (const auto& name : backends)
-    if (std::find(backend_names().begin(), backend_names().end(), name) == backend_names().end())
-      make_backend(name, World({0, 0, 0}, 1.0, {1, 1, 1}), 1);  // throws the registry's error naming the choices
+    if (std::find(known.begin(), known.end(), name) == known.end())
+      make_backend({name, {}}, World({0, 0, 0}, 1.0, {1, 1, 1}));  // throws the registry's error naming the choices
 
   const double rss_before_world = bench::peak_rss_mib();
   const auto load_start = Clock::now();
@@ -99,7 +101,9 @@ void run_bench(const BenchOptions& options) {
       const auto build_start = Clock::now();
       std::unique_ptr<Evaluator> evaluator;
       try {
-        evaluator = make_backend(name, world, threads);
+        BackendChoice choice{name, options.gl};
+        choice.options.threads = threads;
+        evaluator = make_backend(choice, world);
         // Backends may build their acceleration structures on first use: count that as build time.
         evaluator->evaluate(cameras.front(), std::span<const Pose>(pool).first(1), evaluate_options);
       } catch (const std::exception& error) {
@@ -200,7 +204,10 @@ void add_bench_command(CLI::App& app) {
   bench->add_option("--camera", options->camera, "Camera calibration; default 160x120, fx = fy = 140");
   bench->add_option("--bounds", options->bounds, "Region of an OctoMap to load: xmin,ymin,zmin,xmax,ymax,zmax");
   bench->add_option("--backends", options->backends, "Backends to measure (default: all)")->delimiter(',');
-  add_gl_options(*bench);
+  add_gl_options(*bench, options->gl);
+  bench->add_option("--compute-max-views", options->gl.compute_max_views,
+                    "egl-compute: views per dispatch at most, for tuning (0 = the backend's own cap)")
+      ->capture_default_str();
   bench->add_option("--sizes", options->sizes, "Image sizes, WIDTHxHEIGHT")->delimiter(',')->capture_default_str();
   bench->add_option("--batches", options->batches, "Poses per evaluate() call")->delimiter(',')->capture_default_str();
   bench->add_option("--threads", options->threads, "Worker thread counts to measure (0 = all cores)")

@@ -3,10 +3,36 @@
 #include "engine/error.h"
 #include "engine/world_io.h"
 
+#include <charconv>
 #include <cstdlib>
 #include <optional>
 
 namespace vantage::cli {
+
+namespace {
+
+// A device number as written on the command line or in VANTAGE_EGL_DEVICE: decimal digits only, within int.
+int parse_device(const std::string& text, const std::string& source, const std::string& field) {
+  int device = -1;
+  const auto [end, status] = std::from_chars(text.data(), text.data() + text.size(), device);
+  if (text.empty() || status != std::errc() || end != text.data() + text.size() || device < 0)
+    throw InputError(source, 0, field, text, "a device number >= 0");
+  return device;
+}
+
+// The defaults of the GL options, from the environment.
+void apply_gl_environment(BackendOptions& options) {
+  if (const char* device = std::getenv("VANTAGE_EGL_DEVICE"))
+    options.egl_device = parse_device(device, "environment", "VANTAGE_EGL_DEVICE");
+  if (const char* require = std::getenv("VANTAGE_REQUIRE_GPU")) {
+    const std::string text = require;
+    if (text != "0" && text != "1")
+      throw InputError("environment", 0, "VANTAGE_REQUIRE_GPU", text, "0 (allow a software renderer) or 1 (refuse one)");
+    options.require_gpu = text == "1";
+  }
+}
+
+}  // namespace
 
 World load_world_option(const std::string& world_path, const std::string& bounds_text) {
   std::optional<Eigen::AlignedBox3d> bounds;
@@ -14,24 +40,38 @@ World load_world_option(const std::string& world_path, const std::string& bounds
   return load_world(world_path, bounds);
 }
 
-void add_gl_options(CLI::App& command) {
-  command.add_option_function<int>(
-      "--egl-device",
-      [](int device) {
-        if (device < 0) throw InputError("--egl-device", 0, "egl-device", std::to_string(device), "a device number >= 0");
-        ::setenv("VANTAGE_EGL_DEVICE", std::to_string(device).c_str(), 1);
-      },
-      "EGL device for the egl backends (CUDA numbering where the driver tells it)");
-  command.add_flag_callback("--require-gpu", [] { ::setenv("VANTAGE_REQUIRE_GPU", "1", 1); },
-                            "egl backends: refuse a software renderer such as llvmpipe");
+void add_gl_options(CLI::App& command, BackendOptions& options) {
+  // Before the command's own arguments are parsed, so that a flag given overrides its variable.
+  command.preparse_callback([&options](std::size_t) { apply_gl_environment(options); });
+  command
+      .add_option_function<std::string>(
+          "--egl-device",
+          [&options](const std::string& text) { options.egl_device = parse_device(text, "--egl-device", "egl-device"); },
+          "GL backends: the EGL device (CUDA numbering where the driver tells it); default VANTAGE_EGL_DEVICE")
+      ->type_name("INT");
+  command.add_flag("--require-gpu", options.require_gpu,
+                   "GL backends: refuse a software renderer such as llvmpipe; default VANTAGE_REQUIRE_GPU (0 or 1)");
 }
 
-std::unique_ptr<Evaluator> make_backend(const std::string& name, const World& world, int threads) {
+void add_backend_options(CLI::App& command, BackendChoice& choice, bool with_threads) {
+  std::string names;
+  for (const std::string& name : backend_names()) names += (names.empty() ? "" : ", ") + name;
+  command.add_option("--backend", choice.name, "Backend: " + names)->capture_default_str();
+  if (with_threads)
+    command.add_option("--threads", choice.options.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  add_gl_options(command, choice.options);
+}
+
+std::unique_ptr<Evaluator> make_backend(const BackendChoice& choice, const World& world) {
   try {
-    return make_evaluator(name, world, threads);
+    return make_evaluator(choice.name, world, choice.options);
   } catch (const InputError& error) {
     if (!error.file().empty()) throw;
-    throw InputError("--" + error.field(), 0, error.field(), error.value(), error.expected());
+    // The engine names its fields (threads, egl_device); the command line spells them as flags.
+    std::string flag = error.field();
+    for (char& c : flag)
+      if (c == '_') c = '-';
+    throw InputError("--" + flag, 0, flag, error.value(), error.expected());
   }
 }
 

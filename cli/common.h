@@ -1,4 +1,4 @@
-// Helpers shared by the subcommands: loading the inputs named by the common options.
+// Helpers shared by the subcommands: loading the inputs named by the common options, and choosing a backend.
 #pragma once
 
 #include "engine/evaluator.h"
@@ -13,11 +13,22 @@ namespace vantage::cli {
 // --world with an optional --bounds text ("" = none).
 World load_world_option(const std::string& world_path, const std::string& bounds_text);
 
-// --egl-device N and --require-gpu for the egl backends. They set VANTAGE_EGL_DEVICE / VANTAGE_REQUIRE_GPU for
-// this process, the variables the EGL context reads, so every way of choosing a device behaves the same.
-void add_gl_options(CLI::App& command);
+// The backend a command runs, and how.
+struct BackendChoice {
+  std::string name = "embree";
+  BackendOptions options;
+};
 
-// make_evaluator, with its errors attributed to the --backend / --threads options.
-std::unique_ptr<Evaluator> make_backend(const std::string& name, const World& world, int threads);
+// --egl-device N and --require-gpu, into `options`. Their defaults come from the environment, read when `command`
+// is the one being parsed (it takes the command's preparse_callback): VANTAGE_EGL_DEVICE (a device number >= 0)
+// and VANTAGE_REQUIRE_GPU (0 or 1), parsed strictly, anything else being an InputError naming the variable and
+// its value. A flag given on the command line wins over its variable (`--require-gpu=0` too).
+void add_gl_options(CLI::App& command, BackendOptions& options);
+
+// --backend, --threads (unless with_threads is false) and the GL options above, into `choice`.
+void add_backend_options(CLI::App& command, BackendChoice& choice, bool with_threads = true);
+
+// make_evaluator, with its errors attributed to the flags (--backend, --threads, --egl-device).
+std::unique_ptr<Evaluator> make_backend(const BackendChoice& choice, const World& world);
 
 }  // namespace vantage::cli

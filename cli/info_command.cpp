@@ -1,5 +1,6 @@
 // `vantage info`: version, backends, threads, library versions.
 #include "cli/commands.h"
+#include "cli/common.h"
 
 #include "engine/evaluator.h"
 #include "engine/library_versions.h"
@@ -7,21 +8,25 @@
 #include <CLI/Version.hpp>
 
 #include <iostream>
+#include <memory>
 #include <thread>
 
 namespace vantage::cli {
 
 namespace {
 
-void run_info() {
+void run_info(const BackendOptions& gl) {
   std::cout << "vantage " << VANTAGE_VERSION << "\n";
   std::cout << "threads: " << std::thread::hardware_concurrency() << " (hardware concurrency)\n";
   std::cout << "backends:\n";
-  // A backend describes itself once it is built, so build each on a tiny empty world.
+  // A backend describes itself once it is built, so build each on a tiny empty world, with the GL options given.
   const World tiny_world(Eigen::Vector3d::Zero(), 0.1, Eigen::Vector3i(8, 8, 8));
+  BackendChoice choice{"", gl};
+  choice.options.threads = 1;
   for (const auto& name : backend_names()) {
     try {
-      const auto evaluator = make_evaluator(name, tiny_world, 1);
+      choice.name = name;
+      const auto evaluator = make_backend(choice, tiny_world);
       std::cout << "  " << name << ": " << evaluator->description() << "\n";
     } catch (const std::exception& error) {
       std::cout << "  " << name << ": unavailable (" << error.what() << ")\n";
@@ -35,8 +40,10 @@ void run_info() {
 }  // namespace
 
 void add_info_command(CLI::App& app) {
+  auto gl = std::make_shared<BackendOptions>();
   CLI::App* info = app.add_subcommand("info", "Version, backends, threads and library versions");
-  info->callback(run_info);
+  add_gl_options(*info, *gl);
+  info->callback([gl] { run_info(*gl); });
 }
 
 }  // namespace vantage::cli

@@ -18,8 +18,8 @@ namespace vantage::cli {
 namespace {
 
 struct RenderOptions {
-  std::string world, camera, pose, out, depth, labels, backend = "embree", bounds;
-  int threads = 0;
+  std::string world, camera, pose, out, depth, labels, bounds;
+  BackendChoice backend;
 };
 
 void require_png(const std::string& path, const std::string& option) {
@@ -38,7 +38,7 @@ void run_render(const RenderOptions& options) {
   const Pose pose = parse_pose(options.pose, "--pose");
   const Camera camera = load_camera(options.camera);
   const World world = load_world_option(options.world, options.bounds);
-  const auto evaluator = make_backend(options.backend, world, options.threads);
+  const auto evaluator = make_backend(options.backend, world);
   LabelImage image;
   try {
     image = evaluator->render(camera, pose);
@@ -73,10 +73,7 @@ void add_render_command(CLI::App& app) {
   render->add_option("--out", options->out, "False-colour label image with legend (.png)")->required();
   render->add_option("--depth", options->depth, "16-bit depth image in millimetres, 0 = no hit (.png)");
   render->add_option("--labels", options->labels, "Raw labels: R = class, G = id >> 8, B = id & 255 (.png)");
-  render->add_option("--backend", options->backend, "Backend: embree, egl, egl-compute or reference")
-      ->capture_default_str();
-  add_gl_options(*render);
-  render->add_option("--threads", options->threads, "Worker threads (0 = all cores)")->capture_default_str();
+  add_backend_options(*render, options->backend);
   render->add_option("--bounds", options->bounds, "Region of an OctoMap to load: xmin,ymin,zmin,xmax,ymax,zmax");
   render->callback([options] { run_render(*options); });
 }

@@ -22,8 +22,8 @@ namespace vantage::cli {
 namespace {
 
 struct ScoreOptions {
-  std::string world, camera, poses, backend = "embree", out, bounds, range_weighting = "none", format;
-  int threads = 0;
+  std::string world, camera, poses, out, bounds, range_weighting = "none", format;
+  BackendChoice backend;
   std::uint32_t landmark_min_px = 1;
   bool no_volumetric = false;
 };
@@ -128,7 +128,7 @@ void run_score(const ScoreOptions& options) {
                      "a finite recognition range, which --range-weighting gaussian needs for its mean and width");
   const std::vector<Pose> poses = load_poses(options.poses);
   const World world = load_world_option(options.world, options.bounds);
-  const auto evaluator = make_backend(options.backend, world, options.threads);
+  const auto evaluator = make_backend(options.backend, world);
 
   const bool show_progress = poses.size() >= kPosesWorthProgress && ::isatty(::fileno(stderr));
   const auto start = std::chrono::steady_clock::now();
@@ -176,11 +176,8 @@ void add_score_command(CLI::App& app) {
   score->add_option("--world", options->world, "World: OctoMap (.bt, .ot) or scene (.yaml)")->required();
   score->add_option("--camera", options->camera, "Camera calibration (ROS camera_info YAML)")->required();
   score->add_option("--poses", options->poses, "Poses (.csv or .json)")->required();
-  score->add_option("--backend", options->backend, "Backend: embree, egl, egl-compute or reference")
-      ->capture_default_str();
-  add_gl_options(*score);
+  add_backend_options(*score, options->backend);
   score->add_option("--out", options->out, "Output file (.csv or .json); default CSV on stdout");
-  score->add_option("--threads", options->threads, "Worker threads (0 = all cores)")->capture_default_str();
   score->add_option("--bounds", options->bounds, "Region of an OctoMap to load: xmin,ymin,zmin,xmax,ymax,zmax");
   score->add_option("--landmark-min-px", options->landmark_min_px,
                     "Pixels a landmark id needs to count towards distinct_landmarks")

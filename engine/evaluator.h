@@ -7,8 +7,10 @@
 #include "engine/camera.h"
 #include "engine/world.h"
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <span>
 #include <string>
@@ -98,11 +100,21 @@ class BackendUnavailable : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// How a backend is to run. Each field applies where the backend has a use for it and is ignored elsewhere. The engine
+// reads nothing from the environment: the `vantage` command takes its defaults from VANTAGE_EGL_DEVICE and
+// VANTAGE_REQUIRE_GPU.
+struct BackendOptions {
+  int threads = 0;                    // 0 = every core
+  std::optional<int> egl_device{};    // GL backends: the EGL device (CUDA numbering where the driver tells it)
+  bool require_gpu = false;           // GL backends: refuse a software renderer such as llvmpipe
+  std::size_t compute_max_views = 0;  // egl-compute: views per dispatch at most (0 = the backend's own cap)
+};
+
 // The names make_evaluator accepts, in the order `vantage info` lists them.
 std::vector<std::string> backend_names();
-// The evaluator keeps a reference to `world`: the world must outlive it. Throws InputError for an unknown name
-// and BackendUnavailable for a backend this machine cannot run.
-// threads = 0 uses every core.
-std::unique_ptr<Evaluator> make_evaluator(std::string_view name, const World& world, int threads = 0);
+// The evaluator keeps a reference to `world`: the world must outlive it. Throws InputError (no file; field, value
+// and rule) for an unknown name, threads < 0 or egl_device < 0, and BackendUnavailable for a backend this machine
+// cannot run (e.g. no EGL device `egl_device`, or only a software renderer with require_gpu).
+std::unique_ptr<Evaluator> make_evaluator(std::string_view name, const World& world, const BackendOptions& options = {});
 
 }  // namespace vantage

@@ -1,6 +1,7 @@
 // Every backend runs these same cases. Expected values come from geometry worked out here (projections of known
 // boxes, ranges of a known wall, analytic segment/plane tests), never from a backend's own output; the random
 // worlds compare each backend against the reference traversal.
+#include "engine/error.h"
 #include "engine/evaluator.h"
 #include "engine/pose_sampling.h"
 #include "engine/view_counting.h"
@@ -44,7 +45,7 @@ class Conformance : public ::testing::TestWithParam<std::string> {
  protected:
   // Backends this machine cannot run (no EGL display) skip with the reason instead of failing.
   std::unique_ptr<Evaluator> evaluator(const World& world) {
-    return evaluator_or_null(GetParam(), world, 2, skip_reason_);
+    return evaluator_or_null(GetParam(), world, {.threads = 2}, skip_reason_);
   }
   void SetUp() override {
     const World probe({0, 0, 0}, 1.0, {1, 1, 1});
@@ -392,7 +393,7 @@ TEST_P(Conformance, AgreesWithTheReferenceOnRandomWorlds) {
     camera.near = 0.05;
     camera.min_range = 0.2;
     camera.max_range = 2.5;
-    auto reference = make_evaluator("reference", world, 2);
+    auto reference = make_evaluator("reference", world, {.threads = 2});
     auto backend = evaluator(world);
     for (const Pose& pose : poses) {
       const LabelImage a = reference->render(camera, pose), b = backend->render(camera, pose);
@@ -448,6 +449,37 @@ TEST_P(Conformance, LargeMostlyUniformWorldLoadsSparselyAndEvaluates) {
             std::uint64_t(camera.pixel_count()));
   EXPECT_GT(counts.occupied_px, 0u);  // the floor, ahead and below
   EXPECT_GT(counts.out_of_range_px, 0u);  // the unknown wall 5 m ahead is beyond max_range
+}
+
+// The registry, without building a backend: the names as documented (README, `vantage info`), and options
+// refused before any backend is made, each naming the field, the value and the rule.
+TEST(Registry, NamesEveryBackendAndRefusesUnknownNamesAndBadOptions) {
+  const std::vector<std::string> documented = {"embree", "egl", "egl-compute", "reference"};
+  EXPECT_EQ(backend_names(), documented);
+  const World world({0, 0, 0}, 1.0, {1, 1, 1});
+  const auto refusal = [&](std::string_view name, const BackendOptions& options) -> InputError {
+    try {
+      make_evaluator(name, world, options);
+    } catch (const InputError& error) {
+      return error;
+    }
+    ADD_FAILURE() << name << ": no InputError";
+    return InputError("", 0, "", "", "");
+  };
+  const InputError unknown = refusal("vulkan", {});
+  EXPECT_EQ(unknown.field(), "backend");
+  EXPECT_EQ(unknown.value(), "vulkan");
+  for (const std::string& name : documented) {
+    EXPECT_NE(unknown.expected().find(name), std::string::npos) << unknown.what();
+    const InputError threads = refusal(name, {.threads = -1});
+    EXPECT_EQ(threads.field(), "threads") << name;
+    EXPECT_EQ(threads.value(), "-1") << name;
+    EXPECT_NE(threads.expected().find("0"), std::string::npos) << threads.what();
+    const InputError device = refusal(name, {.egl_device = -2});
+    EXPECT_EQ(device.field(), "egl_device") << name;
+    EXPECT_EQ(device.value(), "-2") << name;
+    EXPECT_NE(device.expected().find(">= 0"), std::string::npos) << device.what();
+  }
 }
 
 // GoogleTest names allow only letters, digits and '_': "egl-compute" runs as Backends/Conformance.*/egl_compute.

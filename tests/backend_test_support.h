@@ -11,10 +11,10 @@
 namespace vantage {
 
 // make_evaluator, or nullptr with BackendUnavailable's message in `why`.
-inline std::unique_ptr<Evaluator> evaluator_or_null(std::string_view name, const World& world, int threads,
-                                                    std::string& why) {
+inline std::unique_ptr<Evaluator> evaluator_or_null(std::string_view name, const World& world,
+                                                    const BackendOptions& options, std::string& why) {
   try {
-    return make_evaluator(name, world, threads);
+    return make_evaluator(name, world, options);
   } catch (const BackendUnavailable& unavailable) {
     why = unavailable.what();
     return nullptr;

@@ -43,7 +43,7 @@ TEST(BenchPeers, CastRayCountsMatchReferenceOnSmallMap) {
   PoseSampling sampling;
   sampling.margin = 0.3;
   const auto poses = sample_free_poses(world, 8, 3, sampling);
-  auto reference = make_evaluator("reference", world, 1);
+  auto reference = make_evaluator("reference", world, {.threads = 1});
   const auto expected = reference->evaluate(camera, poses, {.volumetric = false});
   std::uint64_t pixels = 0, disputed = 0, unknown = 0;
   for (std::size_t k = 0; k < poses.size(); ++k) {

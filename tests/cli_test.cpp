@@ -72,8 +72,15 @@ class CliFolder {
     return found;
   }
 
-  CliRun run(const std::vector<std::string>& arguments) const {
-    std::string command = std::string("'") + VANTAGE_CLI_PATH + "'";
+  // `environment`: NAME=value settings for this run only, over an environment without the GL variables.
+  CliRun run(const std::vector<std::string>& arguments, const std::vector<std::string>& environment = {}) const {
+    std::string command;
+    if (!environment.empty()) {
+      command = "env -u VANTAGE_EGL_DEVICE -u VANTAGE_REQUIRE_GPU";
+      for (const auto& setting : environment) command += " '" + setting + "'";
+      command += " ";
+    }
+    command += std::string("'") + VANTAGE_CLI_PATH + "'";
     for (const auto& argument : arguments) command += " '" + argument + "'";
     const auto out = path_ / "stdout.txt", err = path_ / "stderr.txt";
     command += " > '" + out.string() + "' 2> '" + err.string() + "'";
@@ -354,6 +361,44 @@ TEST(Cli, GlDeviceOptionsAreHonouredOrRefusedOnOneLine) {
   if (gpu_only.status != 0) {
     expect_one_line_error(gpu_only, {"GPU required"});
     EXPECT_TRUE(folder.outputs().empty());
+  }
+}
+
+TEST(Cli, GlEnvironmentGivesTheDefaultsParsedStrictlyAndFlagsWin) {
+  CliFolder folder;
+  const auto out = folder.file("scores.csv");
+  auto with = [&](const std::string& backend, std::initializer_list<std::string> extra = {}) {
+    std::vector<std::string> arguments = {"score", "--world", kRoom, "--camera", kCamera, "--poses", kPosesCsv,
+                                          "--backend", backend, "--out", out};
+    arguments.insert(arguments.end(), extra);
+    return arguments;
+  };
+  // Malformed variables are refused whichever backend runs: they would be silently ignored otherwise.
+  expect_one_line_error(folder.run(with("embree"), {"VANTAGE_REQUIRE_GPU=yes"}), {"VANTAGE_REQUIRE_GPU", "'yes'", "0"});
+  expect_one_line_error(folder.run(with("embree"), {"VANTAGE_REQUIRE_GPU="}), {"VANTAGE_REQUIRE_GPU", "''"});
+  expect_one_line_error(folder.run(with("embree"), {"VANTAGE_EGL_DEVICE=1x"}), {"VANTAGE_EGL_DEVICE", "'1x'"});
+  expect_one_line_error(folder.run(with("embree"), {"VANTAGE_EGL_DEVICE=-2"}), {"VANTAGE_EGL_DEVICE", "'-2'"});
+  expect_one_line_error(folder.run({"info"}, {"VANTAGE_EGL_DEVICE=one"}), {"VANTAGE_EGL_DEVICE", "'one'"});
+  EXPECT_TRUE(folder.outputs().empty());
+  ASSERT_EQ(folder.run(with("embree"), {"VANTAGE_REQUIRE_GPU=0", "VANTAGE_EGL_DEVICE=3"}).status, 0);
+  fs::remove(out);
+
+  const CliRun plain = folder.run(with("egl-compute"), {"VANTAGE_REQUIRE_GPU=0"});
+  if (plain.status != 0) GTEST_SKIP() << "no EGL context here: " << plain.err;
+  fs::remove(out);
+  // The variable is the default of the command and of `vantage info`...
+  expect_one_line_error(folder.run(with("egl-compute"), {"VANTAGE_EGL_DEVICE=57"}), {"EGL device 57"});
+  const CliRun info = folder.run({"info"}, {"VANTAGE_EGL_DEVICE=57"});
+  EXPECT_EQ(info.status, 0) << info.err;
+  EXPECT_NE(info.out.find("egl-compute: unavailable"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("EGL device 57"), std::string::npos) << info.out;
+  EXPECT_TRUE(folder.outputs().empty());
+  // ... and a flag given on the command line wins over it.
+  const CliRun software = folder.run(with("egl-compute"), {"VANTAGE_REQUIRE_GPU=1"});
+  if (software.status != 0) {  // a software renderer: refused by the variable, allowed by the flag
+    expect_one_line_error(software, {"GPU required"});
+    const CliRun allowed = folder.run(with("egl-compute", {"--require-gpu=0"}), {"VANTAGE_REQUIRE_GPU=1"});
+    EXPECT_EQ(allowed.status, 0) << allowed.err;
   }
 }
 

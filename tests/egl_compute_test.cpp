@@ -34,14 +34,14 @@ Camera test_camera(int width = 48, int height = 36) {
 }
 
 std::unique_ptr<Evaluator> compute_or_null(const World& world, std::string& why) {
-  return evaluator_or_null("egl-compute", world, 2, why);
+  return evaluator_or_null("egl-compute", world, {.threads = 2}, why);
 }
 
 
 // Fraction of pixels whose class and landmark id agree with the reference, over all poses.
 double agreement_with_reference(const World& world, Evaluator& backend, const Camera& camera,
                                 const std::vector<Pose>& poses) {
-  auto reference = make_evaluator("reference", world, 2);
+  auto reference = make_evaluator("reference", world, {.threads = 2});
   std::uint64_t same = 0, pixels = 0;
   for (const Pose& pose : poses) {
     const LabelImage a = reference->render(camera, pose), b = backend.render(camera, pose);
@@ -75,12 +75,11 @@ TEST(EglCompute, BatchOverSeveralDispatchesEqualsOnePoseAtATime) {
   std::mt19937_64 rng(7);
   const World world = blocky_world(rng);
   const auto poses = random_free_poses(world, 11, rng);
-  ::setenv("VANTAGE_COMPUTE_MAX_VIEWS", "3", 1);  // 11 views = 4 dispatches of at most 3
   std::string why;
-  auto split = compute_or_null(world, why);
-  ::unsetenv("VANTAGE_COMPUTE_MAX_VIEWS");
+  // 11 views = 4 dispatches of at most 3.
+  auto split = evaluator_or_null("egl-compute", world, {.threads = 2, .compute_max_views = 3}, why);
   if (!split) GTEST_SKIP() << why;
-  auto single = make_evaluator("egl-compute", world, 2);
+  auto single = make_evaluator("egl-compute", world, {.threads = 2});
   const Camera camera = test_camera();
   const EvaluateOptions options{.landmark_min_px = 5, .volumetric = false};
   const auto batched = split->evaluate(camera, poses, options);
@@ -151,7 +150,7 @@ TEST(EglCompute, MoreLandmarkIdsThanTheSharedHistogramHoldsAreCountedPerId) {
   std::string why;
   auto backend = compute_or_null(world, why);
   if (!backend) GTEST_SKIP() << why;
-  auto reference = make_evaluator("reference", world, 2);
+  auto reference = make_evaluator("reference", world, {.threads = 2});
   Camera camera = test_camera(96, 72);
   camera.fx = camera.fy = 20.0;  // wide enough to see the whole wall, about one pixel per id
   const Pose pose = pose_from_pan_tilt({0.05, 5.01, 3.98}, 0.0, 0.0);
@@ -227,7 +226,7 @@ TEST(EglCompute, VolumetricCountsMatchTheReferenceOverDenseAndUniformBricks) {
   std::string why;
   auto backend = compute_or_null(world, why);
   if (!backend) GTEST_SKIP() << why;
-  auto reference = make_evaluator("reference", world, 2);
+  auto reference = make_evaluator("reference", world, {.threads = 2});
   Camera camera = test_camera(64, 48);
   camera.min_range = 0.05;
   camera.max_range = 2.5;

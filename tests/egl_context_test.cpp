@@ -52,5 +52,18 @@ TEST(EglContext, ANonexistentDeviceIsUnavailableAndSaysWhatWasTried) {
   }
 }
 
+// The GL backends take the device from BackendOptions, not from the environment.
+TEST(EglContext, TheGlBackendsUseTheDeviceTheirOptionsName) {
+  const World world({0, 0, 0}, 1.0, {1, 1, 1});
+  for (const char* name : {"egl", "egl-compute"}) {
+    try {
+      make_evaluator(name, world, {.egl_device = 99});
+      FAIL() << name << " made on EGL device 99";
+    } catch (const BackendUnavailable& unavailable) {
+      EXPECT_NE(std::string(unavailable.what()).find("99"), std::string::npos) << unavailable.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace vantage

@@ -19,7 +19,7 @@ namespace vantage {
 namespace {
 
 std::unique_ptr<Evaluator> try_egl(const World& world, std::string& why) {
-  return evaluator_or_null("egl", world, 2, why);
+  return evaluator_or_null("egl", world, {.threads = 2}, why);
 }
 
 World furnished_world() {
@@ -119,7 +119,7 @@ TEST(EglRaster, AnAsymmetricCameraMatrixSamplesTheReferenceRays) {
   std::string why;
   auto backend = try_egl(world, why);
   if (!backend) GTEST_SKIP() << why;
-  auto reference = make_evaluator("reference", world, 2);
+  auto reference = make_evaluator("reference", world, {.threads = 2});
   Camera camera;
   camera.width = 53;
   camera.height = 31;
@@ -205,7 +205,7 @@ TEST(EglRaster, VolumetricCountsMatchTheReferenceOverDenseAndUniformBricks) {
   std::string why;
   auto backend = try_egl(world, why);
   if (!backend) GTEST_SKIP() << why;
-  auto reference = make_evaluator("reference", world, 2);
+  auto reference = make_evaluator("reference", world, {.threads = 2});
   Camera camera;
   camera.width = 64;
   camera.height = 48;

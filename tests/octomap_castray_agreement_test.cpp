@@ -60,7 +60,7 @@ TEST_P(OctomapCastRayAgreement, PixelLabelsMatchLiboctomapCastRay) {
   const World world = load_octomap(path);
   std::filesystem::remove(path);
   std::string why;
-  auto evaluator = evaluator_or_null(GetParam(), world, 2, why);
+  auto evaluator = evaluator_or_null(GetParam(), world, {.threads = 2}, why);
   if (!evaluator) GTEST_SKIP() << GetParam() << " unavailable: " << why;
 
   Camera camera;

@@ -100,7 +100,7 @@ int run(const Options& options) {
   const double open3d_build_s = seconds_since(start);
   const double rss_open3d = bench::peak_rss_mib();
   start = Clock::now();
-  auto evaluator = make_evaluator(options.backend, world, 0);
+  auto evaluator = make_evaluator(options.backend, world);
   evaluator->evaluate(cameras.front(), std::span<const Pose>(pool).first(1), {.volumetric = false});
   const double vantage_build_s = seconds_since(start);
 
@@ -121,7 +121,7 @@ int run(const Options& options) {
          "open3d_identical_views,open3d_pixel_agreement\n";
   for (int threads : options.threads) {
     const int thread_count = threads > 0 ? threads : int(cores);
-    auto vantage_t = make_evaluator(options.backend, world, threads);
+    auto vantage_t = make_evaluator(options.backend, world, {.threads = threads});
     vantage_t->evaluate(cameras.front(), std::span<const Pose>(pool).first(1), {.volumetric = false});
     for (const Camera& camera : cameras) {
       // castRay is the slowest: its one-pose cost sizes the pose count so the cell fits the budget.

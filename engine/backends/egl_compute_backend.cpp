@@ -8,8 +8,8 @@
 // Counting: one thread per pixel ray, 8×8 work groups, gl_WorkGroupID.z = view. Each group keeps its class and
 // landmark histogram in shared memory and adds it to the view's counters with one atomicAdd per non-zero bin;
 // only those counters are read back. Views per dispatch: as many as keep a dispatch under kMaxRaysPerDispatch
-// rays, within GL_MAX_COMPUTE_WORK_GROUP_COUNT[2] and the SSBO size limit; VANTAGE_COMPUTE_MAX_VIEWS caps it
-// (tests of multi-dispatch batches, tuning on a GPU).
+// rays, within GL_MAX_COMPUTE_WORK_GROUP_COUNT[2] and the SSBO size limit; BackendOptions::compute_max_views caps
+// it (tests of multi-dispatch batches, tuning on a GPU).
 //
 // The ray setup is done in double here (start voxel, offset inside it, axes in voxel units), so the shader's
 // float walk starts exactly where the reference's does; crossings are recomputed from integer counts, never
@@ -27,13 +27,11 @@
 #include "engine/backends/egl_context.h"
 #include "engine/backends/gl_objects.h"
 #include "engine/backends/gl_voxel_grid.h"
-#include "engine/error.h"
 #include "engine/view_counting.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <optional>
@@ -69,20 +67,16 @@ GLint gl_integer(GLenum name, GLuint index = 0, bool indexed = false) {
 
 class EglComputeEvaluator final : public Evaluator {
  public:
-  // `threads` is unused: the CPU's share (candidate enumeration) runs on the calling thread, next to the GL context.
-  EglComputeEvaluator(const World& world, int /*threads*/) : world_(world) {
+  // options.threads is unused: the CPU's share (candidate enumeration) runs on the calling thread, next to the GL
+  // context.
+  EglComputeEvaluator(const World& world, const BackendOptions& options)
+      : world_(world), context_(EglContextOptions{options.egl_device, options.require_gpu}) {
     context_.make_current();
     max_groups_z_ = gl_integer(GL_MAX_COMPUTE_WORK_GROUP_COUNT, 2, true);
     max_block_bytes_ = gl_max_storage_block_bytes();
     max_shared_bytes_ = gl_integer(GL_MAX_COMPUTE_SHARED_MEMORY_SIZE);
-    // A cap on views per dispatch, for tests of multi-dispatch batches and for tuning on a GPU.
-    if (const char* cap = std::getenv("VANTAGE_COMPUTE_MAX_VIEWS")) {
-      char* end = nullptr;
-      const long value = std::strtol(cap, &end, 10);
-      if (end == cap || *end != '\0' || value < 1)
-        throw InputError("", 0, "VANTAGE_COMPUTE_MAX_VIEWS", cap, "a positive number of views per dispatch");
-      max_groups_z_ = GLint(std::min<long>(value, max_groups_z_));
-    }
+    if (options.compute_max_views > 0)
+      max_groups_z_ = GLint(std::min<std::size_t>(options.compute_max_views, std::size_t(max_groups_z_)));
     grid_.emplace(world_, "egl-compute", context_.renderer());
     counts_.reserve(64);
     pixels_.reserve(64);
@@ -290,8 +284,8 @@ class EglComputeEvaluator final : public Evaluator {
 
 }  // namespace
 
-std::unique_ptr<Evaluator> make_egl_compute_evaluator(const World& world, int threads) {
-  return std::make_unique<EglComputeEvaluator>(world, threads);
+std::unique_ptr<Evaluator> make_egl_compute_evaluator(const World& world, const BackendOptions& options) {
+  return std::make_unique<EglComputeEvaluator>(world, options);
 }
 
 std::vector<std::uint8_t> gpu_centre_visibility(Evaluator& egl_compute, const Eigen::Vector3d& eye,

@@ -2,12 +2,10 @@
 
 #include "engine/backends/gl_objects.h"
 
-#include "engine/error.h"
 #include "engine/evaluator.h"
 
 #include <EGL/eglext.h>
 
-#include <cstdlib>
 #include <vector>
 
 namespace vantage {
@@ -93,7 +91,7 @@ std::vector<Attempt> candidate_displays(const EglContextOptions& options, std::s
       EGLAttrib cuda = -1;
       const bool has_cuda = query_device_attrib && query_device_attrib(devices[d], EGL_CUDA_DEVICE_NV, &cuda);
       if (options.device) {
-        // VANTAGE_EGL_DEVICE follows CUDA's numbering where the driver says it, EGL's order otherwise.
+        // The device number follows CUDA's numbering where the driver says it, EGL's order otherwise.
         const bool chosen = has_cuda ? cuda == *options.device : d == *options.device;
         if (!chosen) continue;
       }
@@ -118,17 +116,7 @@ std::vector<Attempt> candidate_displays(const EglContextOptions& options, std::s
 
 }  // namespace
 
-EglContext::EglContext(const EglContextOptions& requested) {
-  EglContextOptions options = requested;
-  if (!options.device)
-    if (const char* text = std::getenv("VANTAGE_EGL_DEVICE"); text && *text) {
-      char* end = nullptr;
-      const long device = std::strtol(text, &end, 10);
-      if (*end || device < 0) throw InputError("VANTAGE_EGL_DEVICE", 0, "VANTAGE_EGL_DEVICE", text, "a device number >= 0");
-      options.device = int(device);
-    }
-  if (const char* text = std::getenv("VANTAGE_REQUIRE_GPU"); text && std::string(text) == "1") options.require_gpu = true;
-
+EglContext::EglContext(const EglContextOptions& options) {
   std::string tried;
   for (const Attempt& attempt : candidate_displays(options, tried)) {
     std::string why;

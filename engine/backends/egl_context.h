@@ -1,9 +1,10 @@
 // A headless OpenGL 4.5 core context through EGL, with no display and no window system.
 //
 // Tried in order: the EGL device platform (EGL_EXT_device_enumeration + EGL_EXT_platform_device; the device
-// given by VANTAGE_EGL_DEVICE, matched against the CUDA ordinal where the driver offers EGL_CUDA_DEVICE_NV,
-// else each device in turn), then Mesa's surfaceless platform (llvmpipe on a machine without a GPU). When
-// nothing works, BackendUnavailable lists every attempt and why it failed.
+// given by EglContextOptions::device, matched against the CUDA ordinal where the driver offers
+// EGL_CUDA_DEVICE_NV, else each device in turn), then Mesa's surfaceless platform (llvmpipe on a machine without
+// a GPU). When nothing works, BackendUnavailable lists every attempt and why it failed. Nothing is read from the
+// environment.
 #pragma once
 
 #include <EGL/egl.h>
@@ -14,8 +15,8 @@
 namespace vantage {
 
 struct EglContextOptions {
-  std::optional<int> device;  // default: VANTAGE_EGL_DEVICE when set
-  bool require_gpu = false;   // refuse software renderers (llvmpipe, softpipe, swrast); default VANTAGE_REQUIRE_GPU=1
+  std::optional<int> device;  // only this device (and no surfaceless fallback); any when unset
+  bool require_gpu = false;   // refuse software renderers (llvmpipe, softpipe, swrast)
 };
 
 class EglContext {

@@ -276,9 +276,10 @@ class GpuMesh {
 
 class EglRasterEvaluator final : public Evaluator {
  public:
-  EglRasterEvaluator(const World& world, int threads)
-      : world_(world), threads_(threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()))),
-        arena_(threads_) {
+  EglRasterEvaluator(const World& world, const BackendOptions& options)
+      : world_(world),
+        threads_(options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()))),
+        arena_(threads_), context_(EglContextOptions{options.egl_device, options.require_gpu}) {
     context_.make_current();
     labels_program_ = build_program({{GL_VERTEX_SHADER, "raster_labels.vert.glsl"},
                                      {GL_FRAGMENT_SHADER, "raster_labels.frag.glsl"}});
@@ -600,8 +601,8 @@ class EglRasterEvaluator final : public Evaluator {
 
 }  // namespace
 
-std::unique_ptr<Evaluator> make_egl_raster_evaluator(const World& world, int threads) {
-  return std::make_unique<EglRasterEvaluator>(world, threads);
+std::unique_ptr<Evaluator> make_egl_raster_evaluator(const World& world, const BackendOptions& options) {
+  return std::make_unique<EglRasterEvaluator>(world, options);
 }
 
 }  // namespace vantage

@@ -465,8 +465,8 @@ class EmbreeEvaluator final : public Evaluator {
 
 }  // namespace
 
-std::unique_ptr<Evaluator> make_embree_evaluator(const World& world, int threads) {
-  return std::make_unique<EmbreeEvaluator>(world, threads);
+std::unique_ptr<Evaluator> make_embree_evaluator(const World& world, const BackendOptions& options) {
+  return std::make_unique<EmbreeEvaluator>(world, options.threads);
 }
 
 }  // namespace vantage

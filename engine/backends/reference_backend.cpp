@@ -112,8 +112,8 @@ class ReferenceEvaluator final : public Evaluator {
 
 }  // namespace
 
-std::unique_ptr<Evaluator> make_reference_evaluator(const World& world, int threads) {
-  return std::make_unique<ReferenceEvaluator>(world, threads);
+std::unique_ptr<Evaluator> make_reference_evaluator(const World& world, const BackendOptions& options) {
+  return std::make_unique<ReferenceEvaluator>(world, options.threads);
 }
 
 }  // namespace vantage

@@ -1,18 +1,49 @@
 #include "engine/backends/backends.h"
 #include "engine/error.h"
 
+#include <array>
+
 namespace vantage {
+namespace {
 
-std::vector<std::string> backend_names() { return {"embree", "egl", "egl-compute", "reference"}; }
+using Factory = std::unique_ptr<Evaluator> (*)(const World&, const BackendOptions&);
 
-std::unique_ptr<Evaluator> make_evaluator(std::string_view name, const World& world, int threads) {
-  if (threads < 0) throw InputError("", 0, "threads", std::to_string(threads), "0 (all cores) or a positive count");
-  if (name == "reference") return make_reference_evaluator(world, threads);
-  if (name == "embree") return make_embree_evaluator(world, threads);
-  if (name == "egl") return make_egl_raster_evaluator(world, threads);
-  if (name == "egl-compute") return make_egl_compute_evaluator(world, threads);
+struct Backend {
+  std::string_view name;
+  Factory factory;
+};
+
+// Every backend, in the order `vantage info` lists them: make_evaluator and backend_names both read this table.
+constexpr std::array kBackends = {
+    Backend{"embree", make_embree_evaluator},
+    Backend{"egl", make_egl_raster_evaluator},
+    Backend{"egl-compute", make_egl_compute_evaluator},
+    Backend{"reference", make_reference_evaluator},
+};
+
+void validate(const BackendOptions& options) {
+  if (options.threads < 0)
+    throw InputError("", 0, "threads", std::to_string(options.threads), "0 (every core) or a positive count");
+  if (options.egl_device && *options.egl_device < 0)
+    throw InputError("", 0, "egl_device", std::to_string(*options.egl_device), "an EGL device number >= 0 (or none)");
+}
+
+}  // namespace
+
+std::vector<std::string> backend_names() {
+  std::vector<std::string> names;
+  for (const Backend& backend : kBackends) names.emplace_back(backend.name);
+  return names;
+}
+
+std::unique_ptr<Evaluator> make_evaluator(std::string_view name, const World& world, const BackendOptions& options) {
+  for (const Backend& backend : kBackends)
+    if (backend.name == name) {
+      validate(options);
+      return backend.factory(world, options);
+    }
   std::string names;
-  for (const auto& known : backend_names()) names += (names.empty() ? "" : ", ") + known;
+  for (const Backend& backend : kBackends) names.append(names.empty() ? "" : ", ").append(backend.name);
   throw InputError("", 0, "backend", std::string(name), "one of: " + names);
 }
 
