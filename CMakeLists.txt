@@ -104,6 +104,13 @@ if(VANTAGE_BUILD_TESTS)
   add_dependencies(vantage_tests vantage)
   include(GoogleTest)
   gtest_discover_tests(vantage_tests DISCOVERY_TIMEOUT 60)
+  # bench/aggregate_runs.py (per-configuration statistics over run.json files) has a plain unittest; its plot
+  # check skips itself when this interpreter has no matplotlib.
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME aggregate_runs
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/aggregate_runs_test.py)
+  endif()
 endif()
 
 # --- benchmarks (issue 4): micro-benchmarks and peer baselines; keep bench edits inside this section ---
