@@ -73,11 +73,18 @@ target_compile_options(vantage_robots PRIVATE ${VANTAGE_WARNINGS})
 target_link_libraries(vantage_robots PUBLIC vantage::engine PRIVATE yaml-cpp TBB::tbb)
 
 # --- planners: one folder each (visibility_map, nbv_modelling, mpc_exploration, active_classification) ---
-file(GLOB VANTAGE_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/planners/*/*.cpp)
+file(GLOB VANTAGE_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/planners/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/planners/*/*.cpp)
 add_library(vantage_planners ${VANTAGE_PLANNER_SOURCES})
 add_library(vantage::planners ALIAS vantage_planners)
 target_compile_options(vantage_planners PRIVATE ${VANTAGE_WARNINGS})
-target_link_libraries(vantage_planners PUBLIC vantage::robots PRIVATE yaml-cpp TBB::tbb PNG::PNG ${VANTAGE_NLOPT})
+target_link_libraries(vantage_planners PUBLIC vantage::robots nlohmann_json::nlohmann_json
+                      PRIVATE yaml-cpp TBB::tbb PNG::PNG ${VANTAGE_NLOPT})
+# run.json records the revision the binary was built from, when the source is a git checkout.
+execute_process(COMMAND git -C ${CMAKE_CURRENT_SOURCE_DIR} rev-parse --short HEAD OUTPUT_VARIABLE VANTAGE_GIT_REVISION
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/planners/run_record.cpp PROPERTIES
+                            COMPILE_DEFINITIONS VANTAGE_GIT_REVISION="${VANTAGE_GIT_REVISION}")
 target_include_directories(vantage_planners SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 
 # --- the vantage command ---

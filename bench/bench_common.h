@@ -19,18 +19,6 @@
 
 namespace vantage::bench {
 
-inline std::string cpu_model() {
-  std::ifstream cpuinfo("/proc/cpuinfo");
-  for (std::string line; std::getline(cpuinfo, line);)
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      if (colon != std::string::npos && colon + 1 < line.size()) {
-        const auto first = line.find_first_not_of(' ', colon + 1);
-        if (first != std::string::npos) return line.substr(first);
-      }
-    }
-  return "unknown CPU";
-}
 
 // Peak resident memory of this process so far (MiB); ru_maxrss only grows, so it bounds what a step needed.
 inline double peak_rss_mib() {

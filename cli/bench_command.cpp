@@ -10,6 +10,7 @@
 #include "cli/common.h"
 
 #include "bench/bench_common.h"
+#include "engine/library_versions.h"
 #include "engine/camera_io.h"
 #include "engine/error.h"
 #include "engine/output_file.h"
@@ -81,7 +82,7 @@ void run_bench(const BenchOptions& options) {
 
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const std::string label = bench::world_label(options.world);
-  std::printf("machine: %s, %u hardware threads\n", bench::cpu_model().c_str(), cores);
+  std::printf("machine: %s, %u hardware threads\n", cpu_model().c_str(), cores);
   std::printf("world: %s (%d x %d x %d = %.1f M voxels at %g m, %.1f MiB, loaded in %.2f s); pool of %d seeded "
               "poses (seed %llu); volumetric counts %s; median of %d runs of ~%.2f s per cell\n",
               label.c_str(), world.dims().x(), world.dims().y(), world.dims().z(), double(world.voxel_count()) * 1e-6,
@@ -180,7 +181,7 @@ void run_bench(const BenchOptions& options) {
   }
   if (!options.out.empty()) {
     const nlohmann::json document = {
-        {"machine", {{"cpu", bench::cpu_model()}, {"hardware_threads", cores}, {"gl_renderer", gl_renderer}}},
+        {"machine", {{"cpu", cpu_model()}, {"hardware_threads", cores}, {"gl_renderer", gl_renderer}}},
         {"world", {{"name", label}, {"path", options.world},
                    {"dims", {world.dims().x(), world.dims().y(), world.dims().z()}},
                    {"voxels", world.voxel_count()}, {"resolution", world.resolution()},

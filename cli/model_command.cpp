@@ -1,20 +1,23 @@
 // `vantage model`: next-best-view object modelling (paper 001) on a simulated stereo head, with NEWUOA or one of
-// the baselines (a fixed circle, random feasible views).
+// the baselines (a fixed circle, random feasible views), driven through one episode.
 #include "cli/commands.h"
 
+#include "cli/common.h"
+#include "cli/parameter_flags.h"
 #include "engine/error.h"
 #include "engine/image_io.h"
 #include "engine/octomap_io.h"
 #include "engine/output_file.h"
 #include "engine/scene.h"
-#include "planners/nbv_modelling/object_modelling.h"
-#include "robots/robot_description.h"
+#include "planners/episode.h"
+#include "planners/nbv_modelling/simulated_modelling.h"
+#include "planners/run_record.h"
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
 #include <memory>
 #include <numbers>
 #include <sstream>
@@ -23,13 +26,15 @@ namespace vantage::cli {
 
 namespace {
 
-struct ModelOptions {
-  std::string scene, robot, out, backend = "embree", strategy = "newuoa";
-  std::string parameters = std::string(VANTAGE_ASSETS_DIR) + "/modelling/default.yaml";
-  std::uint64_t seed = 1;
-  int max_views = 0;
-  CLI::Option* max_views_option = nullptr;  // given or not: without it the parameter file's stop.max_views holds
+namespace nbv = planners::nbv_modelling;
+
+struct ModelCommand {
+  std::string scene, robot, out;
   bool bench = false;
+  BackendChoice backend;
+  nbv::ModellingParameters parameters;
+  planners::ParameterSet declared = nbv::declare_parameters(parameters);
+  std::unique_ptr<ParameterFlags> flags;
 };
 
 template <typename T>
@@ -39,24 +44,36 @@ T median(std::vector<T> values) {
   return values[values.size() / 2];
 }
 
-void run_model(const ModelOptions& o) {
-  // Every input is checked before the output folder is made, so bad input leaves nothing behind.
-  const planners::ViewStrategy strategy = planners::view_strategy_from_name(o.strategy);
-  const auto names = backend_names();
-  if (std::find(names.begin(), names.end(), o.backend) == names.end()) {
-    std::string list;
-    for (const auto& n : names) list += (list.empty() ? "" : " | ") + n;
-    throw InputError("--backend", 0, "backend", o.backend, list);
+std::string stop_reason(planners::EpisodeEnd end, const nbv::ModellingParameters& p, double fraction) {
+  switch (end) {
+    case planners::EpisodeEnd::done:
+      return "unknown surface at " + quote_number(std::round(1000 * fraction) / 10) + " % of its start";
+    case planners::EpisodeEnd::no_progress:
+      return "the last view made fewer than " + std::to_string(p.stop_min_change) + " voxels known";
+    case planners::EpisodeEnd::max_views: return "max views reached";
+    case planners::EpisodeEnd::no_reachable_view: return "no feasible view";
+    case planners::EpisodeEnd::timeout: return "planning timed out";
   }
-  const bool max_views_given = o.max_views_option->count() > 0;
-  if (max_views_given && o.max_views < 1)
-    throw InputError("--max-views", 0, "max-views", std::to_string(o.max_views), "at least 1");
-  planners::ModellingParameters p = planners::load_modelling_parameters(o.parameters);
-  if (max_views_given) p.max_views = o.max_views;
+  return "?";
+}
+
+void run_model(ModelCommand& o) {
+  const auto started = std::chrono::steady_clock::now();
+  const std::string started_utc = planners::utc_now();
+  // Every input is checked before the output folder is made, so bad input leaves nothing behind.
+  o.flags->apply();
+  const nbv::ModellingParameters& p = o.parameters;
   const robots::RobotDescription robot = robots::load_robot(o.robot);
   const World truth = load_scene(o.scene);
-  const auto started = std::chrono::steady_clock::now();
-  planners::ObjectModelling modelling(truth, robot, p, strategy, o.seed, o.backend);
+  std::unique_ptr<nbv::SimulatedModelling> simulation;
+  try {
+    simulation = std::make_unique<nbv::SimulatedModelling>(truth, robot, p, [&](const World& world) { return make_backend(o.backend, world); });
+  } catch (const InputError& error) {
+    throw o.declared.attribute(error);
+  }
+  nbv::ObjectModelling* modelling = &simulation->planner();
+  robots::BeliefMap* map = &simulation->map();
+  Evaluator* rater = &simulation->evaluator();
   std::error_code error;
   std::filesystem::create_directories(o.out, error);
   if (error || !std::filesystem::is_directory(o.out)) throw InputError("--out", 0, "out", o.out, "a folder that can be created");
@@ -66,14 +83,17 @@ void run_model(const ModelOptions& o) {
   csv << "view,x,y,z,yaw_deg,tilt_deg,roll_deg,n_up_px,n_up,n_l,f_e,evaluations,optimisation_s,evaluations_per_s,"
          "starts,newuoa_runs,infeasible_skipped,unknown_surface,unknown_surface_pct,landmarks\n";
   std::vector<std::pair<std::string, std::string>> files;
+  nlohmann::json views = nlohmann::json::array();
   std::vector<double> minimum_seconds;
   std::vector<int> minimum_evaluations;
   double optimisation_s = 0;
   long long optimisation_evaluations = 0;
   const double deg = 180 / std::numbers::pi;
-  std::fprintf(stderr, "model: %s, seed %llu, unknown surface %lld voxels at the start\n", o.strategy.c_str(),
-               static_cast<unsigned long long>(o.seed), static_cast<long long>(modelling.initial_unknown_surface()));
-  const auto views = modelling.run([&](const planners::ModellingView& v, const planners::ObjectModelling& m) {
+  const std::string strategy = nbv::to_string(p.strategy);
+  std::fprintf(stderr, "model: %s, seed %llu, unknown surface %lld voxels at the start\n", strategy.c_str(),
+               static_cast<unsigned long long>(p.seed), static_cast<long long>(modelling->initial_unknown_surface()));
+  const planners::EpisodeResult result = simulation->run([&](const planners::EpisodeStep& step, const robots::StereoFrame&) {
+    const nbv::ModellingView& v = modelling->record();
     const double rate = v.optimisation_s > 0 ? v.evaluations / v.optimisation_s : 0;
     char line[512];
     std::snprintf(line, sizeof line,
@@ -83,10 +103,17 @@ void run_model(const ModelOptions& o) {
                   v.evaluations, v.optimisation_s, rate, v.starts, v.newuoa_runs, v.infeasible_skipped,
                   static_cast<long long>(v.unknown_surface), 100 * v.unknown_surface_fraction, v.landmarks);
     csv << line;
+    views.push_back({{"view", v.view}, {"x", v.vector[0]}, {"y", v.vector[1]}, {"z", v.vector[2]},
+                     {"yaw_deg", v.vector[3] * deg}, {"tilt_deg", v.vector[4] * deg}, {"roll_deg", v.vector[5] * deg},
+                     {"n_up", v.terms.n_up}, {"n_l", v.terms.n_l}, {"f_e", v.terms.f_e}, {"evaluations", v.evaluations},
+                     {"plans", step.plans}, {"planning_s", step.planning_s}, {"optimisation_s", v.optimisation_s},
+                     {"motion_s", step.motion_s}, {"observe_s", step.observe_s}, {"starts", v.starts},
+                     {"newuoa_runs", v.newuoa_runs}, {"unknown_surface", v.unknown_surface},
+                     {"unknown_surface_pct", 100 * v.unknown_surface_fraction}, {"landmarks", v.landmarks}});
     char name[64];
     std::snprintf(name, sizeof name, "view_%03d.png", v.view);
-    files.emplace_back((dir / name).string(), encode_label_png(m.last_view()));
-    for (const planners::NewuoaRun& r : v.minima) {
+    files.emplace_back((dir / name).string(), encode_label_png(modelling->expected_view()));
+    for (const nbv::NewuoaRun& r : v.minima) {
       minimum_seconds.push_back(r.seconds);
       minimum_evaluations.push_back(r.evaluations);
     }
@@ -110,40 +137,63 @@ void run_model(const ModelOptions& o) {
                   v.widest_batch);
     }
   });
-  files.emplace_back((dir / "views.csv").string(), csv.str());
-  if (!modelling.first_landscape().empty())
-    files.emplace_back((dir / "landscape.png").string(), modelling.encode_landscape_png(modelling.first_landscape()));
-  write_files_atomically(files);
-  save_octomap(modelling.belief(), (dir / "final_map.bt").string());
+  // The landscape is made by the plan after the first view; a run that ended there makes it now (the belief is
+  // still the one after the first view).
+  std::vector<double> landscape = modelling->first_landscape();
+  if (landscape.empty() && result.steps.size() == 1) landscape = modelling->landscape(*rater, map->world());
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  const auto& last = views.back();
+  const nbv::ModellingView& last = modelling->record();
+
+  planners::RunRecord record;
+  record.command = "model";
+  record.planner = modelling->name();
+  record.inputs = {{"scene", o.scene}, {"robot", o.robot}, {"parameters", o.flags->file()}};
+  record.backend = {{"name", o.backend.name}, {"threads", o.backend.options.threads}, {"description", rater->description()}};
+  record.parameters = o.declared.to_json();
+  record.seed = p.seed;
+  record.outcome = modelling->outcome();
+  record.outcome["end"] = planners::to_string(result.end);
+  record.outcome["success"] = modelling->modelled();
+  record.outcome["optimisation_s"] = optimisation_s;
+  record.outcome["optimisation_evaluations"] = optimisation_evaluations;
+  if (!minimum_seconds.empty()) record.outcome["median_minimum_s"] = median(minimum_seconds);
+  record.outcome["truth"] = result.truth;
+  record.views = views;
+  record.started_utc = started_utc;
+  record.wall_s = elapsed;
+  const std::string gl = o.backend.name.rfind("egl", 0) == 0 ? rater->description() : "";
+
+  files.emplace_back((dir / "views.csv").string(), csv.str());
+  files.emplace_back((dir / "run.json").string(), planners::run_json(record, gl).dump(2) + "\n");
+  if (!landscape.empty())
+    files.emplace_back((dir / "landscape.png").string(), modelling->encode_landscape_png(map->world(), landscape));
+  write_files_atomically(files);
+  save_octomap(map->world(), (dir / "final_map.bt").string());
   std::printf("model: %s after %zu views (%s, seed %llu): %s; unknown surface %lld of %lld voxels (%.1f %%), "
               "%lld evaluations in %.2f s of optimisation (%.0f evaluations/s)",
-              modelling.modelled() ? "modelled" : "not modelled", views.size(), o.strategy.c_str(),
-              static_cast<unsigned long long>(o.seed), modelling.stop_reason().c_str(),
-              static_cast<long long>(last.unknown_surface), static_cast<long long>(modelling.initial_unknown_surface()),
+              modelling->modelled() ? "modelled" : "not modelled", result.steps.size(), strategy.c_str(),
+              static_cast<unsigned long long>(p.seed), stop_reason(result.end, p, last.unknown_surface_fraction).c_str(),
+              static_cast<long long>(last.unknown_surface), static_cast<long long>(modelling->initial_unknown_surface()),
               100 * last.unknown_surface_fraction, optimisation_evaluations, optimisation_s,
               optimisation_s > 0 ? optimisation_evaluations / optimisation_s : 0.0);
   if (!minimum_seconds.empty())
     std::printf(", %zu NEWUOA minima: median %.4f s, %d evaluations", minimum_seconds.size(), median(minimum_seconds),
                 median(minimum_evaluations));
-  std::printf(", total %.1f s\n", elapsed);
+  std::printf(", true surface observed %.1f %%, total %.1f s\n",
+              100 * result.truth.at("observed_true_surface").get<double>(), elapsed);
 }
 
 }  // namespace
 
 void add_model_command(CLI::App& app) {
-  auto o = std::make_shared<ModelOptions>();
+  auto o = std::make_shared<ModelCommand>();
   CLI::App* cmd = app.add_subcommand("model", "Next-best-view object modelling (paper 001), simulated stereo head");
   cmd->add_option("--scene", o->scene, "Ground-truth scene (.yaml) holding the object")->required();
   cmd->add_option("--robot", o->robot, "Robot description (robots/hrp2.yaml)")->required();
   cmd->add_option("--out", o->out, "Output folder")->required();
-  cmd->add_option("--backend", o->backend, "Engine backend rating the candidate poses")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Seed of the stereo noise, the landmarks and the random baseline")->capture_default_str();
-  cmd->add_option("--strategy", o->strategy, "newuoa | circle | random")->capture_default_str();
-  o->max_views_option = cmd->add_option("--max-views", o->max_views, "Views at most (default: the parameter file's stop.max_views)");
-  cmd->add_option("--parameters", o->parameters, "Modelling parameters (.yaml)")->capture_default_str();
   cmd->add_flag("--bench", o->bench, "Print per view the NEWUOA minima's median time and evaluations");
+  add_backend_options(*cmd, o->backend);
+  o->flags = std::make_unique<ParameterFlags>(*cmd, o->declared, std::string(VANTAGE_ASSETS_DIR) + "/modelling/default.yaml");
   cmd->callback([o] { run_model(*o); });
 }
 

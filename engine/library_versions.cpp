@@ -1,5 +1,7 @@
 #include "engine/library_versions.h"
 
+#include <fstream>
+
 #include <Eigen/Core>
 #include <assimp/version.h>
 #include <embree3/rtcore_config.h>
@@ -23,6 +25,19 @@ std::vector<std::pair<std::string, std::string>> library_versions() {
        dotted(NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR, NLOHMANN_JSON_VERSION_PATCH)},
       // liboctomap and yaml-cpp 0.7 export no version macro or function.
   };
+}
+
+std::string cpu_model() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  for (std::string line; std::getline(cpuinfo, line);)
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos && colon + 1 < line.size()) {
+        const auto first = line.find_first_not_of(' ', colon + 1);
+        if (first != std::string::npos) return line.substr(first);
+      }
+    }
+  return "unknown CPU";
 }
 
 }  // namespace vantage

@@ -1,4 +1,5 @@
-// Versions of the libraries the engine was built with, for `vantage info` and benchmark records.
+// Versions of the libraries the engine was built with and the processor it runs on, for `vantage info`,
+// benchmark records and run records.
 #pragma once
 
 #include <string>
@@ -9,5 +10,8 @@ namespace vantage {
 
 // (library name, version) pairs; run-time versions where the library reports one, else the headers'.
 std::vector<std::pair<std::string, std::string>> library_versions();
+
+// The processor's model name (from /proc/cpuinfo), or "unknown CPU".
+std::string cpu_model();
 
 }  // namespace vantage

@@ -236,12 +236,61 @@ TEST(Cli, SearchRejectsBadOptionsWithExit2AndNoOutput) {
     arguments.insert(arguments.end(), extra);
     return arguments;
   };
-  expect_one_line_error(folder.run(with({"--false-rate", "1.5"})), {"field 'false-rate'", "value '1.5'"});
-  expect_one_line_error(folder.run(with({"--lambda-mc", "-1"})), {"field 'lambda-mc'", "value '-1'"});
-  expect_one_line_error(folder.run(with({"--translation-window", "2"})), {"field 'translation-window'", "value '2'"});
-  expect_one_line_error(folder.run(with({"--start", "9,9,0"})), {"field 'start'", "inside the scene bounds"});
-  expect_one_line_error(folder.run(with({"--start", "1,2"})), {"field 'start'", "x,y,yaw_deg"});
+  // Flags name themselves, the parameter, the value and the rule.
+  expect_one_line_error(folder.run(with({"--false-rate", "1.5"})), {"--false-rate", "field 'false_rate'", "value '1.5'", "[0, 1]"});
+  expect_one_line_error(folder.run(with({"--lambda-mc", "-1"})), {"field 'lambda_mc'", "value '-1'", ">= 0"});
+  expect_one_line_error(folder.run(with({"--translation-window", "2"})), {"field 'translation_window'", "value '2'", "odd"});
+  expect_one_line_error(folder.run(with({"--seed", "-1"})), {"field 'seed'", "value '-1'"});
+  expect_one_line_error(folder.run(with({"--xy-step", "1e-6"})), {"field 'xy_step'", "value '1e-6'"});
+  expect_one_line_error(folder.run(with({"--keep-going=maybe"})), {"field 'keep_going'", "true or false"});
+  // Found by the planner once the scene is known, still attributed to the flag that set the value.
+  expect_one_line_error(folder.run(with({"--start-x", "9", "--start-y", "9"})),
+                        {"--start-x", "field 'start_x'", "inside the scene bounds"});
+  // A parameter file: file, line, parameter, value, rule; unknown keys list what may stand there.
+  const std::string bad = folder.write("bad.yaml", "lambda_dp: 10\nmax_views: 0\n");
+  expect_one_line_error(folder.run(with({"--parameters", bad})), {bad + ":2", "field 'max_views'", "value '0'"});
+  const std::string unknown = folder.write("unknown.yaml", "lamda_dp: 10\n");
+  expect_one_line_error(folder.run(with({"--parameters", unknown})), {unknown + ":1", "field 'lamda_dp'", "lambda_dp"});
+  const std::string twice = folder.write("twice.yaml", "lambda_dp: 10\nlambda_dp: 20\n");
+  expect_one_line_error(folder.run(with({"--parameters", twice})), {twice + ":2", "each key once"});
+  expect_one_line_error(folder.run(with({"--backend", "vulkan"})), {"--backend", "vulkan"});
   EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, SearchHelpListsEveryParameterWithUnitRuleAndDefault) {
+  CliFolder folder;
+  const CliRun help = folder.run({"search", "--help"});
+  EXPECT_EQ(help.status, 0) << help.err;
+  for (const char* needle : {"--lambda-mc", "--xy-step", "[m]", "a number in [0.02, 2]", "--start-yaw-deg", "[deg]",
+                             "an odd integer", "--parameters", "--backend", "--threads", "--keep-going"})
+    EXPECT_NE(help.out.find(needle), std::string::npos) << needle << " in\n" << help.out;
+  const CliRun model = folder.run({"model", "--help"});
+  EXPECT_EQ(model.status, 0) << model.err;
+  for (const char* needle : {"--objective.lambda-n", "--newuoa.rho-beg", "--stop.max-views", "--strategy",
+                             "newuoa | circle | random", "--objective.tilt-min-deg", "modelling/default.yaml"})
+    EXPECT_NE(model.out.find(needle), std::string::npos) << needle << " in\n" << model.out;
+}
+
+TEST(Cli, SearchWritesRunJsonWithEveryParameterAndTheOutcome) {
+  CliFolder folder;
+  const std::string out = folder.file("search");
+  const std::string file = folder.write("p.yaml", "lambda_mc: 2.5\nmax_views: 2\n");
+  const CliRun run = folder.run({"search", "--scene", kRoom, "--robot", kSource + "/robots/hrp2.yaml", "--out", out,
+                                 "--parameters", file, "--max-views", "3", "--keep-going"});
+  ASSERT_EQ(run.status, 0) << run.err;
+  const nlohmann::json record = nlohmann::json::parse(read_text(fs::path(out) / "run.json"));
+  EXPECT_EQ(record.at("format"), "vantage-run/1");
+  EXPECT_EQ(record.at("command"), "search");
+  EXPECT_EQ(record.at("backend").at("name"), "embree");
+  // The file's value where no flag overrides it, the flag's where one does, the default elsewhere.
+  EXPECT_EQ(record.at("parameters").at("lambda_mc").get<double>(), 2.5);
+  EXPECT_EQ(record.at("parameters").at("max_views").get<int>(), 3);
+  EXPECT_EQ(record.at("parameters").at("lambda_dp").get<double>(), 1000.0);
+  EXPECT_EQ(record.at("parameters").at("keep_going").get<bool>(), true);
+  EXPECT_EQ(record.at("views").size(), 3u);  // keep going: all three views
+  EXPECT_EQ(record.at("outcome").at("views").get<int>(), 3);
+  EXPECT_TRUE(record.at("outcome").at("truth").contains("found_at_truth"));
+  EXPECT_EQ(parse_csv(read_text(fs::path(out) / "views.csv")).size(), 4u);  // header + 3 views
 }
 
 TEST(Cli, InfoListsBackends) {

@@ -1,7 +1,7 @@
 // Paper 001's modelling loop end to end on a small object, the baselines' geometry, and `vantage model`'s bad
 // input contract (exit 2, one line naming the field, no output files).
 #include "engine/scene.h"
-#include "planners/nbv_modelling/object_modelling.h"
+#include "planners/nbv_modelling/simulated_modelling.h"
 #include "robots/robot_description.h"
 
 #include <gtest/gtest.h>
@@ -15,10 +15,23 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-namespace vantage::planners {
+namespace vantage::planners::nbv_modelling {
 namespace {
 
 namespace fs = std::filesystem;
+
+EvaluatorFactory backend(const std::string& name) {
+  return [name](const World& world) { return make_evaluator(name, world); };
+}
+
+// Every view's record, as the episode hands them over.
+std::vector<ModellingView> views_of(SimulatedModelling& simulation, EpisodeResult* result = nullptr) {
+  std::vector<ModellingView> views;
+  const EpisodeResult r = simulation.run(
+      [&](const EpisodeStep&, const robots::StereoFrame&) { views.push_back(simulation.planner().record()); });
+  if (result) *result = r;
+  return views;
+}
 
 class NbvModelling : public ::testing::Test {
  protected:
@@ -57,20 +70,24 @@ class NbvModelling : public ::testing::Test {
 
 TEST_F(NbvModelling, NewuoaModelsASmallBlock) {
   const World truth = load_scene(scene_);
-  ObjectModelling modelling(truth, robot_, parameters_, ViewStrategy::newuoa, 2);
+  parameters_.seed = 2;
+  SimulatedModelling simulation(truth, robot_, parameters_, backend("embree"));
+  ObjectModelling& modelling = simulation.planner();
   // Before any view the unknown surface is the grid box's boundary minus its floor face: 10 × 10 × 13 voxels,
   // of which the 8 × 8 × 12 not on a wall or the top face are enclosed.
   EXPECT_EQ(modelling.initial_unknown_surface(), 10 * 10 * 13 - 8 * 8 * 12);
-  const auto views = modelling.run();
+  EpisodeResult result;
+  const auto views = views_of(simulation, &result);
   ASSERT_FALSE(views.empty());
-  EXPECT_TRUE(modelling.modelled()) << modelling.stop_reason();
+  EXPECT_TRUE(modelling.modelled()) << to_string(result.end);
+  EXPECT_EQ(result.end, EpisodeEnd::done);
   EXPECT_LE(views.back().unknown_surface, std::int64_t(0.05 * double(modelling.initial_unknown_surface())));
   EXPECT_LT(views.size(), 20u);
   EXPECT_EQ(modelling.first_landscape().size(), 16u);
   for (std::size_t i = 1; i < views.size(); ++i) {
     EXPECT_GT(views[i].evaluations, 1);  // each later view comes out of an optimisation
     EXPECT_LE(views[i].widest_batch, views[i].starts);
-    EXPECT_TRUE(check_feasibility(robot_, parameters_.feasibility, parameters_.grid, modelling.belief(),
+    EXPECT_TRUE(check_feasibility(robot_, parameters_.feasibility, parameters_.grid, simulation.map().world(),
                                   pose_from_vector(views[i].vector)).feasible());
   }
   // Checked against the truth, not the belief's own count: the block's exposed voxels (a free 6-neighbour in
@@ -90,8 +107,8 @@ TEST_F(NbvModelling, NewuoaModelsASmallBlock) {
           }
         if (!open) continue;
         ++exposed;
-        unknown += modelling.belief().at(v).label == Label::unknown;
-        freed += modelling.belief().at(v).is_free();
+        unknown += simulation.map().world().at(v).label == Label::unknown;
+        freed += simulation.map().world().at(v).is_free();
       }
   // 6 × 6 × 10 voxels less the 2 × 6 × 2 notch. Above the bottom layer: layers 2–8 expose their 20-voxel ring
   // (140), layer 8 also the 8 voxels under the notch not on the ring, and in layers 9–10 every voxel of the two
@@ -101,13 +118,18 @@ TEST_F(NbvModelling, NewuoaModelsASmallBlock) {
   // against the truth is looser: at least 90 % of the object's surface is known.
   EXPECT_LE(unknown, exposed / 10);
   EXPECT_EQ(freed, 0);
+  // The episode's scorer counts the same surface from the grid box's lowest layer on (z = 1, the block's bottom
+  // layer, whose 20-voxel ring is exposed too): 216; it observed at least what the loop above found.
+  EXPECT_EQ(result.truth.at("true_surface_voxels").get<int>(), 216) << result.truth.dump();
+  EXPECT_GE(result.truth.at("observed_true_surface").get<double>(), double(exposed - unknown - 20) / 216);
 }
 
 TEST_F(NbvModelling, CircleBaselineViewsLieOnItsCircleLookingAtTheGridCentre) {
   const World truth = load_scene(scene_);
   parameters_.max_views = 4;
-  ObjectModelling modelling(truth, robot_, parameters_, ViewStrategy::circle, 1);
-  const auto views = modelling.run();
+  parameters_.strategy = ViewStrategy::circle;
+  SimulatedModelling simulation(truth, robot_, parameters_, backend("embree"));
+  const auto views = views_of(simulation);
   ASSERT_GE(views.size(), 3u);
   const Eigen::Vector3d g = parameters_.grid_centre();
   for (std::size_t i = 1; i < views.size(); ++i) {
@@ -157,9 +179,9 @@ TEST_F(NbvModelling, CliRejectsBadInputWithExit2AndNoOutput) {
   expect_one_line_error(run_cli(common + " --parameters '" + bad.string() + "'", dir_), bad.string() + ":2: field 'objective.p'");
   // A grid off the scene is found once the scene is known, still before any output.
   std::ofstream(bad) << "grid: {min: [-5, -5, 0], max: [5, 5, 1]}\n";
-  expect_one_line_error(run_cli(common + " --parameters '" + bad.string() + "'", dir_), "field 'grid'");
+  expect_one_line_error(run_cli(common + " --parameters '" + bad.string() + "'", dir_), bad.string() + ":1: field 'grid.min'");
   EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace
-}  // namespace vantage::planners
+}  // namespace vantage::planners::nbv_modelling

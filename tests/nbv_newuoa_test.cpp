@@ -7,7 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace vantage::planners {
+namespace vantage::planners::nbv_modelling {
 namespace {
 
 // f = Σ w_i (x_i − c_i)² + 3: minimum 3 at c.
@@ -103,4 +103,4 @@ TEST(NbvNewuoa, AFailingObjectiveStopsEveryStartAndReachesTheCaller) {
 }
 
 }  // namespace
-}  // namespace vantage::planners
+}  // namespace vantage::planners::nbv_modelling

@@ -13,7 +13,7 @@
 #include <fstream>
 #include <numbers>
 
-namespace vantage::planners {
+namespace vantage::planners::nbv_modelling {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -182,9 +182,9 @@ TEST_F(NbvParameters, BadFieldsNameFileLineAndField) {
   expect_error("newuoa:\n  rho_beg: 0.1\n  rho_end: 0.2\n", "newuoa.rho_end", 3);
   expect_error("newuoa:\n  restart_cap: 0\n", "newuoa.restart_cap", 2);
   expect_error("stop:\n  unknown_fraction: 1.5\n", "stop.unknown_fraction", 2);
-  expect_error("grid: {min: [0, 0, 0], max: [1, -1, 1]}\n", "grid", 1);
+  expect_error("grid: {min: [0, 0, 0], max: [1, -1, 1]}\n", "grid.max", 1);
   expect_error("objective:\n  lamda_z: 1\n", "objective.lamda_z", 2);
 }
 
 }  // namespace
-}  // namespace vantage::planners
+}  // namespace vantage::planners::nbv_modelling

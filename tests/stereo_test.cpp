@@ -1,6 +1,6 @@
 // The map update from stereo frames: the hard rule and OctoMap's log-odds sensor model, on one row of voxels
 // where every ray is a straight walk along x, so the hits and misses of each voxel can be counted by hand.
-#include "robots/stereo.h"
+#include "robots/map_update.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Visibility map (paper 000): the look-up table, incremental updates, local maxima; navigation; Bayes update.
-#include "planners/visibility_map/navigation.h"
+#include "robots/navigation.h"
 #include "planners/visibility_map/probability_map.h"
 #include "planners/visibility_map/visibility_map.h"
 
@@ -9,7 +9,7 @@
 #include <random>
 #include <numbers>
 
-namespace vantage::planners {
+namespace vantage::planners::visibility_map {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -130,6 +130,7 @@ TEST(VisibilityMap, LocalMaximaOfASyntheticMap) {
 }
 
 TEST(Navigation, NavigationFunctionDistancesAndAStar) {
+  using namespace robots;
   NavigationGrid grid;
   grid.step = 0.1;
   grid.nx = 10;
@@ -171,26 +172,25 @@ TEST(SimulatedDetector, ReturnsASeenTargetWithItsEq1LikelihoodAndMissesOnlyWhenA
   model.false_rate = 0.0;
   const double mean_range = std::hypot(0.095, 2.4);  // the detection sits at the points' mean
   const double q = std::exp(-(mean_range - 1.6) * (mean_range - 1.6) / 2);
-  std::mt19937_64 rng(5);
+  SimulatedDetector detector(1, model, 5);
   int detected = 0;
   constexpr int kTrials = 4000;
   for (int t = 0; t < kTrials; ++t) {
-    int points = 0;
-    const auto detections = simulate_detections(frame, 1, model, rng, &points);
-    EXPECT_EQ(points, 20);
+    const auto detections = detector.detect(frame);
+    EXPECT_EQ(detector.target_points(), 20);
     ASSERT_EQ(detections.size(), 1u);
     EXPECT_NEAR(detections[0].likelihood, q, 1e-12);
     EXPECT_FALSE(detections[0].false_alarm);
   }
   model.simulate_misses = true;
-  for (int t = 0; t < kTrials; ++t) detected += int(simulate_detections(frame, 1, model, rng).size());
+  SimulatedDetector missing(1, model, 6);
+  for (int t = 0; t < kTrials; ++t) detected += int(missing.detect(frame).size());
   // Binomial(4000, 0.9·q ≈ 0.65): σ ≈ 0.0075 in the rate; about 5σ either side.
   EXPECT_NEAR(double(detected) / kTrials, model.detection_probability * q, 0.04);
   robots::StereoFrame few = frame;
   few.points.resize(5);
   few.point_landmarks.resize(5);
-  model.simulate_misses = false;
-  EXPECT_TRUE(simulate_detections(few, 1, model, rng).empty());
+  EXPECT_TRUE(detector.detect(few).empty());
 }
 
 TEST(ProbabilityMap, BayesUpdateWithoutAndWithDetection) {
@@ -235,9 +235,9 @@ TEST(ProbabilityMap, BayesUpdateWithoutAndWithDetection) {
 }
 
 }  // namespace
-}  // namespace vantage::planners
+}  // namespace vantage::planners::visibility_map
 
-namespace vantage::planners {
+namespace vantage::planners::visibility_map {
 namespace {
 
 TEST(ProbabilityMap, FloorLayerPriorAndSystematicSampling) {
@@ -284,4 +284,4 @@ TEST(ProbabilityMap, AVoxelFreedAndOccupiedAgainGetsItsWeightBack) {
 }
 
 }  // namespace
-}  // namespace vantage::planners
+}  // namespace vantage::planners::visibility_map

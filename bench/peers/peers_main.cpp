@@ -7,6 +7,7 @@
 // Usage: vantage_bench_peers --world W [--sizes 64x48,160x120] [--threads 1,0] [--poses 64] [--budget-s 4]
 //        [--backend embree] [--seed 1] [--out F.json] [--csv F.csv]
 #include "bench/bench_common.h"
+#include "engine/library_versions.h"
 #include "bench/peers/octomap_peer.h"
 #include "bench/peers/open3d_peer.h"
 
@@ -105,7 +106,7 @@ int run(const Options& options) {
   const double vantage_build_s = seconds_since(start);
 
   const std::string label = bench::world_label(options.world);
-  std::printf("machine: %s, %u hardware threads\n", bench::cpu_model().c_str(), cores);
+  std::printf("machine: %s, %u hardware threads\n", cpu_model().c_str(), cores);
   std::printf("world: %s (%.1f M voxels); OctoMap tree %zu leaves, built in %.2f s (+%.0f MiB); Open3D scene %zu "
               "triangles, %.2f s (+%.0f MiB); %s built in %.2f s\n",
               label.c_str(), double(world.voxel_count()) * 1e-6, tree.getNumLeafNodes(), octomap_build_s,
@@ -179,7 +180,7 @@ int run(const Options& options) {
   }
   if (!options.out.empty()) {
     const nlohmann::json document = {
-        {"machine", {{"cpu", bench::cpu_model()}, {"hardware_threads", cores}}},
+        {"machine", {{"cpu", cpu_model()}, {"hardware_threads", cores}}},
         {"world", {{"name", label}, {"path", options.world}, {"voxels", world.voxel_count()},
                    {"resolution", world.resolution()}, {"peak_rss_growth_mib", rss_world - rss0}}},
         {"vantage", {{"backend", options.backend}, {"description", evaluator->description()},

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
-namespace vantage::planners {
+namespace vantage::planners::nbv_modelling {
 
 namespace {
 
@@ -210,4 +210,4 @@ std::vector<StartResult> minimise_from_starts(const std::vector<std::vector<doub
   return results;
 }
 
-}  // namespace vantage::planners
+}  // namespace vantage::planners::nbv_modelling

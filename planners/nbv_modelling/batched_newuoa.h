@@ -22,7 +22,7 @@
 #include <functional>
 #include <vector>
 
-namespace vantage::planners {
+namespace vantage::planners::nbv_modelling {
 
 struct NewuoaOptions {
   double rho_beg = 0.1, rho_end = 0.005;
@@ -58,4 +58,4 @@ std::vector<StartResult> minimise_from_starts(const std::vector<std::vector<doub
                                               const BatchObjective& objective, const NewuoaOptions& options,
                                               BatchStatistics* statistics = nullptr);
 
-}  // namespace vantage::planners
+}  // namespace vantage::planners::nbv_modelling

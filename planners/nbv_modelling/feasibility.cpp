@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace vantage::planners {
+namespace vantage::planners::nbv_modelling {
 
 FeasibilityCheck check_feasibility(const robots::RobotDescription& robot, const FeasibilityParameters& p,
                                    const Eigen::AlignedBox3d& grid, const World& belief, const Pose& left_pose) {
@@ -53,4 +53,4 @@ FeasibilityCheck check_feasibility(const robots::RobotDescription& robot, const 
   return check;
 }
 
-}  // namespace vantage::planners
+}  // namespace vantage::planners::nbv_modelling

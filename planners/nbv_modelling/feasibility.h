@@ -23,7 +23,7 @@
 
 #include <string>
 
-namespace vantage::planners {
+namespace vantage::planners::nbv_modelling {
 
 struct FeasibilityCheck {
   std::string violation;  // empty when feasible
@@ -35,4 +35,4 @@ struct FeasibilityCheck {
 FeasibilityCheck check_feasibility(const robots::RobotDescription& robot, const FeasibilityParameters& parameters,
                                    const Eigen::AlignedBox3d& grid, const World& belief, const Pose& left_pose);
 
-}  // namespace vantage::planners
+}  // namespace vantage::planners::nbv_modelling

@@ -1,8 +1,11 @@
-// Parameters of next-best-view object modelling (paper 001), read from one YAML file
-// (assets/modelling/default.yaml documents every key with its meaning in the paper).
+// Parameters of next-best-view object modelling (paper 001), each declared once in declare_parameters() and
+// read from one YAML file through that declaration (assets/modelling/default.yaml documents every key with its
+// meaning in the paper); `vantage model` makes its flags from the same declaration.
 //
-// Angles are radians here; the file gives them in keys ending in _deg.
+// Angles are radians here; files and flags give them in keys ending in _deg.
 #pragma once
+
+#include "planners/parameters.h"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -10,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace vantage::planners {
+namespace vantage::planners::nbv_modelling {
 
 // An interval constraint lo < v < hi of eq. (1), (3), (4).
 struct Interval {
@@ -62,8 +65,17 @@ struct FeasibilityParameters {
   double object_clearance = 0.1;  // the body's footprint keeps this from the grid box (m), beyond its radius
 };
 
+// How the next view is chosen: NEWUOA on f_e (the paper), or a baseline.
+enum class ViewStrategy {
+  newuoa,
+  circle,  // views round a fixed circle
+  random,  // random feasible views
+};
+std::string to_string(ViewStrategy strategy);
+
 struct ModellingParameters {
-  std::string source = "parameters";  // the file they came from, for errors found later (e.g. a grid off the scene)
+  ViewStrategy strategy = ViewStrategy::newuoa;
+  std::uint64_t seed = 1;  // of the stereo noise, the landmarks and the random baseline
   Eigen::AlignedBox3d grid{Eigen::Vector3d(-0.34, -0.34, 0.02), Eigen::Vector3d(0.34, 0.34, 1.28)};  // the paper's og
   Eigen::Vector3d start_position{1.2, 0.0, 1.3};  // the first view looks at the grid centre from here
   ObjectiveParameters objective;
@@ -88,9 +100,13 @@ struct ModellingParameters {
   Eigen::Vector3d grid_centre() const { return grid.center(); }
 };
 
-// Throws InputError naming file:line, the field path, the value and what was expected, for unknown keys,
-// non-numbers, empty or reversed intervals, an odd p, a non-odd r with exp_of_power, and out-of-domain values.
-// Keys left out keep the defaults above.
+// Binds every parameter of `p` (which must outlive the set) by its file name ("objective.p", "grid.min", ...),
+// with the rules between them: reversed intervals, rho_end >= rho_beg, a non-odd r with exp_of_power, and a
+// squatting height above camera_z_min.
+ParameterSet declare_parameters(ModellingParameters& p);
+
+// A parameter file through the declaration: throws InputError naming file:line, the parameter, the value and
+// the rule, for unknown keys, non-numbers and values outside their rules. Keys left out keep the defaults above.
 ModellingParameters load_modelling_parameters(const std::string& path);
 
-}  // namespace vantage::planners
+}  // namespace vantage::planners::nbv_modelling

@@ -1,19 +1,43 @@
 #include "planners/nbv_modelling/object_modelling.h"
 
 #include "engine/error.h"
+#include "engine/image_io.h"
 #include "engine/rgb_png.h"
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <tuple>
 
-namespace vantage::planners {
+namespace vantage::planners::nbv_modelling {
 
 namespace {
 
 constexpr std::array<std::array<int, 3>, 6> kNeighbours{{{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}}};
+
+std::vector<double> as_point(const PoseVector& v) { return {v.begin(), v.end()}; }
+PoseVector as_vector(const std::vector<double>& x) { return {x[0], x[1], x[2], x[3], x[4], x[5]}; }
+
+// Thrown from NEWUOA's objective when the termination condition is reached: minimise_from_starts then stops
+// every optimisation and passes it on.
+struct Terminated {};
+
+}  // namespace
+
+std::pair<Eigen::Vector3i, Eigen::Vector3i> grid_voxels(const World& world, const Eigen::AlignedBox3d& box) {
+  // Voxels whose centre lies in the box (as the scene rules for shapes).
+  Eigen::Vector3i lo, hi;
+  const double res = world.resolution();
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::max(0, int(std::ceil((box.min()[a] - world.origin()[a]) / res - 0.5)));
+    hi[a] = std::min(world.dims()[a], int(std::floor((box.max()[a] - world.origin()[a]) / res - 0.5)) + 1);
+  }
+  return {lo, hi};
+}
 
 bool has_free_neighbour(const World& world, const Eigen::Vector3i& v) {
   for (const auto& d : kNeighbours) {
@@ -23,95 +47,59 @@ bool has_free_neighbour(const World& world, const Eigen::Vector3i& v) {
   return false;
 }
 
-std::vector<double> as_point(const PoseVector& v) { return {v.begin(), v.end()}; }
-PoseVector as_vector(const std::vector<double>& x) { return {x[0], x[1], x[2], x[3], x[4], x[5]}; }
-
-}  // namespace
-
-ViewStrategy view_strategy_from_name(std::string_view name) {
-  if (name == "newuoa") return ViewStrategy::newuoa;
-  if (name == "circle") return ViewStrategy::circle;
-  if (name == "random") return ViewStrategy::random;
-  throw InputError("--strategy", 0, "strategy", std::string(name), "newuoa | circle | random");
-}
-
-std::string to_string(ViewStrategy strategy) {
-  switch (strategy) {
-    case ViewStrategy::newuoa: return "newuoa";
-    case ViewStrategy::circle: return "circle";
-    case ViewStrategy::random: return "random";
+ObjectModelling::ObjectModelling(robots::BeliefMap& map, const robots::RobotDescription& robot,
+                                 const ModellingParameters& parameters)
+    : robot_(robot), parameters_(parameters), rng_(parameters.seed * 7919 + 3) {
+  {
+    ModellingParameters copy = parameters;
+    declare_parameters(copy).check();
   }
-  return "?";
-}
-
-ObjectModelling::ObjectModelling(const World& truth, const robots::RobotDescription& robot,
-                                 const ModellingParameters& parameters, ViewStrategy strategy, std::uint64_t seed,
-                                 const std::string& backend)
-    : truth_(truth),
-      robot_(robot),
-      parameters_(parameters),
-      strategy_(strategy),
-      belief_(truth.origin(), truth.resolution(), truth.dims(), Cell::free()),
-      stereo_(truth, robot, seed, parameters.stereo_stride),
-      rng_(seed * 7919 + 3) {
+  const World& belief = map.world();
   const Eigen::AlignedBox3d& box = parameters_.grid;
-  if (!truth.bounds().contains(box))
-    throw InputError(parameters_.source, 0, "grid", "[" + quote_number(box.min().x()) + ", " + quote_number(box.min().y()) +
+  if (!belief.bounds().contains(box))
+    throw InputError("", 0, "grid.min", "[" + quote_number(box.min().x()) + ", " + quote_number(box.min().y()) +
                      ", " + quote_number(box.min().z()) + "] .. [" + quote_number(box.max().x()) + ", " +
                      quote_number(box.max().y()) + ", " + quote_number(box.max().z()) + "]",
-                     "a box inside the scene bounds");
-  // Voxels whose centre lies in the box (as the scene rules for shapes).
-  const double res = truth.resolution();
-  for (int a = 0; a < 3; ++a) {
-    grid_lo_[a] = std::max(0, int(std::ceil((box.min()[a] - truth.origin()[a]) / res - 0.5)));
-    grid_hi_[a] = std::min(truth.dims()[a], int(std::floor((box.max()[a] - truth.origin()[a]) / res - 0.5)) + 1);
-  }
-  // The belief: the truth outside the grid box (the robot knows the room), unknown inside it. Landmarks of the
-  // truth are not known to the robot: they become occupied.
-  for (int z = 0; z < truth.dims().z(); ++z)
-    for (int y = 0; y < truth.dims().y(); ++y)
-      for (int x = 0; x < truth.dims().x(); ++x)
-        if (const Cell c = truth.at({x, y, z}); !c.is_free())
-          belief_.set({x, y, z}, c.is_solid() ? Cell::occupied() : c);
-  belief_.fill(grid_lo_, grid_hi_, Cell::unknown());
-  rater_ = make_evaluator(backend, belief_);
+                     "a grid box inside the scene bounds");
+  std::tie(grid_lo_, grid_hi_) = grid_voxels(belief, box);
   // The rating camera sees what stereo can match: its range is the stereo depth range, not the recognition range.
   rating_camera_ = robots::rating_camera(robot, parameters_.rating_width, parameters_.rating_height);
   rating_camera_.min_range = robot.stereo.min_depth;
   rating_camera_.max_range = robot.stereo.max_depth;
-  initial_unknown_surface_ = unknown_surface();
+  initial_unknown_surface_ = unknown_surface(belief);
   const PoseVector start = vector_looking_at(parameters_.start_position, parameters_.grid_centre());
-  if (const FeasibilityCheck check = feasibility(start); !check.feasible())
-    throw InputError(parameters_.source, 0, "start.position",
+  if (const FeasibilityCheck check = feasibility(belief, start); !check.feasible())
+    throw InputError("", 0, "start.position",
                      quote_number(start[0]) + ", " + quote_number(start[1]) + ", " + quote_number(start[2]),
                      "a feasible first view (" + check.violation + ")");
 }
 
-std::int64_t ObjectModelling::unknown_surface() const {
+std::int64_t ObjectModelling::unknown_surface(const World& belief) const {
   std::int64_t count = 0;
   for (int z = grid_lo_.z(); z < grid_hi_.z(); ++z)
     for (int y = grid_lo_.y(); y < grid_hi_.y(); ++y)
       for (int x = grid_lo_.x(); x < grid_hi_.x(); ++x)
-        if (belief_.at({x, y, z}).label == Label::unknown && has_free_neighbour(belief_, {x, y, z})) ++count;
+        if (belief.at({x, y, z}).label == Label::unknown && has_free_neighbour(belief, {x, y, z})) ++count;
   return count;
 }
 
-std::int64_t ObjectModelling::unknown_in_grid() const {
+std::int64_t ObjectModelling::unknown_in_grid(const World& belief) const {
   std::int64_t count = 0;
   for (int z = grid_lo_.z(); z < grid_hi_.z(); ++z)
     for (int y = grid_lo_.y(); y < grid_hi_.y(); ++y)
-      for (int x = grid_lo_.x(); x < grid_hi_.x(); ++x) count += belief_.at({x, y, z}).label == Label::unknown;
+      for (int x = grid_lo_.x(); x < grid_hi_.x(); ++x) count += belief.at({x, y, z}).label == Label::unknown;
   return count;
 }
 
-std::vector<ObjectiveTerms> ObjectModelling::evaluate(const std::vector<PoseVector>& vectors) {
+std::vector<ObjectiveTerms> ObjectModelling::evaluate(Evaluator& evaluator, const World&,
+                                                     const std::vector<PoseVector>& vectors) {
   std::vector<Pose> poses;
   poses.reserve(vectors.size());
   for (const PoseVector& v : vectors) poses.push_back(pose_from_vector(v));
   EvaluateOptions options;
   options.landmark_min_px = std::uint32_t(parameters_.objective.landmark_min_px);
   options.volumetric = false;  // f_e needs pixel counts only
-  const std::vector<ViewCounts> counts = rater_->evaluate(rating_camera_, poses, options);
+  const std::vector<ViewCounts> counts = evaluator.evaluate(rating_camera_, poses, options);
   std::vector<ObjectiveTerms> terms;
   terms.reserve(vectors.size());
   for (std::size_t i = 0; i < vectors.size(); ++i)
@@ -121,37 +109,121 @@ std::vector<ObjectiveTerms> ObjectModelling::evaluate(const std::vector<PoseVect
   return terms;
 }
 
-FeasibilityCheck ObjectModelling::feasibility(const PoseVector& v) const {
-  return check_feasibility(robot_, parameters_.feasibility, parameters_.grid, belief_, pose_from_vector(v));
+FeasibilityCheck ObjectModelling::feasibility(const World& belief, const PoseVector& v) const {
+  return check_feasibility(robot_, parameters_.feasibility, parameters_.grid, belief, pose_from_vector(v));
 }
 
-void ObjectModelling::observe(const PoseVector& v) {
-  const Pose pose = pose_from_vector(v);
-  // What the planner expected to see (belief labels, landmarks by id), at the head's resolution.
-  last_view_ = rater_->render(robot_.stereo.camera, pose);
-  const robots::StereoFrame frame = stereo_.capture(pose);
-  const robots::MapUpdate update = robots::integrate_frame(belief_, frame, robot_.stereo.max_depth);
+void ObjectModelling::observe(robots::BeliefMap& map, const robots::RobotState&, const robots::StereoFrame& frame,
+                              const robots::MapUpdate& update) {
+  World& belief = map.world();
+  const PoseVector& v = coming_.vector;
   bool detected = false;
   std::vector<Eigen::Vector3i> candidates;
   for (const Eigen::Vector3i& voxel : update.hit_voxels) {
-    const Cell cell = belief_.at(voxel);
+    const Cell cell = belief.at(voxel);
     if (cell.label == Label::landmark) detected = true;
     const bool in_grid = (voxel.array() >= grid_lo_.array()).all() && (voxel.array() < grid_hi_.array()).all();
-    if (in_grid && cell.label == Label::occupied && has_free_neighbour(belief_, voxel)) candidates.push_back(voxel);
+    if (in_grid && cell.label == Label::occupied && has_free_neighbour(belief, voxel)) candidates.push_back(voxel);
   }
   // Partial Fisher–Yates with the run's generator: the first landmarks_per_view candidates become landmarks.
   const std::size_t wanted = std::min(candidates.size(), std::size_t(std::max(0, parameters_.landmarks_per_view)));
   for (std::size_t k = 0; k < wanted && next_landmark_id_ < std::numeric_limits<std::uint16_t>::max(); ++k) {
     std::uniform_int_distribution<std::size_t> pick(k, candidates.size() - 1);
     std::swap(candidates[k], candidates[pick(rng_)]);
-    belief_.set(candidates[k], Cell::landmark(next_landmark_id_++));
+    belief.set(candidates[k], Cell::landmark(next_landmark_id_++));
     detected = true;
   }
-  if (detected) detected_from_.push_back(pose.translation());
+  if (detected) detected_from_.push_back(frame.left_pose.translation());
   executed_.push_back(v);
+
+  ModellingView record;
+  record.view = int(executed_.size());
+  record.vector = v;
+  record.terms = coming_.terms;
+  record.evaluations = coming_.evaluations;
+  record.optimisation_s = coming_.seconds;
+  record.starts = coming_.starts;
+  record.newuoa_runs = int(coming_.minima.size());
+  record.widest_batch = coming_.widest_batch;
+  record.infeasible_skipped = coming_.skipped;
+  record.minima = coming_.minima;
+  record.unknown_surface = unknown_surface(belief);
+  record.unknown_surface_fraction =
+      double(record.unknown_surface) / double(std::max<std::int64_t>(1, initial_unknown_surface_));
+  record.landmarks = int(next_landmark_id_) - 1;
+  record_ = record;
+  modelled_ = record.unknown_surface_fraction <= parameters_.stop_fraction;
+  stalled_ = unknown_before_ - unknown_in_grid(belief) < parameters_.stop_min_change;
+  landscape_due_ = record.view == 1;
 }
 
-std::optional<ObjectModelling::Choice> ObjectModelling::next_newuoa() {
+PlanStatus ObjectModelling::progress() const {
+  if (modelled_) return PlanStatus::done;
+  if (stalled_) return PlanStatus::no_progress;
+  return PlanStatus::chose;
+}
+
+robots::Motion ObjectModelling::commit(Choice choice, Evaluator& evaluator, const World& belief) {
+  coming_ = std::move(choice);
+  unknown_before_ = unknown_in_grid(belief);
+  // What the planner expects to see there (belief labels, landmarks by id), at the head's resolution.
+  expected_view_ = evaluator.render(robot_.stereo.camera, pose_from_vector(coming_.vector));
+  robots::Motion motion;
+  motion.left_camera = pose_from_vector(coming_.vector);
+  return motion;
+}
+
+std::optional<robots::Motion> ObjectModelling::start(robots::BeliefMap& map, const robots::RobotState&, Evaluator& evaluator) {
+  const PoseVector start = vector_looking_at(parameters_.start_position, parameters_.grid_centre());
+  Choice choice;
+  choice.vector = start;
+  choice.terms = evaluate(evaluator, map.world(), {start}).front();
+  choice.evaluations = 1;
+  return commit(std::move(choice), evaluator, map.world());
+}
+
+PlanResult ObjectModelling::plan(robots::BeliefMap& map, const robots::RobotState&, Evaluator& evaluator,
+                                 const Termination& termination) {
+  const World& belief = map.world();
+  PlanResult result;
+  if (landscape_due_) {
+    landscape_ = landscape(evaluator, belief);
+    landscape_due_ = false;
+  }
+  const std::int64_t before = evaluations_;
+  std::optional<Choice> next;
+  try {
+    switch (parameters_.strategy) {
+      case ViewStrategy::newuoa: next = next_newuoa(evaluator, belief, termination); break;
+      case ViewStrategy::circle: next = next_circle(evaluator, belief); break;
+      case ViewStrategy::random: next = next_random(evaluator, belief); break;
+    }
+  } catch (const Terminated&) {
+    result.status = PlanStatus::timeout;
+    result.evaluations = evaluations_ - before;
+    return result;
+  }
+  result.evaluations = evaluations_ - before;
+  if (!next) {
+    result.status = PlanStatus::no_reachable_view;
+    return result;
+  }
+  result.status = PlanStatus::chose;
+  result.motion = commit(std::move(*next), evaluator, belief);
+  return result;
+}
+
+nlohmann::json ObjectModelling::outcome() const {
+  return {{"modelled", modelled_},
+          {"views", record_.view},
+          {"unknown_surface", record_.unknown_surface},
+          {"initial_unknown_surface", initial_unknown_surface_},
+          {"unknown_surface_fraction", record_.unknown_surface_fraction},
+          {"landmarks", record_.landmarks}};
+}
+
+std::optional<ObjectModelling::Choice> ObjectModelling::next_newuoa(Evaluator& evaluator, const World& belief,
+                                                                    const Termination& termination) {
   const Eigen::Vector3d g = parameters_.grid_centre();
   const PoseVector& previous = executed_.back();
   // The computed start: the previous camera turned 90° about the vertical axis through the grid centre, at the
@@ -176,8 +248,9 @@ std::optional<ObjectModelling::Choice> ObjectModelling::next_newuoa() {
     std::vector<PoseVector> vectors;
     vectors.reserve(points.size());
     for (const auto& x : points) vectors.push_back(as_vector(x));
+    if (termination.reached(evaluations_)) throw Terminated{};
     std::vector<double> values;
-    for (const ObjectiveTerms& t : evaluate(vectors)) values.push_back(t.f_e);
+    for (const ObjectiveTerms& t : evaluate(evaluator, belief, vectors)) values.push_back(t.f_e);
     return values;
   };
   BatchStatistics stats;
@@ -196,28 +269,29 @@ std::optional<ObjectModelling::Choice> ObjectModelling::next_newuoa() {
   choice.seconds = stats.seconds;
   for (const StartResult& r : results) choice.minima.insert(choice.minima.end(), r.runs.begin(), r.runs.end());
   for (const auto& [f, x] : ranked) {
-    if (!feasibility(as_vector(x)).feasible()) {
+    if (!feasibility(belief, as_vector(x)).feasible()) {
       ++choice.skipped;
       continue;
     }
     choice.vector = as_vector(x);
-    choice.terms = evaluate({choice.vector}).front();
+    choice.terms = evaluate(evaluator, belief, {choice.vector}).front();
     choice.evaluations = stats.evaluations + 1;
     return choice;
   }
   return std::nullopt;
 }
 
-ObjectModelling::Choice ObjectModelling::scored_baseline_view(const PoseVector& v, int skipped) {
+ObjectModelling::Choice ObjectModelling::scored_baseline_view(Evaluator& evaluator, const World& belief,
+                                                              const PoseVector& v, int skipped) {
   Choice choice;
   choice.vector = v;
-  choice.terms = evaluate({v}).front();
+  choice.terms = evaluate(evaluator, belief, {v}).front();
   choice.evaluations = 1;
   choice.skipped = skipped;
   return choice;
 }
 
-std::optional<ObjectModelling::Choice> ObjectModelling::next_circle() {
+std::optional<ObjectModelling::Choice> ObjectModelling::next_circle(Evaluator& evaluator, const World& belief) {
   // Views on a fixed circle round the grid centre, step_deg apart, from the bearing of the first view on.
   const Eigen::Vector3d g = parameters_.grid_centre();
   const Eigen::Vector3d first = parameters_.start_position - g;
@@ -229,16 +303,16 @@ std::optional<ObjectModelling::Choice> ObjectModelling::next_circle() {
     const Eigen::Vector3d position(g.x() + parameters_.circle_radius * std::cos(angle),
                                    g.y() + parameters_.circle_radius * std::sin(angle), parameters_.circle_camera_z);
     const PoseVector v = vector_looking_at(position, g);
-    if (!feasibility(v).feasible()) {
+    if (!feasibility(belief, v).feasible()) {
       ++choice.skipped;
       continue;
     }
-    return scored_baseline_view(v, choice.skipped);
+    return scored_baseline_view(evaluator, belief, v, choice.skipped);
   }
   return std::nullopt;
 }
 
-std::optional<ObjectModelling::Choice> ObjectModelling::next_random() {
+std::optional<ObjectModelling::Choice> ObjectModelling::next_random(Evaluator& evaluator, const World& belief) {
   // Feasible views at random: horizontal distance in [d_min, max_distance] from the grid centre, height within
   // the C_z interval, looking at a random point of the grid box, tilt within the Θ_x interval.
   const Eigen::Vector3d g = parameters_.grid_centre();
@@ -254,18 +328,18 @@ std::optional<ObjectModelling::Choice> ObjectModelling::next_random() {
     const Eigen::Vector3d target = box.min() + (box.max() - box.min()).cwiseProduct(
                                                    Eigen::Vector3d(unit(rng_), unit(rng_), unit(rng_)));
     const PoseVector v = vector_looking_at(position, target);
-    if (v[4] < q.tilt.lo || v[4] > q.tilt.hi || !feasibility(v).feasible()) {
+    if (v[4] < q.tilt.lo || v[4] > q.tilt.hi || !feasibility(belief, v).feasible()) {
       ++choice.skipped;
       continue;
     }
-    return scored_baseline_view(v, choice.skipped);
+    return scored_baseline_view(evaluator, belief, v, choice.skipped);
   }
   return std::nullopt;
 }
 
-std::vector<double> ObjectModelling::landscape() {
+std::vector<double> ObjectModelling::landscape(Evaluator& evaluator, const World& belief) {
   const int n = parameters_.landscape_cells;
-  const Eigen::AlignedBox3d bounds = belief_.bounds();
+  const Eigen::AlignedBox3d bounds = belief.bounds();
   const Eigen::Vector3d g = parameters_.grid_centre();
   const auto& offsets = parameters_.landscape_tilt_offsets;
   std::vector<PoseVector> vectors;
@@ -281,7 +355,7 @@ std::vector<double> ObjectModelling::landscape() {
       }
     }
   const std::int64_t counted = evaluations_;
-  const std::vector<ObjectiveTerms> terms = evaluate(vectors);
+  const std::vector<ObjectiveTerms> terms = evaluate(evaluator, belief, vectors);
   evaluations_ = counted;  // the picture is not part of the planning
   std::vector<double> values(std::size_t(n) * n, std::numeric_limits<double>::quiet_NaN());
   for (std::size_t cell = 0; cell < values.size(); ++cell)
@@ -292,7 +366,7 @@ std::vector<double> ObjectModelling::landscape() {
   return values;
 }
 
-std::string ObjectModelling::encode_landscape_png(const std::vector<double>& values, int scale) const {
+std::string ObjectModelling::encode_landscape_png(const World& belief, const std::vector<double>& values, int scale) const {
   const int n = parameters_.landscape_cells;
   std::vector<double> valid;
   for (double v : values)
@@ -307,7 +381,7 @@ std::string ObjectModelling::encode_landscape_png(const std::vector<double>& val
     const auto c = [](double v) { return std::uint8_t(std::lround(255 * std::clamp(v, 0.0, 1.0))); };
     return Rgb{c(t), c(t - 1), c(t - 2)};
   };
-  const Eigen::AlignedBox3d bounds = belief_.bounds();
+  const Eigen::AlignedBox3d bounds = belief.bounds();
   const Eigen::AlignedBox3d& box = parameters_.grid;
   const int w = n * scale;
   std::vector<Rgb> pixels(std::size_t(w) * w);
@@ -329,62 +403,4 @@ std::string ObjectModelling::encode_landscape_png(const std::vector<double>& val
   return encode_rgb_png(w, w, pixels);
 }
 
-std::vector<ModellingView> ObjectModelling::run(
-    const std::function<void(const ModellingView&, const ObjectModelling&)>& on_view) {
-  std::vector<ModellingView> views;
-  if (!executed_.empty()) return views;
-  const PoseVector start = vector_looking_at(parameters_.start_position, parameters_.grid_centre());
-  Choice choice;
-  choice.vector = start;
-  choice.terms = evaluate({start}).front();
-  choice.evaluations = 1;
-  for (;;) {
-    const std::int64_t unknown_before = unknown_in_grid();
-    observe(choice.vector);
-    ModellingView record;
-    record.view = int(views.size()) + 1;
-    record.vector = choice.vector;
-    record.terms = choice.terms;
-    record.evaluations = choice.evaluations;
-    record.optimisation_s = choice.seconds;
-    record.starts = choice.starts;
-    record.newuoa_runs = int(choice.minima.size());
-    record.widest_batch = choice.widest_batch;
-    record.infeasible_skipped = choice.skipped;
-    record.minima = choice.minima;
-    record.unknown_surface = unknown_surface();
-    record.unknown_surface_fraction = double(record.unknown_surface) / double(std::max<std::int64_t>(1, initial_unknown_surface_));
-    record.landmarks = int(next_landmark_id_) - 1;
-    views.push_back(record);
-    if (record.view == 1 && parameters_.landscape_cells > 0) landscape_ = landscape();
-    if (on_view) on_view(record, *this);
-    if (record.unknown_surface_fraction <= parameters_.stop_fraction) {
-      modelled_ = true;
-      stop_reason_ = "unknown surface at " + quote_number(std::round(1000 * record.unknown_surface_fraction) / 10) +
-                     " % of its start";
-      break;
-    }
-    if (unknown_before - unknown_in_grid() < parameters_.stop_min_change) {
-      stop_reason_ = "the last view made fewer than " + std::to_string(parameters_.stop_min_change) + " voxels known";
-      break;
-    }
-    if (record.view >= parameters_.max_views) {
-      stop_reason_ = "max views reached";
-      break;
-    }
-    std::optional<Choice> next;
-    switch (strategy_) {
-      case ViewStrategy::newuoa: next = next_newuoa(); break;
-      case ViewStrategy::circle: next = next_circle(); break;
-      case ViewStrategy::random: next = next_random(); break;
-    }
-    if (!next) {
-      stop_reason_ = "no feasible view";
-      break;
-    }
-    choice = std::move(*next);
-  }
-  return views;
-}
-
-}  // namespace vantage::planners
+}  // namespace vantage::planners::nbv_modelling

@@ -1,14 +1,14 @@
-// Next-best-view object modelling (paper 001) on the simulated stereo head:
-// view → space carving of the belief → landmarks drawn among the known surface voxels → next pose (NEWUOA on
-// f_e, or a baseline) → feasibility check → view ...
+// Next-best-view object modelling (paper 001) as a view planner:
+// view → space carving of the belief (the episode's map update) → landmarks drawn among the known surface
+// voxels → next pose (NEWUOA on f_e, or a baseline) → feasibility check → view ...
 //
-// The belief starts as the truth outside the paper's occupancy grid og (the box `grid` of the parameters:
-// the robot knows the room around the object) and unknown inside it. "Unknown surface" = the unknown voxels of
+// The belief starts as the room known around the paper's occupancy grid og (the box `grid` of the parameters)
+// and unknown inside it (modelling_truth.h builds it in simulation). "Unknown surface" = the unknown voxels of
 // the grid box with at least one free 6-neighbour: the unknown boundary that a camera could still carve. Voxels
-// enclosed by occupied and unknown ones (the statue's inside) are not surface and never count. The loop stops
-// when the unknown surface falls to stop_fraction of its start (modelled), when a view leaves the number of
-// unknown voxels of the box unchanged (nothing more can be perceived under the constraints), when no feasible
-// pose is found, or after max_views views.
+// enclosed by occupied and unknown ones (the statue's inside) are not surface and never count. progress() says
+// done once the unknown surface falls to stop_fraction of its start (modelled), and no_progress when a view
+// leaves the number of unknown voxels of the box nearly unchanged (nothing more can be perceived under the
+// constraints); plan() says no_reachable_view when no feasible pose is found.
 //
 // Landmarks (paper: "some known voxels are randomly selected"): after each view, landmarks_per_view voxels
 // drawn with the run's seed among the hits of that view that are known surface voxels of the grid box
@@ -21,22 +21,20 @@
 #include "planners/nbv_modelling/feasibility.h"
 #include "planners/nbv_modelling/modelling_parameters.h"
 #include "planners/nbv_modelling/objective.h"
-#include "robots/stereo.h"
+#include "planners/view_planner.h"
 
-#include <functional>
-#include <memory>
 #include <optional>
 #include <random>
 #include <string>
-#include <string_view>
+#include <utility>
 #include <vector>
 
-namespace vantage::planners {
+namespace vantage::planners::nbv_modelling {
 
-enum class ViewStrategy { newuoa, circle, random };
-// "newuoa" | "circle" | "random"; throws InputError naming --strategy.
-ViewStrategy view_strategy_from_name(std::string_view name);
-std::string to_string(ViewStrategy strategy);
+// The voxels whose centre lies in `box`, [first, second) per axis (the grid box's voxels).
+std::pair<Eigen::Vector3i, Eigen::Vector3i> grid_voxels(const World& world, const Eigen::AlignedBox3d& box);
+// Whether a 6-neighbour of `v` is free (a surface voxel, when v is not).
+bool has_free_neighbour(const World& world, const Eigen::Vector3i& v);
 
 struct ModellingView {
   int view = 0;
@@ -52,36 +50,42 @@ struct ModellingView {
   int landmarks = 0;                    // in the belief after the view
 };
 
-class ObjectModelling {
+class ObjectModelling : public ViewPlanner {
  public:
-  // Keeps references to truth and robot. backend: the engine backend that rates candidate poses.
-  ObjectModelling(const World& truth, const robots::RobotDescription& robot, const ModellingParameters& parameters,
-                  ViewStrategy strategy, std::uint64_t seed, const std::string& backend = "embree");
+  // `map` holds the belief the modelling starts from; `robot` must outlive this. Throws InputError naming the
+  // parameter (grid.min: a grid off the world; start.position: an infeasible first view).
+  ObjectModelling(robots::BeliefMap& map, const robots::RobotDescription& robot, const ModellingParameters& parameters);
 
-  // The whole loop; on_view sees each view once it is integrated.
-  std::vector<ModellingView> run(const std::function<void(const ModellingView&, const ObjectModelling&)>& on_view = {});
+  std::string name() const override { return "nbv_modelling"; }
+  std::optional<robots::Motion> start(robots::BeliefMap& map, const robots::RobotState& robot, Evaluator& evaluator) override;
+  void observe(robots::BeliefMap& map, const robots::RobotState& robot, const robots::StereoFrame& frame,
+               const robots::MapUpdate& update) override;
+  PlanStatus progress() const override;
+  PlanResult plan(robots::BeliefMap& map, const robots::RobotState& robot, Evaluator& evaluator,
+                  const Termination& termination) override;
+  nlohmann::json outcome() const override;  // modelled, views, unknown_surface, unknown_surface_fraction, landmarks
 
-  // f_e on the current belief for a batch of pose vectors (one engine call), and the count of evaluations so far.
-  std::vector<ObjectiveTerms> evaluate(const std::vector<PoseVector>& vectors);
-  std::int64_t evaluations() const { return evaluations_; }
-
+  // f_e on the belief for a batch of pose vectors (one engine call).
+  std::vector<ObjectiveTerms> evaluate(Evaluator& evaluator, const World& belief, const std::vector<PoseVector>& vectors);
   // The evaluation landscape (Fig. 1) over an n × n grid of camera x, y over the world at the parameters' height:
   // per cell the best f_e over the landscape tilt offsets of a view at the grid centre (row 0 = south).
-  std::vector<double> landscape();
+  std::vector<double> landscape(Evaluator& evaluator, const World& belief);
   // The landscape as a PNG: better (lower) f_e brighter, as the paper's "darker points mean worse evaluations";
   // cells whose poses the engine cannot score black; the grid box outlined in blue.
-  std::string encode_landscape_png(const std::vector<double>& values, int scale = 8) const;
-
-  // The landscape computed right after the first view (the grid carved once, as in Fig. 1); empty before.
+  std::string encode_landscape_png(const World& belief, const std::vector<double>& values, int scale = 8) const;
+  // The landscape right after the first view (the grid carved once, as in Fig. 1), made by the next plan() or
+  // by landscape(); empty before.
   const std::vector<double>& first_landscape() const { return landscape_; }
 
+  const ModellingView& record() const { return record_; }  // of the last view
+  // The belief from the camera of the chosen view, rendered when it was chosen: what the planner expected to see.
+  const LabelImage& expected_view() const { return expected_view_; }
   bool modelled() const { return modelled_; }
-  const std::string& stop_reason() const { return stop_reason_; }
-  const World& belief() const { return belief_; }
-  const LabelImage& last_view() const { return last_view_; }
   std::int64_t initial_unknown_surface() const { return initial_unknown_surface_; }
-  std::int64_t unknown_surface() const;
+  std::int64_t unknown_surface(const World& belief) const;
   const Camera& rating_camera() const { return rating_camera_; }
+  const Eigen::Vector3i& grid_lo() const { return grid_lo_; }
+  const Eigen::Vector3i& grid_hi() const { return grid_hi_; }
 
  private:
   struct Choice {
@@ -91,33 +95,32 @@ class ObjectModelling {
     std::vector<NewuoaRun> minima;
     double seconds = 0;
   };
-  std::optional<Choice> next_newuoa();
+  std::optional<Choice> next_newuoa(Evaluator& evaluator, const World& belief, const Termination& termination);
   // A baseline's chosen view, scored by the engine like an optimum (one evaluation).
-  Choice scored_baseline_view(const PoseVector& v, int skipped);
-  std::optional<Choice> next_circle();
-  std::optional<Choice> next_random();
-  FeasibilityCheck feasibility(const PoseVector& v) const;
-  void observe(const PoseVector& v);
-  std::int64_t unknown_in_grid() const;
+  Choice scored_baseline_view(Evaluator& evaluator, const World& belief, const PoseVector& v, int skipped);
+  std::optional<Choice> next_circle(Evaluator& evaluator, const World& belief);
+  std::optional<Choice> next_random(Evaluator& evaluator, const World& belief);
+  FeasibilityCheck feasibility(const World& belief, const PoseVector& v) const;
+  std::int64_t unknown_in_grid(const World& belief) const;
+  // Remembers the choice as the coming view and returns the motion there.
+  robots::Motion commit(Choice choice, Evaluator& evaluator, const World& belief);
 
-  const World& truth_;
   const robots::RobotDescription& robot_;
   ModellingParameters parameters_;
-  ViewStrategy strategy_;
-  World belief_;
-  robots::SimulatedStereo stereo_;
-  std::unique_ptr<Evaluator> rater_;
   Camera rating_camera_;
   std::mt19937_64 rng_;
   Eigen::Vector3i grid_lo_, grid_hi_;  // voxel range [lo, hi) of the grid box
   std::vector<Eigen::Vector3d> detected_from_;
   std::vector<PoseVector> executed_;
-  LabelImage last_view_;
+  Choice coming_;                       // the view chosen last, executed before the next observe
+  std::int64_t unknown_before_ = 0;     // unknown voxels of the grid when it was chosen
+  LabelImage expected_view_;
   std::vector<double> landscape_;
+  bool landscape_due_ = false;
+  ModellingView record_;
   std::int64_t evaluations_ = 0, initial_unknown_surface_ = 0;
   std::uint16_t next_landmark_id_ = 1;
-  bool modelled_ = false;
-  std::string stop_reason_;
+  bool modelled_ = false, stalled_ = false;
 };
 
-}  // namespace vantage::planners
+}  // namespace vantage::planners::nbv_modelling

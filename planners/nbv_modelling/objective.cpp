@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-namespace vantage::planners {
+namespace vantage::planners::nbv_modelling {
 
 Pose pose_from_vector(const PoseVector& v) { return pose_from_pan_tilt({v[0], v[1], v[2]}, v[3], v[4], v[5]); }
 
@@ -59,4 +59,4 @@ ObjectiveTerms objective_terms(const PoseVector& v, const ViewCounts& counts, st
   return t;
 }
 
-}  // namespace vantage::planners
+}  // namespace vantage::planners::nbv_modelling

@@ -14,7 +14,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace vantage::planners {
+namespace vantage::planners::nbv_modelling {
 
 using PoseVector = std::array<double, 6>;  // x, y, z, yaw, tilt, roll
 
@@ -47,4 +47,4 @@ ObjectiveTerms objective_terms(const PoseVector& v, const ViewCounts& counts, st
                                const Eigen::Vector3d& grid_centre, const std::vector<Eigen::Vector3d>& detected_from,
                                const ObjectiveParameters& parameters);
 
-}  // namespace vantage::planners
+}  // namespace vantage::planners::nbv_modelling

@@ -6,42 +6,7 @@
 #include <cmath>
 #include <unordered_map>
 
-namespace vantage::planners {
-
-double recognition_likelihood(double range, const DetectorModel& model) {
-  return recognition_weight(model.min_range, model.max_range, range);
-}
-
-std::vector<Detection> simulate_detections(const robots::StereoFrame& frame, std::uint16_t target_id,
-                                           const DetectorModel& model, std::mt19937_64& rng, int* target_points) {
-  std::vector<Detection> detections;
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  const Eigen::Vector3d centre = frame.left_pose.translation();
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  int count = 0;
-  for (std::size_t k = 0; k < frame.points.size(); ++k) {
-    if (frame.point_landmarks[k] != target_id) continue;
-    const double range = (frame.points[k] - centre).norm();
-    if (range < model.min_range || range > model.max_range) continue;
-    sum += frame.points[k];
-    ++count;
-  }
-  if (target_points) *target_points = count;
-  // Decide the true detection and the false one with separate draws so that one seed gives one sequence.
-  const double draw_true = uniform(rng), draw_false = uniform(rng);
-  if (count >= model.min_pixels) {
-    const Eigen::Vector3d position = sum / count;
-    const double q = recognition_likelihood((position - centre).norm(), model);
-    if (!model.simulate_misses || draw_true < model.detection_probability * q) detections.push_back({position, q, false});
-  }
-  if (draw_false < model.false_rate && !frame.points.empty()) {
-    const std::size_t k = std::size_t(uniform(rng) * double(frame.points.size())) % frame.points.size();
-    const double range = (frame.points[k] - centre).norm();
-    if (range >= model.min_range && range <= model.max_range)
-      detections.push_back({frame.points[k], recognition_likelihood(range, model), true});
-  }
-  return detections;
-}
+namespace vantage::planners::visibility_map {
 
 ProbabilityMap::ProbabilityMap(const World& belief, const PresencePrior& prior)
     : dims_(belief.dims()),
@@ -183,4 +148,4 @@ std::vector<double> ProbabilityMap::column_mass() const {
   return mass;
 }
 
-}  // namespace vantage::planners
+}  // namespace vantage::planners::visibility_map

@@ -1,5 +1,5 @@
-// Where the target may be: p(v, t) over the voxels of the belief map (paper 000), the simulated detector, and
-// the Bayes update after each recognition attempt.
+// Where the target may be: p(v, t) over the voxels of the belief map (paper 000), and the Bayes update after
+// each recognition attempt (the detector: planners/visibility_map/detector.h).
 //
 // Sensor model (chosen here; the paper only says "merge the likelihoods, normalise"): a view detects a target
 // at v with probability a(v) = P_d·g(range) when v was imaged (a voxel the stereo hit), g = eq. 1; a detection
@@ -13,41 +13,14 @@
 #pragma once
 
 #include "engine/world.h"
-#include "robots/stereo.h"
+#include "planners/visibility_map/detector.h"
+#include "robots/map_update.h"
 
 #include <random>
 #include <utility>
 #include <vector>
 
-namespace vantage::planners {
-
-struct DetectorModel {
-  double detection_probability = 0.9;  // P_d of the update's sensor model
-  double false_rate = 0.05;            // f: false detections per view
-  // The simulator returns a target it sees (min_pixels within range) with its eq. 1 likelihood, as the issue's
-  // detector does. true: it also misses it, with probability 1 − P_d·eq1(range) (the update's own model, a
-  // stricter test; see bench/RESULTS.md for both).
-  bool simulate_misses = false;
-  double location_sigma = 0.05;        // m
-  int min_pixels = 10;                 // landmark pixels within the recognition range needed to see the target
-  double min_range = 0.6, max_range = 2.6;
-};
-
-// Paper 000, eq. 1, p(c | v) at distance `range` for the model's [R_min, R_max] (the engine's recognition_weight).
-double recognition_likelihood(double range, const DetectorModel& model);
-
-struct Detection {
-  Eigen::Vector3d position;
-  double likelihood;  // eq. 1 at the detection's range
-  bool false_alarm;   // simulation bookkeeping, not used by the update
-};
-
-// The simulated detector: reads the ground-truth landmark ids of the frame's points (target = `target_id`).
-// `target_points`, when given, receives the number of the target's points within the recognition range (the
-// target is in view when it reaches model.min_pixels), for the record.
-std::vector<Detection> simulate_detections(const robots::StereoFrame& frame, std::uint16_t target_id,
-                                           const DetectorModel& model, std::mt19937_64& rng,
-                                           int* target_points = nullptr);
+namespace vantage::planners::visibility_map {
 
 // The initial knowledge of where the target is (paper 000: "encoded in a discrete presence probability"; the
 // paper does not say which). Objects rest on surfaces, and before the first view the only surface the robot
@@ -97,4 +70,4 @@ class ProbabilityMap {
   double total_ = 0;
 };
 
-}  // namespace vantage::planners
+}  // namespace vantage::planners::visibility_map

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace vantage::planners {
+namespace vantage::planners::visibility_map {
 
 namespace {
 
@@ -21,11 +21,12 @@ std::string upscale(int nx, int ny, const std::vector<Rgb>& cells, int scale) {
 
 }  // namespace
 
-std::string encode_top_down_png(const ObjectSearch& search, int scale) {
-  const World& world = search.belief();
+std::string encode_top_down_png(const World& world, const ProbabilityMap& probability,
+                                const std::vector<Eigen::Vector2d>& trajectory,
+                                const std::vector<Eigen::Vector3i>& true_target_voxels, int scale) {
   const int nx = world.dims().x(), ny = world.dims().y();
   std::vector<Rgb> cells(std::size_t(nx) * ny);
-  const std::vector<double> mass = search.probability().column_mass();
+  const std::vector<double> mass = probability.column_mass();
   const double top = std::max(1e-300, *std::max_element(mass.begin(), mass.end()));
   for (int y = 0; y < ny; ++y)
     for (int x = 0; x < nx; ++x) {
@@ -42,8 +43,7 @@ std::string encode_top_down_png(const ObjectSearch& search, int scale) {
       colour.b = std::uint8_t(colour.b * (1 - p));
       cells[std::size_t(y) * nx + x] = colour;
     }
-  for (const Eigen::Vector3i& v : search.target_voxels()) cells[std::size_t(v.y()) * nx + v.x()] = {0, 200, 0};
-  const auto& trajectory = search.trajectory();
+  for (const Eigen::Vector3i& v : true_target_voxels) cells[std::size_t(v.y()) * nx + v.x()] = {0, 200, 0};
   for (std::size_t k = 0; k < trajectory.size(); ++k) {
     // A straight line between consecutive stops (the walked A* path bends round obstacles).
     const Eigen::Vector2d a = trajectory[k], b = trajectory[k + 1 < trajectory.size() ? k + 1 : k];
@@ -75,4 +75,4 @@ std::string encode_visibility_slice_png(const VisibilityMap& map, int level, int
   return upscale(g.nx, g.ny, cells, scale);
 }
 
-}  // namespace vantage::planners
+}  // namespace vantage::planners::visibility_map

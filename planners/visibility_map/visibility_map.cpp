@@ -7,7 +7,7 @@
 #include <numbers>
 #include <unordered_map>
 
-namespace vantage::planners {
+namespace vantage::planners::visibility_map {
 
 std::array<int, 5> VisibilityGrid::coords(std::size_t index) const {
   std::array<int, 5> c{};
@@ -270,4 +270,4 @@ CandidateSet extract_candidates(const VisibilityGrid& grid, const std::vector<st
   return set;
 }
 
-}  // namespace vantage::planners
+}  // namespace vantage::planners::visibility_map

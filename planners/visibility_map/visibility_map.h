@@ -21,7 +21,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace vantage::planners {
+namespace vantage::planners::visibility_map {
 
 struct VisibilityGrid {
   Eigen::Vector2d origin{0, 0};  // minimum corner of x, y cell (0, 0)
@@ -112,4 +112,4 @@ struct CandidateSet {
 CandidateSet extract_candidates(const VisibilityGrid& grid, const std::vector<std::int32_t>& votes,
                                 int rotation_window, int translation_window, std::size_t max_candidates);
 
-}  // namespace vantage::planners
+}  // namespace vantage::planners::visibility_map

@@ -1,4 +1,4 @@
-#include "planners/visibility_map/navigation.h"
+#include "robots/navigation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,12 @@
 #include <numbers>
 #include <queue>
 
-namespace vantage::planners {
+namespace vantage::robots {
+
+NavigationGrid footprint_map(const World& world, const RobotDescription& robot, double step) {
+  return project_world(world, step, world.origin().z() + 2 * world.resolution(),
+                       std::min(robot.body_height, world.bounds().max().z()), robot.body_radius);
+}
 
 std::optional<Eigen::Vector2i> NavigationGrid::cell_of(const Eigen::Vector2d& xy) const {
   const Eigen::Vector2i c = ((xy - origin) / step).array().floor().cast<int>();
@@ -139,4 +144,4 @@ std::optional<Path> a_star(const NavigationGrid& grid, const Eigen::Vector2i& st
   return path;
 }
 
-}  // namespace vantage::planners
+}  // namespace vantage::robots

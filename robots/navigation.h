@@ -9,12 +9,13 @@
 #pragma once
 
 #include "engine/world.h"
+#include "robots/robot_description.h"
 
 #include <cstdint>
 #include <optional>
 #include <vector>
 
-namespace vantage::planners {
+namespace vantage::robots {
 
 enum class NavCell : std::uint8_t { free = 0, unknown = 1, blocked = 2 };
 
@@ -43,8 +44,13 @@ struct Path {
   double length = 0;                   // m
 };
 
+// The 2-D navigation map of a world for the robot's body: the slice from above the floor layer to the body's
+// height, inflated by its radius. A planner's map (of its belief) and a simulated walk's safety stop (of the
+// truth) use the same one, so that their cells line up.
+NavigationGrid footprint_map(const World& world, const RobotDescription& robot, double step);
+
 // A* with the octile heuristic over the same moves and costs as navigation_function; nothing when unreachable.
 std::optional<Path> a_star(const NavigationGrid& grid, const Eigen::Vector2i& start, const Eigen::Vector2i& goal,
                            bool allow_unknown);
 
-}  // namespace vantage::planners
+}  // namespace vantage::robots

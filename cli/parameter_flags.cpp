@@ -1,0 +1,36 @@
+#include "cli/parameter_flags.h"
+
+#include <algorithm>
+
+namespace vantage::cli {
+
+std::string flag_of(const std::string& parameter) {
+  std::string flag = "--" + parameter;
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag;
+}
+
+ParameterFlags::ParameterFlags(CLI::App& command, planners::ParameterSet& declared, std::string default_file)
+    : declared_(declared), default_file_(std::move(default_file)) {
+  command.add_option("--parameters", file_, "Parameter file (.yaml; keys as the flags below, without --, nested at the dots)")
+      ->default_str(default_file_);
+  for (const planners::ParameterSet::Parameter& p : declared_.parameters()) {
+    Given given{p.name, flag_of(p.name), nullptr, std::make_unique<std::string>()};
+    std::string help = p.help;
+    if (!p.unit.empty()) help += " [" + p.unit + "]";
+    help += "; " + p.rule;
+    // A bool is a flag (--keep-going, or --keep-going=false); everything else takes a value, as in the file.
+    given.option = p.is_flag ? command.add_flag(given.flag, *given.text, help) : command.add_option(given.flag, *given.text, help);
+    given.option->default_str(p.text());
+    flags_.push_back(std::move(given));
+  }
+}
+
+void ParameterFlags::apply() {
+  if (const std::string path = file(); !path.empty()) declared_.read_file(path);
+  for (const Given& g : flags_)
+    if (g.option->count() > 0) declared_.set_text(g.name, g.text->empty() ? "true" : *g.text, g.flag);
+  declared_.check();
+}
+
+}  // namespace vantage::cli

@@ -1,0 +1,26 @@
+#include "planners/nbv_modelling/simulated_modelling.h"
+
+namespace vantage::planners::nbv_modelling {
+
+SimulatedModelling::SimulatedModelling(const World& truth, const robots::RobotDescription& robot,
+                                       const ModellingParameters& parameters, const EvaluatorFactory& make_backend)
+    : parameters_(parameters) {
+  map_ = std::make_unique<robots::BeliefMap>(initial_belief(truth, parameters_), robots::SensorModel::hard,
+                                             robot.stereo.max_depth);
+  truth_renderer_ = make_backend(truth);
+  rater_ = make_backend(map_->world());
+  modelling_ = std::make_unique<ObjectModelling>(*map_, robot, parameters_);
+  scorer_ = std::make_unique<ModellingScorer>(truth, parameters_);
+  stereo_ = std::make_unique<robots::SimulatedStereo>(*truth_renderer_, robot, parameters_.seed, parameters_.stereo_stride);
+  // The robot reaches 6-DOF camera poses (no walks), so its footprint map is never made.
+  robot_ = std::make_unique<robots::SimulatedRobot>(truth, robot, *stereo_, robots::HeadConfiguration{}, 0.1);
+}
+
+EpisodeResult SimulatedModelling::run(const Episode::ViewCallback& on_view) {
+  EpisodeSettings settings;
+  settings.max_views = parameters_.max_views;
+  Episode episode(*modelling_, *robot_, *map_, *rater_, settings, scorer_.get());
+  return episode.run(on_view);
+}
+
+}  // namespace vantage::planners::nbv_modelling

@@ -1,0 +1,39 @@
+// Object modelling in simulation, assembled as `vantage model` runs it: the ground truth rendered by a backend
+// into a simulated stereo head on a simulated robot, the belief map that knows the room but not the grid box,
+// the planner and the truth's judge, driven by one episode. Tests run exactly what the command runs.
+#pragma once
+
+#include "planners/episode.h"
+#include "planners/nbv_modelling/modelling_truth.h"
+#include "planners/nbv_modelling/object_modelling.h"
+#include "robots/simulated_robot.h"
+#include "robots/simulated_stereo.h"
+
+#include <memory>
+#include <string>
+
+namespace vantage::planners::nbv_modelling {
+
+class SimulatedModelling {
+ public:
+  // `truth` and `robot` must outlive this. Throws InputError (file "", field = the parameter) before anything
+  // runs.
+  SimulatedModelling(const World& truth, const robots::RobotDescription& robot, const ModellingParameters& parameters,
+                     const EvaluatorFactory& make_backend);
+  EpisodeResult run(const Episode::ViewCallback& on_view = {});
+
+  ObjectModelling& planner() { return *modelling_; }
+  robots::BeliefMap& map() { return *map_; }
+  Evaluator& evaluator() { return *rater_; }
+
+ private:
+  const ModellingParameters parameters_;
+  std::unique_ptr<robots::BeliefMap> map_;
+  std::unique_ptr<ObjectModelling> modelling_;
+  std::unique_ptr<ModellingScorer> scorer_;
+  std::unique_ptr<Evaluator> truth_renderer_, rater_;
+  std::unique_ptr<robots::SimulatedStereo> stereo_;
+  std::unique_ptr<robots::SimulatedRobot> robot_;
+};
+
+}  // namespace vantage::planners::nbv_modelling
