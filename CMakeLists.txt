@@ -51,6 +51,8 @@ target_link_libraries(vantage_engine
 
 # --- EGL/OpenGL backends (issue 3): GL libraries and shaders embedded at build time ---
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+# GLM for the GL side's host types (uniforms, storage-block structs, vertices: engine/backends/gl_math.h), header-only.
+find_package(glm CONFIG REQUIRED)
 file(GLOB VANTAGE_SHADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.glsl)
 set(VANTAGE_EMBEDDED_SHADERS ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_shaders.cpp)
 add_custom_command(
@@ -62,7 +64,7 @@ add_custom_command(
 target_sources(vantage_engine PRIVATE ${VANTAGE_EMBEDDED_SHADERS})
 # GL 4.5 entry points come straight from libglvnd's libOpenGL (GL_GLEXT_PROTOTYPES), no loader library.
 target_compile_definitions(vantage_engine PRIVATE GL_GLEXT_PROTOTYPES EGL_EGLEXT_PROTOTYPES)
-target_link_libraries(vantage_engine PRIVATE OpenGL::OpenGL OpenGL::EGL)
+target_link_libraries(vantage_engine PRIVATE OpenGL::OpenGL OpenGL::EGL glm::glm)
 # --- end of EGL/OpenGL section ---
 
 # --- robots: robot and stereo-head descriptions, head kinematics, stereo sources, map updates ---

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <assimp/version.h>
 #include <embree3/rtcore_config.h>
+#include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 #include <oneapi/tbb/version.h>
 #include <png.h>
@@ -19,6 +20,8 @@ std::vector<std::pair<std::string, std::string>> library_versions() {
       {"oneTBB", TBB_runtime_version()},
       {"assimp", dotted(aiGetVersionMajor(), aiGetVersionMinor(), aiGetVersionRevision())},
       {"libpng", png_get_libpng_ver(nullptr)},
+      {"GLM",
+       dotted(GLM_VERSION_MAJOR, GLM_VERSION_MINOR, GLM_VERSION_PATCH) + "." + std::to_string(GLM_VERSION_REVISION)},
       {"nlohmann_json",
        dotted(NLOHMANN_JSON_VERSION_MAJOR, NLOHMANN_JSON_VERSION_MINOR, NLOHMANN_JSON_VERSION_PATCH)},
       // liboctomap and yaml-cpp 0.7 export no version macro or function.

@@ -25,6 +25,7 @@
 #include "engine/backends/backends.h"
 #include "engine/backends/egl_compute_visibility.h"
 #include "engine/backends/egl_context.h"
+#include "engine/backends/gl_math.h"
 #include "engine/backends/gl_objects.h"
 #include "engine/backends/gl_voxel_grid.h"
 #include "engine/view_counting.h"
@@ -50,11 +51,12 @@ constexpr int kMaxSharedLandmarkSlots = 4096;
 
 // Must match `struct View` of compute_raycast.glsl (std430: five 16-byte rows).
 struct GpuView {
-  float axis_x[4], axis_y[4], axis_z[4];
-  std::int32_t start[4];
-  float offset[4];
+  glm::vec4 axis_x, axis_y, axis_z;  // xyz: pose.linear().col(k) / resolution
+  glm::ivec4 start;                  // xyz: the voxel holding the optical centre
+  glm::vec4 offset;                  // xyz: the eye's offset in it, in voxel units
 };
-static_assert(sizeof(GpuView) == 80);
+static_assert(sizeof(GpuView) == 80 && offsetof(GpuView, axis_y) == 16 && offsetof(GpuView, axis_z) == 32 &&
+              offsetof(GpuView, start) == 48 && offsetof(GpuView, offset) == 64);
 
 GLint gl_integer(GLenum name, GLuint index = 0, bool indexed = false) {
   GLint value = 0;
@@ -218,41 +220,27 @@ class EglComputeEvaluator final : public Evaluator {
     const double inverse_resolution = 1.0 / world_.resolution();
     for (std::size_t v = 0; v < which.size(); ++v) {
       const Pose& pose = poses[which[v]];
-      GpuView& view = views[v];
       const Eigen::Matrix3d axes = pose.linear() * inverse_resolution;
-      for (int a = 0; a < 3; ++a) {
-        view.axis_x[a] = float(axes(a, 0));
-        view.axis_y[a] = float(axes(a, 1));
-        view.axis_z[a] = float(axes(a, 2));
-      }
-      // As VoxelWalk: the start voxel is the floor of the eye's voxel coordinates, clamped into the world.
-      const Eigen::Vector3d p = (pose.translation() - world_.origin()) * inverse_resolution;
-      const Eigen::Vector3i start =
-          p.array().floor().cast<int>().matrix().cwiseMax(0).cwiseMin(world_.dims() - Eigen::Vector3i::Ones());
-      for (int a = 0; a < 3; ++a) {
-        view.start[a] = start[a];
-        view.offset[a] = float(p[a] - start[a]);
-      }
-      view.axis_x[3] = view.axis_y[3] = view.axis_z[3] = view.offset[3] = 0.0f;
-      view.start[3] = 0;
+      const GlWalkStart start = walk_start(world_, pose.translation());
+      GpuView& view = views[v];
+      view.axis_x = glm::vec4(to_glm(Eigen::Vector3d(axes.col(0))), 0.0f);
+      view.axis_y = glm::vec4(to_glm(Eigen::Vector3d(axes.col(1))), 0.0f);
+      view.axis_z = glm::vec4(to_glm(Eigen::Vector3d(axes.col(2))), 0.0f);
+      view.start = glm::ivec4(start.voxel, 0);
+      view.offset = glm::vec4(start.offset, 0.0f);
     }
     views_.reserve(views.size() * sizeof(GpuView));
     glNamedBufferSubData(views_.id(), 0, GLsizeiptr(views.size() * sizeof(GpuView)), views.data());
   }
 
   void dispatch(const GlProgram& program, const Camera& camera, std::size_t views, std::size_t stride) {
-    const GLuint id = program.id();
-    glUseProgram(id);
-    glProgramUniform2i(id, glGetUniformLocation(id, "image_size"), camera.width, camera.height);
-    glProgramUniform4f(id, glGetUniformLocation(id, "intrinsics"), float(camera.fx), float(camera.fy),
-                       float(camera.cx), float(camera.cy));
-    glProgramUniform4f(id, glGetUniformLocation(id, "limits"), float(camera.near), float(camera.far),
-                       float(camera.min_range), float(camera.max_range));
-    const Eigen::Vector3i& dims = world_.dims();
-    const Eigen::Vector3i& brick_dims = world_.brick_dims();
-    glProgramUniform3i(id, glGetUniformLocation(id, "world_dims"), dims.x(), dims.y(), dims.z());
-    glProgramUniform3i(id, glGetUniformLocation(id, "brick_dims"), brick_dims.x(), brick_dims.y(), brick_dims.z());
-    glProgramUniform1ui(id, glGetUniformLocation(id, "counts_stride"), GLuint(stride));
+    glUseProgram(program.id());
+    set_uniform(program, "image_size", glm::ivec2(camera.width, camera.height));
+    set_uniform(program, "intrinsics", intrinsics(camera));
+    set_uniform(program, "limits", glm::vec4(float(camera.near), float(camera.far), float(camera.min_range),
+                                             float(camera.max_range)));
+    grid_->set_walk_uniforms(program.id());
+    set_uniform(program, "counts_stride", GLuint(stride));
     grid_->bind(0, 1);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, views_.id());
     grid_->bind_landmark_index(3);

@@ -23,6 +23,7 @@
 // bricks outgrowing that limit throw, as on egl-compute.
 #include "engine/backends/backends.h"
 #include "engine/backends/egl_context.h"
+#include "engine/backends/gl_math.h"
 #include "engine/backends/gl_objects.h"
 #include "engine/backends/gl_voxel_grid.h"
 #include "engine/error.h"
@@ -61,12 +62,13 @@ constexpr std::uint32_t kLandmarkClass = 3;
 // A zero near plane still needs a positive clip depth; surfaces closer than this to the eye are not seen.
 constexpr double kMinClipDepth = 1e-9;
 
+// The vertex attributes of raster_labels.vert.glsl: locations 0 (vec3), 1 (uint) and 2 (float), tightly packed.
 struct Vertex {
-  float position[3];
+  glm::vec3 position;
   std::uint32_t info;  // class | axis << 3 | dense landmark index << 5
   float plane;
 };
-static_assert(sizeof(Vertex) == 20);
+static_assert(sizeof(Vertex) == 20 && offsetof(Vertex, info) == 12 && offsetof(Vertex, plane) == 16);
 constexpr int kVerticesPerQuad = 4;  // drawn indexed, as triangles (0, 1, 2) and (0, 2, 3)
 constexpr int kIndicesPerQuad = 6;
 
@@ -205,10 +207,8 @@ class GpuMesh {
       if (quad.cell.label == Label::landmark) info |= dense_.at(quad.cell.landmark_id) << 5;
       const float plane = float(quad.plane * resolution_);
       Vertex corner[4];
-      for (int c = 0; c < 4; ++c) {
-        const Eigen::Vector3d p = quad.corners[std::size_t(c)] - origin_;
-        corner[c] = {{float(p.x()), float(p.y()), float(p.z())}, info, plane};
-      }
+      for (int c = 0; c < 4; ++c)
+        corner[c] = {to_glm(Eigen::Vector3d(quad.corners[std::size_t(c)] - origin_)), info, plane};
       out.insert(out.end(), corner, corner + 4);
     }
   }
@@ -475,16 +475,15 @@ class EglRasterEvaluator final : public Evaluator {
     glEnable(GL_CLIP_DISTANCE0);
     glEnable(GL_SCISSOR_TEST);  // a tile's triangles must not spill into its neighbours, guard band or not
     const double w = camera.width, h = camera.height;
-    glProgramUniform4f(program.id(), uniform(program, "projection"), float(2 * camera.fx / w),
-                       float((2 * camera.cx + 1) / w - 1), float(2 * camera.fy / h), float((2 * camera.cy + 1) / h - 1));
-    const double clip_depth = std::max(camera.near, kMinClipDepth);
-    glProgramUniform1f(program.id(), uniform(program, "clip_depth"), float(clip_depth));
-    glProgramUniform1f(program.id(), uniform(program, "far_depth"), float(camera.far));
-    glProgramUniform4f(program.id(), uniform(program, "intrinsics"), float(camera.fx), float(camera.fy),
-                       float(camera.cx), float(camera.cy));
+    set_uniform(program, "projection",
+                glm::vec4(float(2 * camera.fx / w), float((2 * camera.cx + 1) / w - 1), float(2 * camera.fy / h),
+                          float((2 * camera.cy + 1) / h - 1)));
+    set_uniform(program, "clip_depth", float(std::max(camera.near, kMinClipDepth)));
+    set_uniform(program, "far_depth", float(camera.far));
+    set_uniform(program, "intrinsics", intrinsics(camera));
     const float max_range = std::isfinite(camera.max_range) ? float(camera.max_range)
                                                              : std::numeric_limits<float>::max();
-    glProgramUniform2f(program.id(), uniform(program, "range_limits"), float(camera.min_range), max_range);
+    set_uniform(program, "range_limits", glm::vec2(float(camera.min_range), max_range));
   }
 
   void draw_end() {
@@ -500,14 +499,10 @@ class EglRasterEvaluator final : public Evaluator {
                  int x0, int y0) {
     glViewport(x0, y0, camera.width, camera.height);
     glScissor(x0, y0, camera.width, camera.height);
-    const Eigen::Matrix3f world_R_camera = pose.linear().cast<float>();
-    const Eigen::Matrix3f camera_R_world = pose.linear().transpose().cast<float>();
-    const Eigen::Vector3f eye = (pose.translation() - mesh_.origin()).cast<float>();
-    // Eigen is column-major like GLSL's mat3.
-    glProgramUniformMatrix3fv(program.id(), uniforms.camera_R_world, 1, GL_FALSE, camera_R_world.data());
-    glProgramUniformMatrix3fv(program.id(), uniforms.world_R_camera, 1, GL_FALSE, world_R_camera.data());
-    glProgramUniform3f(program.id(), uniforms.eye, eye.x(), eye.y(), eye.z());
-    glProgramUniform2f(program.id(), uniforms.tile_origin, float(x0), float(y0));
+    set_uniform(program.id(), uniforms.camera_R_world, to_glm(Eigen::Matrix3d(pose.linear().transpose())));
+    set_uniform(program.id(), uniforms.world_R_camera, to_glm(Eigen::Matrix3d(pose.linear())));
+    set_uniform(program.id(), uniforms.eye, to_glm(Eigen::Vector3d(pose.translation() - mesh_.origin())));
+    set_uniform(program.id(), uniforms.tile_origin, glm::vec2(float(x0), float(y0)));
 
     offsets_.clear();
     counts_.clear();
@@ -564,9 +559,9 @@ class EglRasterEvaluator final : public Evaluator {
     glUseProgram(program.id());
     glBindImageTexture(0, atlas_->labels.id(), 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32UI);
     glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 1, counts_buffer_.id(), 0, bytes);
-    glProgramUniform2i(program.id(), uniform(program, "view_size"), camera.width, camera.height);
-    glProgramUniform1i(program.id(), uniform(program, "tiles_x"), layout.tiles_x);
-    glProgramUniform1ui(program.id(), uniform(program, "slots"), slots);
+    set_uniform(program, "view_size", glm::ivec2(camera.width, camera.height));
+    set_uniform(program, "tiles_x", GLint(layout.tiles_x));
+    set_uniform(program, "slots", GLuint(slots));
     glDispatchCompute(GLuint((camera.height + kCountRows - 1) / kCountRows), 1, GLuint(views));
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     glGetNamedBufferSubData(counts_buffer_.id(), 0, bytes, counts.data());

@@ -16,11 +16,6 @@ std::uint32_t pack(Cell cell) {
   return std::uint32_t(cell.label) | (cell.label == Label::landmark ? std::uint32_t(cell.landmark_id) << 2 : 0u);
 }
 
-// As VoxelWalk: the start voxel is the floor of the eye's voxel coordinates, clamped into the world.
-Eigen::Vector3i start_voxel(const World& world, const Eigen::Vector3d& p) {
-  return p.array().floor().cast<int>().matrix().cwiseMax(0).cwiseMin(world.dims() - Eigen::Vector3i::Ones());
-}
-
 }  // namespace
 
 bool GlGrowingBuffer::reserve(std::size_t bytes, bool keep) {
@@ -40,6 +35,13 @@ std::size_t gl_max_storage_block_bytes() {
   GLint value = 0;
   glGetIntegerv(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &value);
   return std::size_t(std::max(0, value));
+}
+
+GlWalkStart walk_start(const World& world, const Eigen::Vector3d& eye) {
+  const Eigen::Vector3d p = (eye - world.origin()) * (1.0 / world.resolution());
+  const Eigen::Vector3i voxel =
+      p.array().floor().cast<int>().matrix().cwiseMax(0).cwiseMin(world.dims() - Eigen::Vector3i::Ones());
+  return {to_glm(voxel), to_glm(Eigen::Vector3d(p - voxel.cast<double>()))};
 }
 
 GlVoxelGrid::GlVoxelGrid(const World& world, std::string backend, std::string renderer)
@@ -148,6 +150,11 @@ void GlVoxelGrid::bind(GLuint table_binding, GLuint pool_binding) const {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, pool_binding, pool_.id());
 }
 
+void GlVoxelGrid::set_walk_uniforms(GLuint program) const {
+  set_uniform(program, glGetUniformLocation(program, "world_dims"), to_glm(world_.dims()));
+  set_uniform(program, glGetUniformLocation(program, "brick_dims"), to_glm(world_.brick_dims()));
+}
+
 void GlVoxelGrid::bind_landmark_index(GLuint binding) const {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, binding, landmark_index_.id());
 }
@@ -177,25 +184,17 @@ void GlSegmentVisibility::ensure_program() {
   uniforms_.eye_start = glGetUniformLocation(id, "eye_start");
   uniforms_.eye_offset = glGetUniformLocation(id, "eye_offset");
   uniforms_.candidate_count = glGetUniformLocation(id, "candidate_count");
-  uniforms_.world_dims = glGetUniformLocation(id, "world_dims");
-  uniforms_.brick_dims = glGetUniformLocation(id, "brick_dims");
   check_gl("building the visibility program");
 }
 
 // The per-eye state of compute_visibility.glsl: program, world and eye uniforms, world buffers.
 void GlSegmentVisibility::bind(const GlVoxelGrid& grid, const Eigen::Vector3d& eye) const {
-  const World& world = grid.world();
-  const Eigen::Vector3d p = (eye - world.origin()) * (1.0 / world.resolution());
-  const Eigen::Vector3i start = start_voxel(world, p);
+  const GlWalkStart start = walk_start(grid.world(), eye);
   const GLuint id = program_.id();
   glUseProgram(id);
-  const Eigen::Vector3i& dims = world.dims();
-  const Eigen::Vector3i& brick_dims = world.brick_dims();
-  glProgramUniform3i(id, uniforms_.world_dims, dims.x(), dims.y(), dims.z());
-  glProgramUniform3i(id, uniforms_.brick_dims, brick_dims.x(), brick_dims.y(), brick_dims.z());
-  glProgramUniform3i(id, uniforms_.eye_start, start.x(), start.y(), start.z());
-  glProgramUniform3f(id, uniforms_.eye_offset, float(p.x() - start.x()), float(p.y() - start.y()),
-                     float(p.z() - start.z()));
+  grid.set_walk_uniforms(id);
+  set_uniform(id, uniforms_.eye_start, start.voxel);
+  set_uniform(id, uniforms_.eye_offset, start.offset);
   grid.bind(0, 1);
 }
 
@@ -208,13 +207,8 @@ void GlSegmentVisibility::dispatch(const GlVoxelGrid& grid, const Eigen::Vector3
   for (std::size_t c = 0; c < n; ++c) {
     GpuCandidate& gpu = staged_candidates_[c];
     // In double, so that t = 1 is the centre to float precision rather than the difference of two floats.
-    const Eigen::Vector3d d = (batch[c].centre - eye) * inverse_resolution;
-    for (int a = 0; a < 3; ++a) {
-      gpu.direction[a] = float(d[a]);
-      gpu.voxel[a] = batch[c].voxel[a];
-    }
-    gpu.direction[3] = 0.0f;
-    gpu.voxel[3] = 0;
+    gpu.direction = glm::vec4(to_glm(Eigen::Vector3d((batch[c].centre - eye) * inverse_resolution)), 0.0f);
+    gpu.voxel = glm::ivec4(to_glm(batch[c].voxel), 0);
   }
   // reserve() may replace a buffer, so bind after it.
   candidates_.reserve(n * sizeof(GpuCandidate));
@@ -222,7 +216,7 @@ void GlSegmentVisibility::dispatch(const GlVoxelGrid& grid, const Eigen::Vector3
   glNamedBufferSubData(candidates_.id(), 0, GLsizeiptr(n * sizeof(GpuCandidate)), staged_candidates_.data());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, candidates_.id());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, visible_.id());
-  glProgramUniform1ui(program_.id(), uniforms_.candidate_count, GLuint(n));
+  set_uniform(program_.id(), uniforms_.candidate_count, GLuint(n));
   glDispatchCompute(GLuint((n + kVisibilityGroup - 1) / kVisibilityGroup), 1, 1);
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   staged_visible_.resize(n);

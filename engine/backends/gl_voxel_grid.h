@@ -10,6 +10,7 @@
 // Every call needs the GL context the objects were made in to be current.
 #pragma once
 
+#include "engine/backends/gl_math.h"
 #include "engine/backends/gl_objects.h"
 #include "engine/view_counting.h"
 
@@ -38,6 +39,14 @@ class GlGrowingBuffer {
 // GL_MAX_SHADER_STORAGE_BLOCK_SIZE of the current context (0 when the driver reports none).
 std::size_t gl_max_storage_block_bytes();
 
+// Where the shaders' walk from an eye starts, as VoxelWalk's: the voxel holding the eye (the floor of its voxel
+// coordinates, clamped into the world) and the eye's offset inside it, in voxel units (computed in double).
+struct GlWalkStart {
+  glm::ivec3 voxel;
+  glm::vec3 offset;
+};
+GlWalkStart walk_start(const World& world, const Eigen::Vector3d& eye);
+
 class GlVoxelGrid {
  public:
   static constexpr std::uint32_t kDense = 0x80000000u;
@@ -53,6 +62,8 @@ class GlVoxelGrid {
 
   // Binds the brick table and the pool (and the landmark index) to these shader storage binding points.
   void bind(GLuint table_binding = 0, GLuint pool_binding = 1) const;
+  // Sets the world_dims and brick_dims uniforms of voxel_grid_walk.glsl in `program`.
+  void set_walk_uniforms(GLuint program) const;
   void bind_landmark_index(GLuint binding) const;
 
   const World& world() const { return world_; }
@@ -98,14 +109,14 @@ class GlSegmentVisibility {
 
   // Must match `struct Candidate` of compute_visibility.glsl (std430: two 16-byte rows).
   struct GpuCandidate {
-    float direction[4];
-    std::int32_t voxel[4];
+    glm::vec4 direction;  // xyz: (centre − eye) / resolution
+    glm::ivec4 voxel;     // xyz: the candidate's voxel
   };
-  static_assert(sizeof(GpuCandidate) == 32);
+  static_assert(sizeof(GpuCandidate) == 32 && offsetof(GpuCandidate, voxel) == 16);
 
   GlProgram program_;
   struct {
-    GLint eye_start = -1, eye_offset = -1, candidate_count = -1, world_dims = -1, brick_dims = -1;
+    GLint eye_start = -1, eye_offset = -1, candidate_count = -1;
   } uniforms_;
   // Kept across calls, grown to the largest batch of candidates.
   GlGrowingBuffer candidates_, visible_;
