@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <csetjmp>
 #include <iostream>
 #include <map>
@@ -323,6 +324,16 @@ std::string encode_raw_label_png(const LabelImage& image) {
     pixels[3 * k + 2] = std::uint8_t(id & 0xff);
   }
   return encode_png(image.width, image.height, 8, PNG_COLOR_TYPE_RGB, pixels);
+}
+
+std::string encode_rgb_png(int width, int height, const std::vector<Rgb>& pixels) {
+  static_assert(sizeof(Rgb) == 3, "pixels are handed to libpng as packed RGB");
+  if (width <= 0 || height <= 0 || pixels.size() != std::size_t(width) * std::size_t(height))
+    throw std::invalid_argument("encode_rgb_png: " + std::to_string(pixels.size()) + " pixels for " +
+                                std::to_string(width) + " x " + std::to_string(height));
+  std::vector<std::uint8_t> bytes(pixels.size() * sizeof(Rgb));
+  std::memcpy(bytes.data(), pixels.data(), bytes.size());
+  return encode_png(width, height, 8, PNG_COLOR_TYPE_RGB, bytes);
 }
 
 std::string unrepresentable_depth_warning(std::int64_t unrepresentable_px, const std::string& path) {

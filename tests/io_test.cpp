@@ -388,6 +388,28 @@ TEST(ImageIo, RawLabelsRoundTrip) {
   EXPECT_EQ(png.sample(3, 1, 0), 0u);  // background
 }
 
+TEST(ImageIo, RgbPicturesKeepTheirPixelsAndRowOrder) {
+  IoFolder folder;
+  // 3 × 2, every pixel different, row 0 on top.
+  const std::vector<Rgb> pixels = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {1, 2, 3}, {250, 251, 252}, {0, 0, 0}};
+  const auto path = folder.write("picture.png", encode_rgb_png(3, 2, pixels));
+  const auto png = test::read_png(path);
+  ASSERT_TRUE(png.ok);
+  EXPECT_EQ(png.width, 3);
+  EXPECT_EQ(png.height, 2);
+  EXPECT_EQ(png.bit_depth, 8);
+  EXPECT_EQ(png.colour_type, PNG_COLOR_TYPE_RGB);
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 3; ++x) {
+      const Rgb& expected = pixels[std::size_t(y) * 3 + std::size_t(x)];
+      EXPECT_EQ(png.sample(x, y, 0), expected.r) << x << ", " << y;
+      EXPECT_EQ(png.sample(x, y, 1), expected.g) << x << ", " << y;
+      EXPECT_EQ(png.sample(x, y, 2), expected.b) << x << ", " << y;
+    }
+  EXPECT_THROW(encode_rgb_png(2, 2, pixels), std::invalid_argument);
+  EXPECT_THROW(encode_rgb_png(0, 6, pixels), std::invalid_argument);
+}
+
 TEST(ImageIo, DepthInMillimetres) {
   IoFolder folder;
   const auto path = folder.file("depth.png");

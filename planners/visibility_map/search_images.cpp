@@ -1,6 +1,6 @@
 #include "planners/visibility_map/search_images.h"
 
-#include "engine/rgb_png.h"
+#include "engine/image_io.h"
 
 #include <algorithm>
 #include <cmath>
