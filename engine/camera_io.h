@@ -21,8 +21,8 @@
 namespace vantage {
 
 // Throws InputError naming the file, the YAML line (1-based), the field and its value for a missing key, a
-// matrix with the wrong element count, a value that is not a number, an unknown key, non-zero distortion or
-// skew, and anything Camera::validate rejects (non-positive focal length, zero or huge image, ...).
+// matrix with the wrong element count, a value that is not a number, an unknown or repeated key, non-zero
+// distortion or skew, and anything Camera::validate rejects (non-positive focal length, zero or huge image, ...).
 Camera load_camera(const std::string& path);
 
 }  // namespace vantage

@@ -28,6 +28,7 @@
 #include "engine/scene.h"
 
 #include "engine/error.h"
+#include "engine/yaml_fields.h"
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -35,15 +36,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <functional>
-#include <map>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <random>
-#include <string_view>
 #include <tuple>
 #include <vector>
 
@@ -58,45 +57,11 @@ using Eigen::Vector3i;
 // (resolution in millimetres) into an error instead of an out-of-memory kill.
 constexpr double kMaxBricks = double(1 << 24);
 
-std::string describe(const YAML::Node& node) {
-  std::string text;
-  switch (node.Type()) {
-    case YAML::NodeType::Scalar: text = node.Scalar(); break;
-    case YAML::NodeType::Null: text = "null"; break;
-    case YAML::NodeType::Sequence: {
-      text = "[";
-      for (std::size_t i = 0; i < node.size(); ++i) text += (i ? ", " : "") + describe(node[i]);
-      text += "]";
-      break;
-    }
-    case YAML::NodeType::Map: {
-      text = "{";
-      bool first = true;
-      for (const auto& entry : node) {
-        text += (first ? "" : ", ") + describe(entry.first) + ": " + describe(entry.second);
-        first = false;
-      }
-      text += "}";
-      break;
-    }
-    default: text = "undefined";
-  }
-  constexpr std::size_t kMaxQuoted = 80;
-  if (text.size() > kMaxQuoted) text = text.substr(0, kMaxQuoted) + "...";
-  return text;
-}
-
-std::string join_keys(std::initializer_list<std::string_view> keys) {
-  std::string text;
-  for (std::string_view key : keys) text += (text.empty() ? "" : ", ") + std::string(key);
-  return text;
-}
-
-std::string member(const std::string& field, const std::string& key) { return field.empty() ? key : field + "." + key; }
-std::string element(const std::string& field, std::size_t index) { return field + "[" + std::to_string(index) + "]"; }
-
+// Built by append: operator+ chains trip a false -Wrestrict in GCC 12's libstdc++.
 std::string quote_point(const Vector3d& p) {
-  return "(" + quote_number(p.x()) + ", " + quote_number(p.y()) + ", " + quote_number(p.z()) + ")";
+  std::string text = "(";
+  text.append(quote_number(p.x())).append(", ").append(quote_number(p.y())).append(", ");
+  return text.append(quote_number(p.z())).append(")");
 }
 
 // --- voxel index arithmetic ---
@@ -397,17 +362,7 @@ class SceneReader {
   }
 
   World read() {
-    YAML::Node root;
-    std::error_code error;
-    if (!std::filesystem::is_regular_file(path_, error))
-      throw InputError(path_, 0, "file", path_, "an existing, readable YAML scene file");
-    try {
-      root = YAML::LoadFile(path_);
-    } catch (const YAML::ParserException& e) {
-      throw InputError(path_, e.mark.line + 1, "yaml", e.msg, "valid YAML syntax");
-    } catch (const YAML::BadFile&) {
-      throw InputError(path_, 0, "file", path_, "an existing, readable YAML scene file");
-    }
+    const YamlValue root = load_yaml_file(path_, "YAML scene file");
     try {
       return build(root);
     } catch (const YAML::Exception& e) {  // a yaml-cpp contract this reader missed; still bad input
@@ -416,95 +371,21 @@ class SceneReader {
   }
 
  private:
-  using Children = std::map<std::string, YAML::Node>;
-
-  static int line_of(const YAML::Node& node) {
-    const int line = node.Mark().line;
-    return line >= 0 ? line + 1 : 0;
-  }
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& field, const std::string& value,
-                         const std::string& expected) const {
-    throw InputError(path_, line_of(node), field, value, expected);
-  }
-
-  Children map_fields(const YAML::Node& node, const std::string& field,
-                      std::initializer_list<std::string_view> allowed) const {
-    if (!node.IsMap()) fail(node, field, describe(node), "a map with keys among: " + join_keys(allowed));
-    Children children;
-    for (const auto& entry : node) {
-      const std::string key = describe(entry.first);
-      if (!entry.first.IsScalar() || std::find(allowed.begin(), allowed.end(), key) == allowed.end())
-        fail(entry.first, member(field, key), key, "one of the keys: " + join_keys(allowed));
-      if (!children.emplace(key, entry.second).second)
-        fail(entry.first, member(field, key), key, "each key at most once");
-    }
-    return children;
-  }
-
-  static const YAML::Node* find(const Children& children, const std::string& key) {
-    const auto it = children.find(key);
-    return it == children.end() ? nullptr : &it->second;
-  }
-
-  const YAML::Node& require(const Children& children, const YAML::Node& parent, const std::string& field,
-                            const std::string& key) const {
-    if (const YAML::Node* child = find(children, key)) return *child;
-    fail(parent, member(field, key), "missing", "a value for '" + key + "'");
-  }
-
-  double number(const YAML::Node& node, const std::string& field) const {
-    double value = 0;
-    if (!node.IsScalar() || !YAML::convert<double>::decode(node, value)) fail(node, field, describe(node), "a number");
-    if (!std::isfinite(value)) fail(node, field, node.Scalar(), "a finite number");
-    return value;
-  }
-
-  double positive(const YAML::Node& node, const std::string& field) const {
-    const double value = number(node, field);
-    if (!(value > 0)) fail(node, field, node.Scalar(), "a number > 0");
-    return value;
-  }
-
-  long long integer(const YAML::Node& node, const std::string& field, long long lo, long long hi) const {
-    const std::string expected = "an integer from " + std::to_string(lo) + " to " + std::to_string(hi);
-    if (!node.IsScalar()) fail(node, field, describe(node), expected);
-    const std::string& text = node.Scalar();
-    long long value = 0;
-    const auto [end, status] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (status != std::errc() || end != text.data() + text.size() || value < lo || value > hi)
-      fail(node, field, text, expected);
-    return value;
-  }
-
-  Vector3d vector3(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsSequence() || node.size() != 3) fail(node, field, describe(node), "a list of 3 numbers");
-    return {number(node[0], element(field, 0)), number(node[1], element(field, 1)), number(node[2], element(field, 2))};
-  }
-
-  std::string text(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar()) fail(node, field, describe(node), "a string");
-    return node.Scalar();
-  }
-
-  Eigen::AlignedBox3d min_max_box(const YAML::Node& node, const std::string& field) const {
-    const Children children = map_fields(node, field, {"min", "max"});
-    const YAML::Node& min_node = require(children, node, field, "min");
-    const YAML::Node& max_node = require(children, node, field, "max");
-    const Vector3d lo = vector3(min_node, member(field, "min")), hi = vector3(max_node, member(field, "max"));
+  static Eigen::AlignedBox3d min_max_box(const YamlValue& value) {
+    const YamlMap box = value.mapping({"min", "max"});
+    const YamlValue min = box.required("min"), max = box.required("max");
+    const Vector3d lo = min.vector3(), hi = max.vector3();
     for (int axis = 0; axis < 3; ++axis)
-      if (!(lo[axis] < hi[axis]))
-        fail(max_node, member(field, "max"), describe(max_node), "max > min on every axis (min is " + describe(min_node) + ")");
+      if (!(lo[axis] < hi[axis])) max.fail("max > min on every axis (min is " + min.text() + ")");
     return {lo, hi};
   }
 
-  Eigen::Isometry3d pose(const YAML::Node& node, const std::string& field) const {
-    const Children children = map_fields(node, field, {"position", "rpy_deg"});
+  static Eigen::Isometry3d pose(const YamlValue& value) {
+    const YamlMap fields = value.mapping({"position", "rpy_deg"});
     Eigen::Isometry3d world_T_local = Eigen::Isometry3d::Identity();
-    if (const YAML::Node* position = find(children, "position"))
-      world_T_local.translation() = vector3(*position, member(field, "position"));
-    if (const YAML::Node* rpy = find(children, "rpy_deg")) {
-      const Vector3d radians = vector3(*rpy, member(field, "rpy_deg")) * (std::numbers::pi / 180.0);
+    if (const auto position = fields.optional("position")) world_T_local.translation() = position->vector3();
+    if (const auto rpy = fields.optional("rpy_deg")) {
+      const Vector3d radians = rpy->vector3() * (std::numbers::pi / 180.0);
       world_T_local.linear() = (Eigen::AngleAxisd(radians.z(), Vector3d::UnitZ()) *
                                 Eigen::AngleAxisd(radians.y(), Vector3d::UnitY()) *
                                 Eigen::AngleAxisd(radians.x(), Vector3d::UnitX()))
@@ -513,131 +394,117 @@ class SceneReader {
     return world_T_local;
   }
 
-  Cell label(const Children& children, const YAML::Node& object, const std::string& field) const {
-    const YAML::Node& label_node = require(children, object, field, "label");
-    const std::string name = text(label_node, member(field, "label"));
-    const YAML::Node* id = find(children, "id");
-    if (name == "landmark") {
-      if (!id) fail(object, member(field, "id"), "missing", "an id (1..65535) for a landmark object");
-      return Cell::landmark(std::uint16_t(integer(*id, member(field, "id"), 1, 65535)));
-    }
-    if (id) fail(*id, member(field, "id"), describe(*id), "no id unless label is landmark (label is " + name + ")");
+  static Cell label(const YamlMap& object) {
+    const YamlValue label_value = object.required("label");
+    const std::string name = label_value.string();
+    const std::optional<YamlValue> id = object.optional("id");
+    if (name == "landmark")
+      return Cell::landmark(
+          std::uint16_t(object.required("id", "an id (1..65535) for a landmark object").integer(1, 65535)));
+    if (id) id->fail("no id unless label is landmark (label is " + name + ")");
     if (name == "occupied") return Cell::occupied();
     if (name == "unknown") return Cell::unknown();
     if (name == "free") return Cell::free();
-    fail(label_node, member(field, "label"), name, "one of occupied, unknown, free, landmark");
+    label_value.fail("one of occupied | unknown | free | landmark");
   }
 
-  World make_world(const Children& root_children, const YAML::Node& root) const {
-    const YAML::Node& resolution_node = require(root_children, root, "", "resolution");
-    const double resolution = positive(resolution_node, "resolution");
-    const YAML::Node& bounds_node = require(root_children, root, "", "bounds");
-    const Eigen::AlignedBox3d bounds = min_max_box(bounds_node, "bounds");
+  static World make_world(const YamlMap& root) {
+    const double resolution = root.required("resolution").positive();
+    const YamlValue bounds_value = root.required("bounds");
+    const Eigen::AlignedBox3d bounds = min_max_box(bounds_value);
     double bricks = 1;
     for (int axis = 0; axis < 3; ++axis) {
       const double voxels = std::ceil(bounds.max()[axis] / resolution) - std::floor(bounds.min()[axis] / resolution);
       if (!(voxels <= double(1 << 20)))
-        fail(bounds_node, "bounds", describe(bounds_node),
-             "at most 1048576 voxels per axis at resolution " + quote_number(resolution));
+        bounds_value.fail("at most 1048576 voxels per axis at resolution " + quote_number(resolution));
       bricks *= std::ceil(voxels / kBrickEdge);
     }
     if (bricks > kMaxBricks)
-      fail(bounds_node, "bounds", describe(bounds_node),
-           "a world of at most 16777216 bricks of 8³ voxels at resolution " + quote_number(resolution));
+      bounds_value.fail("a world of at most 16777216 bricks of 8³ voxels at resolution " + quote_number(resolution));
 
     Cell fill = Cell::free();
-    if (const YAML::Node* default_node = find(root_children, "default")) {
-      const std::string name = text(*default_node, "default");
+    if (const auto default_value = root.optional("default")) {
+      const std::string name = default_value->string();
       if (name == "unknown") fill = Cell::unknown();
-      else if (name != "free") fail(*default_node, "default", name, "free or unknown");
+      else if (name != "free") default_value->fail("free or unknown");
     }
     try {
       return World::covering(bounds, resolution, fill);
     } catch (const InputError& e) {
-      throw InputError(path_, line_of(bounds_node), "bounds", e.value(), e.expected());
+      bounds_value.fail(e.value(), e.expected());
     }
   }
 
-  void check_overlaps_world(const World& world, const Eigen::AlignedBox3d& box, const YAML::Node& node,
-                            const std::string& field) const {
+  static void check_overlaps_world(const World& world, const Eigen::AlignedBox3d& box, const YamlValue& value) {
     if (!world.bounds().intersects(box))
-      fail(node, field, "extent " + quote_point(box.min()) + " to " + quote_point(box.max()),
-           "a shape that overlaps the world bounds " + quote_point(world.bounds().min()) + " to " +
-               quote_point(world.bounds().max()));
+      value.fail("extent " + quote_point(box.min()) + " to " + quote_point(box.max()),
+                 "a shape that overlaps the world bounds " + quote_point(world.bounds().min()) + " to " +
+                     quote_point(world.bounds().max()));
   }
 
-  void apply_object(World& world, const YAML::Node& object, const std::string& field) const {
-    const Children children =
-        map_fields(object, field, {"name", "box", "cylinder", "sphere", "mesh", "pose", "label", "id"});
-    if (const YAML::Node* name = find(children, "name")) text(*name, member(field, "name"));
-    const Cell cell = label(children, object, field);
-    const Eigen::Isometry3d world_T_local =
-        find(children, "pose") ? pose(*find(children, "pose"), member(field, "pose")) : Eigen::Isometry3d::Identity();
+  void apply_object(World& world, const YamlValue& value) const {
+    const YamlMap object = value.mapping({"name", "box", "cylinder", "sphere", "mesh", "pose", "label", "id"});
+    if (const auto name = object.optional("name")) name->string();
+    const Cell cell = label(object);
+    const auto pose_value = object.optional("pose");
+    const Eigen::Isometry3d world_T_local = pose_value ? pose(*pose_value) : Eigen::Isometry3d::Identity();
 
     std::vector<std::string> shapes;
     for (const char* shape : {"box", "cylinder", "sphere", "mesh"})
-      if (find(children, shape)) shapes.push_back(shape);
+      if (object.optional(shape)) shapes.push_back(shape);
     if (shapes.size() != 1)
-      fail(object, field, shapes.empty() ? "no shape" : shapes[0] + " and " + shapes[1],
-           "exactly one of box, cylinder, sphere, mesh");
+      value.fail(shapes.empty() ? "no shape" : shapes[0] + " and " + shapes[1],
+                 "exactly one of box | cylinder | sphere | mesh");
     const std::string& shape = shapes[0];
-    const YAML::Node& shape_node = *find(children, shape);
-    const std::string shape_field = member(field, shape);
+    const YamlValue shape_value = object.required(shape);
 
     if (shape == "mesh") {
-      apply_mesh(world, shape_node, shape_field, world_T_local, cell);
+      apply_mesh(world, shape_value, world_T_local, cell);
       return;
     }
     ConvexSolid solid;
     solid.world_T_local = world_T_local;
     if (shape == "box") {
       solid.shape = ConvexSolid::Shape::box;
-      const Children box = map_fields(shape_node, shape_field, {"size"});
-      const YAML::Node& size_node = require(box, shape_node, shape_field, "size");
-      const Vector3d size = vector3(size_node, member(shape_field, "size"));
-      for (int axis = 0; axis < 3; ++axis) positive(size_node[axis], element(member(shape_field, "size"), axis));
-      solid.half_size = size / 2;
+      const YamlValue size = shape_value.mapping({"size"}).required("size");
+      solid.half_size = size.vector3() / 2;
+      for (const YamlValue& side : size.list()) side.positive();
     } else if (shape == "cylinder") {
       solid.shape = ConvexSolid::Shape::cylinder;
-      const Children cylinder = map_fields(shape_node, shape_field, {"radius", "height"});
-      solid.radius = positive(require(cylinder, shape_node, shape_field, "radius"), member(shape_field, "radius"));
-      solid.half_height =
-          positive(require(cylinder, shape_node, shape_field, "height"), member(shape_field, "height")) / 2;
+      const YamlMap cylinder = shape_value.mapping({"radius", "height"});
+      solid.radius = cylinder.required("radius").positive();
+      solid.half_height = cylinder.required("height").positive() / 2;
     } else {
       solid.shape = ConvexSolid::Shape::sphere;
-      const Children sphere = map_fields(shape_node, shape_field, {"radius"});
-      solid.radius = positive(require(sphere, shape_node, shape_field, "radius"), member(shape_field, "radius"));
+      solid.radius = shape_value.mapping({"radius"}).required("radius").positive();
     }
-    check_overlaps_world(world, solid.world_box(), shape_node, shape_field);
+    check_overlaps_world(world, solid.world_box(), shape_value);
     fill_convex(world, solid, cell);
   }
 
-  void apply_mesh(World& world, const YAML::Node& node, const std::string& field,
-                  const Eigen::Isometry3d& world_T_local, Cell cell) const {
-    const Children mesh = map_fields(node, field, {"file", "scale"});
-    const YAML::Node& file_node = require(mesh, node, field, "file");
-    const std::filesystem::path relative = text(file_node, member(field, "file"));
+  void apply_mesh(World& world, const YamlValue& value, const Eigen::Isometry3d& world_T_local, Cell cell) const {
+    const YamlMap mesh = value.mapping({"file", "scale"});
+    const YamlValue file_value = mesh.required("file");
+    const std::filesystem::path relative = file_value.string();
     const std::filesystem::path file = relative.is_absolute() ? relative : directory_ / relative;
-    double scale = 1.0;
-    if (const YAML::Node* scale_node = find(mesh, "scale")) scale = positive(*scale_node, member(field, "scale"));
+    const auto scale_value = mesh.optional("scale");
+    const double scale = scale_value ? scale_value->positive() : 1.0;
 
-    const MeshFailure fail_here = [&](const std::string& value, const std::string& expected) {
-      fail(file_node, member(field, "file"), value, expected);
+    const MeshFailure fail_here = [&](const std::string& failed, const std::string& expected) {
+      file_value.fail(failed, expected);
     };
     const Eigen::Affine3d world_T_mesh = world_T_local * Eigen::Scaling(scale);
     const std::vector<Triangle> triangles = read_mesh(file, world_T_mesh, fail_here);
     Eigen::AlignedBox3d extent;
     for (const Triangle& t : triangles) extent.extend(t.a).extend(t.b).extend(t.c);
-    check_overlaps_world(world, extent, node, field);
+    check_overlaps_world(world, extent, value);
     fill_mesh(world, triangles, cell, fail_here, file.string());
   }
 
-  void apply_unknown_regions(World& world, const YAML::Node& node) const {
-    if (!node.IsSequence()) fail(node, "unknown_regions", describe(node), "a list of {min, max} boxes");
-    for (std::size_t i = 0; i < node.size(); ++i) {
-      const std::string field = element("unknown_regions", i);
-      const Eigen::AlignedBox3d box = min_max_box(node[i], field);
-      check_overlaps_world(world, box, node[i], field);
+  static void apply_unknown_regions(World& world, const YamlValue& value) {
+    for (const YamlValue& region_value : value.list("a list of {min, max} boxes")) {
+      const Eigen::AlignedBox3d box = min_max_box(region_value);
+      check_overlaps_world(world, box, region_value);
       ConvexSolid region{ConvexSolid::Shape::box};
       region.half_size = box.sizes() / 2;
       region.world_T_local.translation() = box.center();
@@ -645,47 +512,38 @@ class SceneReader {
     }
   }
 
-  void apply_landmark_points(World& world, const YAML::Node& node, const std::string& field) const {
-    if (!node.IsSequence()) fail(node, field, describe(node), "a list of {position, id}");
-    for (std::size_t i = 0; i < node.size(); ++i) {
-      const std::string point_field = element(field, i);
-      const Children point = map_fields(node[i], point_field, {"position", "id"});
-      const YAML::Node& position_node = require(point, node[i], point_field, "position");
-      const Vector3d position = vector3(position_node, member(point_field, "position"));
-      const YAML::Node& id_node = require(point, node[i], point_field, "id");
-      const auto id = std::uint16_t(integer(id_node, member(point_field, "id"), 1, 65535));
+  static void apply_landmark_points(World& world, const YamlValue& value) {
+    for (const YamlValue& point_value : value.list("a list of {position, id}")) {
+      const YamlMap point = point_value.mapping({"position", "id"});
+      const YamlValue position_value = point.required("position");
+      const Vector3d position = position_value.vector3();
+      const auto id = std::uint16_t(point.required("id").integer(1, 65535));
       const std::optional<Vector3i> voxel = world.voxel_at(position);
       if (!voxel)
-        fail(position_node, member(point_field, "position"), describe(position_node),
-             "a point inside the world bounds " + quote_point(world.bounds().min()) + " to " +
-                 quote_point(world.bounds().max()));
+        position_value.fail("a point inside the world bounds " + quote_point(world.bounds().min()) + " to " +
+                            quote_point(world.bounds().max()));
       const Cell found = world.at(*voxel);
       if (found.label != Label::occupied)
-        fail(position_node, member(point_field, "position"), describe(position_node),
-             "a point in an occupied voxel (this one is " + to_string(found.label) + ")");
+        position_value.fail("a point in an occupied voxel (this one is " + to_string(found.label) + ")");
       world.set(*voxel, Cell::landmark(id));
     }
   }
 
-  void apply_random_landmarks(World& world, const YAML::Node& node, const std::string& field) const {
-    const Children random = map_fields(node, field, {"count", "seed", "first_id", "within"});
-    const YAML::Node& count_node = require(random, node, field, "count");
-    const long long count = integer(count_node, member(field, "count"), 1, 65535);
-    const auto seed = std::uint64_t(
-        integer(require(random, node, field, "seed"), member(field, "seed"), 0, std::numeric_limits<long long>::max()));
-    const YAML::Node& first_id_node = require(random, node, field, "first_id");
-    const long long first_id = integer(first_id_node, member(field, "first_id"), 1, 65535);
+  static void apply_random_landmarks(World& world, const YamlValue& value) {
+    const YamlMap random = value.mapping({"count", "seed", "first_id", "within"});
+    const YamlValue count_value = random.required("count");
+    const long long count = count_value.integer(1, 65535);
+    const auto seed = std::uint64_t(random.required("seed").integer(0, std::numeric_limits<long long>::max()));
+    const long long first_id = random.required("first_id").integer(1, 65535);
     if (first_id + count - 1 > 65535)
-      fail(count_node, member(field, "count"), describe(count_node),
-           "a count that keeps ids first_id.. within 65535 (first_id is " + std::to_string(first_id) + ")");
+      count_value.fail("a count that keeps ids first_id.. within 65535 (first_id is " + std::to_string(first_id) + ")");
     std::optional<Eigen::AlignedBox3d> within;
-    if (const YAML::Node* within_node = find(random, "within")) within = min_max_box(*within_node, member(field, "within"));
+    if (const auto within_value = random.optional("within")) within = min_max_box(*within_value);
 
     std::vector<Vector3i> candidates = exposed_occupied_voxels(world, within);
     if (candidates.size() < std::size_t(count))
-      fail(count_node, member(field, "count"), describe(count_node),
-           "at most " + std::to_string(candidates.size()) + ", the number of exposed occupied voxels" +
-               (within ? " within the region" : ""));
+      count_value.fail("at most " + std::to_string(candidates.size()) + ", the number of exposed occupied voxels" +
+                       (within ? " within the region" : ""));
     std::mt19937_64 engine(seed);
     for (std::size_t i = 0; i < std::size_t(count); ++i) {  // partial Fisher–Yates: distinct voxels
       const std::size_t pick = i + std::size_t(uniform_below(engine, candidates.size() - i));
@@ -694,19 +552,17 @@ class SceneReader {
     }
   }
 
-  World build(const YAML::Node& root) const {
-    const Children children =
-        map_fields(root, "", {"resolution", "bounds", "default", "objects", "unknown_regions", "landmarks"});
-    World world = make_world(children, root);
-    if (const YAML::Node* objects = find(children, "objects")) {
-      if (!objects->IsSequence()) fail(*objects, "objects", describe(*objects), "a list of objects");
-      for (std::size_t i = 0; i < objects->size(); ++i) apply_object(world, (*objects)[i], element("objects", i));
-    }
-    if (const YAML::Node* regions = find(children, "unknown_regions")) apply_unknown_regions(world, *regions);
-    if (const YAML::Node* landmarks = find(children, "landmarks")) {
-      const Children kinds = map_fields(*landmarks, "landmarks", {"points", "random"});
-      if (const YAML::Node* points = find(kinds, "points")) apply_landmark_points(world, *points, "landmarks.points");
-      if (const YAML::Node* random = find(kinds, "random")) apply_random_landmarks(world, *random, "landmarks.random");
+  World build(const YamlValue& value) const {
+    const YamlMap root =
+        value.mapping({"resolution", "bounds", "default", "objects", "unknown_regions", "landmarks"});
+    World world = make_world(root);
+    if (const auto objects = root.optional("objects"))
+      for (const YamlValue& object : objects->list("a list of objects")) apply_object(world, object);
+    if (const auto regions = root.optional("unknown_regions")) apply_unknown_regions(world, *regions);
+    if (const auto landmarks = root.optional("landmarks")) {
+      const YamlMap kinds = landmarks->mapping({"points", "random"});
+      if (const auto points = kinds.optional("points")) apply_landmark_points(world, *points);
+      if (const auto random = kinds.optional("random")) apply_random_landmarks(world, *random);
     }
     return world;
   }

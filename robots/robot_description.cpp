@@ -3,114 +3,78 @@
 #include "engine/error.h"
 #include "engine/yaml_fields.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
-#include <fstream>
 #include <numbers>
+#include <tuple>
 
 namespace vantage::robots {
 
 namespace {
-
 
 class RobotReader {
  public:
   explicit RobotReader(std::string path) : path_(std::move(path)) {}
 
   RobotDescription read() {
-    std::ifstream stream(path_);
-    if (!stream) throw InputError(path_, 0, "file", path_, "a readable robot description file");
-    YAML::Node root;
-    try {
-      root = YAML::Load(stream);
-    } catch (const YAML::Exception& error) {
-      throw InputError(path_, error.mark.line >= 0 ? error.mark.line + 1 : 0, "document", error.msg,
-                       "well-formed YAML");
-    }
-    if (!root || !root.IsMap()) throw InputError(path_, 0, "document", "", "a robot description mapping");
+    const YamlMap root =
+        load_yaml_file(path_, "robot description file").mapping({"name", "stereo", "head", "body", "recognition"});
     RobotDescription robot;
-    const YAML::Node name = required(root, "name", "");
-    robot.name = name.IsScalar() ? name.Scalar() : "";
-    if (robot.name.empty()) throw InputError(path_, yaml_line(name), "name", yaml_text(name), "a robot name");
+    const YamlValue name = root.required("name");
+    robot.name = name.string();
+    if (robot.name.empty()) name.fail("a robot name");
 
-    const YAML::Node stereo = required(root, "stereo", "");
+    const YamlMap stereo = root.required("stereo").mapping({"image_width", "image_height", "fx", "fy", "cx", "cy",
+                                                            "baseline", "min_depth", "max_depth",
+                                                            "disparity_noise_px"});
     Camera& camera = robot.stereo.camera;
-    camera.width = int(number(stereo, "image_width", "stereo."));
-    camera.height = int(number(stereo, "image_height", "stereo."));
-    camera.fx = number(stereo, "fx", "stereo.");
-    camera.fy = number(stereo, "fy", "stereo.");
-    camera.cx = number(stereo, "cx", "stereo.");
-    camera.cy = number(stereo, "cy", "stereo.");
-    robot.stereo.baseline = positive(stereo, "baseline", "stereo.");
-    robot.stereo.min_depth = positive(stereo, "min_depth", "stereo.");
-    robot.stereo.max_depth = positive(stereo, "max_depth", "stereo.");
-    if (!(robot.stereo.min_depth < robot.stereo.max_depth))
-      throw InputError(path_, yaml_line(stereo["max_depth"]), "stereo.max_depth", yaml_text(stereo["max_depth"]),
-                       "a depth above stereo.min_depth");
-    robot.stereo.disparity_noise_px = number(stereo, "disparity_noise_px", "stereo.");
-    if (!(robot.stereo.disparity_noise_px >= 0))
-      throw InputError(path_, yaml_line(stereo["disparity_noise_px"]), "stereo.disparity_noise_px",
-                       yaml_text(stereo["disparity_noise_px"]), "a non-negative noise in pixels");
+    // Camera::validate below rules on the image size; this only keeps it a whole number within int.
+    camera.width = int(stereo.required("image_width").integer(-1'000'000'000, 1'000'000'000));
+    camera.height = int(stereo.required("image_height").integer(-1'000'000'000, 1'000'000'000));
+    camera.fx = stereo.required("fx").number();
+    camera.fy = stereo.required("fy").number();
+    camera.cx = stereo.required("cx").number();
+    camera.cy = stereo.required("cy").number();
+    robot.stereo.baseline = stereo.required("baseline").positive();
+    robot.stereo.min_depth = stereo.required("min_depth").positive();
+    const YamlValue max_depth = stereo.required("max_depth");
+    robot.stereo.max_depth = max_depth.positive();
+    if (!(robot.stereo.min_depth < robot.stereo.max_depth)) max_depth.fail("a depth above stereo.min_depth");
+    const YamlValue noise = stereo.required("disparity_noise_px");
+    robot.stereo.disparity_noise_px = noise.number();
+    if (!(robot.stereo.disparity_noise_px >= 0)) noise.fail("a non-negative noise in pixels");
     camera.near = robot.stereo.min_depth;
     camera.far = robot.stereo.max_depth;
     camera.validate(path_);
 
-    const YAML::Node head = required(root, "head", "");
-    std::tie(robot.pan_min, robot.pan_max) = degree_range(head, "pan_limits_deg", "head.");
-    std::tie(robot.tilt_min, robot.tilt_max) = degree_range(head, "tilt_limits_deg", "head.");
-    std::tie(robot.waist_min, robot.waist_max) = degree_range(head, "waist_limits_deg", "head.");
-    const YAML::Node heights = required(head, "camera_heights", "head.");
-    if (!heights.IsSequence() || heights.size() == 0)
-      throw InputError(path_, yaml_line(heights), "head.camera_heights", yaml_text(heights),
-                       "a non-empty list of heights (m), the walking height first");
-    for (std::size_t i = 0; i < heights.size(); ++i)
-      robot.camera_heights.push_back(as_number(heights[i], "head.camera_heights[" + std::to_string(i) + "]"));
+    const YamlMap head =
+        root.required("head").mapping({"pan_limits_deg", "tilt_limits_deg", "waist_limits_deg", "camera_heights"});
+    std::tie(robot.pan_min, robot.pan_max) = degree_range(head.required("pan_limits_deg"));
+    std::tie(robot.tilt_min, robot.tilt_max) = degree_range(head.required("tilt_limits_deg"));
+    std::tie(robot.waist_min, robot.waist_max) = degree_range(head.required("waist_limits_deg"));
+    const YamlValue heights = head.required("camera_heights");
+    const std::string heights_rule = "a non-empty list of heights (m), the walking height first";
+    for (const YamlValue& height : heights.list(heights_rule)) robot.camera_heights.push_back(height.number());
+    if (robot.camera_heights.empty()) heights.fail(heights_rule);
 
-    const YAML::Node body = required(root, "body", "");
-    robot.body_radius = positive(body, "radius", "body.");
-    robot.body_height = positive(body, "height", "body.");
+    const YamlMap body = root.required("body").mapping({"radius", "height"});
+    robot.body_radius = body.required("radius").positive();
+    robot.body_height = body.required("height").positive();
 
-    const YAML::Node recognition = required(root, "recognition", "");
-    robot.recognition_min_range = number(recognition, "min_range", "recognition.");
-    robot.recognition_max_range = number(recognition, "max_range", "recognition.");
+    const YamlMap recognition = root.required("recognition").mapping({"min_range", "max_range"});
+    robot.recognition_min_range = recognition.required("min_range").number();
+    const YamlValue max_range = recognition.required("max_range");
+    robot.recognition_max_range = max_range.number();
     if (!(robot.recognition_min_range >= 0 && robot.recognition_min_range < robot.recognition_max_range))
-      throw InputError(path_, yaml_line(recognition["max_range"]), "recognition.max_range",
-                       yaml_text(recognition["max_range"]), "0 <= recognition.min_range < recognition.max_range");
+      max_range.fail("0 <= recognition.min_range < recognition.max_range");
     return robot;
   }
 
  private:
-  YAML::Node required(const YAML::Node& parent, const std::string& key, const std::string& prefix) const {
-    if (!parent.IsMap())
-      throw InputError(path_, yaml_line(parent), prefix.empty() ? "document" : prefix.substr(0, prefix.size() - 1),
-                       yaml_text(parent), "a mapping");
-    YAML::Node node = parent[key];
-    if (!node) throw InputError(path_, yaml_line(parent), prefix + key, "missing", "the key '" + prefix + key + "'");
-    return node;
-  }
-  double as_number(const YAML::Node& node, const std::string& field) const {
-    double value = 0;
-    if (!node.IsScalar() || !YAML::convert<double>::decode(node, value) || !std::isfinite(value))
-      throw InputError(path_, yaml_line(node), field, yaml_text(node), "a finite number");
-    return value;
-  }
-  double number(const YAML::Node& parent, const std::string& key, const std::string& prefix) const {
-    return as_number(required(parent, key, prefix), prefix + key);
-  }
-  double positive(const YAML::Node& parent, const std::string& key, const std::string& prefix) const {
-    const double value = number(parent, key, prefix);
-    if (!(value > 0)) throw InputError(path_, yaml_line(parent[key]), prefix + key, yaml_text(parent[key]), "a positive number");
-    return value;
-  }
-  std::pair<double, double> degree_range(const YAML::Node& parent, const std::string& key,
-                                         const std::string& prefix) const {
-    const YAML::Node node = required(parent, key, prefix);
-    if (!node.IsSequence() || node.size() != 2)
-      throw InputError(path_, yaml_line(node), prefix + key, yaml_text(node), "[min_deg, max_deg]");
-    const double lo = as_number(node[0], prefix + key + "[0]"), hi = as_number(node[1], prefix + key + "[1]");
-    if (!(lo < hi) || lo < -180 || hi > 180)
-      throw InputError(path_, yaml_line(node), prefix + key, yaml_text(node), "min < max within [-180, 180] degrees");
+  static std::pair<double, double> degree_range(const YamlValue& value) {
+    const std::vector<YamlValue> ends = value.list("[min_deg, max_deg]");
+    if (ends.size() != 2) value.fail("[min_deg, max_deg]");
+    const double lo = ends[0].number(), hi = ends[1].number();
+    if (!(lo < hi) || lo < -180 || hi > 180) value.fail("min < max within [-180, 180] degrees");
     return {lo * std::numbers::pi / 180, hi * std::numbers::pi / 180};
   }
 

@@ -30,8 +30,8 @@ struct RobotDescription {
   double recognition_min_range = 0.6, recognition_max_range = 2.6;
 };
 
-// Throws InputError (file, YAML line, field, value, expected) for a missing key, a non-number, a range whose
-// minimum is not below its maximum, an empty height list, or a camera Camera::validate rejects.
+// Throws InputError (file, YAML line, field, value, expected) for a missing, unknown or repeated key, a non-number,
+// a range whose minimum is not below its maximum, an empty height list, or a camera Camera::validate rejects.
 RobotDescription load_robot(const std::string& path);
 
 struct HeadConfiguration {

@@ -1,10 +1,13 @@
-// Pose files, camera files and PNG dumps: good inputs against values derived by hand, each bad input by name.
+// Pose files, camera files, YAML files and PNG dumps: good inputs against values derived by hand, each bad input
+// by name.
 #include "engine/camera_io.h"
 #include "engine/error.h"
 #include "engine/image_io.h"
 #include "engine/output_file.h"
 #include "engine/pose_io.h"
 #include "engine/world_io.h"
+#include "engine/yaml_fields.h"
+#include "robots/robot_description.h"
 #include "tests/png_test_reader.h"
 
 #include <gtest/gtest.h>
@@ -345,6 +348,168 @@ TEST(CameraIo, SkewAndBadRangesAreRejected) {
   EXPECT_EQ(expect_input_error([&] { load_camera(typo); }).field(), "vantage.max_rnage");
   const auto text = folder.write("text.yaml", camera_text("wide"));
   EXPECT_EQ(expect_input_error([&] { load_camera(text); }).field(), "image_width");
+}
+
+// ----------------------------------------------------------------------------------------------------------
+// YAML files (engine/yaml_fields.h, which scenes, cameras and robots are read through): each error names the file,
+// the line, the field path, the value as written and what was expected; keys given twice are refused everywhere.
+
+void expect_error(const InputError& error, int line, const std::string& field, const std::string& value,
+                  const std::string& expected_part) {
+  EXPECT_EQ(error.line(), line) << error.what();
+  EXPECT_EQ(error.field(), field) << error.what();
+  EXPECT_EQ(error.value(), value) << error.what();
+  EXPECT_NE(error.expected().find(expected_part), std::string::npos) << error.what();
+}
+
+TEST(YamlFields, FilesThatCannotBeReadAreNamed) {
+  IoFolder folder;
+  const std::string missing = folder.file("missing.yaml");
+  InputError error = expect_input_error([&] { load_yaml_file(missing, "test file"); });
+  EXPECT_EQ(error.file(), missing);
+  expect_error(error, 0, "file", missing, "no such file");
+  const std::string directory = folder.file("folder.yaml");
+  fs::create_directory(directory);
+  expect_error(expect_input_error([&] { load_yaml_file(directory, "test file"); }), 0, "file", directory, "directory");
+  const std::string empty = folder.write("empty.yaml", "# nothing but a comment\n");
+  expect_error(expect_input_error([&] { load_yaml_file(empty, "test file"); }), 0, "document", "", "empty");
+  const std::string broken = folder.write("broken.yaml", "a: 1\nb: [1, 2\nc: 3\n");
+  error = expect_input_error([&] { load_yaml_file(broken, "test file"); });
+  EXPECT_EQ(error.field(), "document");
+  EXPECT_GE(error.line(), 2) << error.what();
+  EXPECT_EQ(error.expected(), "well-formed YAML");
+}
+
+TEST(YamlFields, MappingsRefuseUnknownAndRepeatedKeysAndNameMissingOnes) {
+  IoFolder folder;
+  const std::string path = folder.write("keys.yaml", "near: 1\nfar: 2\nnear: 3\n");
+  const YamlValue root = load_yaml_file(path, "test file");
+  expect_error(expect_input_error([&] { root.mapping({"near", "far"}); }), 3, "near", "near", "each key at most once");
+  expect_error(expect_input_error([&] { root.mapping({"near"}); }), 2, "far", "far", "one of near");
+  expect_error(expect_input_error([&] { root.mapping({"far", "near", "tilt"}); }), 3, "near", "near", "at most once");
+
+  const std::string nested = folder.write("nested.yaml", "block:\n  a: 1\n  b: two\nlist: [1, 2]\n");
+  const YamlMap top = load_yaml_file(nested, "test file").mapping({"block", "list"});
+  expect_error(expect_input_error([&] {
+                 top.required("block").mapping({"a", "c"});
+               }),
+               3, "block.b", "b", "one of a | c");
+  const YamlMap block = top.required("block").mapping({"a", "b", "c"});
+  expect_error(expect_input_error([&] { block.required("c"); }), 2, "block.c", "missing", "'c'");
+  expect_error(expect_input_error([&] { block.required("c", "a c, always"); }), 2, "block.c", "missing", "a c, always");
+  EXPECT_FALSE(block.optional("c"));
+  expect_error(expect_input_error([&] { top.required("list").mapping({"a"}); }), 4, "list", "[1, 2]",
+               "a mapping with keys among a");
+  expect_error(expect_input_error([&] { block.value().list("a list of things"); }), 2, "block", "{a: 1, b: two}",
+               "a list of things");
+}
+
+TEST(YamlFields, ScalarsAreCheckedWithTheirFieldPathAndValueAsWritten) {
+  IoFolder folder;
+  const std::string path = folder.write("values.yaml",
+                                        "objects:\n"
+                                        "  - {box: {size: [1, 2, 3]}}\n"
+                                        "  - {box: {size: [1, .nan, 3]}}\n"
+                                        "  - {box: {size: [1, 2]}}\n"
+                                        "numbers: [abc, .inf, -.inf, .nan, 1e3, 0, -2]\n"
+                                        "integers: [7, 2.5, 0x10, '', 99999999999999999999, -3]\n"
+                                        "flags: [true, false, maybe]\n"
+                                        "names: [hrp2, [a, b], ~]\n");
+  const YamlMap root = load_yaml_file(path, "test file").mapping({"objects", "numbers", "integers", "flags", "names"});
+  const std::vector<YamlValue> objects = root.required("objects").list();
+  ASSERT_EQ(objects.size(), 3u);
+  const auto size = [](const YamlValue& object) {
+    return object.mapping({"box"}).required("box").mapping({"size"}).required("size");
+  };
+  EXPECT_EQ(size(objects[0]).vector3(), Eigen::Vector3d(1, 2, 3));
+  expect_error(expect_input_error([&] { size(objects[1]).vector3(); }), 3, "objects[1].box.size[1]", ".nan",
+               "a finite number");
+  expect_error(expect_input_error([&] { size(objects[2]).vector3(); }), 4, "objects[2].box.size", "[1, 2]",
+               "a list of 3 numbers");
+
+  const std::vector<YamlValue> numbers = root.required("numbers").list();
+  expect_error(expect_input_error([&] { numbers[0].number(); }), 5, "numbers[0]", "abc", "a number");
+  expect_error(expect_input_error([&] { numbers[1].number(); }), 5, "numbers[1]", ".inf", "a finite number");
+  EXPECT_EQ(numbers[1].number_or_infinity(), INFINITY);
+  EXPECT_EQ(numbers[2].number_or_infinity(), -INFINITY);
+  expect_error(expect_input_error([&] { numbers[3].number_or_infinity(); }), 5, "numbers[3]", ".nan", "a number");
+  EXPECT_EQ(numbers[4].number(), 1000.0);
+  EXPECT_EQ(numbers[4].positive(), 1000.0);
+  expect_error(expect_input_error([&] { numbers[5].positive(); }), 5, "numbers[5]", "0", "a number > 0");
+  expect_error(expect_input_error([&] { numbers[6].positive(); }), 5, "numbers[6]", "-2", "a number > 0");
+
+  const std::vector<YamlValue> integers = root.required("integers").list();
+  EXPECT_EQ(integers[0].integer(1, 7), 7);
+  expect_error(expect_input_error([&] { integers[0].integer(1, 5); }), 6, "integers[0]", "7", "an integer from 1 to 5");
+  expect_error(expect_input_error([&] { integers[0].integer(1, 5, "a count of 1 to 5 cats"); }), 6, "integers[0]", "7",
+               "a count of 1 to 5 cats");
+  for (std::size_t i = 1; i <= 4; ++i)
+    expect_error(expect_input_error([&] { integers[i].integer(-1000, 1000); }), 6,
+                 "integers[" + std::to_string(i) + "]", integers[i].text(), "an integer from -1000 to 1000");
+  EXPECT_EQ(integers[5].integer(-3, 0), -3);
+
+  const std::vector<YamlValue> flags = root.required("flags").list();
+  EXPECT_TRUE(flags[0].boolean());
+  EXPECT_FALSE(flags[1].boolean());
+  expect_error(expect_input_error([&] { flags[2].boolean(); }), 7, "flags[2]", "maybe", "true or false");
+
+  const std::vector<YamlValue> names = root.required("names").list();
+  EXPECT_EQ(names[0].string(), "hrp2");
+  expect_error(expect_input_error([&] { names[1].string(); }), 8, "names[1]", "[a, b]", "a string");
+  expect_error(expect_input_error([&] { names[2].string(); }), 8, "names[2]", "null", "a string");
+  // A check of the reader's own ends in fail(), with the same file, line and field.
+  const InputError custom = expect_input_error([&] { names[0].fail("a robot we know"); });
+  EXPECT_EQ(custom.file(), path);
+  expect_error(custom, 8, "names[0]", "hrp2", "a robot we know");
+  // The document itself is called "document".
+  expect_error(expect_input_error([&] { load_yaml_file(path, "test file").fail("x", "something else"); }), 1,
+               "document", "x", "something else");
+}
+
+// A camera_info file with one key twice: yaml-cpp keeps both, so the reader must refuse the second.
+TEST(YamlFields, RepeatedKeysInACameraFileAreRefused) {
+  IoFolder folder;
+  const std::string top =
+      folder.write("top.yaml",
+                   "image_width: 160\nimage_height: 120\nimage_width: 320\n"
+                   "camera_matrix: {rows: 3, cols: 3, data: [140, 0, 79.5, 0, 140, 59.5, 0, 0, 1]}\n");
+  expect_error(expect_input_error([&] { load_camera(top); }), 3, "image_width", "image_width", "each key at most once");
+  const std::string nested =
+      folder.write("nested.yaml",
+                   "image_width: 160\nimage_height: 120\n"
+                   "camera_matrix: {rows: 3, cols: 3, rows: 3, data: [140, 0, 79.5, 0, 140, 59.5, 0, 0, 1]}\n"
+                   "vantage:\n  near: 0.1\n  near: 0.2\n");
+  expect_error(expect_input_error([&] { load_camera(nested); }), 3, "camera_matrix.rows", "rows",
+               "each key at most once");
+}
+
+// The robot description: a minimal valid file, then the same with a repeated and with an unknown key.
+std::string robot_text(const std::string& stereo_extra = "", const std::string& body_extra = "") {
+  return "name: testbot\n"                                          // 1
+         "stereo:\n"                                                // 2
+         "  image_width: 320\n  image_height: 240\n"                // 3, 4
+         "  fx: 540.0\n  fy: 540.0\n  cx: 159.5\n  cy: 119.5\n"     // 5-8
+         "  baseline: 0.144\n  min_depth: 0.3\n  max_depth: 3.5\n"  // 9-11
+         "  disparity_noise_px: 0.3\n" +                            // 12
+         stereo_extra +
+         "head:\n  pan_limits_deg: [-45, 45]\n  tilt_limits_deg: [-30, 45]\n  waist_limits_deg: [-180, 180]\n"
+         "  camera_heights: [1.4, 1.1]\n"
+         "body:\n  radius: 0.25\n  height: 1.45\n" +
+         body_extra + "recognition:\n  min_range: 0.6\n  max_range: 2.6\n";
+}
+
+TEST(YamlFields, RepeatedAndUnknownKeysInARobotFileAreRefused) {
+  IoFolder folder;
+  const robots::RobotDescription robot = robots::load_robot(folder.write("robot.yaml", robot_text()));
+  EXPECT_EQ(robot.name, "testbot");
+  EXPECT_EQ(robot.stereo.baseline, 0.144);
+  EXPECT_EQ(robot.camera_heights, (std::vector<double>{1.4, 1.1}));
+  const std::string twice = folder.write("twice.yaml", robot_text("  baseline: 0.2\n"));
+  expect_error(expect_input_error([&] { robots::load_robot(twice); }), 13, "stereo.baseline", "baseline",
+               "each key at most once");
+  const std::string typo = folder.write("typo.yaml", robot_text("", "  raduis: 0.3\n"));
+  expect_error(expect_input_error([&] { robots::load_robot(typo); }), 21, "body.raduis", "raduis",
+               "one of radius | height");
 }
 
 // ----------------------------------------------------------------------------------------------------------

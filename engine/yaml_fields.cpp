@@ -1,0 +1,165 @@
+#include "engine/yaml_fields.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+namespace vantage {
+
+namespace {
+
+std::string member(const std::string& field, std::string_view key) {
+  return field.empty() ? std::string(key) : field + "." + std::string(key);
+}
+
+std::string joined(std::initializer_list<std::string_view> keys) {
+  std::string text;
+  for (std::string_view key : keys) text.append(text.empty() ? "" : " | ").append(key);
+  return text;
+}
+
+}  // namespace
+
+int yaml_line(const YAML::Node& node) { return node.Mark().line >= 0 ? node.Mark().line + 1 : 0; }
+
+// Written out here rather than by YAML::Emitter, which keeps a block collection in block style (several lines).
+std::string yaml_text(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Scalar: return node.Scalar();
+    case YAML::NodeType::Null: return "null";
+    case YAML::NodeType::Sequence: {
+      std::string text = "[";
+      for (std::size_t i = 0; i < node.size(); ++i) text.append(i ? ", " : "").append(yaml_text(node[i]));
+      return text.append("]");
+    }
+    case YAML::NodeType::Map: {
+      std::string text = "{";
+      for (const auto& entry : node)
+        text.append(text.size() > 1 ? ", " : "")
+            .append(yaml_text(entry.first))
+            .append(": ")
+            .append(yaml_text(entry.second));
+      return text.append("}");
+    }
+    case YAML::NodeType::Undefined: break;
+  }
+  return "";
+}
+
+YamlValue::YamlValue(YAML::Node node, std::string field, std::shared_ptr<const std::string> file)
+    : node_(std::move(node)), field_(std::move(field)), file_(std::move(file)) {}
+
+void YamlValue::fail(const std::string& expected) const { fail(text(), expected); }
+
+void YamlValue::fail(const std::string& value, const std::string& expected) const {
+  throw InputError(*file_, line(), field_.empty() ? "document" : field_, value, expected);
+}
+
+double YamlValue::number_or_infinity() const {
+  double value = 0;
+  if (!node_.IsScalar() || !YAML::convert<double>::decode(node_, value) || std::isnan(value))
+    fail("a number (.inf and -.inf allowed)");
+  return value;
+}
+
+double YamlValue::number() const {
+  double value = 0;
+  if (!node_.IsScalar() || !YAML::convert<double>::decode(node_, value)) fail("a number");
+  if (!std::isfinite(value)) fail("a finite number");
+  return value;
+}
+
+double YamlValue::positive() const {
+  const double value = number();
+  if (!(value > 0)) fail("a number > 0");
+  return value;
+}
+
+long long YamlValue::integer(long long lo, long long hi, const std::string& expected) const {
+  const std::string rule =
+      expected.empty() ? "an integer from " + std::to_string(lo) + " to " + std::to_string(hi) : expected;
+  if (!node_.IsScalar()) fail(rule);
+  const std::string& text = node_.Scalar();
+  long long value = 0;
+  const auto [end, status] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || status != std::errc() || end != text.data() + text.size() || value < lo || value > hi)
+    fail(rule);
+  return value;
+}
+
+std::string YamlValue::string() const {
+  if (!node_.IsScalar()) fail("a string");
+  return node_.Scalar();
+}
+
+bool YamlValue::boolean() const {
+  bool value = false;
+  if (!node_.IsScalar() || !YAML::convert<bool>::decode(node_, value)) fail("true or false");
+  return value;
+}
+
+Eigen::Vector3d YamlValue::vector3() const {
+  if (!node_.IsSequence() || node_.size() != 3) fail("a list of 3 numbers");
+  const std::vector<YamlValue> xyz = list();
+  return {xyz[0].number(), xyz[1].number(), xyz[2].number()};
+}
+
+std::vector<YamlValue> YamlValue::list(const std::string& expected) const {
+  if (!node_.IsSequence()) fail(expected);
+  std::vector<YamlValue> elements;
+  elements.reserve(node_.size());
+  for (std::size_t i = 0; i < node_.size(); ++i)
+    elements.emplace_back(node_[i], field_ + "[" + std::to_string(i) + "]", file_);
+  return elements;
+}
+
+YamlMap YamlValue::mapping(std::initializer_list<std::string_view> allowed) const {
+  if (!node_.IsMap()) fail("a mapping with keys among " + joined(allowed));
+  YamlMap map(*this);
+  for (const auto& entry : node_) {
+    const std::string key = yaml_text(entry.first);
+    const YamlValue key_value(entry.first, member(field_, key), file_);
+    if (!entry.first.IsScalar() || std::find(allowed.begin(), allowed.end(), key) == allowed.end())
+      key_value.fail(key, "one of " + joined(allowed));
+    for (const auto& [seen, ignored] : map.entries_)
+      if (seen == key) key_value.fail(key, "each key at most once");
+    map.entries_.emplace_back(key, YamlValue(entry.second, member(field_, key), file_));
+  }
+  return map;
+}
+
+std::optional<YamlValue> YamlMap::optional(std::string_view key) const {
+  for (const auto& [name, value] : entries_)
+    if (name == key) return value;
+  return std::nullopt;
+}
+
+YamlValue YamlMap::required(std::string_view key, const std::string& expected) const {
+  if (std::optional<YamlValue> found = optional(key)) return *found;
+  throw InputError(value_.file(), value_.line(), member(value_.field(), key), "missing",
+                   expected.empty() ? "a value for '" + std::string(key) + "'" : expected);
+}
+
+YamlValue load_yaml_file(const std::string& path, const std::string& what) {
+  const std::string expected = "an existing, readable " + what;
+  std::error_code error;
+  const std::filesystem::file_status status = std::filesystem::status(path, error);
+  if (!std::filesystem::exists(status)) throw InputError(path, 0, "file", path, expected + " (there is no such file)");
+  if (std::filesystem::is_directory(status))
+    throw InputError(path, 0, "file", path, expected + " (this is a directory)");
+  std::ifstream stream(path, std::ios::binary);
+  if (!stream) throw InputError(path, 0, "file", path, expected + " (it cannot be opened)");
+  YAML::Node root;
+  try {
+    root = YAML::Load(stream);
+  } catch (const YAML::Exception& e) {
+    throw InputError(path, e.mark.line >= 0 ? e.mark.line + 1 : 0, "document", e.msg, "well-formed YAML");
+  }
+  if (!root || root.IsNull())
+    throw InputError(path, 0, "document", "", "a " + what + " with content (this one is empty)");
+  return YamlValue(root, "", std::make_shared<const std::string>(path));
+}
+
+}  // namespace vantage
