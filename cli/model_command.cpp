@@ -4,6 +4,7 @@
 
 #include "cli/common.h"
 #include "cli/parameter_flags.h"
+#include "cli/planner_run.h"
 #include "engine/error.h"
 #include "engine/image_io.h"
 #include "engine/octomap_io.h"
@@ -11,7 +12,6 @@
 #include "engine/scene.h"
 #include "planners/episode.h"
 #include "planners/nbv_modelling/simulated_modelling.h"
-#include "planners/run_record.h"
 
 #include <algorithm>
 #include <chrono>
@@ -144,27 +144,17 @@ void run_model(ModelCommand& o) {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const nbv::ModellingView& last = modelling->record();
 
-  planners::RunRecord record;
-  record.command = "model";
-  record.planner = modelling->name();
-  record.inputs = {{"scene", o.scene}, {"robot", o.robot}, {"parameters", o.flags->file()}};
-  record.backend = {{"name", o.backend.name}, {"threads", o.backend.options.threads}, {"description", rater->description()}};
-  record.parameters = o.declared.to_json();
-  record.seed = p.seed;
-  record.outcome = modelling->outcome();
-  record.outcome["end"] = planners::to_string(result.end);
+  planners::RunRecord record = planner_run_record(
+      "model", *modelling, result, o.backend, *rater, o.declared,
+      {{"scene", o.scene}, {"robot", o.robot}, {"parameters", o.flags->file()}}, p.seed, started_utc, elapsed);
   record.outcome["success"] = modelling->modelled();
   record.outcome["optimisation_s"] = optimisation_s;
   record.outcome["optimisation_evaluations"] = optimisation_evaluations;
   if (!minimum_seconds.empty()) record.outcome["median_minimum_s"] = median(minimum_seconds);
-  record.outcome["truth"] = result.truth;
   record.views = views;
-  record.started_utc = started_utc;
-  record.wall_s = elapsed;
-  const std::string gl = o.backend.name.rfind("egl", 0) == 0 ? rater->description() : "";
 
   files.emplace_back((dir / "views.csv").string(), csv.str());
-  files.emplace_back((dir / "run.json").string(), planners::run_json(record, gl).dump(2) + "\n");
+  files.emplace_back((dir / "run.json").string(), run_json_text(record, o.backend, *rater));
   if (!landscape.empty())
     files.emplace_back((dir / "landscape.png").string(), modelling->encode_landscape_png(map->world(), landscape));
   write_files_atomically(files);

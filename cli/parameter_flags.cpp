@@ -16,12 +16,13 @@ ParameterFlags::ParameterFlags(CLI::App& command, planners::ParameterSet& declar
       ->default_str(default_file_);
   for (const planners::ParameterSet::Parameter& p : declared_.parameters()) {
     Given given{p.name, flag_of(p.name), nullptr, std::make_unique<std::string>()};
-    std::string help = p.help;
-    if (!p.unit.empty()) help += " [" + p.unit + "]";
-    help += "; " + p.rule;
+    // The rule carries the unit ("a number >= 0 (m)"); add it where the rule does not.
+    std::string help = p.help + "; " + p.rule;
+    if (!p.unit.empty() && p.rule.find("(" + p.unit + ")") == std::string::npos) help += " [" + p.unit + "]";
     // A bool is a flag (--keep-going, or --keep-going=false); everything else takes a value, as in the file.
     given.option = p.is_flag ? command.add_flag(given.flag, *given.text, help) : command.add_option(given.flag, *given.text, help);
     given.option->default_str(p.text());
+    if (!p.is_flag) given.option->type_name("VALUE");
     flags_.push_back(std::move(given));
   }
 }

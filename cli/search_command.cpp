@@ -4,13 +4,13 @@
 
 #include "cli/common.h"
 #include "cli/parameter_flags.h"
+#include "cli/planner_run.h"
 #include "engine/error.h"
 #include "engine/image_io.h"
 #include "engine/octomap_io.h"
 #include "engine/output_file.h"
 #include "engine/scene.h"
 #include "planners/episode.h"
-#include "planners/run_record.h"
 #include "planners/visibility_map/search_images.h"
 #include "planners/visibility_map/simulated_search.h"
 
@@ -105,26 +105,16 @@ void run_search(SearchCommand& o) {
   const vm::ViewRecord& last = search->record();
   const bool at_truth = result.truth.at("found_at_truth").get<bool>();
 
-  planners::RunRecord record;
-  record.command = "search";
-  record.planner = search->name();
-  record.inputs = {{"scene", o.scene}, {"robot", o.robot}, {"parameters", o.flags->file()}};
-  record.backend = {{"name", o.backend.name}, {"threads", o.backend.options.threads}, {"description", rater->description()}};
-  record.parameters = o.declared.to_json();
-  record.seed = p.seed;
-  record.outcome = search->outcome();
-  record.outcome["end"] = planners::to_string(result.end);
+  planners::RunRecord record = planner_run_record(
+      "search", *search, result, o.backend, *rater, o.declared,
+      {{"scene", o.scene}, {"robot", o.robot}, {"parameters", o.flags->file()}}, p.seed, started_utc, elapsed);
   record.outcome["success"] = at_truth;
   record.outcome["distance_m"] = last.distance;
   record.outcome["unknown_pct"] = 100 * last.unknown_fraction;
-  record.outcome["truth"] = result.truth;
   record.views = views;
-  record.started_utc = started_utc;
-  record.wall_s = elapsed;
-  const std::string gl = o.backend.name.rfind("egl", 0) == 0 ? rater->description() : "";
 
   files.emplace_back((dir / "views.csv").string(), csv.str());
-  files.emplace_back((dir / "run.json").string(), planners::run_json(record, gl).dump(2) + "\n");
+  files.emplace_back((dir / "run.json").string(), run_json_text(record, o.backend, *rater));
   files.emplace_back((dir / "top_down.png").string(),
                      vm::encode_top_down_png(map->world(), search->probability(), result.trajectory, simulation->scorer().targets()));
   files.emplace_back((dir / "visibility_slice.png").string(), vm::encode_visibility_slice_png(search->visibility_map(), 0));

@@ -14,7 +14,7 @@ std::string member(const std::string& field, std::string_view key) {
   return field.empty() ? std::string(key) : field + "." + std::string(key);
 }
 
-std::string joined(std::initializer_list<std::string_view> keys) {
+std::string joined(const std::vector<std::string_view>& keys) {
   std::string text;
   for (std::string_view key : keys) text.append(text.empty() ? "" : " | ").append(key);
   return text;
@@ -116,6 +116,10 @@ std::vector<YamlValue> YamlValue::list(const std::string& expected) const {
 }
 
 YamlMap YamlValue::mapping(std::initializer_list<std::string_view> allowed) const {
+  return mapping(std::vector<std::string_view>(allowed));
+}
+
+YamlMap YamlValue::mapping(const std::vector<std::string_view>& allowed) const {
   if (!node_.IsMap()) fail("a mapping with keys among " + joined(allowed));
   YamlMap map(*this);
   for (const auto& entry : node_) {

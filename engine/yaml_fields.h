@@ -63,6 +63,7 @@ class YamlValue {
   std::vector<YamlValue> list(const std::string& expected = "a list") const;
   // A mapping whose keys are all among `allowed`, each at most once.
   YamlMap mapping(std::initializer_list<std::string_view> allowed) const;
+  YamlMap mapping(const std::vector<std::string_view>& allowed) const;  // keys known only at run time
 
  private:
   YAML::Node node_;
@@ -74,6 +75,8 @@ class YamlValue {
 class YamlMap {
  public:
   const YamlValue& value() const { return value_; }  // the mapping itself
+  // (key, value) in the order written.
+  const std::vector<std::pair<std::string, YamlValue>>& entries() const { return entries_; }
   std::optional<YamlValue> optional(std::string_view key) const;
   // A missing key is an InputError at the mapping's line, value "missing", expected `expected` (by default
   // "a value for 'key'").

@@ -24,7 +24,7 @@ std::string to_string(EpisodeEnd end);
 struct EpisodeSettings {
   int max_views = 15;
   int max_replans_per_view = 0;  // plans after a motion cut short, before the view is taken anyway
-  Termination per_plan;          // each plan's budget (its clock restarts for every plan)
+  Termination per_plan{};        // each plan's budget (its clock restarts for every plan)
 };
 
 struct EpisodeStep {  // one view

@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <numbers>
 #include <sstream>
 
@@ -326,55 +325,31 @@ void ParameterSet::set_text(const std::string& name, const std::string& text, co
 }
 
 void ParameterSet::read_file(const std::string& path) {
-  std::ifstream stream(path);
-  if (!stream) throw InputError(path, 0, "file", path, "a readable parameter file");
-  YAML::Node root;
-  try {
-    root = YAML::Load(stream);
-  } catch (const YAML::Exception& error) {
-    throw InputError(path, error.mark.line >= 0 ? error.mark.line + 1 : 0, "document", error.msg, "well-formed YAML");
-  }
-  if (!root || root.IsNull()) return;
-  // Walks the mappings: a key is a declared parameter, or a prefix of some (a nested mapping), or an error that
-  // lists what may stand at that level.
-  const std::function<void(const YAML::Node&, const std::string&)> walk = [&](const YAML::Node& node, const std::string& prefix) {
-    if (!node.IsMap())
-      throw InputError(path, yaml_line(node), prefix.empty() ? "document" : prefix.substr(0, prefix.size() - 1),
-                       yaml_text(node), "a mapping");
-    std::vector<std::string> seen;
-    for (const auto& entry : node) {
-      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : yaml_text(entry.first);
+  const YamlValue document = load_yaml_file(path, "parameter file");
+  // Walks the mappings: a key is a declared parameter, or a prefix of some (a nested mapping); the allowed keys
+  // of each level come from the declaration, so an unknown key's error lists what may stand there.
+  const std::function<void(const YamlValue&, const std::string&)> walk = [&](const YamlValue& node, const std::string& prefix) {
+    std::vector<std::string> allowed;
+    for (const Parameter& p : data_->parameters) {
+      if (p.name.rfind(prefix, 0) != 0) continue;
+      const std::string rest = p.name.substr(prefix.size());
+      const std::string first = rest.substr(0, rest.find('.'));
+      if (std::find(allowed.begin(), allowed.end(), first) == allowed.end()) allowed.push_back(first);
+    }
+    const YamlMap map = node.mapping(std::vector<std::string_view>(allowed.begin(), allowed.end()));
+    for (const auto& [key, value] : map.entries()) {
       const std::string name = prefix + key;
-      // The parameter files' rule for repeated keys, as the scene files': a key given twice is an error.
-      if (std::find(seen.begin(), seen.end(), key) != seen.end())
-        throw InputError(path, yaml_line(entry.first), name, key, "each key once");
-      seen.push_back(key);
       auto it = std::find_if(data_->parameters.begin(), data_->parameters.end(), [&](const Parameter& p) { return p.name == name; });
-      if (it != data_->parameters.end()) {
-        it->set(entry.second, path, yaml_line(entry.second));
-        it->source = path;
-        it->line = yaml_line(entry.second);
+      if (it == data_->parameters.end()) {
+        walk(value, name + ".");  // a prefix: the allowed list said so
         continue;
       }
-      const bool is_prefix = std::any_of(data_->parameters.begin(), data_->parameters.end(),
-                                         [&](const Parameter& p) { return p.name.rfind(name + ".", 0) == 0; });
-      if (is_prefix) {
-        walk(entry.second, name + ".");
-        continue;
-      }
-      std::vector<std::string> allowed;
-      for (const Parameter& p : data_->parameters) {
-        if (p.name.rfind(prefix, 0) != 0) continue;
-        const std::string rest = p.name.substr(prefix.size());
-        const std::string first = rest.substr(0, rest.find('.'));
-        if (std::find(allowed.begin(), allowed.end(), first) == allowed.end()) allowed.push_back(first);
-      }
-      std::string list;
-      for (const std::string& a : allowed) list += (list.empty() ? "" : " | ") + a;
-      throw InputError(path, yaml_line(entry.first), name, key, "one of " + list);
+      it->set(value.node(), path, value.line());
+      it->source = path;
+      it->line = value.line();
     }
   };
-  walk(root, "");
+  walk(document, "");
 }
 
 void ParameterSet::check_rules() const {

@@ -4,6 +4,7 @@
 
 #include "engine/evaluator.h"
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -19,6 +20,11 @@ inline std::unique_ptr<Evaluator> evaluator_or_null(std::string_view name, const
     why = unavailable.what();
     return nullptr;
   }
+}
+
+// A factory of the named backend, for the simulations' EvaluatorFactory (planners/episode.h).
+inline std::function<std::unique_ptr<Evaluator>(const World&)> backend_factory(const std::string& name) {
+  return [name](const World& world) { return make_evaluator(name, world); };
 }
 
 }  // namespace vantage

@@ -252,7 +252,7 @@ TEST(Cli, SearchRejectsBadOptionsWithExit2AndNoOutput) {
   const std::string unknown = folder.write("unknown.yaml", "lamda_dp: 10\n");
   expect_one_line_error(folder.run(with({"--parameters", unknown})), {unknown + ":1", "field 'lamda_dp'", "lambda_dp"});
   const std::string twice = folder.write("twice.yaml", "lambda_dp: 10\nlambda_dp: 20\n");
-  expect_one_line_error(folder.run(with({"--parameters", twice})), {twice + ":2", "each key once"});
+  expect_one_line_error(folder.run(with({"--parameters", twice})), {twice + ":2", "each key at most once"});
   expect_one_line_error(folder.run(with({"--backend", "vulkan"})), {"--backend", "vulkan"});
   EXPECT_FALSE(fs::exists(out));
 }
@@ -261,7 +261,7 @@ TEST(Cli, SearchHelpListsEveryParameterWithUnitRuleAndDefault) {
   CliFolder folder;
   const CliRun help = folder.run({"search", "--help"});
   EXPECT_EQ(help.status, 0) << help.err;
-  for (const char* needle : {"--lambda-mc", "--xy-step", "[m]", "a number in [0.02, 2]", "--start-yaw-deg", "[deg]",
+  for (const char* needle : {"--lambda-mc", "--xy-step", "a number in [0.02, 2] (m)", "--start-yaw-deg", "[-360, 360] (deg)",
                              "an odd integer", "--parameters", "--backend", "--threads", "--keep-going"})
     EXPECT_NE(help.out.find(needle), std::string::npos) << needle << " in\n" << help.out;
   const CliRun model = folder.run({"model", "--help"});

@@ -3,6 +3,7 @@
 #include "engine/scene.h"
 #include "planners/nbv_modelling/simulated_modelling.h"
 #include "robots/robot_description.h"
+#include "tests/backend_test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -19,10 +20,6 @@ namespace vantage::planners::nbv_modelling {
 namespace {
 
 namespace fs = std::filesystem;
-
-EvaluatorFactory backend(const std::string& name) {
-  return [name](const World& world) { return make_evaluator(name, world); };
-}
 
 // Every view's record, as the episode hands them over.
 std::vector<ModellingView> views_of(SimulatedModelling& simulation, EpisodeResult* result = nullptr) {
@@ -71,7 +68,7 @@ class NbvModelling : public ::testing::Test {
 TEST_F(NbvModelling, NewuoaModelsASmallBlock) {
   const World truth = load_scene(scene_);
   parameters_.seed = 2;
-  SimulatedModelling simulation(truth, robot_, parameters_, backend("embree"));
+  SimulatedModelling simulation(truth, robot_, parameters_, backend_factory("embree"));
   ObjectModelling& modelling = simulation.planner();
   // Before any view the unknown surface is the grid box's boundary minus its floor face: 10 × 10 × 13 voxels,
   // of which the 8 × 8 × 12 not on a wall or the top face are enclosed.
@@ -128,7 +125,7 @@ TEST_F(NbvModelling, CircleBaselineViewsLieOnItsCircleLookingAtTheGridCentre) {
   const World truth = load_scene(scene_);
   parameters_.max_views = 4;
   parameters_.strategy = ViewStrategy::circle;
-  SimulatedModelling simulation(truth, robot_, parameters_, backend("embree"));
+  SimulatedModelling simulation(truth, robot_, parameters_, backend_factory("embree"));
   const auto views = views_of(simulation);
   ASSERT_GE(views.size(), 3u);
   const Eigen::Vector3d g = parameters_.grid_centre();
@@ -142,6 +139,40 @@ TEST_F(NbvModelling, CircleBaselineViewsLieOnItsCircleLookingAtTheGridCentre) {
     EXPECT_TRUE(axis.isApprox((g - c).normalized(), 1e-9));
   }
 }
+
+// The same modelling on every backend: embree and reference agree exactly on the labels of these maps, so every
+// view matches; the GL backends rasterise within the documented GL tolerance, so their f_e may differ in the
+// last pixels and NEWUOA's path with it: the first view's f_e and the first optimised view must match closely.
+class ModellingOnEveryBackend : public NbvModelling, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(ModellingOnEveryBackend, ChoosesTheViewsEmbreeChooses) {
+  std::string why;
+  if (!evaluator_or_null(GetParam(), World(Eigen::Vector3d::Zero(), 1.0, {1, 1, 1}), {}, why)) GTEST_SKIP() << why;
+  const World truth = load_scene(scene_);
+  parameters_.max_views = 3;
+  SimulatedModelling oracle(truth, robot_, parameters_, backend_factory("embree"));
+  SimulatedModelling other(truth, robot_, parameters_, backend_factory(GetParam()));
+  const auto expected = views_of(oracle);
+  const auto got = views_of(other);
+  const bool exact = GetParam() == "reference";
+  ASSERT_EQ(got.size(), expected.size());
+  for (std::size_t v = 0; v < (exact ? expected.size() : 1); ++v) {
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(got[v].vector[std::size_t(k)], expected[v].vector[std::size_t(k)]) << GetParam() << " view " << v + 1;
+    EXPECT_EQ(got[v].terms.n_up_px, expected[v].terms.n_up_px) << GetParam() << " view " << v + 1;
+    EXPECT_EQ(got[v].unknown_surface, expected[v].unknown_surface) << GetParam() << " view " << v + 1;
+  }
+  if (!exact && got.size() > 1) {  // GL: the first optimised view lands close (NEWUOA's ρ_end is 5 mm)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(got[1].vector[std::size_t(k)], expected[1].vector[std::size_t(k)], 0.05) << GetParam();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, ModellingOnEveryBackend, ::testing::Values("reference", "egl", "egl-compute"),
+                         [](const auto& backend_name) {
+                           std::string name = backend_name.param;
+                           for (char& c : name)
+                             if (c == '-') c = '_';
+                           return name;
+                         });
 
 // --- the CLI ---
 

@@ -14,10 +14,6 @@
 namespace vantage::planners::visibility_map {
 namespace {
 
-EvaluatorFactory backend(const std::string& name) {
-  return [name](const World& world) { return make_evaluator(name, world); };
-}
-
 robots::RobotDescription hrp2() { return robots::load_robot(std::string(VANTAGE_SOURCE_DIR) + "/robots/hrp2.yaml"); }
 
 World scene_from(const std::string& name, const std::string& text) {
@@ -52,7 +48,7 @@ TEST(ObjectSearch, FindsAVisibleTargetInASmallRoom) {
   p.start_tilt = 0.6;  // the target (1.6 m ahead, 1.3 m below: 39° down) is in the first view
   p.max_views = 10;
   p.seed = 3;
-  SimulatedSearch simulation(truth, robot, p, backend("embree"));
+  SimulatedSearch simulation(truth, robot, p, backend_factory("embree"));
   EpisodeResult result;
   const auto records = records_of(simulation, &result);
   EXPECT_TRUE(simulation.planner().found());
@@ -77,7 +73,7 @@ TEST(ObjectSearch, BoundingFirstChoosesWhatRatingEveryCandidateChooses) {
   std::vector<ViewRecord> runs[2];
   for (const bool every : {true, false}) {
     p.rate_all = every;
-    SimulatedSearch simulation(truth, robot, p, backend("embree"));
+    SimulatedSearch simulation(truth, robot, p, backend_factory("embree"));
     runs[every ? 0 : 1] = records_of(simulation);
   }
   ASSERT_EQ(runs[0].size(), 6u);
@@ -109,7 +105,7 @@ TEST(ObjectSearch, AnEvaluationBudgetEndsPlanningWithTimeout) {
   const World truth = load_scene(std::string(VANTAGE_SOURCE_DIR) + "/assets/scenes/search_room.yaml");
   const robots::RobotDescription robot = hrp2();
   SearchParameters p;
-  SimulatedSearch simulation(truth, robot, p, backend("embree"));
+  SimulatedSearch simulation(truth, robot, p, backend_factory("embree"));
   robots::BeliefMap& map = simulation.map();
   Episode episode(simulation.planner(), simulation.robot(), map, simulation.evaluator(),
                   EpisodeSettings{.max_views = 5, .max_replans_per_view = 0, .per_plan = Termination(1e9, 10)});
@@ -123,7 +119,7 @@ TEST(ObjectSearch, BadParametersAndScenesNameTheField) {
   const robots::RobotDescription robot = hrp2();
   const auto field_of = [&](const SearchParameters& p) -> std::string {
     try {
-      SimulatedSearch simulation(truth, robot, p, backend("embree"));
+      SimulatedSearch simulation(truth, robot, p, backend_factory("embree"));
     } catch (const InputError& error) {
       return error.field();
     }
@@ -207,8 +203,8 @@ TEST_P(SearchOnEveryBackend, ChoosesTheViewsEmbreeChooses) {
   SearchParameters p;
   p.max_views = 4;
   p.seed = 1;
-  SimulatedSearch oracle(truth, robot, p, backend("embree"));
-  SimulatedSearch other(truth, robot, p, backend(GetParam()));
+  SimulatedSearch oracle(truth, robot, p, backend_factory("embree"));
+  SimulatedSearch other(truth, robot, p, backend_factory(GetParam()));
   const auto expected = records_of(oracle);
   const auto got = records_of(other);
   ASSERT_EQ(got.size(), expected.size());
@@ -230,8 +226,8 @@ TEST_P(SearchOnEveryBackend, ChoosesTheViewsEmbreeChooses) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, SearchOnEveryBackend, ::testing::Values("reference", "egl", "egl-compute"),
-                         [](const auto& info) {
-                           std::string name = info.param;
+                         [](const auto& backend_name) {
+                           std::string name = backend_name.param;
                            for (char& c : name)
                              if (c == '-') c = '_';
                            return name;

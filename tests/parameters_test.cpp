@@ -117,10 +117,10 @@ TEST_F(Parameters, FilesNestAtTheDotsAndNameFileAndLine) {
   EXPECT_EQ(e.expected(), "one of step | corner");
   e = error_of([&] { s.read_file(write("weight: 1\nweight: 2\n")); });
   EXPECT_EQ(e.line(), 2);
-  EXPECT_EQ(e.expected(), "each key once");
+  EXPECT_EQ(e.expected(), "each key at most once");
   e = error_of([&] { s.read_file(write("nested: 3\n")); });
   EXPECT_EQ(e.field(), "nested");
-  EXPECT_EQ(e.expected(), "a mapping");
+  EXPECT_EQ(e.expected(), "a mapping with keys among step | corner");
   e = error_of([&] { s.read_file(write("window: [1\n")); });
   EXPECT_EQ(e.field(), "document");
   e = error_of([&] { s.read_file(path_ + ".missing"); });

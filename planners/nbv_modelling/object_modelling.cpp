@@ -2,7 +2,6 @@
 
 #include "engine/error.h"
 #include "engine/image_io.h"
-#include "engine/rgb_png.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,0 +1,30 @@
+#include "cli/planner_run.h"
+
+namespace vantage::cli {
+
+planners::RunRecord planner_run_record(const std::string& command, const planners::ViewPlanner& planner,
+                                       const planners::EpisodeResult& result, const BackendChoice& backend,
+                                       Evaluator& rater, const planners::ParameterSet& declared,
+                                       nlohmann::json inputs, std::uint64_t seed, const std::string& started_utc,
+                                       double wall_s) {
+  planners::RunRecord record;
+  record.command = command;
+  record.planner = planner.name();
+  record.inputs = std::move(inputs);
+  record.backend = {{"name", backend.name}, {"threads", backend.options.threads}, {"description", rater.description()}};
+  record.parameters = declared.to_json();
+  record.seed = seed;
+  record.outcome = planner.outcome();
+  record.outcome["end"] = planners::to_string(result.end);
+  record.outcome["truth"] = result.truth;
+  record.started_utc = started_utc;
+  record.wall_s = wall_s;
+  return record;
+}
+
+std::string run_json_text(const planners::RunRecord& record, const BackendChoice& backend, Evaluator& rater) {
+  const std::string gl = backend.name.rfind("egl", 0) == 0 ? rater.description() : "";
+  return planners::run_json(record, gl).dump(2) + "\n";
+}
+
+}  // namespace vantage::cli
