@@ -93,7 +93,12 @@ target_include_directories(vantage_planners SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIR
 file(GLOB VANTAGE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(vantage ${VANTAGE_CLI_SOURCES})
 target_compile_options(vantage PRIVATE ${VANTAGE_WARNINGS})
-target_link_libraries(vantage PRIVATE vantage::planners vantage::engine CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+# `vantage score --mpi` (Open MPI); MPI is initialised only when that flag is given.
+# Only MPI's C API is used (from C++); the deprecated C++ bindings are not needed.
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI REQUIRED COMPONENTS CXX)
+target_link_libraries(vantage PRIVATE vantage::planners vantage::engine CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb
+                      MPI::MPI_CXX)
 # Default inputs (the built-in search room) are found in the source tree.
 target_compile_definitions(vantage PRIVATE VANTAGE_ASSETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
 

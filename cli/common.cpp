@@ -1,5 +1,7 @@
 #include "cli/common.h"
 
+#include "bench/bench_common.h"
+
 #include "engine/error.h"
 #include "engine/world_io.h"
 
@@ -35,9 +37,7 @@ void apply_gl_environment(BackendOptions& options) {
 }  // namespace
 
 World load_world_option(const std::string& world_path, const std::string& bounds_text) {
-  std::optional<Eigen::AlignedBox3d> bounds;
-  if (!bounds_text.empty()) bounds = parse_bounds(bounds_text, "--bounds");
-  return load_world(world_path, bounds);
+  return bench::load_bench_world(world_path, bounds_text, "--world");
 }
 
 void add_gl_options(CLI::App& command, BackendOptions& options) {

@@ -10,7 +10,8 @@
 
 namespace vantage::cli {
 
-// --world with an optional --bounds text ("" = none).
+// --world with an optional --bounds text ("" = none): a file (OctoMap, scene) or generated[:SEED], the synthetic
+// 40 x 30 x 3 m storey at 5 cm of the benchmarks.
 World load_world_option(const std::string& world_path, const std::string& bounds_text);
 
 // The backend a command runs, and how.

@@ -28,7 +28,11 @@ namespace {
 
 namespace nbv = planners::nbv_modelling;
 
+// `declared` binds references into `parameters`, and CLI11 into the rest: the command stays where it was made.
 struct ModelCommand {
+  ModelCommand() = default;
+  ModelCommand(const ModelCommand&) = delete;
+  ModelCommand& operator=(const ModelCommand&) = delete;
   std::string scene, robot, out;
   bool bench = false;
   BackendChoice backend;

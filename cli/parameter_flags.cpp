@@ -30,7 +30,10 @@ ParameterFlags::ParameterFlags(CLI::App& command, planners::ParameterSet& declar
 void ParameterFlags::apply() {
   if (const std::string path = file(); !path.empty()) declared_.read_file(path);
   for (const Given& g : flags_)
-    if (g.option->count() > 0) declared_.set_text(g.name, g.text->empty() ? "true" : *g.text, g.flag);
+    if (g.option->count() > 0) {
+      const bool bare_flag = declared_.find(g.name)->is_flag && g.text->empty();
+      declared_.set_text(g.name, bare_flag ? "true" : *g.text, g.flag);
+    }
   declared_.check();
 }
 

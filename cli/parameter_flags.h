@@ -18,6 +18,8 @@ class ParameterFlags {
  public:
   // `declared` must outlive this; `default_file`, when not empty, is read when --parameters is not given.
   ParameterFlags(CLI::App& command, planners::ParameterSet& declared, std::string default_file = "");
+  ParameterFlags(const ParameterFlags&) = delete;  // CLI11 holds references to the members
+  ParameterFlags& operator=(const ParameterFlags&) = delete;
   // After parsing: the parameter file, then the flags given (each naming itself in its errors), then the rules
   // between parameters. Throws InputError.
   void apply();

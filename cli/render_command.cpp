@@ -67,7 +67,7 @@ void run_render(const RenderOptions& options) {
 void add_render_command(CLI::App& app) {
   auto options = std::make_shared<RenderOptions>();
   CLI::App* render = app.add_subcommand("render", "Render one view to PNG");
-  render->add_option("--world", options->world, "World: OctoMap (.bt, .ot) or scene (.yaml)")->required();
+  render->add_option("--world", options->world, "World: OctoMap (.bt, .ot), scene (.yaml) or generated[:SEED] (40x30x3 m map at 5 cm)")->required();
   render->add_option("--camera", options->camera, "Camera calibration (ROS camera_info YAML)")->required();
   render->add_option("--pose", options->pose, "x,y,z,qw,qx,qy,qz or x,y,z,pan_deg,tilt_deg[,roll_deg]")->required();
   render->add_option("--out", options->out, "False-colour label image with legend (.png)")->required();

@@ -1,6 +1,7 @@
 // `vantage score`: counts per pose, as CSV or JSON.
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "cli/mpi_scoring.h"
 
 #include "engine/camera_io.h"
 #include "engine/error.h"
@@ -25,7 +26,7 @@ struct ScoreOptions {
   std::string world, camera, poses, out, bounds, range_weighting = "none", format;
   BackendChoice backend;
   std::uint32_t landmark_min_px = 1;
-  bool no_volumetric = false;
+  bool no_volumetric = false, mpi = false;
 };
 
 // Progress goes to a terminal only, and only for batches long enough that silence would look like a hang.
@@ -80,7 +81,8 @@ std::string format_table(const std::vector<ViewCounts>& results) {
   return text;
 }
 
-std::string format_json(const std::vector<ViewCounts>& results, const Evaluator& evaluator) {
+std::string format_json(const std::vector<ViewCounts>& results, const std::string& backend_name,
+                        const std::string& backend_description) {
   nlohmann::json poses = nlohmann::json::array();
   for (std::size_t index = 0; index < results.size(); ++index) {
     const ViewCounts& c = results[index];
@@ -98,38 +100,16 @@ std::string format_json(const std::vector<ViewCounts>& results, const Evaluator&
                      {"weighted_sum", c.weighted_sum},
                      {"landmarks", landmarks}});
   }
-  nlohmann::json document = {{"backend", {{"name", evaluator.name()}, {"description", evaluator.description()}}},
+  nlohmann::json document = {{"backend", {{"name", backend_name}, {"description", backend_description}}},
                              {"poses", poses}};
   return document.dump(2) + "\n";
 }
 
-void run_score(const ScoreOptions& options) {
-  // Everything that can be checked without work is checked first, so that bad input fails fast.
-  std::string out_format = options.out.empty() ? ".csv" : lower_case_extension(options.out);
-  if (!options.format.empty()) {
-    if (options.format != "csv" && options.format != "json" && options.format != "table")
-      throw InputError("--format", 0, "format", options.format, "one of: csv, json, table");
-    out_format = "." + options.format;
-  } else if (out_format != ".csv" && out_format != ".json") {
-    throw InputError("--out", 0, "out", options.out, "an output file ending in .csv or .json");
-  }
-  EvaluateOptions evaluate_options;
-  try {
-    evaluate_options.range_weighting = range_weighting_from_name(options.range_weighting);
-  } catch (const InputError& error) {
-    throw InputError("--range-weighting", 0, error.field(), error.value(), error.expected());
-  }
-  evaluate_options.landmark_min_px = options.landmark_min_px;
-  evaluate_options.volumetric = !options.no_volumetric;
-
-  const Camera camera = load_camera(options.camera);
-  if (evaluate_options.range_weighting == RangeWeighting::gaussian && !std::isfinite(camera.max_range))
-    throw InputError(options.camera, 0, "vantage.max_range", quote_number(camera.max_range),
-                     "a finite recognition range, which --range-weighting gaussian needs for its mean and width");
-  const std::vector<Pose> poses = load_poses(options.poses);
-  const World world = load_world_option(options.world, options.bounds);
-  const auto evaluator = make_backend(options.backend, world);
-
+// Scores the batch in chunks, with a progress line on a terminal for long batches.
+std::vector<ViewCounts> score_here(const RankScorer& scorer, const std::vector<Pose>& poses) {
+  Evaluator* evaluator = scorer.evaluator.get();
+  const Camera& camera = scorer.camera;
+  const EvaluateOptions& evaluate_options = scorer.options;
   const bool show_progress = poses.size() >= kPosesWorthProgress && ::isatty(::fileno(stderr));
   const auto start = std::chrono::steady_clock::now();
   std::vector<ViewCounts> results;
@@ -158,7 +138,60 @@ void run_score(const ScoreOptions& options) {
   }
   if (show_progress) std::fputc('\n', stderr);
 
-  const std::string text = out_format == ".json"    ? format_json(results, *evaluator)
+  return results;
+}
+
+void run_score(const ScoreOptions& options) {
+  // Everything that can be checked without work is checked first, so that bad input fails fast.
+  std::string out_format = options.out.empty() ? ".csv" : lower_case_extension(options.out);
+  if (!options.format.empty()) {
+    if (options.format != "csv" && options.format != "json" && options.format != "table")
+      throw InputError("--format", 0, "format", options.format, "one of: csv, json, table");
+    out_format = "." + options.format;
+  } else if (out_format != ".csv" && out_format != ".json") {
+    throw InputError("--out", 0, "out", options.out, "an output file ending in .csv or .json");
+  }
+  EvaluateOptions evaluate_options;
+  try {
+    evaluate_options.range_weighting = range_weighting_from_name(options.range_weighting);
+  } catch (const InputError& error) {
+    throw InputError("--range-weighting", 0, error.field(), error.value(), error.expected());
+  }
+  evaluate_options.landmark_min_px = options.landmark_min_px;
+  evaluate_options.volumetric = !options.no_volumetric;
+
+  const auto load_scorer = [&] {
+    RankScorer scorer;
+    scorer.camera = load_camera(options.camera);
+    if (evaluate_options.range_weighting == RangeWeighting::gaussian && !std::isfinite(scorer.camera.max_range))
+      throw InputError(options.camera, 0, "vantage.max_range", quote_number(scorer.camera.max_range),
+                       "a finite recognition range, which --range-weighting gaussian needs for its mean and width");
+    scorer.options = evaluate_options;
+    scorer.world = std::make_unique<World>(load_world_option(options.world, options.bounds));
+    scorer.evaluator = make_backend(options.backend, *scorer.world);
+    return scorer;
+  };
+  std::vector<ViewCounts> results;
+  std::string backend_description;
+  if (options.mpi) {
+    MpiTraffic traffic;
+    std::optional<std::vector<ViewCounts>> scored =
+        score_across_ranks(load_scorer, [&] { return load_poses(options.poses); }, &traffic);
+    if (!scored) return;  // not rank 0: rank 0 writes the output
+    results = std::move(*scored);
+    backend_description = traffic.backend_description;
+    // The scaling benchmark's measure of communication (bench/mpi_scaling.sh reads this line).
+    std::fprintf(stderr, "vantage: mpi: %d ranks, %zu poses in %zu chunks, %llu bytes to the ranks, %llu back, %.1f bytes per pose\n",
+                 traffic.ranks, results.size(), traffic.chunks, static_cast<unsigned long long>(traffic.bytes_to_ranks),
+                 static_cast<unsigned long long>(traffic.bytes_from_ranks),
+                 results.empty() ? 0.0 : double(traffic.bytes_to_ranks + traffic.bytes_from_ranks) / double(results.size()));
+  } else {
+    const RankScorer scorer = load_scorer();
+    results = score_here(scorer, load_poses(options.poses));
+    backend_description = scorer.evaluator->description();
+  }
+  const std::string& backend_name = options.backend.name;
+  const std::string text = out_format == ".json"    ? format_json(results, backend_name, backend_description)
                            : out_format == ".table" ? format_table(results)
                                                     : format_csv(results);
   if (options.out.empty()) {
@@ -173,7 +206,7 @@ void run_score(const ScoreOptions& options) {
 void add_score_command(CLI::App& app) {
   auto options = std::make_shared<ScoreOptions>();
   CLI::App* score = app.add_subcommand("score", "Score camera poses: pixel and volumetric counts per pose");
-  score->add_option("--world", options->world, "World: OctoMap (.bt, .ot) or scene (.yaml)")->required();
+  score->add_option("--world", options->world, "World: OctoMap (.bt, .ot), scene (.yaml) or generated[:SEED] (40x30x3 m map at 5 cm)")->required();
   score->add_option("--camera", options->camera, "Camera calibration (ROS camera_info YAML)")->required();
   score->add_option("--poses", options->poses, "Poses (.csv or .json)")->required();
   add_backend_options(*score, options->backend);
@@ -185,6 +218,9 @@ void add_score_command(CLI::App& app) {
   score->add_option("--format", options->format,
                     "Output format: csv, json or table (aligned columns); default from --out, else csv");
   score->add_flag("--no-volumetric", options->no_volumetric, "Skip unknown_voxels and weighted_sum");
+  score->add_flag("--mpi", options->mpi,
+                  "Score across the ranks of an MPI job (run under mpirun): every rank loads the world and camera "
+                  "from the same paths, rank 0 reads the poses and writes the output");
   score->add_option("--range-weighting", options->range_weighting, "Range weighting: none or gaussian")
       ->capture_default_str();
   score->callback([options] { run_score(*options); });

@@ -14,6 +14,7 @@
 #include "planners/visibility_map/search_images.h"
 #include "planners/visibility_map/simulated_search.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -27,7 +28,11 @@ namespace {
 
 namespace vm = planners::visibility_map;
 
+// `declared` binds references into `parameters`, and CLI11 into the rest: the command stays where it was made.
 struct SearchCommand {
+  SearchCommand() = default;
+  SearchCommand(const SearchCommand&) = delete;
+  SearchCommand& operator=(const SearchCommand&) = delete;
   std::string scene, robot, out;
   bool bench = false;
   BackendChoice backend;

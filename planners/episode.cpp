@@ -67,7 +67,7 @@ EpisodeResult Episode::run(const ViewCallback& on_view) {
     const robots::RobotState s = robot_.state();
     return Eigen::Vector2d(s.head.x, s.head.y);
   };
-  if (const auto first = planner_.start(map_, robot_.state(), evaluator_)) robot_.execute(*first);
+  if (const auto first = planner_.start(map_, robot_.state(), evaluator_)) planner_.moved(robot_.execute(*first));
   result.trajectory.push_back(position());
   result.steps.push_back(observe(1));
   if (on_view) on_view(result.steps.back(), frame_);

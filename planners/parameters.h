@@ -2,7 +2,7 @@
 // a unit, the values it allows, a help line, and a binding to the field of the planner's parameter struct that
 // holds it. The one declaration then serves every way a value arrives or leaves:
 //   - parameter files (YAML; nested mappings give dotted names: `objective: {p: 16}` is `objective.p`),
-//   - command-line text (the CLI makes one flag per parameter from the declaration, cli/parameter_flags.h),
+//   - text as a user types it (the command line's flags are made from the declaration),
 //   - values set in code by a library caller (check()),
 //   - the help listing (unit, rule, default) and the run record (to_json(), run.json).
 // Every rejected value is one InputError naming where it came from (file:line or the flag), the parameter, the
@@ -51,7 +51,7 @@ enum class Parity { any, odd, even };
 class ParameterSet {
  public:
   struct Parameter {
-    std::string name;  // the file key path ("objective.p"); the CLI flag is --name with '_' → '-'
+    std::string name;  // the file key path ("objective.p")
     std::string unit;  // "m", "deg", "px", "1/m", ... or "" for a plain number
     std::string help;
     std::string rule;        // the values allowed, in words

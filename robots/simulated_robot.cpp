@@ -12,7 +12,13 @@ RobotState SimulatedRobot::state() const {
 
 MotionResult SimulatedRobot::execute(const Motion& motion) {
   if (motion.left_camera) {
+    // Reached at once (the posture is the planner's business); the head's position follows the camera, so
+    // that trajectories show where the views were taken.
     camera_ = motion.left_camera;
+    const Eigen::Vector3d c = camera_->translation();
+    head_.x = c.x();
+    head_.y = c.y();
+    head_.z = c.z();
     return {};
   }
   camera_.reset();

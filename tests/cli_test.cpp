@@ -244,8 +244,10 @@ TEST(Cli, SearchRejectsBadOptionsWithExit2AndNoOutput) {
   expect_one_line_error(folder.run(with({"--xy-step", "1e-6"})), {"field 'xy_step'", "value '1e-6'"});
   expect_one_line_error(folder.run(with({"--keep-going=maybe"})), {"field 'keep_going'", "true or false"});
   // Found by the planner once the scene is known, still attributed to the flag that set the value.
-  expect_one_line_error(folder.run(with({"--start-x", "9", "--start-y", "9"})),
-                        {"--start-x", "field 'start_x'", "inside the scene bounds"});
+  expect_one_line_error(folder.run(with({"--start-x", "9", "--start-y", "2"})),
+                        {"--start-x", "field 'start_x'", "value '9'", "inside the scene bounds"});
+  expect_one_line_error(folder.run(with({"--start-y", "9"})), {"--start-y", "field 'start_y'", "value '9'"});
+  expect_one_line_error(folder.run(with({"--start-tilt-deg", "80"})), {"--start-tilt-deg", "field 'start_tilt_deg'", "limits"});
   // A parameter file: file, line, parameter, value, rule; unknown keys list what may stand there.
   const std::string bad = folder.write("bad.yaml", "lambda_dp: 10\nmax_views: 0\n");
   expect_one_line_error(folder.run(with({"--parameters", bad})), {bad + ":2", "field 'max_views'", "value '0'"});

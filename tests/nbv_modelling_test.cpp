@@ -116,9 +116,10 @@ TEST_F(NbvModelling, NewuoaModelsASmallBlock) {
   EXPECT_LE(unknown, exposed / 10);
   EXPECT_EQ(freed, 0);
   // The episode's scorer counts the same surface from the grid box's lowest layer on (z = 1, the block's bottom
-  // layer, whose 20-voxel ring is exposed too): 216; it observed at least what the loop above found.
+  // layer, whose 20-voxel ring is exposed too): 216; it observed at least what the loop above found known and
+  // not carved free.
   EXPECT_EQ(result.truth.at("true_surface_voxels").get<int>(), 216) << result.truth.dump();
-  EXPECT_GE(result.truth.at("observed_true_surface").get<double>(), double(exposed - unknown - 20) / 216);
+  EXPECT_GE(result.truth.at("observed_true_surface").get<double>(), double(exposed - unknown - freed) / 216);
 }
 
 TEST_F(NbvModelling, CircleBaselineViewsLieOnItsCircleLookingAtTheGridCentre) {
@@ -137,6 +138,21 @@ TEST_F(NbvModelling, CircleBaselineViewsLieOnItsCircleLookingAtTheGridCentre) {
     EXPECT_NEAR(std::atan2(c.y() - g.y(), c.x() - g.x()), double(i) * std::numbers::pi / 4, 1e-9);
     const Eigen::Vector3d axis = pose_from_vector(views[i].vector).linear().col(2);
     EXPECT_TRUE(axis.isApprox((g - c).normalized(), 1e-9));
+  }
+}
+
+TEST_F(NbvModelling, AnEvaluationBudgetEndsPlanningWithTimeoutInEitherNewuoaMode) {
+  // The first NEWUOA round alone asks for one evaluation per start (4 here) and each run needs at least 2n + 2
+  // = 14: a budget of 20 evaluations per plan ends the first plan, concurrent or not.
+  const World truth = load_scene(scene_);
+  for (const bool concurrent : {true, false}) {
+    parameters_.newuoa.concurrent = concurrent;
+    SimulatedModelling simulation(truth, robot_, parameters_, backend_factory("embree"));
+    Episode episode(simulation.planner(), simulation.robot(), simulation.map(), simulation.evaluator(),
+                    EpisodeSettings{.max_views = 5, .max_replans_per_view = 0, .per_plan = Termination(1e9, 20)});
+    const EpisodeResult result = episode.run();
+    EXPECT_EQ(result.end, EpisodeEnd::timeout) << "concurrent " << concurrent;
+    EXPECT_EQ(result.steps.size(), 1u) << "concurrent " << concurrent;
   }
 }
 

@@ -90,8 +90,7 @@ std::int64_t ObjectModelling::unknown_in_grid(const World& belief) const {
   return count;
 }
 
-std::vector<ObjectiveTerms> ObjectModelling::evaluate(Evaluator& evaluator, const World&,
-                                                     const std::vector<PoseVector>& vectors) {
+std::vector<ObjectiveTerms> ObjectModelling::evaluate(Evaluator& evaluator, const std::vector<PoseVector>& vectors) {
   std::vector<Pose> poses;
   poses.reserve(vectors.size());
   for (const PoseVector& v : vectors) poses.push_back(pose_from_vector(v));
@@ -176,7 +175,7 @@ std::optional<robots::Motion> ObjectModelling::start(robots::BeliefMap& map, con
   const PoseVector start = vector_looking_at(parameters_.start_position, parameters_.grid_centre());
   Choice choice;
   choice.vector = start;
-  choice.terms = evaluate(evaluator, map.world(), {start}).front();
+  choice.terms = evaluate(evaluator, {start}).front();
   choice.evaluations = 1;
   return commit(std::move(choice), evaluator, map.world());
 }
@@ -190,6 +189,8 @@ PlanResult ObjectModelling::plan(robots::BeliefMap& map, const robots::RobotStat
     landscape_due_ = false;
   }
   const std::int64_t before = evaluations_;
+  plan_started_at_ = before;
+  terminated_ = false;
   std::optional<Choice> next;
   try {
     switch (parameters_.strategy) {
@@ -197,7 +198,8 @@ PlanResult ObjectModelling::plan(robots::BeliefMap& map, const robots::RobotStat
       case ViewStrategy::circle: next = next_circle(evaluator, belief); break;
       case ViewStrategy::random: next = next_random(evaluator, belief); break;
     }
-  } catch (const Terminated&) {
+  } catch (...) {
+    if (!terminated_) throw;
     result.status = PlanStatus::timeout;
     result.evaluations = evaluations_ - before;
     return result;
@@ -247,9 +249,12 @@ std::optional<ObjectModelling::Choice> ObjectModelling::next_newuoa(Evaluator& e
     std::vector<PoseVector> vectors;
     vectors.reserve(points.size());
     for (const auto& x : points) vectors.push_back(as_vector(x));
-    if (termination.reached(evaluations_)) throw Terminated{};
+    if (termination.reached(evaluations_ - plan_started_at_)) {
+      terminated_ = true;  // NLopt may wrap what is thrown from its callback: the flag says why it stopped
+      throw Terminated{};
+    }
     std::vector<double> values;
-    for (const ObjectiveTerms& t : evaluate(evaluator, belief, vectors)) values.push_back(t.f_e);
+    for (const ObjectiveTerms& t : evaluate(evaluator, vectors)) values.push_back(t.f_e);
     return values;
   };
   BatchStatistics stats;
@@ -273,18 +278,17 @@ std::optional<ObjectModelling::Choice> ObjectModelling::next_newuoa(Evaluator& e
       continue;
     }
     choice.vector = as_vector(x);
-    choice.terms = evaluate(evaluator, belief, {choice.vector}).front();
+    choice.terms = evaluate(evaluator, {choice.vector}).front();
     choice.evaluations = stats.evaluations + 1;
     return choice;
   }
   return std::nullopt;
 }
 
-ObjectModelling::Choice ObjectModelling::scored_baseline_view(Evaluator& evaluator, const World& belief,
-                                                              const PoseVector& v, int skipped) {
+ObjectModelling::Choice ObjectModelling::scored_baseline_view(Evaluator& evaluator, const PoseVector& v, int skipped) {
   Choice choice;
   choice.vector = v;
-  choice.terms = evaluate(evaluator, belief, {v}).front();
+  choice.terms = evaluate(evaluator, {v}).front();
   choice.evaluations = 1;
   choice.skipped = skipped;
   return choice;
@@ -306,7 +310,7 @@ std::optional<ObjectModelling::Choice> ObjectModelling::next_circle(Evaluator& e
       ++choice.skipped;
       continue;
     }
-    return scored_baseline_view(evaluator, belief, v, choice.skipped);
+    return scored_baseline_view(evaluator, v, choice.skipped);
   }
   return std::nullopt;
 }
@@ -331,7 +335,7 @@ std::optional<ObjectModelling::Choice> ObjectModelling::next_random(Evaluator& e
       ++choice.skipped;
       continue;
     }
-    return scored_baseline_view(evaluator, belief, v, choice.skipped);
+    return scored_baseline_view(evaluator, v, choice.skipped);
   }
   return std::nullopt;
 }
@@ -354,7 +358,7 @@ std::vector<double> ObjectModelling::landscape(Evaluator& evaluator, const World
       }
     }
   const std::int64_t counted = evaluations_;
-  const std::vector<ObjectiveTerms> terms = evaluate(evaluator, belief, vectors);
+  const std::vector<ObjectiveTerms> terms = evaluate(evaluator, vectors);
   evaluations_ = counted;  // the picture is not part of the planning
   std::vector<double> values(std::size_t(n) * n, std::numeric_limits<double>::quiet_NaN());
   for (std::size_t cell = 0; cell < values.size(); ++cell)

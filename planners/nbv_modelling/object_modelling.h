@@ -65,8 +65,8 @@ class ObjectModelling : public ViewPlanner {
                   const Termination& termination) override;
   nlohmann::json outcome() const override;  // modelled, views, unknown_surface, unknown_surface_fraction, landmarks
 
-  // f_e on the belief for a batch of pose vectors (one engine call).
-  std::vector<ObjectiveTerms> evaluate(Evaluator& evaluator, const World& belief, const std::vector<PoseVector>& vectors);
+  // f_e for a batch of pose vectors (one engine call on the evaluator's world, the belief).
+  std::vector<ObjectiveTerms> evaluate(Evaluator& evaluator, const std::vector<PoseVector>& vectors);
   // The evaluation landscape (Fig. 1) over an n × n grid of camera x, y over the world at the parameters' height:
   // per cell the best f_e over the landscape tilt offsets of a view at the grid centre (row 0 = south).
   std::vector<double> landscape(Evaluator& evaluator, const World& belief);
@@ -84,8 +84,6 @@ class ObjectModelling : public ViewPlanner {
   std::int64_t initial_unknown_surface() const { return initial_unknown_surface_; }
   std::int64_t unknown_surface(const World& belief) const;
   const Camera& rating_camera() const { return rating_camera_; }
-  const Eigen::Vector3i& grid_lo() const { return grid_lo_; }
-  const Eigen::Vector3i& grid_hi() const { return grid_hi_; }
 
  private:
   struct Choice {
@@ -97,7 +95,7 @@ class ObjectModelling : public ViewPlanner {
   };
   std::optional<Choice> next_newuoa(Evaluator& evaluator, const World& belief, const Termination& termination);
   // A baseline's chosen view, scored by the engine like an optimum (one evaluation).
-  Choice scored_baseline_view(Evaluator& evaluator, const World& belief, const PoseVector& v, int skipped);
+  Choice scored_baseline_view(Evaluator& evaluator, const PoseVector& v, int skipped);
   std::optional<Choice> next_circle(Evaluator& evaluator, const World& belief);
   std::optional<Choice> next_random(Evaluator& evaluator, const World& belief);
   FeasibilityCheck feasibility(const World& belief, const PoseVector& v) const;
@@ -121,6 +119,8 @@ class ObjectModelling : public ViewPlanner {
   std::int64_t evaluations_ = 0, initial_unknown_surface_ = 0;
   std::uint16_t next_landmark_id_ = 1;
   bool modelled_ = false, stalled_ = false;
+  std::int64_t plan_started_at_ = 0;  // evaluations_ when the current plan began (its budget counts from there)
+  bool terminated_ = false;           // the current plan reached its termination condition
 };
 
 }  // namespace vantage::planners::nbv_modelling

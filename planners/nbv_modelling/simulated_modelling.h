@@ -24,6 +24,7 @@ class SimulatedModelling {
 
   ObjectModelling& planner() { return *modelling_; }
   robots::BeliefMap& map() { return *map_; }
+  robots::SimulatedRobot& robot() { return *robot_; }
   Evaluator& evaluator() { return *rater_; }
 
  private:

@@ -13,7 +13,6 @@ SimulatedDetector::SimulatedDetector(std::uint16_t target_id, const DetectorMode
 
 std::vector<Detection> SimulatedDetector::detect(const robots::StereoFrame& frame) {
   const DetectorModel& model = model_;
-  std::mt19937_64& rng = rng_;
   std::vector<Detection> detections;
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const Eigen::Vector3d centre = frame.left_pose.translation();
@@ -28,14 +27,14 @@ std::vector<Detection> SimulatedDetector::detect(const robots::StereoFrame& fram
   }
   target_points_ = count;
   // Decide the true detection and the false one with separate draws so that one seed gives one sequence.
-  const double draw_true = uniform(rng), draw_false = uniform(rng);
+  const double draw_true = uniform(rng_), draw_false = uniform(rng_);
   if (count >= model.min_pixels) {
     const Eigen::Vector3d position = sum / count;
     const double q = recognition_likelihood((position - centre).norm(), model);
     if (!model.simulate_misses || draw_true < model.detection_probability * q) detections.push_back({position, q, false});
   }
   if (draw_false < model.false_rate && !frame.points.empty()) {
-    const std::size_t k = std::size_t(uniform(rng) * double(frame.points.size())) % frame.points.size();
+    const std::size_t k = std::size_t(uniform(rng_) * double(frame.points.size())) % frame.points.size();
     const double range = (frame.points[k] - centre).norm();
     if (range >= model.min_range && range <= model.max_range)
       detections.push_back({frame.points[k], recognition_likelihood(range, model), true});

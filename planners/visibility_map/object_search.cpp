@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 
 namespace vantage::planners::visibility_map {
 
@@ -50,17 +51,26 @@ World initial_belief(const World& like, const robots::RobotDescription& robot, c
   const auto lo = belief.voxel_at({p.start_x - r, p.start_y - r, like.origin().z() + like.resolution() * 1.5});
   const auto hi = belief.voxel_at({p.start_x + r, p.start_y + r,
                                    std::min(like.bounds().max().z() - 1e-6, robot.camera_heights[0] + 0.1)});
-  if (!lo || !hi)
-    throw InputError("", 0, "start_x", quote_number(p.start_x) + "," + quote_number(p.start_y),
-                     "a start whose free square lies inside the scene bounds");
+  if (!lo || !hi) {
+    const Eigen::AlignedBox3d b = like.bounds();
+    const bool x_inside = p.start_x - r >= b.min().x() && p.start_x + r <= b.max().x();
+    throw InputError("", 0, x_inside ? "start_y" : "start_x", quote_number(x_inside ? p.start_y : p.start_x),
+                     "a start whose free square (start_free_radius " + quote_number(r) + ") lies inside the scene bounds");
+  }
   belief.fill(*lo, *hi + Eigen::Vector3i::Ones(), Cell::free());
   return belief;
 }
 
 robots::HeadConfiguration start_configuration(const robots::RobotDescription& robot, const SearchParameters& p) {
   const robots::HeadConfiguration start{p.start_x, p.start_y, robot.camera_heights[0], 0.0, p.start_tilt, p.start_yaw};
+  // The start has no head pan, so only the waist (start_yaw_deg) and the tilt (start_tilt_deg) can break a limit.
+  const double deg = 180 / std::numbers::pi;
+  if (p.start_tilt < robot.tilt_min || p.start_tilt > robot.tilt_max)
+    throw InputError("", 0, "start_tilt_deg", quote_number(p.start_tilt * deg),
+                     "a tilt within the head's limits [" + quote_number(robot.tilt_min * deg) + ", " +
+                         quote_number(robot.tilt_max * deg) + "] deg");
   if (const std::string violation = robots::limit_violation(robot, start); !violation.empty())
-    throw InputError("", 0, "start_tilt_deg", violation, "a start configuration within the joint limits");
+    throw InputError("", 0, "start_yaw_deg", quote_number(p.start_yaw * deg), "a start within the joint limits (" + violation + ")");
   return start;
 }
 
@@ -216,7 +226,7 @@ std::optional<SearchPlan> ObjectSearch::choose(World& belief, const robots::Head
   std::optional<SearchPlan> chosen;
   for (;;) {
     start = std::chrono::steady_clock::now();
-    const std::optional<std::size_t> best = rating.best(termination);
+    const std::optional<std::size_t> best = rating.best(termination, evaluations);
     rating_s += seconds_since(start);
     if (!best) break;
     start = std::chrono::steady_clock::now();

@@ -92,7 +92,6 @@ class ObjectSearch : public ViewPlanner {
   bool found() const { return found_; }
   const ProbabilityMap& probability() const { return probability_; }
   const VisibilityMap& visibility_map() const { return visibility_; }
-  const std::optional<SearchPlan>& last_plan() const { return last_plan_; }
 
  private:
   std::optional<SearchPlan> choose(World& belief, const robots::HeadConfiguration& here_configuration,

@@ -43,12 +43,12 @@ std::optional<std::size_t> BoundedRating::best_exact() const {
   return best;
 }
 
-std::optional<std::size_t> BoundedRating::best(const Termination& termination) {
+std::optional<std::size_t> BoundedRating::best(const Termination& termination, std::int64_t spent) {
   const std::size_t chunk = 8;  // exact ratings per engine call: enough to keep every thread busy
   std::optional<std::size_t> best = best_exact();
   // Rate on while an unrated candidate's bound reaches the best exact RF (>=, so that ties are rated too).
   while (next_unrated_ < by_bound_.size() && (!best || bound_[by_bound_[next_unrated_]] >= usable_[*best].rf)) {
-    if (termination.reached(evaluations_)) {
+    if (termination.reached(spent + evaluations_)) {
       terminated_ = true;
       return std::nullopt;
     }

@@ -38,8 +38,9 @@ class BoundedRating {
   BoundedRating(Evaluator& evaluator, const Camera& camera, const std::vector<RatedCandidate>& candidates,
                 const std::vector<Pose>& poses, const RatingWeights& weights, bool rate_all);
   // The best candidate not rejected, rated exactly (ties to the earlier candidate); nothing when none is left,
-  // or when `termination` is reached before the best is certain (then terminated() is true).
-  std::optional<std::size_t> best(const Termination& termination);
+  // or when `termination` is reached before the best is certain (then terminated() is true). `spent`: the
+  // evaluations this plan made before this rating's own, which count towards the same budget.
+  std::optional<std::size_t> best(const Termination& termination, std::int64_t spent = 0);
   void reject(std::size_t i) { rejected_[i] = 1; }
   const RatedCandidate& operator[](std::size_t i) const { return usable_[i]; }
   std::size_t rateable() const { return usable_.size(); }

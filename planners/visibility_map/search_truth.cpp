@@ -21,7 +21,8 @@ std::vector<Eigen::Vector3i> target_voxels(const World& truth, int target_id) {
 void check_start_in_free_space(const World& truth, const robots::RobotDescription& robot, const SearchParameters& p) {
   const auto voxel = truth.voxel_at({p.start_x, p.start_y, robot.camera_heights[0]});
   if (!voxel || truth.at(*voxel).is_solid())
-    throw InputError("", 0, "start_x", quote_number(p.start_x) + "," + quote_number(p.start_y), "a start in free space");
+    throw InputError("", 0, "start_x", quote_number(p.start_x) + "," + quote_number(p.start_y),
+                     "a start (start_x, start_y) in free space");
 }
 
 SearchScorer::SearchScorer(const World& truth, int target_id) : truth_(truth), targets_(target_voxels(truth, target_id)) {}

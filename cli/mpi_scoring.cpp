@@ -1,0 +1,247 @@
+#include "cli/mpi_scoring.h"
+
+#include <CLI/CLI.hpp>
+#include <mpi.h>
+
+#include <unistd.h>
+
+#include <csignal>
+#include <cstring>
+
+namespace vantage::cli {
+
+namespace {
+
+constexpr int kResultsTag = 1;  // rank → 0: the results of its last chunk (none yet the first time)
+constexpr int kWorkTag = 2;     // 0 → rank: a chunk of poses
+constexpr int kStopTag = 3;     // 0 → rank: nothing left
+constexpr std::size_t kChunkPoses = 32;
+
+// mpirun ends the whole job when a rank dies (killed, crashed): the others get SIGTERM. Rank 0, which alone
+// writes output and has not written any yet, says so on one line instead of vanishing silently (with mpirun -q
+// that line is the job's only message; without, mpirun's own banner names the rank that died).
+extern "C" void stopped_by_mpirun(int signal) {
+  static const char message[] =
+      "vantage: error: rank 0: the MPI job was stopped before every pose was scored (a rank failed or was killed); "
+      "no output was written\n";
+  [[maybe_unused]] const ssize_t written = ::write(2, message, sizeof message - 1);
+  ::_exit(128 + signal);
+}
+
+class MpiSession {
+ public:
+  MpiSession() { MPI_Init(nullptr, nullptr); }
+  ~MpiSession() { MPI_Finalize(); }
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+};
+
+// Bytes in, bytes out: the wire form of poses and counts.
+template <typename T>
+void put(std::vector<char>& out, const T& value) {
+  const char* bytes = reinterpret_cast<const char*>(&value);
+  out.insert(out.end(), bytes, bytes + sizeof(T));
+}
+template <typename T>
+T take(const std::vector<char>& in, std::size_t& at) {
+  T value;
+  std::memcpy(&value, in.data() + at, sizeof(T));
+  at += sizeof(T);
+  return value;
+}
+
+std::vector<char> encode_poses(std::uint64_t chunk, const std::vector<Pose>& poses, std::size_t first, std::size_t count) {
+  std::vector<char> out;
+  put(out, chunk);
+  put(out, std::uint64_t(count));
+  for (std::size_t k = first; k < first + count; ++k)
+    for (int i = 0; i < 16; ++i) put(out, poses[k].matrix().data()[i]);
+  return out;
+}
+
+std::vector<char> encode_counts(std::uint64_t chunk, const std::vector<ViewCounts>& counts) {
+  std::vector<char> out;
+  put(out, chunk);
+  put(out, std::uint64_t(counts.size()));
+  for (const ViewCounts& c : counts) {
+    put(out, std::int32_t(c.status));
+    for (std::uint64_t v : {c.unknown_px, c.occupied_px, c.landmark_px, c.background_px, c.out_of_range_px, c.unknown_voxels})
+      put(out, v);
+    put(out, c.distinct_landmarks);
+    put(out, c.weighted_sum);
+    put(out, std::uint32_t(c.landmark_px_by_id.size()));
+    for (const auto& [id, px] : c.landmark_px_by_id) {
+      put(out, id);
+      put(out, px);
+    }
+  }
+  return out;
+}
+
+std::vector<ViewCounts> decode_counts(const std::vector<char>& in, std::uint64_t& chunk) {
+  std::size_t at = 0;
+  chunk = take<std::uint64_t>(in, at);
+  std::vector<ViewCounts> counts(take<std::uint64_t>(in, at));
+  for (ViewCounts& c : counts) {
+    c.status = PoseStatus(take<std::int32_t>(in, at));
+    for (std::uint64_t* v : {&c.unknown_px, &c.occupied_px, &c.landmark_px, &c.background_px, &c.out_of_range_px, &c.unknown_voxels})
+      *v = take<std::uint64_t>(in, at);
+    c.distinct_landmarks = take<std::uint32_t>(in, at);
+    c.weighted_sum = take<double>(in, at);
+    const std::uint32_t ids = take<std::uint32_t>(in, at);
+    for (std::uint32_t k = 0; k < ids; ++k) {
+      const auto id = take<std::uint16_t>(in, at);
+      c.landmark_px_by_id.emplace_back(id, take<std::uint64_t>(in, at));
+    }
+  }
+  return counts;
+}
+
+std::vector<char> receive(int source, int tag, MPI_Status* status) {
+  MPI_Status probe;
+  MPI_Probe(source, tag, MPI_COMM_WORLD, &probe);
+  int size = 0;
+  MPI_Get_count(&probe, MPI_BYTE, &size);
+  std::vector<char> bytes(static_cast<std::size_t>(size));
+  MPI_Recv(bytes.data(), size, MPI_BYTE, probe.MPI_SOURCE, probe.MPI_TAG, MPI_COMM_WORLD, status);
+  return bytes;
+}
+
+// A counted scoring of poses: a pose the engine cannot score keeps its status with zero counts (the contract).
+std::vector<ViewCounts> score(RankScorer& scorer, std::span<const Pose> poses) {
+  std::vector<ViewCounts> counts = scorer.evaluator->evaluate(scorer.camera, poses, scorer.options);
+  for (ViewCounts& c : counts)
+    if (c.status != PoseStatus::ok) {
+      ViewCounts zero;
+      zero.status = c.status;
+      c = zero;
+    }
+  return counts;
+}
+
+// Every rank's setup outcome: "" for success, else its message; rank 0 learns all of them.
+std::vector<std::string> gather_setup_errors(const std::string& mine, int rank, int ranks) {
+  const int length = int(mine.size());
+  std::vector<int> lengths(std::size_t(ranks), 0), offsets(std::size_t(ranks), 0);
+  MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  int total = 0;
+  for (int r = 0; r < ranks; ++r) {
+    offsets[std::size_t(r)] = total;
+    total += lengths[std::size_t(r)];
+  }
+  std::string all(std::size_t(std::max(total, 1)), '\0');
+  MPI_Gatherv(mine.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+  std::vector<std::string> errors(static_cast<std::size_t>(ranks));
+  if (rank == 0)
+    for (int r = 0; r < ranks; ++r) errors[std::size_t(r)] = all.substr(std::size_t(offsets[std::size_t(r)]), std::size_t(lengths[std::size_t(r)]));
+  return errors;
+}
+
+}  // namespace
+
+std::optional<std::vector<ViewCounts>> score_across_ranks(const std::function<RankScorer()>& setup,
+                                                          const std::function<std::vector<Pose>()>& load_poses,
+                                                          MpiTraffic* traffic) {
+  MpiSession session;
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+
+  RankScorer scorer;
+  std::vector<Pose> poses;
+  std::string failure;
+  try {
+    scorer = setup();
+    if (rank == 0) poses = load_poses();
+  } catch (const std::exception& error) {
+    failure = error.what();
+    if (failure.empty()) failure = "setup failed";
+  }
+  // Everyone hears of any failure before any work starts, so no rank is left waiting for the others.
+  const std::vector<std::string> errors = gather_setup_errors(failure, rank, ranks);
+  int failed = failure.empty() ? 0 : 1, any_failed = 0;
+  MPI_Allreduce(&failed, &any_failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  if (any_failed) {
+    if (rank != 0) throw CLI::RuntimeError("", 2);
+    for (int r = 0; r < ranks; ++r)
+      if (!errors[std::size_t(r)].empty()) {
+        // The rank's own message already says file, field and value (bad input: status 2, as without MPI).
+        throw CLI::RuntimeError("rank " + std::to_string(r) + ": " + errors[std::size_t(r)], 2);
+      }
+  }
+
+  if (rank != 0) {
+    // Ask for work with the results of the last chunk until rank 0 says stop.
+    std::vector<char> results = encode_counts(~std::uint64_t(0), {});
+    for (;;) {
+      MPI_Send(results.data(), int(results.size()), MPI_BYTE, 0, kResultsTag, MPI_COMM_WORLD);
+      MPI_Status status;
+      MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
+      if (status.MPI_TAG == kStopTag) {
+        MPI_Recv(nullptr, 0, MPI_BYTE, 0, kStopTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        return std::nullopt;
+      }
+      const std::vector<char> work = receive(0, kWorkTag, &status);
+      std::size_t at = 0;
+      const auto chunk = take<std::uint64_t>(work, at);
+      std::vector<Pose> batch(take<std::uint64_t>(work, at));
+      for (Pose& pose : batch)
+        for (int i = 0; i < 16; ++i) pose.matrix().data()[i] = take<double>(work, at);
+      results = encode_counts(chunk, score(scorer, batch));
+    }
+  }
+
+  // Rank 0: chunks handed out on demand, and scored here while nobody is waiting for one.
+  std::signal(SIGTERM, stopped_by_mpirun);
+  const std::size_t chunks = (poses.size() + kChunkPoses - 1) / kChunkPoses;
+  std::vector<std::vector<ViewCounts>> results(chunks);
+  std::size_t next = 0, done = 0;
+  int active = ranks - 1;
+  // Rank 0 scores the first chunk itself, so that its backend has built what it describes (the JSON output
+  // names it) whatever the other ranks take.
+  if (chunks > 0) {
+    results[next++] = score(scorer, std::span<const Pose>(poses).subspan(0, std::min(kChunkPoses, poses.size())));
+    ++done;
+  }
+  MpiTraffic counted;
+  counted.ranks = ranks;
+  counted.chunks = chunks;
+  while (done < chunks || active > 0) {
+    int waiting = 0;
+    MPI_Status status;
+    MPI_Iprobe(MPI_ANY_SOURCE, kResultsTag, MPI_COMM_WORLD, &waiting, &status);
+    if (!waiting && next < chunks) {
+      const std::size_t first = next * kChunkPoses, count = std::min(kChunkPoses, poses.size() - first);
+      results[next++] = score(scorer, std::span<const Pose>(poses).subspan(first, count));
+      ++done;
+      continue;
+    }
+    const std::vector<char> message = receive(MPI_ANY_SOURCE, kResultsTag, &status);
+    counted.bytes_from_ranks += message.size();
+    std::uint64_t chunk = 0;
+    std::vector<ViewCounts> counts = decode_counts(message, chunk);
+    if (chunk != ~std::uint64_t(0)) {
+      results[chunk] = std::move(counts);
+      ++done;
+    }
+    if (next < chunks) {
+      const std::size_t first = next * kChunkPoses, count = std::min(kChunkPoses, poses.size() - first);
+      const std::vector<char> work = encode_poses(next++, poses, first, count);
+      counted.bytes_to_ranks += work.size();
+      MPI_Send(work.data(), int(work.size()), MPI_BYTE, status.MPI_SOURCE, kWorkTag, MPI_COMM_WORLD);
+    } else {
+      MPI_Send(nullptr, 0, MPI_BYTE, status.MPI_SOURCE, kStopTag, MPI_COMM_WORLD);
+      --active;
+    }
+  }
+  std::vector<ViewCounts> all;
+  all.reserve(poses.size());
+  for (auto& chunk : results)
+    for (auto& c : chunk) all.push_back(std::move(c));
+  std::signal(SIGTERM, SIG_DFL);
+  counted.backend_description = scorer.evaluator->description();
+  if (traffic) *traffic = counted;
+  return all;
+}
+
+}  // namespace vantage::cli
