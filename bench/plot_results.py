@@ -210,6 +210,31 @@ def main(out_dir, bench_dir):
             md.append(f"| {b['name']} | {b['real_time']:.3f} | {b['time_unit']} | {fmt(vps) if vps else ''} |")
         md.append("")
 
+    # Sections other scripts generate from their own raw outputs under bench/results/ (each says which script made
+    # it), and the one record kept by hand, labelled as such.
+    results = os.path.join(bench_dir, "results")
+    sections = [("## MPI scaling (`bench/mpi_scaling.sh`)", os.path.join(results, "mpi_scaling", "table.md"), "mpi_scaling/", ""),
+                ("## Planner runs: object search, λ_MC sweep (`bench/planner_sweep.sh`)",
+                 os.path.join(results, "planner_sweep", "search.md"), "planner_sweep/",
+                 "![walked distance per λ_MC](results/planner_sweep/search_distance.png)"),
+                ("## Planner runs: object modelling by strategy (`bench/planner_sweep.sh`)",
+                 os.path.join(results, "planner_sweep", "model.md"), "planner_sweep/",
+                 "![views per strategy](results/planner_sweep/model_views.png)"),
+                ("", os.path.join(results, "planners_2026-12-12.md"), "", "")]
+    for title, path, images, plot in sections:
+        if not os.path.exists(path):
+            continue
+        with open(path) as f:
+            text = f.read().strip()
+        # Image links are relative to the section's own folder; a section's own title line gives way to ours.
+        text = text.replace("](", "](results/" + images) if images else text
+        if text.startswith("# "):
+            text = text[2:]
+        text = text.replace("\n## ", "\n#### ")  # the section's own subsections sit below our heading
+        if plot:
+            text += "\n\n" + plot
+        md += ([title, ""] if title else ["## Planners: the record of 2026-12-12 (kept by hand, not regenerated)", ""]) + [text, ""]
+
     notes = os.path.join(bench_dir, "NOTES.md")
     if os.path.exists(notes):
         with open(notes) as f:

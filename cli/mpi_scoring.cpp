@@ -7,15 +7,19 @@
 
 #include <csignal>
 #include <cstring>
+#include <deque>
 
 namespace vantage::cli {
 
 namespace {
 
-constexpr int kResultsTag = 1;  // rank → 0: the results of its last chunk (none yet the first time)
+constexpr int kResultsTag = 1;  // rank → 0: the results of a chunk (or none: ready for work)
 constexpr int kWorkTag = 2;     // 0 → rank: a chunk of poses
 constexpr int kStopTag = 3;     // 0 → rank: nothing left
 constexpr std::size_t kChunkPoses = 32;
+// Chunks sent ahead to each rank: enough that a rank still has work while rank 0 scores a chunk of its own
+// (rank 0 answers only between its chunks).
+constexpr int kChunksInFlight = 4;
 
 // mpirun ends the whole job when a rank dies (killed, crashed): the others get SIGTERM. Rank 0, which alone
 // writes output and has not written any yet, says so on one line instead of vanishing silently (with mpirun -q
@@ -171,10 +175,12 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(const std::function<Ra
   }
 
   if (rank != 0) {
-    // Ask for work with the results of the last chunk until rank 0 says stop.
-    std::vector<char> results = encode_counts(~std::uint64_t(0), {});
+    // Say ready, then score each chunk as it comes and send its results, until rank 0 says stop. Rank 0 keeps
+    // kChunksInFlight chunks in flight per rank, so the next one is already here while this one is scored: a
+    // rank does not wait for rank 0 to finish a chunk of its own before it gets work.
+    std::vector<char> ready = encode_counts(~std::uint64_t(0), {});
+    MPI_Send(ready.data(), int(ready.size()), MPI_BYTE, 0, kResultsTag, MPI_COMM_WORLD);
     for (;;) {
-      MPI_Send(results.data(), int(results.size()), MPI_BYTE, 0, kResultsTag, MPI_COMM_WORLD);
       MPI_Status status;
       MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
       if (status.MPI_TAG == kStopTag) {
@@ -187,7 +193,8 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(const std::function<Ra
       std::vector<Pose> batch(take<std::uint64_t>(work, at));
       for (Pose& pose : batch)
         for (int i = 0; i < 16; ++i) pose.matrix().data()[i] = take<double>(work, at);
-      results = encode_counts(chunk, score(scorer, batch));
+      const std::vector<char> results = encode_counts(chunk, score(scorer, batch));
+      MPI_Send(results.data(), int(results.size()), MPI_BYTE, 0, kResultsTag, MPI_COMM_WORLD);
     }
   }
 
@@ -197,15 +204,33 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(const std::function<Ra
   std::vector<std::vector<ViewCounts>> results(chunks);
   std::size_t next = 0, done = 0;
   int active = ranks - 1;
+  MpiTraffic counted;
+  counted.ranks = ranks;
+  counted.chunks = chunks;
   // Rank 0 scores the first chunk itself, so that its backend has built what it describes (the JSON output
   // names it) whatever the other ranks take.
   if (chunks > 0) {
     results[next++] = score(scorer, std::span<const Pose>(poses).subspan(0, std::min(kChunkPoses, poses.size())));
     ++done;
+    ++counted.chunks_here;
   }
-  MpiTraffic counted;
-  counted.ranks = ranks;
-  counted.chunks = chunks;
+  std::vector<int> in_flight(std::size_t(ranks), 0);  // chunks sent to each rank and not yet back
+  // Work goes out without waiting: a chunk (4 KB) is above shared memory's eager limit, so a blocking send would
+  // hold rank 0 until the rank had finished its current chunk. Each buffer lives until its send completes.
+  std::deque<std::pair<MPI_Request, std::vector<char>>> sending;
+  const auto send_next = [&](int to) {
+    const std::size_t first = next * kChunkPoses, count = std::min(kChunkPoses, poses.size() - first);
+    sending.emplace_back(MPI_REQUEST_NULL, encode_poses(next++, poses, first, count));
+    std::vector<char>& work = sending.back().second;
+    counted.bytes_to_ranks += work.size();
+    counted.poses_to_ranks += count;
+    MPI_Isend(work.data(), int(work.size()), MPI_BYTE, to, kWorkTag, MPI_COMM_WORLD, &sending.back().first);
+    ++in_flight[std::size_t(to)];
+    for (int sent = 1; sent && !sending.empty();) {  // forget the sends that have completed, oldest first
+      MPI_Test(&sending.front().first, &sent, MPI_STATUS_IGNORE);
+      if (sent) sending.pop_front();
+    }
+  };
   while (done < chunks || active > 0) {
     int waiting = 0;
     MPI_Status status;
@@ -214,26 +239,27 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(const std::function<Ra
       const std::size_t first = next * kChunkPoses, count = std::min(kChunkPoses, poses.size() - first);
       results[next++] = score(scorer, std::span<const Pose>(poses).subspan(first, count));
       ++done;
+      ++counted.chunks_here;
       continue;
     }
     const std::vector<char> message = receive(MPI_ANY_SOURCE, kResultsTag, &status);
+    const int from = status.MPI_SOURCE;
     counted.bytes_from_ranks += message.size();
     std::uint64_t chunk = 0;
     std::vector<ViewCounts> counts = decode_counts(message, chunk);
-    if (chunk != ~std::uint64_t(0)) {
+    const bool first_contact = chunk == ~std::uint64_t(0);
+    if (!first_contact) {
       results[chunk] = std::move(counts);
       ++done;
+      --in_flight[std::size_t(from)];
     }
-    if (next < chunks) {
-      const std::size_t first = next * kChunkPoses, count = std::min(kChunkPoses, poses.size() - first);
-      const std::vector<char> work = encode_poses(next++, poses, first, count);
-      counted.bytes_to_ranks += work.size();
-      MPI_Send(work.data(), int(work.size()), MPI_BYTE, status.MPI_SOURCE, kWorkTag, MPI_COMM_WORLD);
-    } else {
-      MPI_Send(nullptr, 0, MPI_BYTE, status.MPI_SOURCE, kStopTag, MPI_COMM_WORLD);
+    for (int k = 0; k < (first_contact ? kChunksInFlight : 1) && next < chunks; ++k) send_next(from);
+    if (in_flight[std::size_t(from)] == 0) {
+      MPI_Send(nullptr, 0, MPI_BYTE, from, kStopTag, MPI_COMM_WORLD);
       --active;
     }
   }
+  for (auto& [request, bytes] : sending) MPI_Wait(&request, MPI_STATUS_IGNORE);
   std::vector<ViewCounts> all;
   all.reserve(poses.size());
   for (auto& chunk : results)

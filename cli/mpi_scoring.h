@@ -32,8 +32,9 @@ struct RankScorer {
 struct MpiTraffic {
   std::string backend_description;  // rank 0's backend, after the run (JSON output names it)
   int ranks = 1;
-  std::size_t chunks = 0;
+  std::size_t chunks = 0, chunks_here = 0;  // all chunks, and those rank 0 scored itself
   std::uint64_t bytes_to_ranks = 0, bytes_from_ranks = 0;  // as rank 0 counts them
+  std::uint64_t poses_to_ranks = 0;                         // poses the other ranks scored
 };
 
 // Runs on every rank (MPI is initialised and finalised here). `setup` makes this rank's scorer; `load_poses`

@@ -180,11 +180,17 @@ void run_score(const ScoreOptions& options) {
     if (!scored) return;  // not rank 0: rank 0 writes the output
     results = std::move(*scored);
     backend_description = traffic.backend_description;
-    // The scaling benchmark's measure of communication (bench/mpi_scaling.sh reads this line).
-    std::fprintf(stderr, "vantage: mpi: %d ranks, %zu poses in %zu chunks, %llu bytes to the ranks, %llu back, %.1f bytes per pose\n",
-                 traffic.ranks, results.size(), traffic.chunks, static_cast<unsigned long long>(traffic.bytes_to_ranks),
+    // The scaling benchmark's measure of communication (bench/mpi_scaling.sh reads this line): the bytes each
+    // pose costs on the wire when another rank scores it (its matrix out, its counts back).
+    std::fprintf(stderr,
+                 "vantage: mpi: %d ranks, %zu poses in %zu chunks (%zu scored by rank 0), %llu bytes to the ranks, "
+                 "%llu back, %.1f bytes per pose sent\n",
+                 traffic.ranks, results.size(), traffic.chunks, traffic.chunks_here,
+                 static_cast<unsigned long long>(traffic.bytes_to_ranks),
                  static_cast<unsigned long long>(traffic.bytes_from_ranks),
-                 results.empty() ? 0.0 : double(traffic.bytes_to_ranks + traffic.bytes_from_ranks) / double(results.size()));
+                 traffic.poses_to_ranks == 0 ? 0.0
+                                             : double(traffic.bytes_to_ranks + traffic.bytes_from_ranks) /
+                                                   double(traffic.poses_to_ranks));
   } else {
     const RankScorer scorer = load_scorer();
     results = score_here(scorer, load_poses(options.poses));
