@@ -1,5 +1,8 @@
 #include "cli/mpi_scoring.h"
 
+#include "cli/count_wire.h"
+#include "cli/chunk_log.h"
+
 #include <CLI/CLI.hpp>
 #include <mpi.h>
 
@@ -16,7 +19,7 @@ namespace {
 constexpr int kResultsTag = 1;  // rank → 0: the results of a chunk (or none: ready for work)
 constexpr int kWorkTag = 2;     // 0 → rank: a chunk of poses
 constexpr int kStopTag = 3;     // 0 → rank: nothing left
-constexpr std::size_t kChunkPoses = 32;
+constexpr std::size_t kChunkPoses = kScoreChunkPoses;
 // Chunks sent ahead to each rank: enough that a rank still has work while rank 0 scores a chunk of its own
 // (rank 0 answers only between its chunks).
 constexpr int kChunksInFlight = 4;
@@ -27,7 +30,7 @@ constexpr int kChunksInFlight = 4;
 extern "C" void stopped_by_mpirun(int signal) {
   static const char message[] =
       "vantage: error: rank 0: the MPI job was stopped before every pose was scored (a rank failed or was killed); "
-      "no output was written\n";
+      "no output was written (--resume goes on from the chunks finished so far)\n";
   [[maybe_unused]] const ssize_t written = ::write(2, message, sizeof message - 1);
   ::_exit(128 + signal);
 }
@@ -40,14 +43,14 @@ class MpiSession {
   MpiSession& operator=(const MpiSession&) = delete;
 };
 
-// Bytes in, bytes out: the wire form of poses and counts.
+// Bytes in, bytes out: the wire form of poses (counts: cli/count_wire.h).
 template <typename T>
 void put(std::vector<char>& out, const T& value) {
   const char* bytes = reinterpret_cast<const char*>(&value);
   out.insert(out.end(), bytes, bytes + sizeof(T));
 }
 template <typename T>
-T take(const std::vector<char>& in, std::size_t& at) {
+T take(const std::string& in, std::size_t& at) {
   T value;
   std::memcpy(&value, in.data() + at, sizeof(T));
   at += sizeof(T);
@@ -63,50 +66,12 @@ std::vector<char> encode_poses(std::uint64_t chunk, const std::vector<Pose>& pos
   return out;
 }
 
-std::vector<char> encode_counts(std::uint64_t chunk, const std::vector<ViewCounts>& counts) {
-  std::vector<char> out;
-  put(out, chunk);
-  put(out, std::uint64_t(counts.size()));
-  for (const ViewCounts& c : counts) {
-    put(out, std::int32_t(c.status));
-    for (std::uint64_t v : {c.unknown_px, c.occupied_px, c.landmark_px, c.background_px, c.out_of_range_px, c.unknown_voxels})
-      put(out, v);
-    put(out, c.distinct_landmarks);
-    put(out, c.weighted_sum);
-    put(out, std::uint32_t(c.landmark_px_by_id.size()));
-    for (const auto& [id, px] : c.landmark_px_by_id) {
-      put(out, id);
-      put(out, px);
-    }
-  }
-  return out;
-}
-
-std::vector<ViewCounts> decode_counts(const std::vector<char>& in, std::uint64_t& chunk) {
-  std::size_t at = 0;
-  chunk = take<std::uint64_t>(in, at);
-  std::vector<ViewCounts> counts(take<std::uint64_t>(in, at));
-  for (ViewCounts& c : counts) {
-    c.status = PoseStatus(take<std::int32_t>(in, at));
-    for (std::uint64_t* v : {&c.unknown_px, &c.occupied_px, &c.landmark_px, &c.background_px, &c.out_of_range_px, &c.unknown_voxels})
-      *v = take<std::uint64_t>(in, at);
-    c.distinct_landmarks = take<std::uint32_t>(in, at);
-    c.weighted_sum = take<double>(in, at);
-    const std::uint32_t ids = take<std::uint32_t>(in, at);
-    for (std::uint32_t k = 0; k < ids; ++k) {
-      const auto id = take<std::uint16_t>(in, at);
-      c.landmark_px_by_id.emplace_back(id, take<std::uint64_t>(in, at));
-    }
-  }
-  return counts;
-}
-
-std::vector<char> receive(int source, int tag, MPI_Status* status) {
+std::string receive(int source, int tag, MPI_Status* status) {
   MPI_Status probe;
   MPI_Probe(source, tag, MPI_COMM_WORLD, &probe);
   int size = 0;
   MPI_Get_count(&probe, MPI_BYTE, &size);
-  std::vector<char> bytes(static_cast<std::size_t>(size));
+  std::string bytes(static_cast<std::size_t>(size), '\0');
   MPI_Recv(bytes.data(), size, MPI_BYTE, probe.MPI_SOURCE, probe.MPI_TAG, MPI_COMM_WORLD, status);
   return bytes;
 }
@@ -143,9 +108,10 @@ std::vector<std::string> gather_setup_errors(const std::string& mine, int rank, 
 
 }  // namespace
 
-std::optional<std::vector<ViewCounts>> score_across_ranks(const std::function<RankScorer()>& setup,
-                                                          const std::function<std::vector<Pose>()>& load_poses,
-                                                          MpiTraffic* traffic) {
+std::optional<std::vector<ViewCounts>> score_across_ranks(
+    const std::function<RankScorer()>& setup, const std::function<std::vector<Pose>()>& load_poses,
+    const std::function<std::unique_ptr<ChunkLog>(std::size_t poses)>& open_log, std::unique_ptr<ChunkLog>& log,
+    MpiTraffic* traffic) {
   MpiSession session;
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
@@ -156,7 +122,10 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(const std::function<Ra
   std::string failure;
   try {
     scorer = setup();
-    if (rank == 0) poses = load_poses();
+    if (rank == 0) {
+      poses = load_poses();
+      log = open_log(poses.size());
+    }
   } catch (const std::exception& error) {
     failure = error.what();
     if (failure.empty()) failure = "setup failed";
@@ -178,23 +147,34 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(const std::function<Ra
     // Say ready, then score each chunk as it comes and send its results, until rank 0 says stop. Rank 0 keeps
     // kChunksInFlight chunks in flight per rank, so the next one is already here while this one is scored: a
     // rank does not wait for rank 0 to finish a chunk of its own before it gets work.
-    std::vector<char> ready = encode_counts(~std::uint64_t(0), {});
-    MPI_Send(ready.data(), int(ready.size()), MPI_BYTE, 0, kResultsTag, MPI_COMM_WORLD);
+    // Results go back without waiting too: a chunk's counts (~4.5 KB) are above the eager limit, and a blocking
+    // send would hold this rank until rank 0 had finished a chunk of its own and posted the receive.
+    std::deque<std::pair<MPI_Request, std::string>> replies;
+    const auto reply = [&](std::string bytes) {
+      replies.emplace_back(MPI_REQUEST_NULL, std::move(bytes));
+      std::string& message = replies.back().second;
+      MPI_Isend(message.data(), int(message.size()), MPI_BYTE, 0, kResultsTag, MPI_COMM_WORLD, &replies.back().first);
+      for (int sent = 1; sent && !replies.empty();) {  // forget the sends that have completed, oldest first
+        MPI_Test(&replies.front().first, &sent, MPI_STATUS_IGNORE);
+        if (sent) replies.pop_front();
+      }
+    };
+    reply(encode_counts(~std::uint64_t(0), {}));
     for (;;) {
       MPI_Status status;
       MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
       if (status.MPI_TAG == kStopTag) {
         MPI_Recv(nullptr, 0, MPI_BYTE, 0, kStopTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        for (auto& [request, bytes] : replies) MPI_Wait(&request, MPI_STATUS_IGNORE);
         return std::nullopt;
       }
-      const std::vector<char> work = receive(0, kWorkTag, &status);
+      const std::string work = receive(0, kWorkTag, &status);
       std::size_t at = 0;
       const auto chunk = take<std::uint64_t>(work, at);
       std::vector<Pose> batch(take<std::uint64_t>(work, at));
       for (Pose& pose : batch)
         for (int i = 0; i < 16; ++i) pose.matrix().data()[i] = take<double>(work, at);
-      const std::vector<char> results = encode_counts(chunk, score(scorer, batch));
-      MPI_Send(results.data(), int(results.size()), MPI_BYTE, 0, kResultsTag, MPI_COMM_WORLD);
+      reply(encode_counts(chunk, score(scorer, batch)));
     }
   }
 
@@ -202,25 +182,49 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(const std::function<Ra
   std::signal(SIGTERM, stopped_by_mpirun);
   const std::size_t chunks = (poses.size() + kChunkPoses - 1) / kChunkPoses;
   std::vector<std::vector<ViewCounts>> results(chunks);
-  std::size_t next = 0, done = 0;
+  // The chunks still to score, in order: those a resumed log already holds are taken from it.
+  std::vector<std::size_t> pending;
+  for (std::size_t c = 0; c < chunks; ++c) {
+    if (log)
+      if (const auto kept = log->finished().find(c); kept != log->finished().end()) {
+        results[c] = kept->second;
+        continue;
+      }
+    pending.push_back(c);
+  }
+  const auto span_of = [&](std::size_t c) {
+    const std::size_t first = c * kChunkPoses;
+    return std::span<const Pose>(poses).subspan(first, std::min(kChunkPoses, poses.size() - first));
+  };
+  const auto finish = [&](std::size_t c, std::vector<ViewCounts> counts) {
+    if (log) log->append(c, counts);
+    results[c] = std::move(counts);
+  };
+  std::size_t next = 0, done = 0;  // into pending
   int active = ranks - 1;
   MpiTraffic counted;
   counted.ranks = ranks;
   counted.chunks = chunks;
-  // Rank 0 scores the first chunk itself, so that its backend has built what it describes (the JSON output
-  // names it) whatever the other ranks take.
+  // Rank 0 scores a chunk itself first, so that its backend has built what it describes (the JSON output names
+  // it) whatever the other ranks take, even when a resumed log holds every chunk.
   if (chunks > 0) {
-    results[next++] = score(scorer, std::span<const Pose>(poses).subspan(0, std::min(kChunkPoses, poses.size())));
-    ++done;
-    ++counted.chunks_here;
+    if (pending.empty()) {
+      score(scorer, span_of(0));
+    } else {
+      finish(pending[next], score(scorer, span_of(pending[next])));
+      ++next;
+      ++done;
+      ++counted.chunks_here;
+    }
   }
   std::vector<int> in_flight(std::size_t(ranks), 0);  // chunks sent to each rank and not yet back
-  // Work goes out without waiting: a chunk (4 KB) is above shared memory's eager limit, so a blocking send would
+  // Work goes out without waiting: a chunk (~8 KB) is above shared memory's eager limit, so a blocking send would
   // hold rank 0 until the rank had finished its current chunk. Each buffer lives until its send completes.
   std::deque<std::pair<MPI_Request, std::vector<char>>> sending;
   const auto send_next = [&](int to) {
-    const std::size_t first = next * kChunkPoses, count = std::min(kChunkPoses, poses.size() - first);
-    sending.emplace_back(MPI_REQUEST_NULL, encode_poses(next++, poses, first, count));
+    const std::size_t c = pending[next++];
+    const std::size_t first = c * kChunkPoses, count = std::min(kChunkPoses, poses.size() - first);
+    sending.emplace_back(MPI_REQUEST_NULL, encode_poses(c, poses, first, count));
     std::vector<char>& work = sending.back().second;
     counted.bytes_to_ranks += work.size();
     counted.poses_to_ranks += count;
@@ -231,29 +235,29 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(const std::function<Ra
       if (sent) sending.pop_front();
     }
   };
-  while (done < chunks || active > 0) {
+  while (done < pending.size() || active > 0) {
     int waiting = 0;
     MPI_Status status;
     MPI_Iprobe(MPI_ANY_SOURCE, kResultsTag, MPI_COMM_WORLD, &waiting, &status);
-    if (!waiting && next < chunks) {
-      const std::size_t first = next * kChunkPoses, count = std::min(kChunkPoses, poses.size() - first);
-      results[next++] = score(scorer, std::span<const Pose>(poses).subspan(first, count));
+    if (!waiting && next < pending.size()) {
+      const std::size_t c = pending[next++];
+      finish(c, score(scorer, span_of(c)));
       ++done;
       ++counted.chunks_here;
       continue;
     }
-    const std::vector<char> message = receive(MPI_ANY_SOURCE, kResultsTag, &status);
+    const std::string message = receive(MPI_ANY_SOURCE, kResultsTag, &status);
     const int from = status.MPI_SOURCE;
     counted.bytes_from_ranks += message.size();
     std::uint64_t chunk = 0;
     std::vector<ViewCounts> counts = decode_counts(message, chunk);
     const bool first_contact = chunk == ~std::uint64_t(0);
     if (!first_contact) {
-      results[chunk] = std::move(counts);
+      finish(chunk, std::move(counts));
       ++done;
       --in_flight[std::size_t(from)];
     }
-    for (int k = 0; k < (first_contact ? kChunksInFlight : 1) && next < chunks; ++k) send_next(from);
+    for (int k = 0; k < (first_contact ? kChunksInFlight : 1) && next < pending.size(); ++k) send_next(from);
     if (in_flight[std::size_t(from)] == 0) {
       MPI_Send(nullptr, 0, MPI_BYTE, from, kStopTag, MPI_COMM_WORLD);
       --active;

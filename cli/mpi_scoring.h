@@ -10,6 +10,7 @@
 // before any work, rank 0 reporting it as "rank N: <message>".
 #pragma once
 
+#include "cli/chunk_log.h"
 #include "engine/evaluator.h"
 
 #include <cstdint>
@@ -41,8 +42,11 @@ struct MpiTraffic {
 // runs on rank 0 only. On rank 0 returns the counts in input order; on the others nothing. Any rank's setup
 // failure throws CLI::RuntimeError with status 2 on every rank: on rank 0 with "rank N: <its message>", on the
 // others with none (rank 0 speaks for the job).
-std::optional<std::vector<ViewCounts>> score_across_ranks(const std::function<RankScorer()>& setup,
-                                                          const std::function<std::vector<Pose>()>& load_poses,
-                                                          MpiTraffic* traffic = nullptr);
+// `open_log` (rank 0, after the poses; may return null) gives the resumable log: its finished chunks are not
+// scored again, and every chunk that finishes is appended to it.
+std::optional<std::vector<ViewCounts>> score_across_ranks(
+    const std::function<RankScorer()>& setup, const std::function<std::vector<Pose>()>& load_poses,
+    const std::function<std::unique_ptr<ChunkLog>(std::size_t poses)>& open_log, std::unique_ptr<ChunkLog>& log,
+    MpiTraffic* traffic = nullptr);
 
 }  // namespace vantage::cli

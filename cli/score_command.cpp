@@ -1,6 +1,8 @@
 // `vantage score`: counts per pose, as CSV or JSON.
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "cli/chunk_log.h"
+#include "cli/count_wire.h"
 #include "cli/mpi_scoring.h"
 
 #include "engine/camera_io.h"
@@ -14,6 +16,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <iostream>
 #include <memory>
 #include <unistd.h>
@@ -26,12 +31,42 @@ struct ScoreOptions {
   std::string world, camera, poses, out, bounds, range_weighting = "none", format;
   BackendChoice backend;
   std::uint32_t landmark_min_px = 1;
-  bool no_volumetric = false, mpi = false;
+  bool no_volumetric = false, mpi = false, resume = false;
 };
 
 // Progress goes to a terminal only, and only for batches long enough that silence would look like a hang.
-constexpr std::size_t kChunkPoses = 256;
+constexpr std::size_t kChunkPoses = kScoreChunkPoses;
 constexpr std::size_t kPosesWorthProgress = 2048;
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// What names one scoring job for --resume: every input file's bytes (a generated world by its name) and every
+// option that changes a count. Threads and the output format do not change a count. (A scene's meshes are read
+// through the scene; a changed mesh with an unchanged scene file is not noticed.)
+std::uint64_t job_fingerprint(const ScoreOptions& o, const EvaluateOptions& e) {
+  std::uint64_t h = fnv1a("vantage score/1");
+  for (const std::string& path : {o.poses, o.camera}) h = fnv1a(file_bytes(path), fnv1a(path, h));
+  h = fnv1a(std::filesystem::is_regular_file(o.world) ? file_bytes(o.world) : o.world, h);
+  const std::string options = o.bounds + "|" + o.backend.name + "|" + std::to_string(int(e.range_weighting)) + "|" +
+                              std::to_string(e.landmark_min_px) + "|" + std::to_string(e.volumetric) + "|" +
+                              std::to_string(kScoreChunkPoses);
+  return fnv1a(options, h);
+}
+
+// The resumable log of a batch written to a file and longer than one chunk (a shorter one is redone whole).
+std::unique_ptr<ChunkLog> open_chunk_log(const ScoreOptions& o, const EvaluateOptions& e, std::size_t poses) {
+  if (o.out.empty() || poses <= kScoreChunkPoses) return nullptr;
+  auto log = std::make_unique<ChunkLog>(o.out + ".partial", job_fingerprint(o, e), o.resume);
+  if (log->discarded())
+    std::fprintf(stderr, "vantage: note: discarded the partial results of an earlier run in %s (--resume keeps those of "
+                 "the same job)\n", log->path().c_str());
+  return log;
+}
 
 const char* kCsvHeader =
     "index,status,unknown_px,occupied_px,landmark_px,background_px,out_of_range_px,distinct_landmarks,"
@@ -106,7 +141,7 @@ std::string format_json(const std::vector<ViewCounts>& results, const std::strin
 }
 
 // Scores the batch in chunks, with a progress line on a terminal for long batches.
-std::vector<ViewCounts> score_here(const RankScorer& scorer, const std::vector<Pose>& poses) {
+std::vector<ViewCounts> score_here(const RankScorer& scorer, const std::vector<Pose>& poses, ChunkLog* log) {
   Evaluator* evaluator = scorer.evaluator.get();
   const Camera& camera = scorer.camera;
   const EvaluateOptions& evaluate_options = scorer.options;
@@ -114,8 +149,15 @@ std::vector<ViewCounts> score_here(const RankScorer& scorer, const std::vector<P
   const auto start = std::chrono::steady_clock::now();
   std::vector<ViewCounts> results;
   results.reserve(poses.size());
+  bool scored_here = false;
   for (std::size_t first = 0; first < poses.size(); first += kChunkPoses) {
     const std::size_t count = std::min(kChunkPoses, poses.size() - first);
+    if (log)
+      if (const auto kept = log->finished().find(first / kChunkPoses); kept != log->finished().end()) {
+        results.insert(results.end(), kept->second.begin(), kept->second.end());
+        continue;
+      }
+    scored_here = true;
     auto chunk = evaluator->evaluate(camera, std::span<const Pose>(poses).subspan(first, count), evaluate_options);
     if (chunk.size() != count)
       throw std::logic_error("backend " + evaluator->name() + " returned " + std::to_string(chunk.size()) +
@@ -129,6 +171,7 @@ std::vector<ViewCounts> score_here(const RankScorer& scorer, const std::vector<P
       }
       results.push_back(std::move(counts));
     }
+    if (log) log->append(first / kChunkPoses, std::vector<ViewCounts>(results.end() - std::ptrdiff_t(count), results.end()));
     if (show_progress) {
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       std::fprintf(stderr, "\rvantage: scored %zu / %zu poses, %.0f views/s ", results.size(), poses.size(),
@@ -137,7 +180,9 @@ std::vector<ViewCounts> score_here(const RankScorer& scorer, const std::vector<P
     }
   }
   if (show_progress) std::fputc('\n', stderr);
-
+  // A backend describes what it has built (the JSON output names it): score one chunk when the log held them all.
+  if (!scored_here && !poses.empty())
+    evaluator->evaluate(camera, std::span<const Pose>(poses).subspan(0, std::min(kChunkPoses, poses.size())), evaluate_options);
   return results;
 }
 
@@ -151,6 +196,8 @@ void run_score(const ScoreOptions& options) {
   } else if (out_format != ".csv" && out_format != ".json") {
     throw InputError("--out", 0, "out", options.out, "an output file ending in .csv or .json");
   }
+  if (options.resume && options.out.empty())
+    throw InputError("--resume", 0, "resume", "true", "an --out file (the partial results are kept beside it)");
   EvaluateOptions evaluate_options;
   try {
     evaluate_options.range_weighting = range_weighting_from_name(options.range_weighting);
@@ -173,10 +220,12 @@ void run_score(const ScoreOptions& options) {
   };
   std::vector<ViewCounts> results;
   std::string backend_description;
+  std::unique_ptr<ChunkLog> log;
   if (options.mpi) {
     MpiTraffic traffic;
-    std::optional<std::vector<ViewCounts>> scored =
-        score_across_ranks(load_scorer, [&] { return load_poses(options.poses); }, &traffic);
+    std::optional<std::vector<ViewCounts>> scored = score_across_ranks(
+        load_scorer, [&] { return load_poses(options.poses); },
+        [&](std::size_t count) { return open_chunk_log(options, evaluate_options, count); }, log, &traffic);
     if (!scored) return;  // not rank 0: rank 0 writes the output
     results = std::move(*scored);
     backend_description = traffic.backend_description;
@@ -193,7 +242,9 @@ void run_score(const ScoreOptions& options) {
                                                    double(traffic.poses_to_ranks));
   } else {
     const RankScorer scorer = load_scorer();
-    results = score_here(scorer, load_poses(options.poses));
+    const std::vector<Pose> poses = load_poses(options.poses);
+    log = open_chunk_log(options, evaluate_options, poses.size());
+    results = score_here(scorer, poses, log.get());
     backend_description = scorer.evaluator->description();
   }
   const std::string& backend_name = options.backend.name;
@@ -205,6 +256,7 @@ void run_score(const ScoreOptions& options) {
   } else {
     write_file_atomically(options.out, text);
   }
+  if (log) log->remove();
 }
 
 }  // namespace
@@ -224,6 +276,9 @@ void add_score_command(CLI::App& app) {
   score->add_option("--format", options->format,
                     "Output format: csv, json or table (aligned columns); default from --out, else csv");
   score->add_flag("--no-volumetric", options->no_volumetric, "Skip unknown_voxels and weighted_sum");
+  score->add_flag("--resume", options->resume,
+                  "Keep the finished chunks of an interrupted run of this same job (OUT.partial) and score the rest; "
+                  "the output is the file an uninterrupted run writes");
   score->add_flag("--mpi", options->mpi,
                   "Score across the ranks of an MPI job (run under mpirun): every rank loads the world and camera "
                   "from the same paths, rank 0 reads the poses and writes the output");

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <vector>
 #include <string>
 #include <thread>
 
@@ -129,8 +130,9 @@ TEST_F(MpiScoring, ASetupFailureIsOneLineWithExit2AndNoOutput) {
 }
 
 TEST_F(MpiScoring, KillingARankEndsTheJobWithinSecondsWithOneLineAndNoOutput) {
-  // Enough poses to keep 3 ranks busy for far longer than the test waits (~20 s on this machine).
-  const std::string poses = write_poses("long.csv", 200000, {0.3, 0.3, 0.8}, {5.7, 3.7, 1.6});
+  // Enough poses to keep 3 ranks busy well past the kill (~6 s on this machine), not so many that the resumed run
+  // and the single process that checks it take long.
+  const std::string poses = write_poses("long.csv", 30000, {0.3, 0.3, 0.8}, {5.7, 3.7, 1.6});
   const fs::path out = dir_ / "killed.csv", pid_file = dir_ / "mpirun.pid";
   const std::string job = kMpirun + " -np 3 '" + kCli + "' score --world '" + kSource +
                           "/assets/scenes/search_room.yaml' --camera '" + kSource + "/assets/cameras/default.yaml' --poses '" +
@@ -161,10 +163,33 @@ TEST_F(MpiScoring, KillingARankEndsTheJobWithinSecondsWithOneLineAndNoOutput) {
   ASSERT_TRUE(fs::exists(dir_ / "status")) << "the job outlived a killed rank by 30 s";
   EXPECT_LT(seconds, 10.0);
   EXPECT_NE(std::stoi(read_text(dir_ / "status")), 0);
+  // Vantage says it on one line. (Open MPI's shared-memory transport may add a line of its own about the dead
+  // peer, "[host:pid] Read -1, expected …", which is not ours to silence.)
   const std::string err = read_text(dir_ / "err");
-  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
-  EXPECT_EQ(err.rfind("vantage: error: rank 0: the MPI job was stopped", 0), 0u) << err;
+  std::vector<std::string> ours;
+  std::istringstream lines(err);
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind("vantage:", 0) == 0) ours.push_back(line);
+  ASSERT_EQ(ours.size(), 1u) << err;
+  EXPECT_EQ(ours[0].rfind("vantage: error: rank 0: the MPI job was stopped", 0), 0u) << err;
   EXPECT_FALSE(fs::exists(out));
+  // What the ranks finished before the kill is kept: --resume on two ranks completes the same file one process
+  // writes.
+  ASSERT_TRUE(fs::exists(out.string() + ".partial"));
+  const fs::path single = dir_ / "single.csv";
+  ASSERT_EQ(shell("'" + kCli + "' score --world '" + kSource + "/assets/scenes/search_room.yaml' --camera '" + kSource +
+                      "/assets/cameras/default.yaml' --poses '" + poses + "' --threads 1 --out '" + single.string() + "'",
+                  dir_ / "err")
+                .status,
+            0);
+  const ShellRun resumed = shell(kMpirun + " -np 2 '" + kCli + "' score --world '" + kSource +
+                                     "/assets/scenes/search_room.yaml' --camera '" + kSource +
+                                     "/assets/cameras/default.yaml' --poses '" + poses + "' --threads 1 --mpi --resume --out '" +
+                                     out.string() + "'",
+                                 dir_ / "err");
+  ASSERT_EQ(resumed.status, 0) << resumed.err;
+  EXPECT_TRUE(read_text(out) == read_text(single));
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
 }
 
 }  // namespace

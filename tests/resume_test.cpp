@@ -1,0 +1,154 @@
+// Resumable batches (`vantage score --resume`): a run killed at any point leaves the chunks it finished in
+// OUT.partial, and --resume completes the very file an uninterrupted run writes; a log of another job is refused,
+// a torn last record is scored again, and a run without --resume starts afresh.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+
+namespace vantage {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSource = VANTAGE_SOURCE_DIR;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+class Resume : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("vantage_resume_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    std::mt19937_64 rng(19);
+    std::uniform_real_distribution<double> unit(0, 1);
+    poses_ = (dir_ / "poses.csv").string();
+    std::ofstream out(poses_);
+    out << "x,y,z,pan_deg,tilt_deg\n";
+    for (int k = 0; k < 6000; ++k) {
+      char line[128];
+      std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.3f,%.3f\n", 0.3 + 5.4 * unit(rng), 0.3 + 3.4 * unit(rng),
+                    0.8 + 0.8 * unit(rng), 360 * unit(rng) - 180, 75 * unit(rng) - 30);
+      out << line;
+    }
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::vector<std::string> arguments(const fs::path& out, bool resume) const {
+    std::vector<std::string> a{VANTAGE_CLI_PATH, "score", "--world", kSource + "/assets/scenes/search_room.yaml", "--camera",
+                               kSource + "/assets/cameras/default.yaml", "--poses", poses_, "--threads", "1", "--out",
+                               out.string()};
+    if (resume) a.push_back("--resume");
+    return a;
+  }
+
+  // Runs the command; with `kill_after`, SIGKILLs it then. Returns the exit status (-9 when killed), stderr in `err`.
+  int run(const std::vector<std::string>& a, double kill_after = -1, std::string* err = nullptr) const {
+    const fs::path err_file = dir_ / "err";
+    const pid_t child = ::fork();
+    if (child == 0) {
+      std::freopen(err_file.c_str(), "w", stderr);
+      std::freopen("/dev/null", "w", stdout);
+      std::vector<char*> argv;
+      for (const std::string& s : a) argv.push_back(const_cast<char*>(s.c_str()));
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    int status = 0;
+    if (kill_after >= 0) {
+      const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(kill_after);
+      while (std::chrono::steady_clock::now() < until)
+        if (::waitpid(child, &status, WNOHANG) == child) return WEXITSTATUS(status);  // finished first
+        else std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      ::kill(child, SIGKILL);
+    }
+    ::waitpid(child, &status, 0);
+    if (err) *err = read_text(err_file);
+    return WIFSIGNALED(status) ? -WTERMSIG(status) : WEXITSTATUS(status);
+  }
+
+  fs::path dir_;
+  std::string poses_;
+};
+
+TEST_F(Resume, AKilledRunResumedAtSeveralPointsWritesTheUninterruptedFile) {
+  const fs::path whole = dir_ / "whole.csv";
+  const auto started = std::chrono::steady_clock::now();
+  ASSERT_EQ(run(arguments(whole, false)), 0);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const std::string expected = read_text(whole);
+  // Kill points spread over the run (seeded), one resumed run after each; also a resume of a resume.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> when(0.15, 0.85);
+  int killed = 0;
+  for (int trial = 0; trial < 4; ++trial) {
+    const fs::path out = dir_ / ("out" + std::to_string(trial) + ".csv");
+    if (run(arguments(out, false), when(rng) * seconds) != -SIGKILL) continue;  // it finished first: no kill
+    ++killed;
+    EXPECT_FALSE(fs::exists(out));
+    ASSERT_TRUE(fs::exists(out.string() + ".partial"));
+    if (trial == 3) {  // killed again while resuming
+      EXPECT_EQ(run(arguments(out, true), 0.3 * seconds), -SIGKILL);
+      ASSERT_FALSE(fs::exists(out));
+    }
+    ASSERT_EQ(run(arguments(out, true)), 0);
+    EXPECT_TRUE(read_text(out) == expected) << "trial " << trial;
+    EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+  }
+  EXPECT_GE(killed, 2);
+}
+
+TEST_F(Resume, ATornLastRecordIsScoredAgain) {
+  const fs::path whole = dir_ / "whole.json", out = dir_ / "out.json";
+  ASSERT_EQ(run(arguments(whole, false)), 0);
+  ASSERT_EQ(run(arguments(out, false), 0.5), -SIGKILL);
+  const fs::path log = out.string() + ".partial";
+  ASSERT_TRUE(fs::exists(log));
+  fs::resize_file(log, fs::file_size(log) - 5);  // the last record loses its checksum's bytes
+  ASSERT_EQ(run(arguments(out, true)), 0);
+  EXPECT_TRUE(read_text(out) == read_text(whole));  // JSON too: the same backend description
+}
+
+TEST_F(Resume, ALogOfAnotherJobIsRefusedAndAFreshRunDiscardsIt) {
+  const fs::path out = dir_ / "out.csv";
+  ASSERT_EQ(run(arguments(out, false), 0.5), -SIGKILL);
+  ASSERT_TRUE(fs::exists(out.string() + ".partial"));
+  std::ofstream(poses_, std::ios::app) << "1,1,1,0,0\n";  // the poses changed since
+  std::string err;
+  EXPECT_EQ(run(arguments(out, true), -1, &err), 2);
+  EXPECT_EQ(err.rfind("vantage: error: --resume: field 'resume'", 0), 0u) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(out));
+  // Without --resume the old chunks are dropped (and it says so), and the run completes.
+  EXPECT_EQ(run(arguments(out, false), -1, &err), 0);
+  EXPECT_NE(err.find("discarded"), std::string::npos) << err;
+  EXPECT_TRUE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+}
+
+TEST_F(Resume, ResumeNeedsAnOutputFile) {
+  std::vector<std::string> a = arguments(dir_ / "x.csv", true);
+  a.erase(a.end() - 3, a.end() - 1);  // drop --out and its value
+  std::string err;
+  EXPECT_EQ(run(a, -1, &err), 2);
+  EXPECT_NE(err.find("--resume"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace vantage
