@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <deque>
 
@@ -35,9 +36,29 @@ extern "C" void stopped_by_mpirun(int signal) {
   ::_exit(128 + signal);
 }
 
+int this_rank = 0;
+
+// An MPI call that failed: a rank died under it. Open MPI's default would abort without a word.
+void check(int code) {
+  if (code == MPI_SUCCESS) return;
+  char text[MPI_MAX_ERROR_STRING];
+  int length = 0;
+  MPI_Error_string(code, text, &length);
+  std::fprintf(stderr,
+               "vantage: error: rank %d: the MPI job lost a rank before every pose was scored (%.*s); no output was "
+               "written (--resume goes on from the chunks finished so far)\n",
+               this_rank, length, text);
+  std::fflush(stderr);
+  ::_exit(1);
+}
+
 class MpiSession {
  public:
-  MpiSession() { MPI_Init(nullptr, nullptr); }
+  MpiSession() {
+    MPI_Init(nullptr, nullptr);
+    // Failures come back as codes (check() above) instead of aborting the process.
+    MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+  }
   ~MpiSession() { MPI_Finalize(); }
   MpiSession(const MpiSession&) = delete;
   MpiSession& operator=(const MpiSession&) = delete;
@@ -68,11 +89,11 @@ std::vector<char> encode_poses(std::uint64_t chunk, const std::vector<Pose>& pos
 
 std::string receive(int source, int tag, MPI_Status* status) {
   MPI_Status probe;
-  MPI_Probe(source, tag, MPI_COMM_WORLD, &probe);
+  check(MPI_Probe(source, tag, MPI_COMM_WORLD, &probe));
   int size = 0;
   MPI_Get_count(&probe, MPI_BYTE, &size);
   std::string bytes(static_cast<std::size_t>(size), '\0');
-  MPI_Recv(bytes.data(), size, MPI_BYTE, probe.MPI_SOURCE, probe.MPI_TAG, MPI_COMM_WORLD, status);
+  check(MPI_Recv(bytes.data(), size, MPI_BYTE, probe.MPI_SOURCE, probe.MPI_TAG, MPI_COMM_WORLD, status));
   return bytes;
 }
 
@@ -116,6 +137,11 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  this_rank = rank;
+  if (rank == 0) {  // from the start: a rank may die while the others still load the world
+    std::signal(SIGTERM, stopped_by_mpirun);
+    std::signal(SIGABRT, stopped_by_mpirun);  // an MPI layer that aborts on a dead peer
+  }
 
   RankScorer scorer;
   std::vector<Pose> poses;
@@ -179,7 +205,6 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(
   }
 
   // Rank 0: chunks handed out on demand, and scored here while nobody is waiting for one.
-  std::signal(SIGTERM, stopped_by_mpirun);
   const std::size_t chunks = (poses.size() + kChunkPoses - 1) / kChunkPoses;
   std::vector<std::vector<ViewCounts>> results(chunks);
   // The chunks still to score, in order: those a resumed log already holds are taken from it.
@@ -228,17 +253,17 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(
     std::vector<char>& work = sending.back().second;
     counted.bytes_to_ranks += work.size();
     counted.poses_to_ranks += count;
-    MPI_Isend(work.data(), int(work.size()), MPI_BYTE, to, kWorkTag, MPI_COMM_WORLD, &sending.back().first);
+    check(MPI_Isend(work.data(), int(work.size()), MPI_BYTE, to, kWorkTag, MPI_COMM_WORLD, &sending.back().first));
     ++in_flight[std::size_t(to)];
     for (int sent = 1; sent && !sending.empty();) {  // forget the sends that have completed, oldest first
-      MPI_Test(&sending.front().first, &sent, MPI_STATUS_IGNORE);
+      check(MPI_Test(&sending.front().first, &sent, MPI_STATUS_IGNORE));
       if (sent) sending.pop_front();
     }
   };
   while (done < pending.size() || active > 0) {
     int waiting = 0;
     MPI_Status status;
-    MPI_Iprobe(MPI_ANY_SOURCE, kResultsTag, MPI_COMM_WORLD, &waiting, &status);
+    check(MPI_Iprobe(MPI_ANY_SOURCE, kResultsTag, MPI_COMM_WORLD, &waiting, &status));
     if (!waiting && next < pending.size()) {
       const std::size_t c = pending[next++];
       finish(c, score(scorer, span_of(c)));
@@ -259,16 +284,17 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(
     }
     for (int k = 0; k < (first_contact ? kChunksInFlight : 1) && next < pending.size(); ++k) send_next(from);
     if (in_flight[std::size_t(from)] == 0) {
-      MPI_Send(nullptr, 0, MPI_BYTE, from, kStopTag, MPI_COMM_WORLD);
+      check(MPI_Send(nullptr, 0, MPI_BYTE, from, kStopTag, MPI_COMM_WORLD));
       --active;
     }
   }
-  for (auto& [request, bytes] : sending) MPI_Wait(&request, MPI_STATUS_IGNORE);
+  for (auto& [request, bytes] : sending) check(MPI_Wait(&request, MPI_STATUS_IGNORE));
   std::vector<ViewCounts> all;
   all.reserve(poses.size());
   for (auto& chunk : results)
     for (auto& c : chunk) all.push_back(std::move(c));
   std::signal(SIGTERM, SIG_DFL);
+  std::signal(SIGABRT, SIG_DFL);
   counted.backend_description = scorer.evaluator->description();
   if (traffic) *traffic = counted;
   return all;

@@ -171,7 +171,8 @@ TEST_F(MpiScoring, KillingARankEndsTheJobWithinSecondsWithOneLineAndNoOutput) {
   for (std::string line; std::getline(lines, line);)
     if (line.rfind("vantage:", 0) == 0) ours.push_back(line);
   ASSERT_EQ(ours.size(), 1u) << err;
-  EXPECT_EQ(ours[0].rfind("vantage: error: rank 0: the MPI job was stopped", 0), 0u) << err;
+  // mpirun's SIGTERM ("was stopped") or a failed MPI call ("lost a rank"), whichever reaches rank 0 first.
+  EXPECT_EQ(ours[0].rfind("vantage: error: rank 0: the MPI job ", 0), 0u) << err;
   EXPECT_FALSE(fs::exists(out));
   // What the ranks finished before the kill is kept: --resume on two ranks completes the same file one process
   // writes.
