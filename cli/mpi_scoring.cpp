@@ -161,12 +161,19 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(
   int failed = failure.empty() ? 0 : 1, any_failed = 0;
   MPI_Allreduce(&failed, &any_failed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
   if (any_failed) {
-    if (rank != 0) throw CLI::RuntimeError("", 2);
-    for (int r = 0; r < ranks; ++r)
-      if (!errors[std::size_t(r)].empty()) {
-        // The rank's own message already says file, field and value (bad input: status 2, as without MPI).
-        throw CLI::RuntimeError("rank " + std::to_string(r) + ": " + errors[std::size_t(r)], 2);
-      }
+    // Every rank leaves with status 2. mpirun stops the job as soon as one has, so rank 0 says why at once, and
+    // from then on its SIGTERM means nothing new.
+    if (rank == 0) {
+      std::signal(SIGTERM, SIG_IGN);
+      for (int r = 0; r < ranks; ++r)
+        if (!errors[std::size_t(r)].empty()) {
+          // The rank's own message already says file, field and value (bad input: status 2, as without MPI).
+          std::fprintf(stderr, "vantage: error: rank %d: %s\n", r, errors[std::size_t(r)].c_str());
+          std::fflush(stderr);
+          break;
+        }
+    }
+    throw CLI::RuntimeError("", 2);
   }
 
   if (rank != 0) {

@@ -40,8 +40,8 @@ struct MpiTraffic {
 
 // Runs on every rank (MPI is initialised and finalised here). `setup` makes this rank's scorer; `load_poses`
 // runs on rank 0 only. On rank 0 returns the counts in input order; on the others nothing. Any rank's setup
-// failure throws CLI::RuntimeError with status 2 on every rank: on rank 0 with "rank N: <its message>", on the
-// others with none (rank 0 speaks for the job).
+// failure is printed by rank 0 ("vantage: error: rank N: <its message>") and throws CLI::RuntimeError with status
+// 2 and no message on every rank.
 // `open_log` (rank 0, after the poses; may return null) gives the resumable log: its finished chunks are not
 // scored again, and every chunk that finishes is appended to it.
 std::optional<std::vector<ViewCounts>> score_across_ranks(
