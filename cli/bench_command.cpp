@@ -58,6 +58,7 @@ void run_bench(const BenchOptions& options) {
     if (batch < 1) throw InputError("--batches", 0, "batches", std::to_string(batch), "batch sizes of at least 1");
   for (int threads : options.threads)
     if (threads < 0) throw InputError("--threads", 0, "threads", std::to_string(threads), "0 (all cores) or more");
+  refuse_clobbering({{"--out", options.out}, {"--csv", options.csv}}, {{"--world", options.world}, {"--camera", options.camera}});
   const Camera base = options.camera.empty() ? Camera{} : load_camera(options.camera);
   std::vector<Camera> cameras;
   for (const auto& size : options.sizes) cameras.push_back(bench::camera_of_size(base, size));

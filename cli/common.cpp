@@ -7,6 +7,7 @@
 
 #include <charconv>
 #include <cstdlib>
+#include <filesystem>
 #include <optional>
 
 namespace vantage::cli {
@@ -60,6 +61,32 @@ void add_backend_options(CLI::App& command, BackendChoice& choice, bool with_thr
   if (with_threads)
     command.add_option("--threads", choice.options.threads, "Worker threads (0 = all cores)")->capture_default_str();
   add_gl_options(command, choice.options);
+}
+
+namespace {
+
+// The same file under two names: equivalent() where both exist, else the same normalised absolute path.
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code error;
+  if (std::filesystem::exists(a, error) && std::filesystem::exists(b, error))
+    return std::filesystem::equivalent(a, b, error);
+  return std::filesystem::weakly_canonical(a, error) == std::filesystem::weakly_canonical(b, error);
+}
+
+}  // namespace
+
+void refuse_clobbering(const std::vector<std::pair<std::string, std::string>>& outputs,
+                       const std::vector<std::pair<std::string, std::string>>& inputs) {
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [flag, path] = outputs[i];
+    if (path.empty()) continue;
+    for (const auto& [input_flag, input] : inputs)
+      if (!input.empty() && same_file(path, input))
+        throw InputError(flag, 0, flag.substr(2), path, "an output file that is not the input " + input_flag);
+    for (std::size_t j = 0; j < i; ++j)
+      if (!outputs[j].second.empty() && same_file(path, outputs[j].second))
+        throw InputError(flag, 0, flag.substr(2), path, "an output file other than " + outputs[j].first + "'s");
+  }
 }
 
 std::unique_ptr<Evaluator> make_backend(const BackendChoice& choice, const World& world) {

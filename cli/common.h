@@ -7,6 +7,8 @@
 
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace vantage::cli {
 
@@ -28,6 +30,12 @@ void add_gl_options(CLI::App& command, BackendOptions& options);
 
 // --backend, --threads (unless with_threads is false) and the GL options above, into `choice`.
 void add_backend_options(CLI::App& command, BackendChoice& choice, bool with_threads = true);
+
+// Refuses an output that would overwrite an input or another output (InputError naming the output flag and the
+// other one). Each entry is (flag, path); empty paths and names that are not files (generated:1) are skipped; two
+// names of the same file (a link, ./x and x) count as the same.
+void refuse_clobbering(const std::vector<std::pair<std::string, std::string>>& outputs,
+                       const std::vector<std::pair<std::string, std::string>>& inputs);
 
 // make_evaluator, with its errors attributed to the flags (--backend, --threads, --egl-device).
 std::unique_ptr<Evaluator> make_backend(const BackendChoice& choice, const World& world);

@@ -11,7 +11,6 @@
 
 #include <iostream>
 #include <memory>
-#include <set>
 
 namespace vantage::cli {
 
@@ -31,10 +30,8 @@ void run_render(const RenderOptions& options) {
   require_png(options.out, "--out");
   require_png(options.depth, "--depth");
   require_png(options.labels, "--labels");
-  std::set<std::string> paths = {options.out};
-  for (const auto* extra : {&options.depth, &options.labels})
-    if (!extra->empty() && !paths.insert(*extra).second)
-      throw InputError("--depth/--labels", 0, "path", *extra, "output paths distinct from each other and --out");
+  refuse_clobbering({{"--out", options.out}, {"--depth", options.depth}, {"--labels", options.labels}},
+                    {{"--world", options.world}, {"--camera", options.camera}});
   const Pose pose = parse_pose(options.pose, "--pose");
   const Camera camera = load_camera(options.camera);
   const World world = load_world_option(options.world, options.bounds);

@@ -196,6 +196,8 @@ void run_score(const ScoreOptions& options) {
   } else if (out_format != ".csv" && out_format != ".json") {
     throw InputError("--out", 0, "out", options.out, "an output file ending in .csv or .json");
   }
+  refuse_clobbering({{"--out", options.out}, {"--out", options.out.empty() ? "" : options.out + ".partial"}},
+                    {{"--poses", options.poses}, {"--camera", options.camera}, {"--world", options.world}});
   if (options.resume && options.out.empty())
     throw InputError("--resume", 0, "resume", "true", "an --out file (the partial results are kept beside it)");
   EvaluateOptions evaluate_options;

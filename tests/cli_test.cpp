@@ -295,6 +295,27 @@ TEST(Cli, SearchWritesRunJsonWithEveryParameterAndTheOutcome) {
   EXPECT_EQ(parse_csv(read_text(fs::path(out) / "views.csv")).size(), 4u);  // header + 3 views
 }
 
+TEST(Cli, AnOutputThatIsAnInputOrAnotherOutputIsRefusedAndTheInputKept) {
+  CliFolder folder;
+  const std::string poses = folder.write("poses.csv", read_text(kPosesCsv));
+  const CliRun score = folder.run({"score", "--world", kRoom, "--camera", kCamera, "--poses", poses, "--out", poses});
+  expect_one_line_error(score, {"--out", "the input --poses"});
+  EXPECT_EQ(read_text(poses), read_text(kPosesCsv));  // untouched
+  // The same file by another name.
+  const CliRun dotted = folder.run({"score", "--world", kRoom, "--camera", kCamera, "--poses", poses, "--out",
+                                    fs::path(poses).parent_path().string() + "/./poses.csv"});
+  expect_one_line_error(dotted, {"--out", "the input --poses"});
+  const std::string both = folder.file("b.json");
+  expect_one_line_error(folder.run({"bench", "--world", kRoom, "--poses", "4", "--out", both, "--csv", both}),
+                        {"--csv", "other than --out's"});
+  EXPECT_FALSE(fs::exists(both));
+  const std::string png = folder.file("v.png");
+  expect_one_line_error(folder.run({"render", "--world", kRoom, "--camera", kCamera, "--pose", "1,2,1.3,0,0", "--out", png,
+                                    "--labels", png}),
+                        {"--labels", "other than --out's"});
+  EXPECT_FALSE(fs::exists(png));
+}
+
 TEST(Cli, InfoListsBackends) {
   CliFolder folder;
   const auto run = folder.run({"info"});
