@@ -18,22 +18,9 @@ namespace {
 
 constexpr char kMagic[8] = {'V', 'S', 'C', 'O', 'R', 'E', '0', '1'};
 
-template <typename T>
-void put(std::string& out, const T& value) {
-  out.append(reinterpret_cast<const char*>(&value), sizeof(T));
-}
-
-template <typename T>
-bool take(const std::string& in, std::size_t& at, T& value) {
-  if (at + sizeof(T) > in.size()) return false;
-  std::memcpy(&value, in.data() + at, sizeof(T));
-  at += sizeof(T);
-  return true;
-}
-
 std::string header(std::uint64_t fingerprint) {
   std::string h(kMagic, sizeof kMagic);
-  put(h, fingerprint);
+  put_bytes(h, fingerprint);
   return h;
 }
 
@@ -64,10 +51,10 @@ ChunkLog::ChunkLog(std::string path, std::uint64_t fingerprint, bool resume) : p
     while (same_job) {
       std::uint64_t length = 0, checksum = 0;
       std::size_t next = at;
-      if (!take(bytes, next, length) || next + length > bytes.size()) break;
+      if (!take_bytes(bytes, next, length) || next + length > bytes.size()) break;
       const std::string record = bytes.substr(next, length);
       next += length;
-      if (!take(bytes, next, checksum) || checksum != fnv1a(record)) break;
+      if (!take_bytes(bytes, next, checksum) || checksum != fnv1a(record)) break;
       std::uint64_t chunk = 0;
       std::vector<ViewCounts> counts;
       try {
@@ -101,9 +88,9 @@ ChunkLog::~ChunkLog() {
 void ChunkLog::append(std::uint64_t chunk, const std::vector<ViewCounts>& counts) {
   const std::string record = encode_counts(chunk, counts);
   std::string bytes;
-  put(bytes, std::uint64_t(record.size()));
+  put_bytes(bytes, std::uint64_t(record.size()));
   bytes += record;
-  put(bytes, fnv1a(record));
+  put_bytes(bytes, fnv1a(record));
   if (::write(fd_, bytes.data(), bytes.size()) != ssize_t(bytes.size()))
     throw InputError(path_, 0, "partial results", path_, "room to write the partial results");
 }

@@ -64,26 +64,13 @@ class MpiSession {
   MpiSession& operator=(const MpiSession&) = delete;
 };
 
-// Bytes in, bytes out: the wire form of poses (counts: cli/count_wire.h).
-template <typename T>
-void put(std::vector<char>& out, const T& value) {
-  const char* bytes = reinterpret_cast<const char*>(&value);
-  out.insert(out.end(), bytes, bytes + sizeof(T));
-}
-template <typename T>
-T take(const std::string& in, std::size_t& at) {
-  T value;
-  std::memcpy(&value, in.data() + at, sizeof(T));
-  at += sizeof(T);
-  return value;
-}
-
-std::vector<char> encode_poses(std::uint64_t chunk, const std::vector<Pose>& poses, std::size_t first, std::size_t count) {
-  std::vector<char> out;
-  put(out, chunk);
-  put(out, std::uint64_t(count));
+// The wire form of a chunk of poses (counts: cli/count_wire.h).
+std::string encode_poses(std::uint64_t chunk, const std::vector<Pose>& poses, std::size_t first, std::size_t count) {
+  std::string out;
+  put_bytes(out, chunk);
+  put_bytes(out, std::uint64_t(count));
   for (std::size_t k = first; k < first + count; ++k)
-    for (int i = 0; i < 16; ++i) put(out, poses[k].matrix().data()[i]);
+    for (int i = 0; i < 16; ++i) put_bytes(out, poses[k].matrix().data()[i]);
   return out;
 }
 
@@ -203,10 +190,10 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(
       }
       const std::string work = receive(0, kWorkTag, &status);
       std::size_t at = 0;
-      const auto chunk = take<std::uint64_t>(work, at);
-      std::vector<Pose> batch(take<std::uint64_t>(work, at));
+      const auto chunk = take_value<std::uint64_t>(work, at);
+      std::vector<Pose> batch(take_value<std::uint64_t>(work, at));
       for (Pose& pose : batch)
-        for (int i = 0; i < 16; ++i) pose.matrix().data()[i] = take<double>(work, at);
+        for (int i = 0; i < 16; ++i) pose.matrix().data()[i] = take_value<double>(work, at);
       reply(encode_counts(chunk, score(scorer, batch)));
     }
   }
@@ -252,12 +239,12 @@ std::optional<std::vector<ViewCounts>> score_across_ranks(
   std::vector<int> in_flight(std::size_t(ranks), 0);  // chunks sent to each rank and not yet back
   // Work goes out without waiting: a chunk (~8 KB) is above shared memory's eager limit, so a blocking send would
   // hold rank 0 until the rank had finished its current chunk. Each buffer lives until its send completes.
-  std::deque<std::pair<MPI_Request, std::vector<char>>> sending;
+  std::deque<std::pair<MPI_Request, std::string>> sending;
   const auto send_next = [&](int to) {
     const std::size_t c = pending[next++];
     const std::size_t first = c * kChunkPoses, count = std::min(kChunkPoses, poses.size() - first);
     sending.emplace_back(MPI_REQUEST_NULL, encode_poses(c, poses, first, count));
-    std::vector<char>& work = sending.back().second;
+    std::string& work = sending.back().second;
     counted.bytes_to_ranks += work.size();
     counted.poses_to_ranks += count;
     check(MPI_Isend(work.data(), int(work.size()), MPI_BYTE, to, kWorkTag, MPI_COMM_WORLD, &sending.back().first));
