@@ -21,6 +21,8 @@ find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
+# The stereo hardware layer: calibration, rectification, block matching, image and video I/O.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
 # NEWUOA for the next-best-view planner (paper 001). Debian ships two configs named NLopt (libnlopt-dev: the C
 # library, target NLopt::nlopt; libnlopt-cxx-dev: nlopt.hpp and NLopt::nlopt_cxx). nlopt.hpp is a header-only
 # wrapper over the C API, so either library serves; take whichever config was found.
@@ -72,7 +74,8 @@ file(GLOB VANTAGE_ROBOTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/r
 add_library(vantage_robots ${VANTAGE_ROBOTS_SOURCES})
 add_library(vantage::robots ALIAS vantage_robots)
 target_compile_options(vantage_robots PRIVATE ${VANTAGE_WARNINGS})
-target_link_libraries(vantage_robots PUBLIC vantage::engine PRIVATE yaml-cpp TBB::tbb)
+target_link_libraries(vantage_robots PUBLIC vantage::engine ${OpenCV_LIBS} PRIVATE yaml-cpp TBB::tbb)
+target_include_directories(vantage_robots SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # --- planners: one folder each (visibility_map, nbv_modelling, mpc_exploration, active_classification) ---
 file(GLOB VANTAGE_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/planners/*.cpp
