@@ -74,7 +74,7 @@ file(GLOB VANTAGE_ROBOTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/r
 add_library(vantage_robots ${VANTAGE_ROBOTS_SOURCES})
 add_library(vantage::robots ALIAS vantage_robots)
 target_compile_options(vantage_robots PRIVATE ${VANTAGE_WARNINGS})
-target_link_libraries(vantage_robots PUBLIC vantage::engine ${OpenCV_LIBS} PRIVATE yaml-cpp TBB::tbb)
+target_link_libraries(vantage_robots PUBLIC vantage::engine ${OpenCV_LIBS} PRIVATE yaml-cpp TBB::tbb nlohmann_json::nlohmann_json)
 target_include_directories(vantage_robots SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # --- planners: one folder each (visibility_map, nbv_modelling, mpc_exploration, active_classification) ---

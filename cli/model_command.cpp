@@ -6,6 +6,7 @@
 #include "cli/parameter_flags.h"
 #include "cli/planner_run.h"
 #include "engine/error.h"
+#include "robots/driver_robot.h"
 #include "engine/image_io.h"
 #include "engine/octomap_io.h"
 #include "engine/output_file.h"
@@ -34,6 +35,7 @@ struct ModelCommand {
   ModelCommand(const ModelCommand&) = delete;
   ModelCommand& operator=(const ModelCommand&) = delete;
   std::string scene, robot, out;
+  std::string robot_driver;  // empty: the simulated robot
   bool bench = false;
   BackendChoice backend;
   nbv::ModellingParameters parameters;
@@ -71,7 +73,13 @@ void run_model(ModelCommand& o) {
   const World truth = load_scene(o.scene);
   std::unique_ptr<nbv::SimulatedModelling> simulation;
   try {
-    simulation = std::make_unique<nbv::SimulatedModelling>(truth, robot, p, [&](const World& world) { return make_backend(o.backend, world); });
+    planners::RobotFactory make_robot;
+    if (!o.robot_driver.empty())
+      make_robot = [&](const robots::HeadConfiguration& start) {
+        return std::make_unique<robots::DriverRobot>(o.robot_driver, robot, start, p.stereo_stride);
+      };
+    simulation = std::make_unique<nbv::SimulatedModelling>(
+        truth, robot, p, [&](const World& world) { return make_backend(o.backend, world); }, make_robot);
   } catch (const InputError& error) {
     throw o.declared.attribute(error);
   }
@@ -186,6 +194,9 @@ void add_model_command(CLI::App& app) {
   cmd->add_option("--robot", o->robot, "Robot description (robots/hrp2.yaml)")->required();
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_flag("--bench", o->bench, "Print per view the NEWUOA minima's median time and evaluations");
+  cmd->add_option("--robot-driver", o->robot_driver,
+                  "Drive a real robot: COMMAND (run by /bin/sh) speaks JSON lines on stdin/stdout (README: Driving a "
+                  "real robot); the scene then only judges the outcome");
   add_backend_options(*cmd, o->backend);
   o->flags = std::make_unique<ParameterFlags>(*cmd, o->declared, std::string(VANTAGE_ASSETS_DIR) + "/modelling/default.yaml");
   cmd->callback([o] { run_model(*o); });

@@ -6,6 +6,7 @@
 #include "cli/parameter_flags.h"
 #include "cli/planner_run.h"
 #include "engine/error.h"
+#include "robots/driver_robot.h"
 #include "engine/image_io.h"
 #include "engine/octomap_io.h"
 #include "engine/output_file.h"
@@ -34,6 +35,7 @@ struct SearchCommand {
   SearchCommand(const SearchCommand&) = delete;
   SearchCommand& operator=(const SearchCommand&) = delete;
   std::string scene, robot, out;
+  std::string robot_driver;  // empty: the simulated robot
   bool bench = false;
   BackendChoice backend;
   vm::SearchParameters parameters;
@@ -51,7 +53,13 @@ void run_search(SearchCommand& o) {
   // Everything is set up and checked before the output folder is made, so bad input leaves nothing behind.
   std::unique_ptr<vm::SimulatedSearch> simulation;
   try {
-    simulation = std::make_unique<vm::SimulatedSearch>(truth, robot, p, [&](const World& world) { return make_backend(o.backend, world); });
+    planners::RobotFactory make_robot;
+    if (!o.robot_driver.empty())
+      make_robot = [&](const robots::HeadConfiguration& start) {
+        return std::make_unique<robots::DriverRobot>(o.robot_driver, robot, start, p.stereo_stride);
+      };
+    simulation = std::make_unique<vm::SimulatedSearch>(
+        truth, robot, p, [&](const World& world) { return make_backend(o.backend, world); }, make_robot);
   } catch (const InputError& error) {
     if (error.field() == "target_id" && error.file().empty())
       throw InputError(o.scene, 0, "target", error.value(), "a scene holding the target landmark (target_id)");
@@ -143,6 +151,9 @@ void add_search_command(CLI::App& app) {
   cmd->add_option("--robot", o->robot, "Robot description (robots/hrp2.yaml)")->required();
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_flag("--bench", o->bench, "Print the planning time split of every view");
+  cmd->add_option("--robot-driver", o->robot_driver,
+                  "Drive a real robot: COMMAND (run by /bin/sh) speaks JSON lines on stdin/stdout (README: Driving a "
+                  "real robot); the scene then only judges the outcome");
   add_backend_options(*cmd, o->backend);
   o->flags = std::make_unique<ParameterFlags>(*cmd, o->declared);
   cmd->callback([o] { run_search(*o); });

@@ -8,6 +8,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -214,6 +215,65 @@ Pose parse_pose(std::string_view text, const std::string& source) {
   std::vector<double> values;
   for (std::size_t k = 0; k < cells.size(); ++k) values.push_back(parse_finite_number(cells[k], source, 0, (*fields)[k]));
   return pose_from_fields(*fields, values, source, 0, "");
+}
+
+std::vector<StampedPose> parse_tum_trajectory(std::string_view text, const std::string& source) {
+  static const char* const kFields[] = {"timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
+  std::vector<StampedPose> trajectory;
+  int line_number = 0;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    auto newline = text.find('\n', start);
+    if (newline == std::string_view::npos) newline = text.size();
+    const std::string_view line = trim(text.substr(start, newline - start));
+    start = newline + 1;
+    ++line_number;
+    if (line.empty() || line.front() == '#') continue;
+    std::vector<std::string_view> cells;
+    for (std::size_t k = 0; k < line.size();) {
+      while (k < line.size() && (line[k] == ' ' || line[k] == '\t' || line[k] == ',')) ++k;
+      const std::size_t begin = k;
+      while (k < line.size() && line[k] != ' ' && line[k] != '\t' && line[k] != ',') ++k;
+      if (k > begin) cells.push_back(line.substr(begin, k - begin));
+    }
+    if (cells.size() != 8)
+      throw InputError(source, line_number, "row", std::string(line),
+                       "8 values (timestamp tx ty tz qx qy qz qw), found " + std::to_string(cells.size()));
+    double values[8];
+    for (int k = 0; k < 8; ++k) values[k] = parse_finite_number(cells[std::size_t(k)], source, line_number, kFields[k]);
+    if (!trajectory.empty() && !(values[0] > trajectory.back().stamp))
+      throw InputError(source, line_number, "timestamp", std::string(cells[0]),
+                       "a timestamp above the previous line's " + quote_number(trajectory.back().stamp));
+    trajectory.push_back({values[0], pose_from_quaternion({values[1], values[2], values[3]}, values[7], values[4],
+                                                          values[5], values[6], source, line_number, "qx,qy,qz,qw")});
+  }
+  if (trajectory.empty())
+    throw InputError(source, 0, "rows", "none", "at least one line `timestamp tx ty tz qx qy qz qw`");
+  return trajectory;
+}
+
+std::vector<StampedPose> load_tum_trajectory(const std::string& path) {
+  return parse_tum_trajectory(read_whole_file(path), path);
+}
+
+std::string format_tum_line(const StampedPose& stamped) {
+  const Eigen::Quaterniond q(stamped.pose.linear());
+  const Eigen::Vector3d& t = stamped.pose.translation();
+  char line[256];
+  std::snprintf(line, sizeof line, "%.6f %.17g %.17g %.17g %.17g %.17g %.17g %.17g", stamped.stamp, t.x(), t.y(),
+                t.z(), q.x(), q.y(), q.z(), q.w());
+  return line;
+}
+
+std::optional<Pose> pose_at(const std::vector<StampedPose>& trajectory, double stamp, double tolerance) {
+  const auto after = std::lower_bound(trajectory.begin(), trajectory.end(), stamp,
+                                      [](const StampedPose& p, double t) { return p.stamp < t; });
+  const StampedPose* nearest = nullptr;
+  if (after != trajectory.end()) nearest = &*after;
+  if (after != trajectory.begin() && (!nearest || stamp - std::prev(after)->stamp < nearest->stamp - stamp))
+    nearest = &*std::prev(after);
+  if (!nearest || !(std::abs(nearest->stamp - stamp) <= tolerance)) return std::nullopt;
+  return nearest->pose;
 }
 
 }  // namespace vantage

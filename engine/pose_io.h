@@ -11,6 +11,7 @@
 
 #include "engine/camera.h"
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,5 +38,22 @@ double parse_finite_number(std::string_view text, const std::string& file, int l
 // or non-unit quaternion.
 Pose pose_from_quaternion(const Eigen::Vector3d& position, double qw, double qx, double qy, double qz,
                           const std::string& file, int line, const std::string& field);
+
+// A TUM trajectory (the TUM RGB-D benchmark's format): one pose per line, `timestamp tx ty tz qx qy qz qw`
+// separated by blanks, `#` comment lines allowed, timestamps in seconds and strictly increasing. Each pose is
+// world_T_camera in Vantage's camera frame (OpenCV's: x right, y down, z forward), so the identity pose looks along
+// world +z with image x along world +x.
+struct StampedPose {
+  double stamp = 0;  // s
+  Pose pose = Pose::Identity();
+};
+// Throws InputError (file, line, field, value, expected) for a missing or empty file, a line without 8 numbers,
+// a non-finite value, a non-unit quaternion, and a timestamp not above the previous one.
+std::vector<StampedPose> load_tum_trajectory(const std::string& path);
+std::vector<StampedPose> parse_tum_trajectory(std::string_view text, const std::string& source);
+// One line of a TUM file (no newline), with enough digits to read the same pose back.
+std::string format_tum_line(const StampedPose& stamped);
+// The trajectory's pose nearest to `stamp`, when one lies within `tolerance` seconds.
+std::optional<Pose> pose_at(const std::vector<StampedPose>& trajectory, double stamp, double tolerance);
 
 }  // namespace vantage

@@ -16,6 +16,9 @@
 namespace vantage::planners {
 
 // Makes an evaluator on a world: how a caller hands a simulation the backend it chose (planners never name one).
+// Makes the robot an episode drives, given where the planner's parameters start it: a real robot behind a driver
+// (robots/driver_robot.h) instead of the simulated one. Empty: the simulated robot in the ground truth.
+using RobotFactory = std::function<std::unique_ptr<robots::Robot>(const robots::HeadConfiguration& start)>;
 using EvaluatorFactory = std::function<std::unique_ptr<Evaluator>(const World&)>;
 
 enum class EpisodeEnd { done, no_progress, no_reachable_view, timeout, max_views };

@@ -1,9 +1,13 @@
 #include "robots/robot_description.h"
 
+#include "engine/camera_io.h"
 #include "engine/error.h"
 #include "engine/yaml_fields.h"
+#include "robots/stereo_matching.h"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <tuple>
 
@@ -11,13 +15,16 @@ namespace vantage::robots {
 
 namespace {
 
+namespace fs = std::filesystem;
+
 class RobotReader {
  public:
   explicit RobotReader(std::string path) : path_(std::move(path)) {}
 
   RobotDescription read() {
     const YamlMap root =
-        load_yaml_file(path_, "robot description file").mapping({"name", "stereo", "head", "body", "recognition"});
+        load_yaml_file(path_, "robot description file")
+            .mapping({"name", "stereo", "head", "body", "recognition", "depth_sensor"});
     RobotDescription robot;
     const YamlValue name = root.required("name");
     robot.name = name.string();
@@ -25,7 +32,7 @@ class RobotReader {
 
     const YamlMap stereo = root.required("stereo").mapping({"image_width", "image_height", "fx", "fy", "cx", "cy",
                                                             "baseline", "min_depth", "max_depth",
-                                                            "disparity_noise_px"});
+                                                            "disparity_noise_px", "matching", "simulation"});
     Camera& camera = robot.stereo.camera;
     // Camera::validate below rules on the image size; this only keeps it a whole number within int.
     camera.width = int(stereo.required("image_width").integer(-1'000'000'000, 1'000'000'000));
@@ -42,6 +49,16 @@ class RobotReader {
     const YamlValue noise = stereo.required("disparity_noise_px");
     robot.stereo.disparity_noise_px = noise.number();
     if (!(robot.stereo.disparity_noise_px >= 0)) noise.fail("a non-negative noise in pixels");
+    if (const auto matching = stereo.optional("matching")) read_matching(*matching, robot.stereo.matching);
+    if (const auto simulation = stereo.optional("simulation")) {
+      const std::string mode = simulation->string();
+      if (mode == "rendered_images")
+        robot.stereo.simulation = StereoSimulation::rendered_images;
+      else if (mode == "truth_depth")
+        robot.stereo.simulation = StereoSimulation::truth_depth;
+      else
+        simulation->fail("rendered_images or truth_depth");
+    }
     camera.near = robot.stereo.min_depth;
     camera.far = robot.stereo.max_depth;
     camera.validate(path_);
@@ -66,15 +83,64 @@ class RobotReader {
     robot.recognition_max_range = max_range.number();
     if (!(robot.recognition_min_range >= 0 && robot.recognition_min_range < robot.recognition_max_range))
       max_range.fail("0 <= recognition.min_range < recognition.max_range");
+
+    if (const auto depth = root.optional("depth_sensor")) {
+      const YamlMap block = depth->mapping({"camera", "max_range", "offset_in_head"});
+      DepthSensor sensor;
+      const YamlValue camera_file = block.required("camera");
+      const fs::path camera_path = fs::path(path_).parent_path() / camera_file.string();
+      if (!fs::is_regular_file(camera_path)) camera_file.fail("a camera file (relative to the robot file)");
+      sensor.camera = load_camera(camera_path.string());
+      sensor.max_range = block.required("max_range").positive();
+      sensor.camera.far = std::min(sensor.camera.far, sensor.max_range);
+      if (const auto offset = block.optional("offset_in_head")) sensor.offset_in_head = offset->vector3();
+      robot.depth_sensor = sensor;
+    }
     return robot;
   }
 
  private:
+  // Each key optional; StereoMatching's defaults stand for the rest. The domain checks name the YAML line.
+  static void read_matching(const YamlValue& value, StereoMatching& m) {
+    const YamlMap block = value.mapping({"min_disparity", "num_disparities", "block_size", "p1", "p2",
+                                         "uniqueness_ratio", "speckle_window_size", "speckle_range",
+                                         "pre_filter_cap", "disp12_max_diff", "left_right_tolerance_px", "mode"});
+    const std::pair<const char*, int*> integers[] = {
+        {"min_disparity", &m.min_disparity},     {"num_disparities", &m.num_disparities},
+        {"block_size", &m.block_size},           {"p1", &m.p1},
+        {"p2", &m.p2},                           {"uniqueness_ratio", &m.uniqueness_ratio},
+        {"speckle_window_size", &m.speckle_window_size}, {"speckle_range", &m.speckle_range},
+        {"pre_filter_cap", &m.pre_filter_cap},   {"disp12_max_diff", &m.disp12_max_diff}};
+    for (const auto& [key, target] : integers)
+      if (const auto node = block.optional(key)) *target = int(node->integer(-100'000, 100'000));
+    if (const auto node = block.optional("left_right_tolerance_px")) m.left_right_tolerance_px = node->number();
+    if (const auto node = block.optional("mode")) {
+      const std::string mode = node->string();
+      if (mode == "sgbm")
+        m.mode = StereoMatching::Mode::sgbm;
+      else if (mode == "three_way")
+        m.mode = StereoMatching::Mode::three_way;
+      else if (mode == "full")
+        m.mode = StereoMatching::Mode::full;
+      else
+        node->fail("sgbm, three_way or full");
+    }
+    try {
+      validate(m, value.file());
+    } catch (const InputError& error) {
+      // Point at the offending key's line.
+      const std::string key = error.field().substr(error.field().rfind('.') + 1);
+      const auto node = block.optional(key);
+      if (!node) throw;
+      node->fail(error.expected());
+    }
+  }
+
   static std::pair<double, double> degree_range(const YamlValue& value) {
     const std::vector<YamlValue> ends = value.list("[min_deg, max_deg]");
     if (ends.size() != 2) value.fail("[min_deg, max_deg]");
     const double lo = ends[0].number(), hi = ends[1].number();
-    if (!(lo < hi) || lo < -180 || hi > 180) value.fail("min < max within [-180, 180] degrees");
+    if (!(lo <= hi) || lo < -180 || hi > 180) value.fail("min <= max within [-180, 180] degrees (equal: a fixed joint)");
     return {lo * std::numbers::pi / 180, hi * std::numbers::pi / 180};
   }
 

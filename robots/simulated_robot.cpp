@@ -1,8 +1,18 @@
 #include "robots/simulated_robot.h"
 
+#include "robots/rendered_stereo.h"
+#include "robots/simulated_stereo.h"
+
 namespace vantage::robots {
 
-SimulatedRobot::SimulatedRobot(const World& truth, const RobotDescription& robot, StereoSource& stereo,
+std::unique_ptr<FrameSource> make_simulated_head(Evaluator& truth_renderer, const World& truth,
+                                                 const RobotDescription& robot, std::uint64_t seed, int pixel_stride) {
+  if (robot.stereo.simulation == StereoSimulation::rendered_images)
+    return std::make_unique<RenderedStereo>(truth_renderer, truth, robot.stereo, pixel_stride);
+  return std::make_unique<SimulatedStereo>(truth_renderer, robot, seed, pixel_stride);
+}
+
+SimulatedRobot::SimulatedRobot(const World& truth, const RobotDescription& robot, FrameSource& stereo,
                                const HeadConfiguration& start, double navigation_step)
     : truth_(truth), robot_(robot), stereo_(stereo), navigation_step_(navigation_step), head_(start) {}
 

@@ -1,4 +1,4 @@
-// A simulated stereo head: a StereoSource that renders the ground-truth world.
+// A simulated stereo head: a FrameSource that renders the ground-truth world.
 //
 // The simulation renders the truth from both cameras with the engine, keeps the left pixels that the right
 // camera sees too (a match exists), turns their true depth into a disparity d = f·b/z, adds Gaussian noise of
@@ -14,7 +14,7 @@
 
 namespace vantage::robots {
 
-class SimulatedStereo : public StereoSource {
+class SimulatedStereo : public FrameSource {
  public:
   // `truth_renderer` renders the ground truth (any backend); it and `robot` must outlive this. Every
   // `pixel_stride`-th pixel in each direction becomes a ray.

@@ -1,4 +1,4 @@
-// Stereo frames and where they come from. A StereoSource captures one frame from a stereo head whose cameras
+// Stereo frames and where they come from. A FrameSource captures one frame from a stereo head whose cameras
 // stand at given poses: the simulated head here (robots/simulated_stereo.h) renders the ground truth; recorded
 // and live heads implement the same interface. Planners never see the source, only the frames the robot hands
 // over (robots/robot.h) and what the map made of them (robots/map_update.h).
@@ -20,9 +20,9 @@ struct StereoFrame {
   LabelImage left;                               // the left view (labels where the source knows them)
 };
 
-class StereoSource {
+class FrameSource {
  public:
-  virtual ~StereoSource() = default;
+  virtual ~FrameSource() = default;
   // One frame with the left and right cameras at these poses (the robot's kinematics say where they are).
   virtual StereoFrame capture(const Pose& left_pose, const Pose& right_pose) = 0;
 };

@@ -3,7 +3,8 @@
 namespace vantage::planners::nbv_modelling {
 
 SimulatedModelling::SimulatedModelling(const World& truth, const robots::RobotDescription& robot,
-                                       const ModellingParameters& parameters, const EvaluatorFactory& make_backend)
+                                       const ModellingParameters& parameters, const EvaluatorFactory& make_backend,
+                                       const RobotFactory& make_robot)
     : parameters_(parameters) {
   map_ = std::make_unique<robots::BeliefMap>(initial_belief(truth, parameters_), robots::SensorModel::hard,
                                              robot.stereo.max_depth);
@@ -11,9 +12,13 @@ SimulatedModelling::SimulatedModelling(const World& truth, const robots::RobotDe
   rater_ = make_backend(map_->world());
   modelling_ = std::make_unique<ObjectModelling>(*map_, robot, parameters_);
   scorer_ = std::make_unique<ModellingScorer>(truth, parameters_);
-  stereo_ = std::make_unique<robots::SimulatedStereo>(*truth_renderer_, robot, parameters_.seed, parameters_.stereo_stride);
-  // The robot reaches 6-DOF camera poses (no walks), so its footprint map is never made.
-  robot_ = std::make_unique<robots::SimulatedRobot>(truth, robot, *stereo_, robots::HeadConfiguration{}, 0.1);
+  if (make_robot) {
+    robot_ = make_robot(robots::HeadConfiguration{});
+  } else {
+    stereo_ = robots::make_simulated_head(*truth_renderer_, truth, robot, parameters_.seed, parameters_.stereo_stride);
+    // The robot reaches 6-DOF camera poses (no walks), so its footprint map is never made.
+    robot_ = std::make_unique<robots::SimulatedRobot>(truth, robot, *stereo_, robots::HeadConfiguration{}, 0.1);
+  }
 }
 
 EpisodeResult SimulatedModelling::run(const Episode::ViewCallback& on_view) {

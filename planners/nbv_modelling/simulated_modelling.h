@@ -7,7 +7,6 @@
 #include "planners/nbv_modelling/modelling_truth.h"
 #include "planners/nbv_modelling/object_modelling.h"
 #include "robots/simulated_robot.h"
-#include "robots/simulated_stereo.h"
 
 #include <memory>
 #include <string>
@@ -19,12 +18,12 @@ class SimulatedModelling {
   // `truth` and `robot` must outlive this. Throws InputError (file "", field = the parameter) before anything
   // runs.
   SimulatedModelling(const World& truth, const robots::RobotDescription& robot, const ModellingParameters& parameters,
-                     const EvaluatorFactory& make_backend);
+                     const EvaluatorFactory& make_backend, const RobotFactory& make_robot = {});
   EpisodeResult run(const Episode::ViewCallback& on_view = {});
 
   ObjectModelling& planner() { return *modelling_; }
   robots::BeliefMap& map() { return *map_; }
-  robots::SimulatedRobot& robot() { return *robot_; }
+  robots::Robot& robot() { return *robot_; }
   Evaluator& evaluator() { return *rater_; }
 
  private:
@@ -33,8 +32,8 @@ class SimulatedModelling {
   std::unique_ptr<ObjectModelling> modelling_;
   std::unique_ptr<ModellingScorer> scorer_;
   std::unique_ptr<Evaluator> truth_renderer_, rater_;
-  std::unique_ptr<robots::SimulatedStereo> stereo_;
-  std::unique_ptr<robots::SimulatedRobot> robot_;
+  std::unique_ptr<robots::FrameSource> stereo_;  // the simulated head, unless make_robot gave the robot
+  std::unique_ptr<robots::Robot> robot_;
 };
 
 }  // namespace vantage::planners::nbv_modelling

@@ -3,7 +3,8 @@
 namespace vantage::planners::visibility_map {
 
 SimulatedSearch::SimulatedSearch(const World& truth, const robots::RobotDescription& robot,
-                                 const SearchParameters& parameters, const EvaluatorFactory& make_backend)
+                                 const SearchParameters& parameters, const EvaluatorFactory& make_backend,
+                                 const RobotFactory& make_robot)
     : parameters_(parameters) {
   const SearchParameters& p = parameters_;
   scorer_ = std::make_unique<SearchScorer>(truth, p.target_id);
@@ -17,8 +18,12 @@ SimulatedSearch::SimulatedSearch(const World& truth, const robots::RobotDescript
       std::uint16_t(p.target_id), detector_model(p, robot.recognition_min_range, robot.recognition_max_range),
       p.seed * 7919 + 17);
   search_ = std::make_unique<ObjectSearch>(*map_, robot, p, *detector_);
-  stereo_ = std::make_unique<robots::SimulatedStereo>(*truth_renderer_, robot, p.seed, p.stereo_stride);
-  robot_ = std::make_unique<robots::SimulatedRobot>(truth, robot, *stereo_, start, p.xy_step);
+  if (make_robot) {
+    robot_ = make_robot(start);
+  } else {
+    stereo_ = robots::make_simulated_head(*truth_renderer_, truth, robot, p.seed, p.stereo_stride);
+    robot_ = std::make_unique<robots::SimulatedRobot>(truth, robot, *stereo_, start, p.xy_step);
+  }
 }
 
 EpisodeResult SimulatedSearch::run(const Episode::ViewCallback& on_view) {

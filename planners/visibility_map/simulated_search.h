@@ -7,7 +7,6 @@
 #include "planners/visibility_map/object_search.h"
 #include "planners/visibility_map/search_truth.h"
 #include "robots/simulated_robot.h"
-#include "robots/simulated_stereo.h"
 
 #include <memory>
 #include <string>
@@ -20,12 +19,12 @@ class SimulatedSearch {
   // `make_backend`. Throws InputError (file "", field = the parameter, or target_id for a scene
   // without the target) before anything runs.
   SimulatedSearch(const World& truth, const robots::RobotDescription& robot, const SearchParameters& parameters,
-                  const EvaluatorFactory& make_backend);
+                  const EvaluatorFactory& make_backend, const RobotFactory& make_robot = {});
   EpisodeResult run(const Episode::ViewCallback& on_view = {});
 
   ObjectSearch& planner() { return *search_; }
   robots::BeliefMap& map() { return *map_; }
-  robots::SimulatedRobot& robot() { return *robot_; }
+  robots::Robot& robot() { return *robot_; }
   const SimulatedDetector& detector() const { return *detector_; }
   const SearchScorer& scorer() const { return *scorer_; }
   Evaluator& evaluator() { return *rater_; }
@@ -35,8 +34,8 @@ class SimulatedSearch {
   std::unique_ptr<SearchScorer> scorer_;
   std::unique_ptr<robots::BeliefMap> map_;
   std::unique_ptr<Evaluator> truth_renderer_, rater_;
-  std::unique_ptr<robots::SimulatedStereo> stereo_;
-  std::unique_ptr<robots::SimulatedRobot> robot_;
+  std::unique_ptr<robots::FrameSource> stereo_;  // the simulated head, unless make_robot gave the robot
+  std::unique_ptr<robots::Robot> robot_;
   std::unique_ptr<SimulatedDetector> detector_;
   std::unique_ptr<ObjectSearch> search_;
 };

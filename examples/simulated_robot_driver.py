@@ -1,0 +1,38 @@
+#!/usr/bin/env python3
+"""A robot driver for `vantage search|model --robot-driver` (protocol vantage-robot/1, see the README).
+
+It simulates the robot: every move is reached exactly, and every capture renders the scene from the two camera
+poses Vantage sends, with `vantage render` (textured grey images, and the left view's raw labels as a stand-in
+for a recogniser). A driver for a real robot answers the same lines by moving it and grabbing its cameras.
+
+usage: simulated_robot_driver.py VANTAGE SCENE CAMERA   (CAMERA: the head's rectified camera file)
+"""
+import json, os, subprocess, sys, tempfile
+
+vantage, scene, camera = sys.argv[1:4]
+work = tempfile.mkdtemp(prefix="vantage_driver_")
+frames = 0
+for line in sys.stdin:
+    request = json.loads(line)
+    if request["op"] == "hello":
+        head = request["start"]  # a real robot reports where it stands
+        reply = {"ok": True, "head": head}
+    elif request["op"] == "move":
+        reached = {"camera": request["camera"]} if "camera" in request else {"head": request["head"]}
+        reply = {"ok": True, "reached": reached, "completed": True, "walked": request.get("path_length", 0)}
+    elif request["op"] == "capture":
+        frames += 1
+        frame = {"stamp": frames}
+        for side, extra in (("left", ["--labels"]), ("right", [])):
+            pose = ",".join(repr(v) for v in request[side + "_camera"])
+            frame[side] = os.path.join(work, f"{frames}_{side}.png")
+            command = [vantage, "render", "--world", scene, "--camera", camera, "--pose", pose,
+                       "--out", os.path.join(work, "view.png"), "--grey", frame[side]]
+            if extra:
+                frame["labels"] = os.path.join(work, f"{frames}_labels.png")
+                command += [extra[0], frame["labels"]]
+            subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
+        reply = {"ok": True, "frame": frame}
+    else:  # bye
+        break
+    print(json.dumps(reply), flush=True)
