@@ -3,6 +3,8 @@
 #include "engine/error.h"
 #include "engine/yaml_fields.h"
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <string>
 #include <utility>
@@ -14,65 +16,158 @@ namespace {
 
 const std::string kImageSide = "an image side of 1 to 16384 pixels";
 
+// The keys of a camera_info block; a stereo file's left and right blocks take the same keys but `vantage`,
+// which belongs to the rendered camera and so stands at the top of a stereo file.
+const std::vector<std::string_view> kCameraInfoKeys = {
+    "image_width",  "image_height", "camera_name", "camera_matrix", "distortion_model", "distortion_coefficients",
+    "rectification_matrix", "projection_matrix"};
+
 // A matrix block {rows, cols, data}: its values and, for errors about one of them, its elements.
 struct MatrixBlock {
   std::vector<double> values;
   std::vector<YamlValue> elements;
 };
 
-class CameraFileReader {
+// rows × cols must match the data length; expected_rows/cols = 0 accepts any shape (distortion has 4, 5, 8,
+// 12 or 14 coefficients depending on the model).
+MatrixBlock read_matrix(const YamlValue& value, int expected_rows, int expected_cols) {
+  const YamlMap matrix = value.mapping({"rows", "cols", "data"});
+  const YamlValue rows_value = matrix.required("rows"), cols_value = matrix.required("cols");
+  const YamlValue data = matrix.required("data");
+  const long long rows = rows_value.integer(0, 1'000'000, "a whole number of rows >= 0");
+  const long long cols = cols_value.integer(0, 1'000'000, "a whole number of columns >= 0");
+  if (expected_rows > 0 && rows != expected_rows) rows_value.fail(std::to_string(expected_rows));
+  if (expected_cols > 0 && cols != expected_cols) cols_value.fail(std::to_string(expected_cols));
+  MatrixBlock block;
+  block.elements = data.list("a list of numbers");
+  const std::size_t count = std::size_t(rows) * std::size_t(cols);
+  if (block.elements.size() != count)
+    data.fail(std::to_string(block.elements.size()) + " elements",
+              std::to_string(count) + " elements (rows " + std::to_string(rows) + " x cols " + std::to_string(cols) +
+                  ")");
+  for (const YamlValue& element : block.elements) block.values.push_back(element.number());
+  return block;
+}
+
+template <std::size_t N>
+std::array<double, N> as_array(const MatrixBlock& block) {
+  std::array<double, N> values{};
+  std::copy_n(block.values.begin(), N, values.begin());
+  return values;
+}
+
+// The element at `index` must be `expected`; `why` completes the error.
+void require_element(const MatrixBlock& block, std::size_t index, double expected, const std::string& why) {
+  if (block.values[index] != expected) block.elements[index].fail(quote_number(expected) + " (" + why + ")");
+}
+
+// One camera_info block, read and checked on its own, with the nodes that later errors about it must name.
+struct CameraInfoBlock {
+  CameraInfoRecord record;
+  YamlValue width, height;
+  MatrixBlock camera_matrix;
+  std::optional<MatrixBlock> distortion, rectification, projection;
+};
+
+CameraInfoBlock read_camera_info(const YamlMap& root) {
+  // The domain (1 to 16384 pixels a side) is Camera::validate's to rule on; this only makes sure the value is a
+  // whole number that survives the conversion to int.
+  CameraInfoBlock block{{}, root.required("image_width"), root.required("image_height"), {}, {}, {}, {}};
+  block.record.width = int(block.width.integer(-1'000'000'000, 1'000'000'000, kImageSide));
+  block.record.height = int(block.height.integer(-1'000'000'000, 1'000'000'000, kImageSide));
+  if (const auto name = root.optional("camera_name")) block.record.camera_name = name->string();
+
+  block.camera_matrix = read_matrix(root.required("camera_matrix"), 3, 3);
+  // The renderer's ray model is ((i − cx)/fx, (j − cy)/fy, 1): anything else in K would be ignored.
+  const std::string pinhole = "Vantage renders pinholes without skew: K = [fx 0 cx; 0 fy cy; 0 0 1]";
+  for (const auto& [index, expected] : std::map<std::size_t, double>{{1, 0.0}, {3, 0.0}, {6, 0.0}, {7, 0.0}, {8, 1.0}})
+    require_element(block.camera_matrix, index, expected, pinhole);
+  block.record.camera_matrix = as_array<9>(block.camera_matrix);
+
+  if (const auto model = root.optional("distortion_model")) block.record.distortion_model = model->string();
+  if (const auto distortion = root.optional("distortion_coefficients")) {
+    block.distortion = read_matrix(*distortion, 0, 0);
+    block.record.distortion_coefficients = block.distortion->values;
+  }
+  if (const auto rectification = root.optional("rectification_matrix")) {
+    block.rectification = read_matrix(*rectification, 3, 3);
+    block.record.rectification_matrix = as_array<9>(*block.rectification);
+  }
+  if (const auto projection = root.optional("projection_matrix")) {
+    block.projection = read_matrix(*projection, 3, 4);
+    // [fx' 0 cx' Tx; 0 fy' cy' Ty; 0 0 1 0]: the same ray model, seen from wherever the camera's pose puts it.
+    const std::string rectified = "Vantage renders pinholes without skew: P = [fx 0 cx Tx; 0 fy cy Ty; 0 0 1 0]";
+    for (const auto& [index, expected] :
+         std::map<std::size_t, double>{{1, 0.0}, {4, 0.0}, {8, 0.0}, {9, 0.0}, {10, 1.0}, {11, 0.0}})
+      require_element(*block.projection, index, expected, rectified);
+    block.record.projection_matrix = as_array<12>(*block.projection);
+  }
+  return block;
+}
+
+bool is_identity(const std::array<double, 9>& matrix) {
+  for (std::size_t index = 0; index < 9; ++index)
+    if (std::abs(matrix[index] - (index % 4 == 0 ? 1.0 : 0.0)) > 1e-9) return false;
+  return true;
+}
+
+// The pinhole that a camera_info block makes Vantage render (see camera_io.h) and, so that Camera::validate's
+// verdict on one of its fields names the file's line and field, where each field came from.
+class PinholeReading {
  public:
-  explicit CameraFileReader(std::string path) : path_(std::move(path)) {}
-
-  Camera read() {
-    const YamlMap root = load_yaml_file(path_, "camera file")
-                             .mapping({"image_width", "image_height", "camera_name", "camera_matrix",
-                                       "distortion_model", "distortion_coefficients", "rectification_matrix",
-                                       "projection_matrix", "vantage"});
-    Camera camera;
-    // The domain (1 to 16384 pixels a side) is Camera::validate's to rule on; this only makes sure the value is a
-    // whole number that survives the conversion to int.
-    const YamlValue width = root.required("image_width"), height = root.required("image_height");
-    camera.width = int(width.integer(-1'000'000'000, 1'000'000'000, kImageSide));
-    camera.height = int(height.integer(-1'000'000'000, 1'000'000'000, kImageSide));
-    remember("width", width);
-    remember("height", height);
-
-    const MatrixBlock k = read_matrix(root.required("camera_matrix"), 3, 3);
-    camera.fx = k.values[0];
-    camera.cx = k.values[2];
-    camera.fy = k.values[4];
-    camera.cy = k.values[5];
-    remember("fx", k.elements[0], " (fx)");
-    remember("cx", k.elements[2], " (cx)");
-    remember("fy", k.elements[4], " (fy)");
-    remember("cy", k.elements[5], " (cy)");
-    // The renderer's ray model is ((i − cx)/fx, (j − cy)/fy, 1): anything else in K would be ignored.
-    for (const auto& [index, expected] : std::map<int, double>{{1, 0.0}, {3, 0.0}, {6, 0.0}, {7, 0.0}, {8, 1.0}})
-      if (k.values[std::size_t(index)] != expected)
-        k.elements[std::size_t(index)].fail(
-            quote_number(expected) + " (Vantage renders pinholes without skew: K = [fx 0 cx; 0 fy cy; 0 0 1])");
-
-    if (const auto model = root.optional("distortion_model")) model->string();
-    if (const auto distortion = root.optional("distortion_coefficients")) {
-      const MatrixBlock coefficients = read_matrix(*distortion, 0, 0);
-      for (std::size_t index = 0; index < coefficients.values.size(); ++index)
-        if (coefficients.values[index] != 0.0)
-          coefficients.elements[index].fail("0 (Vantage renders ideal pinholes, without distortion)");
+  explicit PinholeReading(const CameraInfoBlock& block) {
+    camera_.width = block.record.width;
+    camera_.height = block.record.height;
+    remember("width", block.width);
+    remember("height", block.height);
+    const bool distorted = block.distortion && std::any_of(block.distortion->values.begin(),
+                                                           block.distortion->values.end(),
+                                                           [](double value) { return value != 0.0; });
+    if (block.projection) {
+      const MatrixBlock& p = *block.projection;
+      if (!distorted && (!block.rectification || is_identity(block.record.rectification_matrix.value())))
+        // Nothing between the raw and the rectified image, so the two matrices describe the same pinhole.
+        for (const auto& [p_index, k_index] : std::map<std::size_t, std::size_t>{{0, 0}, {2, 2}, {5, 4}, {6, 5}}) {
+          const double k_value = block.camera_matrix.values[k_index];
+          if (std::abs(p.values[p_index] - k_value) > 1e-6 * std::max(1.0, std::abs(k_value)))
+            p.elements[p_index].fail(quote_number(k_value) + ", as camera_matrix.data[" + std::to_string(k_index) +
+                                     "] (with zero distortion and no rectification, P's left 3x3 is K)");
+        }
+      take_intrinsics(p, 0, 2, 5, 6);
+    } else {
+      if (block.distortion)
+        for (std::size_t index = 0; index < block.distortion->values.size(); ++index)
+          if (block.distortion->values[index] != 0.0)
+            block.distortion->elements[index].fail(
+                "0 (Vantage renders ideal pinholes, without distortion; a projection_matrix would say what the "
+                "undistorted image is)");
+      take_intrinsics(block.camera_matrix, 0, 2, 4, 5);
     }
-    if (const auto rectification = root.optional("rectification_matrix")) read_matrix(*rectification, 3, 3);
-    if (const auto projection = root.optional("projection_matrix")) read_matrix(*projection, 3, 4);
+  }
 
-    if (const auto block = root.optional("vantage")) read_vantage_block(*block, camera);
+  void read_vantage_block(const YamlValue& value) {
+    const YamlMap block = value.mapping({"near", "far", "min_range", "max_range"});
+    // far and max_range may be .inf (no far plane, unlimited recognition range); validate() rules on the rest.
+    const std::pair<const char*, double*> fields[] = {{"near", &camera_.near},
+                                                      {"far", &camera_.far},
+                                                      {"min_range", &camera_.min_range},
+                                                      {"max_range", &camera_.max_range}};
+    for (const auto& [key, target] : fields)
+      if (const auto node = block.optional(key)) {
+        *target = node->number_or_infinity();
+        remember(key, *node);
+      }
+  }
 
+  Camera validated(const std::string& path) const {
     try {
-      camera.validate(path_);
+      camera_.validate(path);
     } catch (const InputError& error) {
-      const auto found = validated_field_.find(error.field());
-      if (found == validated_field_.end()) throw;
-      throw InputError(path_, found->second.line, found->second.yaml_name, found->second.text, error.expected());
+      const auto found = origin_.find(error.field());
+      if (found == origin_.end()) throw;
+      throw InputError(path, found->second.line, found->second.yaml_name, found->second.text, error.expected());
     }
-    return camera;
+    return camera_;
   }
 
  private:
@@ -82,50 +177,100 @@ class CameraFileReader {
     std::string text;
   };
 
-  // Where a Camera field came from, so that Camera::validate's verdict on it names the file's line and field.
+  void take_intrinsics(const MatrixBlock& matrix, std::size_t fx, std::size_t cx, std::size_t fy, std::size_t cy) {
+    camera_.fx = matrix.values[fx];
+    camera_.cx = matrix.values[cx];
+    camera_.fy = matrix.values[fy];
+    camera_.cy = matrix.values[cy];
+    remember("fx", matrix.elements[fx], " (fx)");
+    remember("cx", matrix.elements[cx], " (cx)");
+    remember("fy", matrix.elements[fy], " (fy)");
+    remember("cy", matrix.elements[cy], " (cy)");
+  }
+
   void remember(const std::string& camera_field, const YamlValue& value, const std::string& note = "") {
-    validated_field_[camera_field] = {value.line(), value.field() + note, value.text()};
+    origin_[camera_field] = {value.line(), value.field() + note, value.text()};
   }
 
-  // rows × cols must match the data length; expected_rows/cols = 0 accepts any shape (distortion has 4, 5, 8,
-  // 12 or 14 coefficients depending on the model).
-  static MatrixBlock read_matrix(const YamlValue& value, int expected_rows, int expected_cols) {
-    const YamlMap matrix = value.mapping({"rows", "cols", "data"});
-    const YamlValue rows_value = matrix.required("rows"), cols_value = matrix.required("cols");
-    const YamlValue data = matrix.required("data");
-    const long long rows = rows_value.integer(0, 1'000'000, "a whole number of rows >= 0");
-    const long long cols = cols_value.integer(0, 1'000'000, "a whole number of columns >= 0");
-    if (expected_rows > 0 && rows != expected_rows) rows_value.fail(std::to_string(expected_rows));
-    if (expected_cols > 0 && cols != expected_cols) cols_value.fail(std::to_string(expected_cols));
-    MatrixBlock block;
-    block.elements = data.list("a list of numbers");
-    const std::size_t count = std::size_t(rows) * std::size_t(cols);
-    if (block.elements.size() != count)
-      data.fail(std::to_string(block.elements.size()) + " elements",
-                std::to_string(count) + " elements (rows " + std::to_string(rows) + " x cols " +
-                    std::to_string(cols) + ")");
-    for (const YamlValue& element : block.elements) block.values.push_back(element.number());
-    return block;
-  }
-
-  void read_vantage_block(const YamlValue& value, Camera& camera) {
-    const YamlMap block = value.mapping({"near", "far", "min_range", "max_range"});
-    // far and max_range may be .inf (no far plane, unlimited recognition range); validate() rules on the rest.
-    const std::pair<const char*, double*> fields[] = {
-        {"near", &camera.near}, {"far", &camera.far}, {"min_range", &camera.min_range}, {"max_range", &camera.max_range}};
-    for (const auto& [key, target] : fields)
-      if (const auto node = block.optional(key)) {
-        *target = node->number_or_infinity();
-        remember(key, *node);
-      }
-  }
-
-  std::string path_;
-  std::map<std::string, Origin> validated_field_;
+  Camera camera_;
+  std::map<std::string, Origin> origin_;
 };
+
+// A stereo file names its cameras `left` and `right` at the top; a camera_info file never does.
+bool is_stereo_file(const YamlValue& document) {
+  if (!document.node().IsMap()) return false;
+  for (const auto& entry : document.node())
+    if (entry.first.IsScalar() && (entry.first.Scalar() == "left" || entry.first.Scalar() == "right")) return true;
+  return false;
+}
+
+struct StereoFile {
+  CameraInfoBlock left, right;
+  StereoCalibrationRecord record;
+  std::optional<YamlValue> vantage;
+};
+
+StereoFile read_stereo_file(const YamlValue& document) {
+  const YamlMap root = document.mapping(
+      {"left", "right", "extrinsics", "rms_reprojection_error_px", "pairs", "skipped_pairs", "vantage"});
+  const auto read_side = [&](const char* side) {
+    const YamlValue value = root.required(side);
+    CameraInfoBlock block = read_camera_info(value.mapping(kCameraInfoKeys));
+    if (!block.projection)
+      throw InputError(value.file(), value.line(), value.field() + ".projection_matrix", "missing",
+                       "the rectified projection matrix of the " + std::string(side) + " camera");
+    return block;
+  };
+  StereoFile file{read_side("left"), read_side("right"), {}, root.optional("vantage")};
+  file.record.left = file.left.record;
+  file.record.right = file.right.record;
+
+  const YamlMap extrinsics = root.required("extrinsics").mapping({"rotation", "translation"});
+  file.record.rotation = as_array<9>(read_matrix(extrinsics.required("rotation"), 3, 3));
+  file.record.translation = as_array<3>(read_matrix(extrinsics.required("translation"), 3, 1));
+  file.record.rms_reprojection_error_px = root.required("rms_reprojection_error_px").number();
+  if (file.record.rms_reprojection_error_px < 0)
+    root.required("rms_reprojection_error_px").fail("an error of 0 pixels or more");
+  if (const auto pairs = root.optional("pairs"))
+    for (const YamlValue& pair : pairs->list("a list of {name, reprojection_error_px}")) {
+      const YamlMap entry = pair.mapping({"name", "reprojection_error_px"});
+      const YamlValue error = entry.required("reprojection_error_px");
+      file.record.pairs.push_back({entry.required("name").string(), error.number()});
+      if (file.record.pairs.back().reprojection_error_px < 0) error.fail("an error of 0 pixels or more");
+    }
+  if (const auto skipped = root.optional("skipped_pairs"))
+    for (const YamlValue& pair : skipped->list("a list of {name, reason}")) {
+      const YamlMap entry = pair.mapping({"name", "reason"});
+      file.record.skipped_pairs.push_back({entry.required("name").string(), entry.required("reason").string()});
+    }
+  return file;
+}
 
 }  // namespace
 
-Camera load_camera(const std::string& path) { return CameraFileReader(path).read(); }
+Camera load_camera(const std::string& path) {
+  const YamlValue document = load_yaml_file(path, "camera file");
+  if (is_stereo_file(document)) {
+    const StereoFile stereo = read_stereo_file(document);
+    PinholeReading reading(stereo.left);
+    if (stereo.vantage) reading.read_vantage_block(*stereo.vantage);
+    return reading.validated(path);
+  }
+  std::vector<std::string_view> keys = kCameraInfoKeys;
+  keys.push_back("vantage");
+  const YamlMap root = document.mapping(keys);
+  PinholeReading reading(read_camera_info(root));
+  if (const auto block = root.optional("vantage")) reading.read_vantage_block(*block);
+  return reading.validated(path);
+}
+
+StereoCalibrationRecord load_stereo_calibration_record(const std::string& path) {
+  const StereoFile stereo = read_stereo_file(load_yaml_file(path, "stereo calibration file"));
+  // The rendered camera must make sense too, so that a file this accepts is one that --camera accepts.
+  PinholeReading reading(stereo.left);
+  if (stereo.vantage) reading.read_vantage_block(*stereo.vantage);
+  reading.validated(path);
+  return stereo.record;
+}
 
 }  // namespace vantage

@@ -350,6 +350,130 @@ TEST(CameraIo, SkewAndBadRangesAreRejected) {
   EXPECT_EQ(expect_input_error([&] { load_camera(text); }).field(), "image_width");
 }
 
+// A camera_info with a rectification and a projection matrix: line 12-15 rectification_matrix (data on 15),
+// 16-19 projection_matrix (data on 19).
+std::string rectified_camera_text(const std::string& distortion, const std::string& r_data,
+                                  const std::string& p_data) {
+  return "image_width: 640\nimage_height: 480\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
+         "  data: [520, 0, 320, 0, 521, 240, 0, 0, 1]\n"
+         "distortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n  data: " + distortion +
+         "\nrectification_matrix:\n  rows: 3\n  cols: 3\n  data: " + r_data +
+         "\nprojection_matrix:\n  rows: 3\n  cols: 4\n  data: " + p_data + "\n";
+}
+
+const std::string kIdentity = "[1, 0, 0, 0, 1, 0, 0, 0, 1]";
+
+// The rectified image is what P describes, so with a P the distortion of the raw image is no longer an error.
+TEST(CameraIo, ProjectionMatrixIsRenderedAndAllowsDistortion) {
+  IoFolder folder;
+  const Camera camera = load_camera(folder.write(
+      "rectified.yaml", rectified_camera_text("[-0.26, 0.1, 0.001, 0, 0.02]", kIdentity,
+                                              "[500, 0, 330, 0, 0, 501, 245, 0, 0, 0, 1, 0]")));
+  EXPECT_EQ(camera.width, 640);
+  EXPECT_EQ(camera.fx, 500.0);
+  EXPECT_EQ(camera.fy, 501.0);
+  EXPECT_EQ(camera.cx, 330.0);
+  EXPECT_EQ(camera.cy, 245.0);
+  // A stereo pair's right camera: Tx = -fx * baseline, not rendered (a camera's position is its pose); a
+  // rectifying rotation with zero distortion makes P a camera of its own too.
+  const Camera right = load_camera(folder.write(
+      "right.yaml", rectified_camera_text("[0, 0, 0, 0, 0]", "[0.99995, -0.01, 0, 0.01, 0.99995, 0, 0, 0, 1]",
+                                          "[500, 0, 330, -41.5, 0, 500, 245, 0, 0, 0, 1, 0]")));
+  EXPECT_EQ(right.fx, 500.0);
+  EXPECT_EQ(right.cx, 330.0);
+  // Validation names P's element when P is what is rendered.
+  const auto zero_fx = folder.write("zero_fx.yaml", rectified_camera_text("[-0.2, 0, 0, 0, 0]", kIdentity,
+                                                                          "[0, 0, 330, 0, 0, 501, 245, 0, 0, 0, 1, 0]"));
+  const auto error = expect_input_error([&] { load_camera(zero_fx); });
+  EXPECT_EQ(error.line(), 19);
+  EXPECT_EQ(error.field(), "projection_matrix.data[0] (fx)");
+}
+
+// Without distortion or rectification the raw image is the rectified one: a P other than K is a contradiction,
+// which used to be ignored.
+TEST(CameraIo, ProjectionMatrixContradictingKIsRejected) {
+  IoFolder folder;
+  const auto path = folder.write("contradiction.yaml",
+                                 rectified_camera_text("[0, 0, 0, 0, 0]", kIdentity,
+                                                       "[520, 0, 300, 0, 0, 521, 240, 0, 0, 0, 1, 0]"));
+  auto error = expect_input_error([&] { load_camera(path); });
+  EXPECT_EQ(error.file(), path);
+  EXPECT_EQ(error.line(), 19);
+  EXPECT_EQ(error.field(), "projection_matrix.data[2]");
+  EXPECT_EQ(error.value(), "300");
+  EXPECT_NE(error.expected().find("320"), std::string::npos) << error.what();
+  // The same without the rectification_matrix (absent = identity) and without distortion coefficients.
+  const auto bare = folder.write("bare.yaml",
+                                 "image_width: 640\nimage_height: 480\n"
+                                 "camera_matrix: {rows: 3, cols: 3, data: [520, 0, 320, 0, 521, 240, 0, 0, 1]}\n"
+                                 "projection_matrix: {rows: 3, cols: 4, data: [520, 0, 320, 0, 0, 600, 240, 0, 0, 0, 1, 0]}\n");
+  error = expect_input_error([&] { load_camera(bare); });
+  EXPECT_EQ(error.line(), 4);
+  EXPECT_EQ(error.field(), "projection_matrix.data[5]");
+  // Equal to K within the rounding of a printed number is no contradiction.
+  const Camera agreed = load_camera(folder.write(
+      "agreed.yaml", rectified_camera_text("[0, 0, 0, 0, 0]", kIdentity,
+                                           "[520.0000001, 0, 320, 0, 0, 521, 240, 0, 0, 0, 1, 0]")));
+  EXPECT_NEAR(agreed.fx, 520.0, 1e-6);
+}
+
+TEST(CameraIo, ProjectionMatrixMustBeAPinhole) {
+  IoFolder folder;
+  const auto skew = folder.write("skew.yaml", rectified_camera_text("[-0.2, 0, 0, 0, 0]", kIdentity,
+                                                                    "[500, 2, 330, 0, 0, 501, 245, 0, 0, 0, 1, 0]"));
+  EXPECT_EQ(expect_input_error([&] { load_camera(skew); }).field(), "projection_matrix.data[1]");
+  const auto row = folder.write("row.yaml", rectified_camera_text("[-0.2, 0, 0, 0, 0]", kIdentity,
+                                                                  "[500, 0, 330, 0, 0, 501, 245, 0, 0, 0, 2, 0]"));
+  EXPECT_EQ(expect_input_error([&] { load_camera(row); }).field(), "projection_matrix.data[10]");
+  // Without a P, distortion stays an error (NonZeroDistortionIsRejected); a P of the wrong shape is named.
+  const auto shape = folder.write("shape.yaml", rectified_camera_text("[0, 0, 0, 0, 0]", kIdentity,
+                                                                      "[500, 0, 330, 0, 501, 245, 0, 0, 1]"));
+  EXPECT_EQ(expect_input_error([&] { load_camera(shape); }).field(), "projection_matrix.data");
+}
+
+// A stereo calibration file (the layout of `vantage calibrate`): the left camera's P is rendered; each camera
+// needs its P, and the file's own keys are checked like any other.
+TEST(CameraIo, StereoCalibrationFileRendersTheRectifiedLeftCamera) {
+  IoFolder folder;
+  const auto side = [](const std::string& p_data) {
+    return "  image_width: 640\n  image_height: 480\n"
+           "  camera_matrix: {rows: 3, cols: 3, data: [520, 0, 320, 0, 521, 240, 0, 0, 1]}\n"
+           "  distortion_model: plumb_bob\n"
+           "  distortion_coefficients: {rows: 1, cols: 5, data: [-0.2, 0.1, 0, 0, 0]}\n"
+           "  rectification_matrix: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}\n" +
+           (p_data.empty() ? std::string() : "  projection_matrix: {rows: 3, cols: 4, data: " + p_data + "}\n");
+  };
+  const std::string tail =
+      "extrinsics:\n  rotation: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}\n"
+      "  translation: {rows: 3, cols: 1, data: [-0.1, 0, 0]}\nrms_reprojection_error_px: 0.3\n";
+  const std::string left = side("[500, 0, 330, 0, 0, 500, 245, 0, 0, 0, 1, 0]");
+  const std::string right = side("[500, 0, 330, -50, 0, 500, 245, 0, 0, 0, 1, 0]");
+  const Camera camera = load_camera(folder.write("stereo.yaml", "left:\n" + left + "right:\n" + right + tail +
+                                                                    "vantage: {far: 8}\n"));
+  EXPECT_EQ(camera.fx, 500.0);
+  EXPECT_EQ(camera.cx, 330.0);
+  EXPECT_EQ(camera.far, 8.0);
+  const StereoCalibrationRecord record = load_stereo_calibration_record(folder.file("stereo.yaml"));
+  EXPECT_EQ(record.right.projection_matrix.value()[3], -50.0);
+  EXPECT_EQ(record.translation[0], -0.1);
+  EXPECT_TRUE(record.pairs.empty());
+
+  const auto no_p = folder.write("no_p.yaml", "left:\n" + side("") + "right:\n" + right + tail);
+  auto error = expect_input_error([&] { load_camera(no_p); });
+  EXPECT_EQ(error.field(), "left.projection_matrix");
+  EXPECT_EQ(error.value(), "missing");
+  EXPECT_EQ(error.line(), 2);
+  const auto no_right = folder.write("no_right.yaml", "left:\n" + left + tail);
+  EXPECT_EQ(expect_input_error([&] { load_camera(no_right); }).field(), "right");
+  const auto typo = folder.write("typo.yaml", "left:\n" + left + "right:\n" + right + tail + "rms_error: 1\n");
+  EXPECT_EQ(expect_input_error([&] { load_camera(typo); }).field(), "rms_error");
+  const auto bad_t = folder.write("bad_t.yaml", "left:\n" + left + "right:\n" + right +
+                                                    "extrinsics:\n  rotation: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}\n"
+                                                    "  translation: {rows: 1, cols: 3, data: [-0.1, 0, 0]}\n"
+                                                    "rms_reprojection_error_px: 0.3\n");
+  EXPECT_EQ(expect_input_error([&] { load_camera(bad_t); }).field(), "extrinsics.translation.rows");
+}
+
 // ----------------------------------------------------------------------------------------------------------
 // YAML files (engine/yaml_fields.h, which scenes, cameras and robots are read through): each error names the file,
 // the line, the field path, the value as written and what was expected; keys given twice are refused everywhere.
