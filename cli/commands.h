@@ -16,5 +16,6 @@ void add_info_command(CLI::App& app);
 void add_bench_command(CLI::App& app);  // cli/bench_command.cpp
 void add_search_command(CLI::App& app);  // cli/search_command.cpp
 void add_model_command(CLI::App& app);  // cli/model_command.cpp
+void add_calibrate_command(CLI::App& app);  // cli/calibrate_command.cpp
 
 }  // namespace vantage::cli

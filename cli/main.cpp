@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   vantage::cli::add_bench_command(app);
   vantage::cli::add_search_command(app);
   vantage::cli::add_model_command(app);
+  vantage::cli::add_calibrate_command(app);
   try {
     app.parse(argc, argv);
     return 0;

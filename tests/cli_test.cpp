@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -472,6 +474,103 @@ TEST(Cli, GlEnvironmentGivesTheDefaultsParsedStrictlyAndFlagsWin) {
     const CliRun allowed = folder.run(with("egl-compute", {"--require-gpu=0"}), {"VANTAGE_REQUIRE_GPU=1"});
     EXPECT_EQ(allowed.status, 0) << allowed.err;
   }
+}
+
+// ----------------------------------------------------------------------------------------------------------
+// `vantage calibrate` on opencv-doc's sample stereo pairs (left01.jpg ... right14.jpg, no 10; 9x6 corners).
+
+const std::string kStereoSamples = "/usr/share/doc/opencv-doc/examples/data";
+
+::testing::AssertionResult stereo_samples_installed() {
+  if (fs::exists(kStereoSamples + "/left01.jpg") && fs::exists(kStereoSamples + "/right14.jpg"))
+    return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "OpenCV's sample stereo images are missing from " << kStereoSamples
+                                       << ": install opencv-doc (scripts/setup.sh does)";
+}
+
+TEST(Cli, CalibrateWritesACameraFileAndRectifiedPairs) {
+  ASSERT_TRUE(stereo_samples_installed());
+  CliFolder folder;
+  const auto out = folder.file("stereo.yaml"), images = folder.file("rectified");
+  const auto run = folder.run({"calibrate", "--left", kStereoSamples + "/left[0-9]*.jpg", "--right",
+                               kStereoSamples + "/right[0-9]*.jpg", "--board", "9x6", "--square", "0.025", "--out",
+                               out, "--images", images});
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_TRUE(run.err.empty()) << run.err;
+  const std::vector<std::string> expected_lines = {
+      "pair left01.jpg + right01.jpg: ", "pair left14.jpg + right14.jpg: ", "pairs used: 13 of 13",
+      "rms reprojection error: ", "baseline: ", "median |vertical disparity| after rectification: ", "wrote " + out};
+  for (const std::string& line : expected_lines)
+    EXPECT_NE(run.out.find(line), std::string::npos) << line << " in:\n" << run.out;
+  ASSERT_TRUE(fs::exists(out));
+  std::size_t pngs = 0;
+  for (const auto& entry : fs::directory_iterator(images)) {
+    const auto png = vantage::test::read_png(entry.path().string());
+    ASSERT_TRUE(png.ok) << entry.path();
+    EXPECT_EQ(png.width, 2 * 640);  // side by side
+    EXPECT_EQ(png.height, 480);
+    ++pngs;
+  }
+  EXPECT_EQ(pngs, 13u);
+  EXPECT_TRUE(fs::exists(images + "/rectified_01_left01.png"));
+
+  // The file is a camera for every command: render sees through the rectified left camera, at its size.
+  const auto view = folder.file("depth.png");
+  const auto render = folder.run({"render", "--world", kRoom, "--camera", out, "--pose", "1,2,1.3,0,15", "--out",
+                                  folder.file("view.png"), "--depth", view});
+  ASSERT_EQ(render.status, 0) << render.err;
+  const auto depth = vantage::test::read_png(view);
+  ASSERT_TRUE(depth.ok);
+  EXPECT_EQ(depth.width, 640);
+  EXPECT_EQ(depth.height, 480);
+}
+
+TEST(Cli, CalibrateBadInputsFailOnOneLine) {
+  ASSERT_TRUE(stereo_samples_installed());
+  CliFolder folder;
+  // Three sample pairs in folders of their own, so that files can be added and taken away.
+  const auto left_dir = folder.file("left"), right_dir = folder.file("right");
+  fs::create_directories(left_dir);
+  fs::create_directories(right_dir);
+  for (const char* number : {"01", "02", "03"}) {
+    fs::copy_file(kStereoSamples + "/left" + number + ".jpg", left_dir + "/left" + number + ".jpg");
+    fs::copy_file(kStereoSamples + "/right" + number + ".jpg", right_dir + "/right" + number + ".jpg");
+  }
+  const auto out = folder.file("stereo.yaml");
+  const auto calibrate = [&](const std::string& left, const std::string& right, const std::string& board = "9x6") {
+    return folder.run({"calibrate", "--left", left, "--right", right, "--board", board, "--square", "0.025", "--out",
+                       out, "--images", folder.file("images")});
+  };
+  const std::string lefts = left_dir + "/*.jpg", rights = right_dir + "/*.jpg";
+
+  expect_one_line_error(calibrate(left_dir + "/none*.jpg", rights), {"--left", "none*.jpg", "matches"});
+  // The 7x5 corners of a 9x6 board are not a 7x5 board: never found, and the board size is named.
+  expect_one_line_error(calibrate(lefts, rights, "7x5"), {"--board", "'7x5'", "found in none of the 3"});
+  expect_one_line_error(calibrate(lefts, rights, "9by6"), {"--board", "'9by6'"});
+
+  fs::copy_file(left_dir + "/left03.jpg", left_dir + "/left04.jpg");
+  expect_one_line_error(calibrate(lefts, rights), {"--right", "'3 images'", "4 images"});
+  fs::remove(left_dir + "/left04.jpg");
+
+  // An unreadable image (garbage bytes named .jpg) and a right image of another size, each named by its path.
+  const auto right02 = right_dir + "/right02.jpg";
+  fs::rename(right02, folder.file("right02.jpg.saved"));
+  std::ofstream(right02, std::ios::binary) << "not a JPEG at all";
+  expect_one_line_error(calibrate(lefts, rights), {right02, "'image'", "decode"});
+  cv::Mat small;
+  cv::resize(cv::imread(folder.file("right02.jpg.saved"), cv::IMREAD_GRAYSCALE), small, cv::Size(320, 240));
+  ASSERT_TRUE(cv::imwrite(right02, small, {cv::IMWRITE_JPEG_QUALITY, 95}));
+  expect_one_line_error(calibrate(lefts, rights), {right02, "'320x240'", "640x480"});
+  // Blank images: no board anywhere.
+  const cv::Mat blank(480, 640, CV_8UC1, cv::Scalar(255));
+  for (const char* number : {"01", "02", "03"}) {
+    ASSERT_TRUE(cv::imwrite(left_dir + "/left" + number + ".jpg", blank));
+    ASSERT_TRUE(cv::imwrite(right_dir + "/right" + number + ".jpg", blank));
+  }
+  expect_one_line_error(calibrate(lefts, rights), {"--board", "'9x6'", "found in none"});
+
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(folder.file("images")));
 }
 
 }  // namespace

@@ -382,8 +382,9 @@ TEST(CameraIo, ProjectionMatrixIsRenderedAndAllowsDistortion) {
   EXPECT_EQ(right.fx, 500.0);
   EXPECT_EQ(right.cx, 330.0);
   // Validation names P's element when P is what is rendered.
-  const auto zero_fx = folder.write("zero_fx.yaml", rectified_camera_text("[-0.2, 0, 0, 0, 0]", kIdentity,
-                                                                          "[0, 0, 330, 0, 0, 501, 245, 0, 0, 0, 1, 0]"));
+  const auto zero_fx = folder.write(
+      "zero_fx.yaml",
+      rectified_camera_text("[-0.2, 0, 0, 0, 0]", kIdentity, "[0, 0, 330, 0, 0, 501, 245, 0, 0, 0, 1, 0]"));
   const auto error = expect_input_error([&] { load_camera(zero_fx); });
   EXPECT_EQ(error.line(), 19);
   EXPECT_EQ(error.field(), "projection_matrix.data[0] (fx)");
@@ -403,10 +404,11 @@ TEST(CameraIo, ProjectionMatrixContradictingKIsRejected) {
   EXPECT_EQ(error.value(), "300");
   EXPECT_NE(error.expected().find("320"), std::string::npos) << error.what();
   // The same without the rectification_matrix (absent = identity) and without distortion coefficients.
-  const auto bare = folder.write("bare.yaml",
-                                 "image_width: 640\nimage_height: 480\n"
-                                 "camera_matrix: {rows: 3, cols: 3, data: [520, 0, 320, 0, 521, 240, 0, 0, 1]}\n"
-                                 "projection_matrix: {rows: 3, cols: 4, data: [520, 0, 320, 0, 0, 600, 240, 0, 0, 0, 1, 0]}\n");
+  const auto bare = folder.write(
+      "bare.yaml",
+      "image_width: 640\nimage_height: 480\n"
+      "camera_matrix: {rows: 3, cols: 3, data: [520, 0, 320, 0, 521, 240, 0, 0, 1]}\n"
+      "projection_matrix: {rows: 3, cols: 4, data: [520, 0, 320, 0, 0, 600, 240, 0, 0, 0, 1, 0]}\n");
   error = expect_input_error([&] { load_camera(bare); });
   EXPECT_EQ(error.line(), 4);
   EXPECT_EQ(error.field(), "projection_matrix.data[5]");
@@ -467,10 +469,11 @@ TEST(CameraIo, StereoCalibrationFileRendersTheRectifiedLeftCamera) {
   EXPECT_EQ(expect_input_error([&] { load_camera(no_right); }).field(), "right");
   const auto typo = folder.write("typo.yaml", "left:\n" + left + "right:\n" + right + tail + "rms_error: 1\n");
   EXPECT_EQ(expect_input_error([&] { load_camera(typo); }).field(), "rms_error");
-  const auto bad_t = folder.write("bad_t.yaml", "left:\n" + left + "right:\n" + right +
-                                                    "extrinsics:\n  rotation: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}\n"
-                                                    "  translation: {rows: 1, cols: 3, data: [-0.1, 0, 0]}\n"
-                                                    "rms_reprojection_error_px: 0.3\n");
+  const auto bad_t = folder.write("bad_t.yaml",
+                                  "left:\n" + left + "right:\n" + right +
+                                      "extrinsics:\n  rotation: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}\n"
+                                      "  translation: {rows: 1, cols: 3, data: [-0.1, 0, 0]}\n"
+                                      "rms_reprojection_error_px: 0.3\n");
   EXPECT_EQ(expect_input_error([&] { load_camera(bad_t); }).field(), "extrinsics.translation.rows");
 }
 

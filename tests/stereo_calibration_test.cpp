@@ -172,7 +172,8 @@ TEST(StereoCalibration, WrittenFileLoadsBackEqual) {
   const std::string path = folder.file("stereo.yaml");
   write_stereo_calibration(path, calibration);
   const StereoCalibration loaded = load_stereo_calibration(path);
-  for (const auto& [a, b] : {std::pair{&calibration.left, &loaded.left}, std::pair{&calibration.right, &loaded.right}}) {
+  for (const auto& [a, b] :
+       {std::pair{&calibration.left, &loaded.left}, std::pair{&calibration.right, &loaded.right}}) {
     EXPECT_EQ(a->width, b->width);
     EXPECT_EQ(a->height, b->height);
     EXPECT_EQ(a->K, b->K);
@@ -268,7 +269,8 @@ TEST(StereoCalibration, BadInputsAreNamed) {
   TempFolder folder;
   const std::vector<std::string> left = samples("left"), right = samples("right");
   ASSERT_EQ(left.size(), 13u);
-  const std::vector<std::string> three_left(left.begin(), left.begin() + 3), three_right(right.begin(), right.begin() + 3);
+  const std::vector<std::string> three_left(left.begin(), left.begin() + 3);
+  const std::vector<std::string> three_right(right.begin(), right.begin() + 3);
 
   InputError error = expect_input_error([&] { expand_glob(folder.file("none*.jpg"), "--left"); });
   EXPECT_EQ(error.file(), "--left");
