@@ -175,6 +175,11 @@ StereoCalibration calibrate_stereo(const std::vector<std::string>& left_paths,
                                                        : "board " + board_text + " not found in the right image");
       continue;
     }
+    // findChessboardCorners may number a board from either end (the grid looks the same after a half turn). Both
+    // cameras of a head see the board the same way up, so their first-to-last diagonals must agree; otherwise
+    // the right image's corners would be matched to the wrong board points.
+    if ((left_corners.back() - left_corners.front()).dot(right_corners.back() - right_corners.front()) < 0)
+      std::reverse(right_corners.begin(), right_corners.end());
     calibration.pair_names.push_back(name);
     found.pairs.push_back(pair);
     found.left.push_back(std::move(left_corners));
