@@ -59,13 +59,6 @@ cv::Matx<double, Rows, Cols> to_matx(const std::array<double, std::size_t(Rows *
   return matrix;
 }
 
-template <int Rows, int Cols>
-std::array<double, std::size_t(Rows * Cols)> to_array(const cv::Matx<double, Rows, Cols>& matrix) {
-  std::array<double, std::size_t(Rows * Cols)> values{};
-  std::copy(matrix.val, matrix.val + Rows * Cols, values.begin());
-  return values;
-}
-
 CameraInfo camera_info_from(const CameraInfoRecord& record) {
   CameraInfo info;
   info.width = record.width;
