@@ -274,4 +274,9 @@ StereoCalibrationRecord load_stereo_calibration_record(const std::string& path) 
   return stereo.record;
 }
 
+std::optional<StereoCalibrationRecord> load_stereo_calibration_record_if_stereo(const std::string& path) {
+  if (!is_stereo_file(load_yaml_file(path, "camera file"))) return std::nullopt;
+  return load_stereo_calibration_record(path);
+}
+
 }  // namespace vantage

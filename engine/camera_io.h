@@ -87,5 +87,7 @@ struct StereoCalibrationRecord {
 // Reads a stereo calibration file with the same checks as load_camera applies to it (both cameras, the
 // extrinsics, the figures); InputError as above.
 StereoCalibrationRecord load_stereo_calibration_record(const std::string& path);
+// The same for a camera file that is a stereo calibration file; nullopt for a camera_info.
+std::optional<StereoCalibrationRecord> load_stereo_calibration_record_if_stereo(const std::string& path);
 
 }  // namespace vantage

@@ -2,12 +2,7 @@
 # pair. Angles in degrees only in keys ending in _deg; lengths in metres.
 name: pr2
 stereo:
-  image_width: 640
-  image_height: 480
-  fx: 772.5                 # narrow stereo: 45 deg horizontal field of view
-  fy: 772.5
-  cx: 319.5
-  cy: 239.5
+  camera: ../assets/cameras/pr2_narrow_stereo.yaml   # the rectified cameras (a `vantage calibrate` file also works)
   baseline: 0.09
   min_depth: 0.5
   max_depth: 3.0

@@ -30,18 +30,37 @@ class RobotReader {
     robot.name = name.string();
     if (robot.name.empty()) name.fail("a robot name");
 
-    const YamlMap stereo = root.required("stereo").mapping({"image_width", "image_height", "fx", "fy", "cx", "cy",
-                                                            "baseline", "min_depth", "max_depth",
+    const YamlMap stereo = root.required("stereo").mapping({"camera", "image_width", "image_height", "fx", "fy", "cx",
+                                                            "cy", "baseline", "min_depth", "max_depth",
                                                             "disparity_noise_px", "matching", "simulation"});
     Camera& camera = robot.stereo.camera;
-    // Camera::validate below rules on the image size; this only keeps it a whole number within int.
-    camera.width = int(stereo.required("image_width").integer(-1'000'000'000, 1'000'000'000));
-    camera.height = int(stereo.required("image_height").integer(-1'000'000'000, 1'000'000'000));
-    camera.fx = stereo.required("fx").number();
-    camera.fy = stereo.required("fy").number();
-    camera.cx = stereo.required("cx").number();
-    camera.cy = stereo.required("cy").number();
-    robot.stereo.baseline = stereo.required("baseline").positive();
+    if (const auto camera_file = stereo.optional("camera")) {
+      // The rectified cameras from a file: a camera_info, or a `vantage calibrate` stereo file, which also gives
+      // the baseline (−P_right[0,3] / P_right[0,0]).
+      for (const char* inline_key : {"image_width", "image_height", "fx", "fy", "cx", "cy"})
+        if (const auto duplicate = stereo.optional(inline_key))
+          duplicate->fail("no " + std::string(inline_key) + " beside stereo.camera (the camera file gives it)");
+      const fs::path camera_path = fs::path(path_).parent_path() / camera_file->string();
+      if (!fs::is_regular_file(camera_path)) camera_file->fail("a camera file (relative to the robot file)");
+      camera = load_camera(camera_path.string());
+      if (const auto record = load_stereo_calibration_record_if_stereo(camera_path.string())) {
+        const std::array<double, 12>& p = *record->right.projection_matrix;
+        robot.stereo.baseline = -p[3] / p[0];
+        if (stereo.optional("baseline")) stereo.required("baseline").fail("no baseline beside a stereo calibration file");
+      } else {
+        robot.stereo.baseline = stereo.required("baseline").positive();
+      }
+      if (!(robot.stereo.baseline > 0)) camera_file->fail("a stereo calibration whose right camera is to the right");
+    } else {
+      // Camera::validate below rules on the image size; this only keeps it a whole number within int.
+      camera.width = int(stereo.required("image_width").integer(-1'000'000'000, 1'000'000'000));
+      camera.height = int(stereo.required("image_height").integer(-1'000'000'000, 1'000'000'000));
+      camera.fx = stereo.required("fx").number();
+      camera.fy = stereo.required("fy").number();
+      camera.cx = stereo.required("cx").number();
+      camera.cy = stereo.required("cy").number();
+      robot.stereo.baseline = stereo.required("baseline").positive();
+    }
     robot.stereo.min_depth = stereo.required("min_depth").positive();
     const YamlValue max_depth = stereo.required("max_depth");
     robot.stereo.max_depth = max_depth.positive();

@@ -2,12 +2,7 @@
 # 21 cm baseline, and a Kinect whose range the paper fixes at 2.5 m. Angles in degrees only in keys ending in _deg.
 name: rover
 stereo:
-  image_width: 640
-  image_height: 480
-  fx: 533.3                 # 4.0 mm lens on a 1/3" sensor (4.8 mm / 640 px = 7.5 um pixels): 62 deg horizontal
-  fy: 533.3
-  cx: 319.5
-  cy: 239.5
+  camera: ../assets/cameras/rover_stereo.yaml   # the rectified cameras (a `vantage calibrate` file also works)
   baseline: 0.21
   min_depth: 0.9            # 128 disparities reach down to f*b/128 = 0.875 m
   max_depth: 6.0
