@@ -17,6 +17,8 @@ std::string to_string(Label label) {
   return "?";
 }
 
+std::string to_string(Texture texture) { return texture == Texture::plain ? "plain" : "noise"; }
+
 World::World(const Eigen::Vector3d& origin, double resolution, const Eigen::Vector3i& dims, Cell fill)
     : origin_(origin), resolution_(resolution), dims_(dims) {
   if (!(resolution > 0) || !std::isfinite(resolution))
@@ -118,6 +120,58 @@ void World::set_weight(const Eigen::Vector3i& voxel, float weight) {
   bricks_[std::size_t(brick_of(voxel))].stamp = ++version_;
 }
 
+Texture World::texture(const Eigen::Vector3i& voxel) const {
+  if (plain_.empty()) return Texture::noise;
+  const auto& bits = plain_[std::size_t(brick_of(voxel))];
+  return bits && bits->test(std::size_t(offset_in_brick(voxel))) ? Texture::plain : Texture::noise;
+}
+
+void World::set_texture(const Eigen::Vector3i& voxel, Texture texture) {
+  const bool plain = texture == Texture::plain;
+  if (plain_.empty()) {
+    if (!plain) return;
+    plain_.resize(bricks_.size());
+  }
+  auto& bits = plain_[std::size_t(brick_of(voxel))];
+  if (!bits) {
+    if (!plain) return;
+    bits = std::make_unique<std::bitset<kBrickVoxels>>();
+  }
+  bits->set(std::size_t(offset_in_brick(voxel)), plain);
+}
+
+void World::fill_texture(const Eigen::Vector3i& lo_in, const Eigen::Vector3i& hi_in, Texture texture) {
+  const bool plain = texture == Texture::plain;
+  if (plain_.empty() && !plain) return;  // all noise already: no layer to make
+  const Eigen::Vector3i lo = lo_in.cwiseMax(0);
+  const Eigen::Vector3i hi = hi_in.cwiseMin(dims_);
+  if ((lo.array() >= hi.array()).any()) return;
+  if (plain_.empty()) plain_.resize(bricks_.size());
+  const Eigen::Vector3i brick_lo = lo / kBrickEdge;
+  const Eigen::Vector3i brick_hi = (hi - Eigen::Vector3i::Ones()) / kBrickEdge;
+  for (int bz = brick_lo.z(); bz <= brick_hi.z(); ++bz)
+    for (int by = brick_lo.y(); by <= brick_hi.y(); ++by)
+      for (int bx = brick_lo.x(); bx <= brick_hi.x(); ++bx) {
+        const Eigen::Vector3i first = Eigen::Vector3i(bx, by, bz) * kBrickEdge;
+        const Eigen::Vector3i last = (first + Eigen::Vector3i::Constant(kBrickEdge)).cwiseMin(dims_);
+        const Eigen::Vector3i from = first.cwiseMax(lo), to = last.cwiseMin(hi);
+        auto& bits = plain_[std::size_t(brick_index({bx, by, bz}))];
+        if (from == first && to == last) {  // the whole brick (as far as it lies in the world)
+          if (!plain) bits.reset();
+          else if (!bits) bits = std::make_unique<std::bitset<kBrickVoxels>>();
+          if (plain) bits->set();
+          continue;
+        }
+        if (!bits) {
+          if (!plain) continue;
+          bits = std::make_unique<std::bitset<kBrickVoxels>>();
+        }
+        for (int z = from.z(); z < to.z(); ++z)
+          for (int y = from.y(); y < to.y(); ++y)
+            for (int x = from.x(); x < to.x(); ++x) bits->set(std::size_t(offset_in_brick({x, y, z})), plain);
+      }
+}
+
 Eigen::Vector3i World::brick_coords(std::int64_t index) const {
   const int x = int(index % brick_dims_.x());
   const std::int64_t rest = index / brick_dims_.x();
@@ -147,11 +201,14 @@ std::int64_t World::dense_brick_count() const {
 }
 
 std::size_t World::memory_bytes() const {
-  std::size_t bytes = sizeof(*this) + bricks_.capacity() * sizeof(Brick) + weights_.capacity() * sizeof(void*);
+  std::size_t bytes = sizeof(*this) + bricks_.capacity() * sizeof(Brick) + weights_.capacity() * sizeof(void*) +
+                      plain_.capacity() * sizeof(void*);
   for (const Brick& b : bricks_)
     if (b.dense) bytes += sizeof(*b.dense);
   for (const auto& w : weights_)
     if (w) bytes += sizeof(*w);
+  for (const auto& bits : plain_)
+    if (bits) bytes += sizeof(*bits);
   return bytes;
 }
 

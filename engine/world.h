@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <bitset>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -39,6 +40,13 @@ struct Cell {
   friend bool operator==(const Cell&, const Cell&) = default;
 };
 
+// How a solid voxel's surface looks to a camera (the grey render, engine/surface_texture.h): a noise texture
+// fixed to world coordinates, which stereo matching can match, or one plain grey per face orientation, which it
+// cannot match inside a face.
+enum class Texture : std::uint8_t { noise = 0, plain = 1 };
+
+std::string to_string(Texture texture);
+
 inline constexpr int kBrickEdge = 8;
 inline constexpr int kBrickVoxels = kBrickEdge * kBrickEdge * kBrickEdge;
 
@@ -46,6 +54,12 @@ class World {
  public:
   // A world whose voxel (0,0,0) has its minimum corner at `origin`, with dims voxels per axis, all `fill`.
   World(const Eigen::Vector3d& origin, double resolution, const Eigen::Vector3i& dims, Cell fill = Cell::free());
+
+  // Move-only: the bricks own their arrays, and a copy of a large world is never wanted by accident.
+  World(World&&) noexcept = default;
+  World& operator=(World&&) noexcept = default;
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
 
   // The smallest voxel-aligned world (voxel faces on integer multiples of the resolution) that covers `bounds`.
   static World covering(const Eigen::AlignedBox3d& bounds, double resolution, Cell fill = Cell::free());
@@ -77,6 +91,16 @@ class World {
   bool has_weights() const { return !weights_.empty(); }
   float weight(const Eigen::Vector3i& voxel) const;
   void set_weight(const Eigen::Vector3i& voxel, float weight);
+
+  // Optional per-voxel texture layer: one bit per voxel, allocated per brick only once some voxel of the brick is
+  // plain, so a world without plain voxels (OctoMap and generated worlds) has none and every voxel reads noise.
+  // The texture is kept apart from the cell: writing a cell does not change it, and only solid voxels show it.
+  // It is not part of the change tracking: no backend reads it, the grey shading reads it on every call.
+  bool has_texture_layer() const { return !plain_.empty(); }
+  Texture texture(const Eigen::Vector3i& voxel) const;
+  void set_texture(const Eigen::Vector3i& voxel, Texture texture);
+  // Sets the texture of every voxel in [lo, hi) (clipped to the world); noise over a whole brick frees its bits.
+  void fill_texture(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, Texture texture);
 
   // --- bricks, for backends ---
   const Eigen::Vector3i& brick_dims() const { return brick_dims_; }
@@ -128,6 +152,8 @@ class World {
   Eigen::Vector3i brick_dims_;
   std::vector<Brick> bricks_;
   std::vector<std::unique_ptr<std::array<float, kBrickVoxels>>> weights_;  // empty = no weight layer
+  // Bit brick_offset(voxel) set = plain; empty = no texture layer, a null brick = all noise.
+  std::vector<std::unique_ptr<std::bitset<kBrickVoxels>>> plain_;
   std::uint64_t version_ = 0;
 };
 

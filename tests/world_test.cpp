@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <type_traits>
+
 namespace vantage {
 namespace {
 
@@ -77,6 +79,53 @@ TEST(World, WeightLayerIsSparseAndRejectsNonFiniteWeights) {
   EXPECT_TRUE(world.brick_has_weights(world.brick_index({0, 0, 0})));
   EXPECT_FALSE(world.brick_has_weights(world.brick_index({1, 0, 0})));
   EXPECT_THROW(world.set_weight({0, 0, 0}, std::numeric_limits<float>::infinity()), InputError);
+}
+
+TEST(World, TextureLayerIsMadeOnlyByPlainVoxelsAndKeptApartFromCells) {
+  World world({0, 0, 0}, 0.1, {20, 20, 20}, Cell::occupied());  // 3×3×3 bricks, the last ones partial
+  const std::size_t bare = world.memory_bytes();
+  // Noise is what every voxel reads without a layer: writing it makes none.
+  world.set_texture({1, 2, 3}, Texture::noise);
+  world.fill_texture({0, 0, 0}, {20, 20, 20}, Texture::noise);
+  EXPECT_FALSE(world.has_texture_layer());
+  EXPECT_EQ(world.texture({1, 2, 3}), Texture::noise);
+  EXPECT_EQ(world.memory_bytes(), bare);
+
+  const std::uint64_t version = world.version();
+  world.set_texture({1, 2, 3}, Texture::plain);
+  EXPECT_TRUE(world.has_texture_layer());
+  EXPECT_EQ(world.texture({1, 2, 3}), Texture::plain);
+  EXPECT_EQ(world.texture({1, 2, 4}), Texture::noise);
+  // One brick's bits and the per-brick table; cells and versions are untouched (no backend reads textures).
+  EXPECT_EQ(world.memory_bytes(), bare + 27 * sizeof(void*) + kBrickVoxels / 8);
+  EXPECT_EQ(world.version(), version);
+  EXPECT_EQ(world.at({1, 2, 3}), Cell::occupied());
+  world.set({1, 2, 3}, Cell::landmark(5));
+  EXPECT_EQ(world.texture({1, 2, 3}), Texture::plain);
+  const std::size_t one_plain_brick = world.memory_bytes();  // and now one dense brick of cells
+
+  // A fill across bricks, clipped to the world: partial bricks bit by bit, whole ones at once.
+  world.fill_texture({6, 0, 0}, {30, 8, 8}, Texture::plain);
+  int plain = 0;
+  for (int z = 0; z < 20; ++z)
+    for (int y = 0; y < 20; ++y)
+      for (int x = 0; x < 20; ++x) plain += world.texture({x, y, z}) == Texture::plain;
+  EXPECT_EQ(plain, 14 * 8 * 8 + 1);
+  EXPECT_EQ(world.texture({19, 7, 7}), Texture::plain);
+  EXPECT_EQ(world.texture({19, 8, 7}), Texture::noise);
+  // Noise over whole bricks frees them again; over part of one it clears bits.
+  world.fill_texture({8, 0, 0}, {20, 8, 8}, Texture::noise);
+  world.fill_texture({6, 0, 0}, {7, 8, 8}, Texture::noise);
+  EXPECT_EQ(world.memory_bytes(), one_plain_brick);
+  EXPECT_EQ(world.texture({7, 3, 3}), Texture::plain);
+  EXPECT_EQ(world.texture({6, 3, 3}), Texture::noise);
+  EXPECT_EQ(world.texture({9, 3, 3}), Texture::noise);
+
+  // World is move-only (bricks own their arrays); a move carries the layer.
+  static_assert(!std::is_copy_constructible_v<World> && std::is_nothrow_move_constructible_v<World>);
+  const World moved = std::move(world);
+  EXPECT_EQ(moved.texture({7, 3, 3}), Texture::plain);
+  EXPECT_EQ(moved.texture({1, 2, 3}), Texture::plain);
 }
 
 }  // namespace
