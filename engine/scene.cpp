@@ -16,11 +16,14 @@
 //                                             #   rotation = Rz(yaw)·Ry(pitch)·Rx(roll), about fixed world axes
 //       label: occupied                       # required: occupied | unknown | free | landmark
 //       id: 7                                 # required for landmark (1..65535), forbidden otherwise
+//       texture: noise                        # optional (noise) for occupied and landmark, forbidden otherwise:
+//                                             #   noise | plain, how the grey render shades its surface
 //   unknown_regions: [{min: [..], max: [..]}, ...]  # optional; marked unknown after the objects
 //   landmarks:                                # optional; applied last, onto occupied voxels
 //     points: [{position: [x, y, z], id: 3}, ...]   # the voxel containing the point must be occupied
 //     random: {count: 20, seed: 1, first_id: 1,     # ids first_id.. on distinct exposed occupied voxels
 //              within: {min: [..], max: [..]}}      #   (occupied with a free 6-neighbour); within optional
+//                                             # landmarks keep the texture of the voxel they mark
 //
 // A voxel belongs to a shape when its centre is inside it (boundary included). Meshes are voxelised as solids
 // by parity along vertical lines through the voxel centres, so they must be closed. Unknown keys, repeated keys,
@@ -64,6 +67,18 @@ std::string quote_point(const Vector3d& p) {
   return text.append(quote_number(p.z())).append(")");
 }
 
+// What an object writes into the voxels it covers: its cell and its texture (noise for free and unknown objects,
+// so that a voxel carved out of a plain object and filled again by a noise one reads noise).
+struct Paint {
+  Cell cell;
+  Texture texture = Texture::noise;
+};
+
+void paint(World& world, const Vector3i& lo, const Vector3i& hi, const Paint& paint) {
+  world.fill(lo, hi, paint.cell);
+  world.fill_texture(lo, hi, paint.texture);
+}
+
 // --- voxel index arithmetic ---
 
 // Indices [first, last] of the voxels along `axis` whose centres lie in [lo, hi], clipped to the world.
@@ -83,9 +98,9 @@ IndexRange centres_within(const World& world, int axis, double lo, double hi) {
 }
 
 // Sets the voxels of column (x, y) whose centres have z in [z_lo, z_hi].
-void fill_column(World& world, int x, int y, double z_lo, double z_hi, Cell cell) {
+void fill_column(World& world, int x, int y, double z_lo, double z_hi, const Paint& with) {
   const IndexRange zs = centres_within(world, 2, z_lo, z_hi);
-  if (!zs.empty()) world.fill({x, y, zs.first}, {x + 1, y + 1, zs.last + 1}, cell);
+  if (!zs.empty()) paint(world, {x, y, zs.first}, {x + 1, y + 1, zs.last + 1}, with);
 }
 
 double column_centre(const World& world, int axis, int index) {
@@ -173,7 +188,7 @@ struct ConvexSolid {
   }
 };
 
-void fill_convex(World& world, const ConvexSolid& solid, Cell cell) {
+void fill_convex(World& world, const ConvexSolid& solid, const Paint& with) {
   const Eigen::AlignedBox3d box = solid.world_box();
   const IndexRange xs = centres_within(world, 0, box.min().x(), box.max().x());
   const IndexRange ys = centres_within(world, 1, box.min().y(), box.max().y());
@@ -182,13 +197,13 @@ void fill_convex(World& world, const ConvexSolid& solid, Cell cell) {
     // One fill keeps whole bricks uniform (floors, walls, big unknown blocks stay cheap).
     const IndexRange zs = centres_within(world, 2, box.min().z(), box.max().z());
     if (!zs.empty())
-      world.fill({xs.first, ys.first, zs.first}, {xs.last + 1, ys.last + 1, zs.last + 1}, cell);
+      paint(world, {xs.first, ys.first, zs.first}, {xs.last + 1, ys.last + 1, zs.last + 1}, with);
     return;
   }
   for (int y = ys.first; y <= ys.last; ++y)
     for (int x = xs.first; x <= xs.last; ++x)
       if (const auto heights = solid.heights_inside(column_centre(world, 0, x), column_centre(world, 1, y)))
-        fill_column(world, x, y, heights->enter, heights->exit, cell);
+        fill_column(world, x, y, heights->enter, heights->exit, with);
 }
 
 // --- meshes ---
@@ -275,7 +290,7 @@ std::vector<Triangle> read_mesh(const std::filesystem::path& file, const Eigen::
 }
 
 // Parity fill: each vertical line through voxel centres enters and leaves the closed surface in turn.
-void fill_mesh(World& world, const std::vector<Triangle>& triangles, Cell cell, const MeshFailure& fail,
+void fill_mesh(World& world, const std::vector<Triangle>& triangles, const Paint& with, const MeshFailure& fail,
                const std::string& file) {
   struct Crossing {
     std::int64_t column;
@@ -303,7 +318,7 @@ void fill_mesh(World& world, const std::vector<Triangle>& triangles, Cell cell, 
       fail(file, "a closed (watertight) mesh; the vertical line at (x, y) = (" +
                      quote_number(column_centre(world, 0, x)) + ", " + quote_number(column_centre(world, 1, y)) +
                      ") crosses its surface an odd number of times");
-    for (std::size_t i = begin; i < end; i += 2) fill_column(world, x, y, crossings[i].z, crossings[i + 1].z, cell);
+    for (std::size_t i = begin; i < end; i += 2) fill_column(world, x, y, crossings[i].z, crossings[i + 1].z, with);
     begin = end;
   }
 }
@@ -394,6 +409,18 @@ class SceneReader {
     return world_T_local;
   }
 
+  static Texture texture(const YamlMap& object, Cell cell) {
+    const std::optional<YamlValue> value = object.optional("texture");
+    if (!value) return Texture::noise;
+    // Only solid voxels show a surface; a texture on anything else would be ignored, so it is refused instead.
+    if (!cell.is_solid())
+      value->fail("no texture unless label is occupied or landmark (label is " + to_string(cell.label) + ")");
+    const std::string name = value->string();
+    if (name == "noise") return Texture::noise;
+    if (name == "plain") return Texture::plain;
+    value->fail("noise or plain");
+  }
+
   static Cell label(const YamlMap& object) {
     const YamlValue label_value = object.required("label");
     const std::string name = label_value.string();
@@ -443,9 +470,11 @@ class SceneReader {
   }
 
   void apply_object(World& world, const YamlValue& value) const {
-    const YamlMap object = value.mapping({"name", "box", "cylinder", "sphere", "mesh", "pose", "label", "id"});
+    const YamlMap object =
+        value.mapping({"name", "box", "cylinder", "sphere", "mesh", "pose", "label", "id", "texture"});
     if (const auto name = object.optional("name")) name->string();
     const Cell cell = label(object);
+    const Paint with{cell, texture(object, cell)};
     const auto pose_value = object.optional("pose");
     const Eigen::Isometry3d world_T_local = pose_value ? pose(*pose_value) : Eigen::Isometry3d::Identity();
 
@@ -459,7 +488,7 @@ class SceneReader {
     const YamlValue shape_value = object.required(shape);
 
     if (shape == "mesh") {
-      apply_mesh(world, shape_value, world_T_local, cell);
+      apply_mesh(world, shape_value, world_T_local, with);
       return;
     }
     ConvexSolid solid;
@@ -479,10 +508,11 @@ class SceneReader {
       solid.radius = shape_value.mapping({"radius"}).required("radius").positive();
     }
     check_overlaps_world(world, solid.world_box(), shape_value);
-    fill_convex(world, solid, cell);
+    fill_convex(world, solid, with);
   }
 
-  void apply_mesh(World& world, const YamlValue& value, const Eigen::Isometry3d& world_T_local, Cell cell) const {
+  void apply_mesh(World& world, const YamlValue& value, const Eigen::Isometry3d& world_T_local,
+                  const Paint& with) const {
     const YamlMap mesh = value.mapping({"file", "scale"});
     const YamlValue file_value = mesh.required("file");
     const std::filesystem::path relative = file_value.string();
@@ -498,7 +528,7 @@ class SceneReader {
     Eigen::AlignedBox3d extent;
     for (const Triangle& t : triangles) extent.extend(t.a).extend(t.b).extend(t.c);
     check_overlaps_world(world, extent, value);
-    fill_mesh(world, triangles, cell, fail_here, file.string());
+    fill_mesh(world, triangles, with, fail_here, file.string());
   }
 
   static void apply_unknown_regions(World& world, const YamlValue& value) {
@@ -508,7 +538,7 @@ class SceneReader {
       ConvexSolid region{ConvexSolid::Shape::box};
       region.half_size = box.sizes() / 2;
       region.world_T_local.translation() = box.center();
-      fill_convex(world, region, Cell::unknown());
+      fill_convex(world, region, {Cell::unknown()});
     }
   }
 

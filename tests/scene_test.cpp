@@ -190,6 +190,31 @@ TEST_F(SceneTest, LaterObjectsOverwriteEarlierOnes) {
   EXPECT_EQ(world.at({4, 4, 4}), Cell::free());
 }
 
+TEST_F(SceneTest, ObjectTexturesArePaintedInOrderAndLandmarksKeepThem) {
+  // A plain 0.6 m cube; a noise 0.2 m cube over one corner of it; a free 0.2 m cube carved out of another corner
+  // and an unknown region over a third (free and unknown voxels read noise); a landmark point on a plain voxel.
+  const World world = load(kUnitWorld + "objects:\n"
+                                        "  - {box: {size: [0.6, 0.6, 0.6]}, pose: {position: [0.5, 0.5, 0.5]},"
+                                        " label: occupied, texture: plain}\n"
+                                        "  - {box: {size: [0.2, 0.2, 0.2]}, pose: {position: [0.3, 0.3, 0.3]},"
+                                        " label: occupied, texture: noise}\n"
+                                        "  - {box: {size: [0.2, 0.2, 0.2]}, pose: {position: [0.7, 0.7, 0.7]}, label: free}\n"
+                                        "unknown_regions: [{min: [0.6, 0.2, 0.2], max: [0.8, 0.4, 0.4]}]\n"
+                                        "landmarks: {points: [{position: [0.45, 0.55, 0.65], id: 9}]}\n");
+  EXPECT_TRUE(world.has_texture_layer());
+  const auto plain = [&](const Vector3i& voxel, Cell) { return world.texture(voxel) == Texture::plain; };
+  EXPECT_EQ(count_if(world, plain), 6 * 6 * 6 - 3 * 2 * 2 * 2);
+  EXPECT_EQ(world.texture({2, 2, 2}), Texture::noise);  // the noise cube
+  EXPECT_EQ(world.texture({7, 7, 7}), Texture::noise);  // carved
+  EXPECT_EQ(world.texture({7, 3, 3}), Texture::noise);  // unknown
+  EXPECT_EQ(world.at({4, 5, 6}), Cell::landmark(9));
+  EXPECT_EQ(world.texture({4, 5, 6}), Texture::plain);
+  // Without a texture key every object is noise, and no layer is made.
+  const World noise = load(kUnitWorld + "objects:\n  - {box: {size: [0.6, 0.6, 0.6]}, pose: {position: [0.5, 0.5, 0.5]},"
+                                        " label: landmark, id: 3}\n");
+  EXPECT_FALSE(noise.has_texture_layer());
+}
+
 TEST_F(SceneTest, LandmarkObjectCarriesItsId) {
   const World world = load(kUnitWorld + "objects:\n  - {name: target, box: {size: [0.2, 0.2, 0.2]},"
                                         " pose: {position: [0.3, 0.3, 0.3]}, label: landmark, id: 4242}\n");
@@ -603,6 +628,34 @@ TEST_F(SceneTest, ErrorLandmarkPointNotOnOccupiedVoxel) {
   const std::string outside = kUnitWorld + "landmarks:\n  points:\n    - {position: [1.5, 0.5, 0.5], id: 2}\n";
   const std::string outside_path = write("outside_point.yaml", outside);
   expect_error_at([&] { load_scene(outside_path); }, "outside_point.yaml", line_containing(outside, "1.5"), "bounds");
+}
+
+TEST_F(SceneTest, ErrorTextureMistakes) {
+  const auto expect_texture_error = [&](const std::string& name, const std::string& object, const std::string& value,
+                                        const std::string& expected) {
+    const std::string text = kUnitWorld + "objects:\n  - {box: {size: [1, 1, 1]}, " + object + "}\n";
+    const std::string path = write(name, text);
+    try {
+      load_scene(path);
+      ADD_FAILURE() << name << ": no InputError";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), path);
+      EXPECT_EQ(e.line(), 4) << e.what();
+      EXPECT_EQ(e.field(), "objects[0].texture") << e.what();
+      EXPECT_EQ(e.value(), value) << e.what();
+      EXPECT_NE(e.expected().find(expected), std::string::npos) << e.what();
+    }
+  };
+  expect_texture_error("wood.yaml", "label: occupied, texture: wood", "wood", "noise or plain");
+  expect_texture_error("case.yaml", "label: landmark, id: 2, texture: Plain", "Plain", "noise or plain");
+  expect_texture_error("list.yaml", "label: occupied, texture: [plain]", "[plain]", "");
+  expect_texture_error("free.yaml", "label: free, texture: plain", "plain", "occupied or landmark (label is free)");
+  expect_texture_error("unknown.yaml", "label: unknown, texture: noise", "noise",
+                       "occupied or landmark (label is unknown)");
+  const std::string twice = kUnitWorld + "objects:\n  - label: occupied\n    box: {size: [1, 1, 1]}\n"
+                                         "    texture: plain\n    texture: noise\n";
+  expect_error_at([&] { load_scene(write("twice_texture.yaml", twice)); }, "twice_texture.yaml",
+                  line_containing(twice, "texture: noise"), "texture");
 }
 
 TEST_F(SceneTest, ErrorShapeMistakes) {
