@@ -43,6 +43,9 @@ add_library(vantage_engine ${VANTAGE_ENGINE_SOURCES})
 add_library(vantage::engine ALIAS vantage_engine)
 target_include_directories(vantage_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(vantage_engine PRIVATE ${VANTAGE_WARNINGS})
+# The grey render's noise texture must be identical on every machine: no fused multiply-add may change a rounding.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engine/surface_texture.cpp PROPERTIES
+                            COMPILE_OPTIONS -ffp-contract=off)
 target_compile_definitions(vantage_engine PUBLIC VANTAGE_VERSION="${PROJECT_VERSION}")
 # liboctomap's CMake config exports plain variables, not targets.
 target_include_directories(vantage_engine SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

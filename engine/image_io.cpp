@@ -336,6 +336,14 @@ std::string encode_rgb_png(int width, int height, const std::vector<Rgb>& pixels
   return encode_png(width, height, 8, PNG_COLOR_TYPE_RGB, bytes);
 }
 
+std::string encode_grey_png(int width, int height, const std::vector<std::uint8_t>& pixels) {
+  if (width <= 0 || height <= 0 || pixels.size() != std::size_t(width) * std::size_t(height))
+    throw std::invalid_argument("encode_grey_png: " + std::to_string(pixels.size()) + " pixels for " +
+                                std::to_string(width) + " x " + std::to_string(height));
+  std::vector<std::uint8_t> bytes = pixels;  // libpng takes non-const rows
+  return encode_png(width, height, 8, PNG_COLOR_TYPE_GRAY, bytes);
+}
+
 std::string unrepresentable_depth_warning(std::int64_t unrepresentable_px, const std::string& path) {
   if (unrepresentable_px == 0) return "";
   return "vantage: warning: " + std::to_string(unrepresentable_px) + " pixel(s) of " + path +

@@ -5,7 +5,8 @@
 //   bitmap font, so no font file is read at run time;
 // - depth image: 16-bit grey, camera-frame depth in millimetres, 0 = no hit;
 // - raw label image: 8-bit RGB, R = PixelClass code, G = landmark id >> 8, B = landmark id & 255, for tools;
-// - any 8-bit RGB picture (planners' heat maps and maps), rows top to bottom.
+// - any 8-bit RGB picture (planners' heat maps and maps), rows top to bottom;
+// - any 8-bit grey picture (the grey render of engine/surface_texture.h), rows top to bottom.
 //
 // The write_* functions go through write_file_atomically, so a failure leaves no partial file. The encode_*
 // functions return the PNG bytes, for callers that write several files together (write_files_atomically).
@@ -43,6 +44,7 @@ DepthPng encode_depth_png(const LabelImage& image);
 std::string encode_raw_label_png(const LabelImage& image);
 // Throws std::invalid_argument when a side is not positive or pixels.size() != width × height.
 std::string encode_rgb_png(int width, int height, const std::vector<Rgb>& pixels);
+std::string encode_grey_png(int width, int height, const std::vector<std::uint8_t>& pixels);
 
 // Height of the legend strip that encode_label_png adds below a view of this image (for readers of the file).
 int label_legend_height(const LabelImage& image);
