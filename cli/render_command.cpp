@@ -1,4 +1,5 @@
-// `vantage render`: one view as PNGs (false-colour labels with legend, optional depth and raw labels).
+// `vantage render`: one view as PNGs (false-colour labels with legend, optional depth, raw labels and the grey
+// image of the surfaces' textures).
 #include "cli/commands.h"
 #include "cli/common.h"
 
@@ -8,6 +9,7 @@
 #include "engine/image_io.h"
 #include "engine/output_file.h"
 #include "engine/pose_io.h"
+#include "engine/surface_texture.h"
 
 #include <iostream>
 #include <memory>
@@ -17,7 +19,7 @@ namespace vantage::cli {
 namespace {
 
 struct RenderOptions {
-  std::string world, camera, pose, out, depth, labels, bounds;
+  std::string world, camera, pose, out, depth, labels, grey, bounds;
   BackendChoice backend;
 };
 
@@ -30,7 +32,9 @@ void run_render(const RenderOptions& options) {
   require_png(options.out, "--out");
   require_png(options.depth, "--depth");
   require_png(options.labels, "--labels");
-  refuse_clobbering({{"--out", options.out}, {"--depth", options.depth}, {"--labels", options.labels}},
+  require_png(options.grey, "--grey");
+  refuse_clobbering({{"--out", options.out}, {"--depth", options.depth}, {"--labels", options.labels},
+                     {"--grey", options.grey}},
                     {{"--world", options.world}, {"--camera", options.camera}});
   const Pose pose = parse_pose(options.pose, "--pose");
   const Camera camera = load_camera(options.camera);
@@ -54,6 +58,10 @@ void run_render(const RenderOptions& options) {
     files.emplace_back(options.depth, std::move(depth.bytes));
   }
   if (!options.labels.empty()) files.emplace_back(options.labels, encode_raw_label_png(image));
+  if (!options.grey.empty()) {
+    const GreyImage grey = shade_texture(world, camera, pose, image);
+    files.emplace_back(options.grey, encode_grey_png(grey.width, grey.height, grey.pixels));
+  }
   write_files_atomically(files);
   if (unrepresentable_depth_px > 0)
     std::cerr << unrepresentable_depth_warning(unrepresentable_depth_px, options.depth) << '\n';
@@ -70,6 +78,8 @@ void add_render_command(CLI::App& app) {
   render->add_option("--out", options->out, "False-colour label image with legend (.png)")->required();
   render->add_option("--depth", options->depth, "16-bit depth image in millimetres, 0 = no hit (.png)");
   render->add_option("--labels", options->labels, "Raw labels: R = class, G = id >> 8, B = id & 255 (.png)");
+  render->add_option("--grey", options->grey,
+                     "8-bit grey image of the surfaces' textures, as a stereo camera would see them (.png)");
   add_backend_options(*render, options->backend);
   render->add_option("--bounds", options->bounds, "Region of an OctoMap to load: xmin,ymin,zmin,xmax,ymax,zmax");
   render->callback([options] { run_render(*options); });

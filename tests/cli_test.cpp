@@ -1,5 +1,6 @@
 // The `vantage` command end to end on the shipped assets: outputs that add up, and bad input that fails with
 // exit status 2, one line on stderr naming the file and field, and no output file.
+#include "engine/surface_texture.h"
 #include "tests/png_test_reader.h"
 
 #include <gtest/gtest.h>
@@ -225,6 +226,37 @@ TEST(Cli, RenderWritesThePngs) {
   const double expected_depth_m = 2.8 / (std::cos(15 * degree) - offset * std::sin(15 * degree));
   EXPECT_EQ(labels_png.sample(80, 60, 0), 2u);  // occupied
   EXPECT_NEAR(double(depth_png.sample(80, 60, 0)), expected_depth_m * 1000.0, 2.0);
+}
+
+TEST(Cli, RenderWritesTheGreyImage) {
+  CliFolder folder;
+  const auto view = folder.file("view.png"), grey = folder.file("grey.png");
+  const auto run = folder.run({"render", "--world", kRoom, "--camera", kCamera, "--pose", "1,2,1.3,0,15", "--out",
+                               view, "--grey", grey});
+  ASSERT_EQ(run.status, 0) << run.err;
+  const auto grey_png = vantage::test::read_png(grey);
+  ASSERT_TRUE(grey_png.ok);
+  EXPECT_EQ(grey_png.width, 160);
+  EXPECT_EQ(grey_png.height, 120);
+  EXPECT_EQ(grey_png.bit_depth, 8);
+  EXPECT_EQ(grey_png.colour_type, PNG_COLOR_TYPE_GRAY);
+  // Pixel (80, 60) sees the west face of the large obstacle at the point worked out in RenderWritesThePngs.
+  const double degree = 3.14159265358979323846 / 180.0, offset = 0.5 / 140.0;
+  const double t = 2.8 / (std::cos(15 * degree) - offset * std::sin(15 * degree));
+  const Eigen::Vector3d point(3.8, 2 - t * offset, 1.3 - t * (std::sin(15 * degree) + offset * std::cos(15 * degree)));
+  EXPECT_LE(std::abs(int(grey_png.sample(80, 60, 0)) - int(vantage::noise_grey(point, vantage::Face::neg_x))), 1);
+  // Textured: many levels, not a few constants.
+  std::vector<bool> seen(256, false);
+  for (int y = 0; y < grey_png.height; ++y)
+    for (int x = 0; x < grey_png.width; ++x) seen[grey_png.sample(x, y, 0)] = true;
+  EXPECT_GT(std::count(seen.begin(), seen.end(), true), 100);
+
+  expect_one_line_error(folder.run({"render", "--world", kRoom, "--camera", kCamera, "--pose", "1,2,1.3,0,15",
+                                    "--out", view, "--grey", folder.file("grey.pgm")}),
+                        {"--grey", "grey.pgm", ".png"});
+  expect_one_line_error(folder.run({"render", "--world", kRoom, "--camera", kCamera, "--pose", "1,2,1.3,0,15",
+                                    "--out", view, "--grey", view}),
+                        {"--grey", "other than --out's"});
 }
 
 TEST(Cli, SearchRejectsBadOptionsWithExit2AndNoOutput) {
