@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   vantage::cli::add_bench_command(app);
   vantage::cli::add_search_command(app);
   vantage::cli::add_model_command(app);
-  //MAPTMP vantage::cli::add_map_command(app);
+  vantage::cli::add_map_command(app);
   vantage::cli::add_calibrate_command(app);
   try {
     app.parse(argc, argv);

@@ -69,11 +69,15 @@ struct DriverRobot::Process {
   }
 
   std::string exit_text() {
+    // Its output closed: it is exiting, or closed stdout and runs on; a second to tell which.
     int status = 0;
-    if (pid > 0 && ::waitpid(pid, &status, WNOHANG) == pid) {
-      pid = -1;
-      if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
-      if (WIFSIGNALED(status)) return "was killed by signal " + std::to_string(WTERMSIG(status));
+    for (int k = 0; pid > 0 && k < 100; ++k) {
+      if (::waitpid(pid, &status, WNOHANG) == pid) {
+        pid = -1;
+        if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
+        if (WIFSIGNALED(status)) return "was killed by signal " + std::to_string(WTERMSIG(status));
+      }
+      ::usleep(10'000);
     }
     return "closed its output";
   }
@@ -177,7 +181,7 @@ Pose read_pose(const nlohmann::json& value, const std::string& where, const std:
     throw InputError(kSource, 0, where, "'" + command + "' sent " + value.dump(), "a unit quaternion");
   Pose pose = Pose::Identity();
   pose.linear() = q.normalized().toRotationMatrix();
-  pose.translation() = {v[0], v[1], v[2]};
+  pose.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
   return pose;
 }
 

@@ -2,22 +2,42 @@
 
 #include "engine/voxel_walk.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
-#include <unordered_set>
 
 namespace vantage::robots {
 
 namespace {
 
-// The voxels the segment from `from` (inside the world) to `to` crosses, in order, up to the world's edge; the
-// last is the end voxel when the end lies inside.
-std::vector<Eigen::Vector3i> segment_voxels(const World& world, const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
-  if (!world.voxel_at(from)) return {};
+std::int64_t key_of(const World& world, const Eigen::Vector3i& v) {
+  return (std::int64_t(v.z()) * world.dims().y() + v.y()) * world.dims().x() + v.x();
+}
+
+// Per voxel of one frame: crossed by a ray (kMissed), the end of a ray (kHit).
+constexpr std::uint8_t kMissed = 1, kHit = 2;
+
+// Walks the segment from `from` (inside the world) towards `to`, up to the world's edge, marking every voxel it
+// crosses but the end voxel (when the end lies inside) as missed; voxels marked for the first time go to
+// `touched`. Returns the end voxel's key, or -1 when the segment leaves the world first.
+std::int64_t walk_segment(const World& world, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                          std::vector<std::uint8_t>& marks, std::vector<std::int64_t>& touched) {
+  if (!world.voxel_at(from)) return -1;
+  const auto end = world.voxel_at(to);
   VoxelWalk walk(world, from, to - from);
-  std::vector<Eigen::Vector3i> voxels{walk.voxel()};
-  while (walk.exit_t() <= 1.0 && walk.advance()) voxels.push_back(walk.voxel());
-  return voxels;
+  for (;;) {
+    const bool last = !(walk.exit_t() <= 1.0);
+    if (last && end && walk.voxel() == *end) return key_of(world, *end);
+    const std::int64_t key = key_of(world, walk.voxel());
+    // Several threads mark the same voxels; whoever marks one first lists it.
+    if (std::atomic_ref<std::uint8_t>(marks[std::size_t(key)]).fetch_or(kMissed, std::memory_order_relaxed) == 0)
+      touched.push_back(key);
+    if (last || !walk.advance()) return -1;
+  }
 }
 
 }  // namespace
@@ -34,27 +54,36 @@ OccupancyLogOdds::OccupancyLogOdds(const World& belief) : values_(std::size_t(be
 MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_depth, OccupancyLogOdds* evidence) {
   MapUpdate update;
   const Eigen::Vector3d origin = frame.left_pose.translation();
-  const auto key = [&](const Eigen::Vector3i& v) {
-    return (std::int64_t(v.z()) * belief.dims().y() + v.y()) * belief.dims().x() + v.x();
+  // The rays are walked in parallel into one mark per voxel (a frame's rays cross millions of voxels, most of
+  // them many times); what a voxel becomes depends only on its marks, so the result is that of any ray order.
+  std::vector<std::uint8_t> marks(std::size_t(belief.voxel_count()), 0);
+  std::vector<std::int64_t> end_of_point(frame.points.size(), -1);
+  tbb::enumerable_thread_specific<std::vector<std::int64_t>> touched;
+  const std::size_t rays = frame.points.size() + frame.free_directions.size();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays, 256), [&](const tbb::blocked_range<std::size_t>& range) {
+    std::vector<std::int64_t>& mine = touched.local();
+    for (std::size_t k = range.begin(); k < range.end(); ++k) {
+      if (k < frame.points.size()) {
+        end_of_point[k] = walk_segment(belief, origin, frame.points[k], marks, mine);
+      } else {
+        // max_depth is a camera-z limit; along the ray the range to the depth plane is longer, but the nearer
+        // sphere is the safe bound.
+        const Eigen::Vector3d& direction = frame.free_directions[k - frame.points.size()];
+        walk_segment(belief, origin, origin + direction * max_depth, marks, mine);
+      }
+    }
+  });
+  const auto voxel_of = [&](std::int64_t key) {
+    const std::int64_t nx = belief.dims().x(), ny = belief.dims().y();
+    return Eigen::Vector3i(int(key % nx), int(key / nx % ny), int(key / (nx * ny)));
   };
-  std::vector<Eigen::Vector3i> hits, misses;
-  for (const Eigen::Vector3d& point : frame.points) {
-    const auto voxels = segment_voxels(belief, origin, point);
-    const auto end = belief.voxel_at(point);
-    const bool hit = end && !voxels.empty() && voxels.back() == *end;
-    misses.insert(misses.end(), voxels.begin(), voxels.end() - (hit ? 1 : 0));
-    if (hit) hits.push_back(*end);
-  }
-  for (const Eigen::Vector3d& direction : frame.free_directions) {
-    // max_depth is a camera-z limit; along the ray the range to the depth plane is longer, but the nearer
-    // sphere is the safe bound.
-    const auto voxels = segment_voxels(belief, origin, origin + direction * max_depth);
-    misses.insert(misses.end(), voxels.begin(), voxels.end());
-  }
-  // Hits first, so that a voxel both hit and crossed in this frame counts as hit (occupied wins, as in OctoMap).
-  std::unordered_set<std::int64_t> seen;
-  for (const Eigen::Vector3i& voxel : hits) {
-    if (!seen.insert(key(voxel)).second) continue;
+
+  // Hits first, in the order of the points, so that a voxel both hit and crossed in this frame counts as hit
+  // (occupied wins, as in OctoMap) and planners see the hit voxels in a reproducible order.
+  for (const std::int64_t key : end_of_point) {
+    if (key < 0 || (marks[std::size_t(key)] & kHit)) continue;
+    marks[std::size_t(key)] |= kHit;
+    const Eigen::Vector3i voxel = voxel_of(key);
     const Cell before = belief.at(voxel);
     bool occupied = true;
     if (evidence) {
@@ -72,23 +101,25 @@ MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_de
     update.hit_voxels.push_back(voxel);
     update.hit_ranges.push_back((belief.centre(voxel) - origin).norm());
   }
-  for (const Eigen::Vector3i& voxel : misses) {
-    if (!seen.insert(key(voxel)).second) continue;
-    const Cell before = belief.at(voxel);
-    if (!evidence) {
-      if (before.label == Label::unknown) {
+  for (const std::vector<std::int64_t>& keys : touched)
+    for (const std::int64_t key : keys) {
+      if (marks[std::size_t(key)] & kHit) continue;
+      const Eigen::Vector3i voxel = voxel_of(key);
+      const Cell before = belief.at(voxel);
+      if (!evidence) {
+        if (before.label == Label::unknown) {
+          belief.set(voxel, Cell::free());
+          ++update.newly_free;
+        }
+        continue;
+      }
+      float& l = evidence->at(belief, voxel);
+      l = std::max(OccupancyLogOdds::clamp_min, l + OccupancyLogOdds::miss);
+      if (l <= 0 && !before.is_free()) {
         belief.set(voxel, Cell::free());
         ++update.newly_free;
       }
-      continue;
     }
-    float& l = evidence->at(belief, voxel);
-    l = std::max(OccupancyLogOdds::clamp_min, l + OccupancyLogOdds::miss);
-    if (l <= 0 && !before.is_free()) {
-      belief.set(voxel, Cell::free());
-      ++update.newly_free;
-    }
-  }
   return update;
 }
 

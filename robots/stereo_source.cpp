@@ -219,7 +219,8 @@ class CaptureDevice {
       double stamp = 0;
       bool ended = false;
       if (!opened) {
-        opened = is_device ? capture.open(index) : capture.open(state.name);
+        // Files and streams through FFmpeg only: other OpenCV back-ends print their own errors when they refuse.
+        opened = is_device ? capture.open(index) : capture.open(state.name, cv::CAP_FFMPEG);
         if (!opened) error = "a capture device, video file or stream OpenCV can open";
       }
       if (opened) {

@@ -3,6 +3,7 @@
 #include "engine/error.h"
 #include "engine/scene.h"
 #include "planners/visibility_map/simulated_search.h"
+#include "robots/simulated_stereo.h"
 #include "robots/robot_description.h"
 #include "tests/backend_test_support.h"
 

@@ -77,6 +77,8 @@ TEST(StereoSimulation, MatchedDepthOfTheTexturedRoomIsWithinTwoPercent) {
   const double median_error = median(relative_errors);
   RecordProperty("density", std::to_string(density));
   RecordProperty("median_relative_depth_error", std::to_string(median_error));
+  std::printf("matched %.4f of %zu surface pixels, median relative depth error %.5f\n", density, surface_pixels,
+              median_error);
   EXPECT_GT(density, 0.7);
   EXPECT_LE(median_error, 0.02);
 }
@@ -162,17 +164,38 @@ TEST(MapCommand, TheSimulatedSequenceMapsTheVisibleSurfaceAndRecordedAndLiveGive
   const World map = load_octomap(folder.file("sim.bt"), truth.bounds());
   ASSERT_EQ(map.dims(), truth.dims());
   const std::set<std::int64_t> visible = visible_surface(truth, robot, poses);
-  std::size_t found = 0, occupied = 0, falsely_occupied = 0;
+  // Within one voxel: stereo depth is good to 1-2 % (2-7 cm over the room's 1-3.5 m), a 5 cm voxel's size, so a
+  // surface point lands in the voxel in front of the face as often as in the one behind it.
+  const auto near = [](const World& world, const Eigen::Vector3i& v, const auto& predicate) {
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const Eigen::Vector3i n = v + Eigen::Vector3i(dx, dy, dz);
+          if (world.contains(n) && predicate(world.at(n), n)) return true;
+        }
+    return false;
+  };
+  std::size_t occupied = 0, falsely_occupied = 0, falsely_occupied_strict = 0;
   for (int z = 0; z < map.dims().z(); ++z)
     for (int y = 0; y < map.dims().y(); ++y)
       for (int x = 0; x < map.dims().x(); ++x) {
         if (!map.at({x, y, z}).is_solid()) continue;
         ++occupied;
-        falsely_occupied += truth.at({x, y, z}).is_free();
-        found += visible.count((std::int64_t(z) * map.dims().y() + y) * map.dims().x() + x);
+        falsely_occupied_strict += truth.at({x, y, z}).is_free();
+        falsely_occupied += !near(truth, {x, y, z}, [](const Cell& cell, const Eigen::Vector3i&) { return cell.is_solid(); });
       }
+  std::size_t found = 0, found_strict = 0;
+  for (const std::int64_t index : visible) {
+    const Eigen::Vector3i v(int(index % truth.dims().x()), int(index / truth.dims().x() % truth.dims().y()),
+                            int(index / (std::int64_t(truth.dims().x()) * truth.dims().y())));
+    found_strict += map.at(v).is_solid();
+    found += near(map, v, [](const Cell& cell, const Eigen::Vector3i&) { return cell.is_solid(); });
+  }
   const double recall = double(found) / double(visible.size());
   const double false_share = double(falsely_occupied) / double(occupied);
+  std::printf("visible %zu, occupied %zu: recall %.4f (strict %.4f), falsely occupied %.4f (strict %.4f)\n",
+              visible.size(), occupied, recall, double(found_strict) / double(visible.size()), false_share,
+              double(falsely_occupied_strict) / double(occupied));
   RecordProperty("visible_surface_voxels", std::to_string(visible.size()));
   RecordProperty("recall", std::to_string(recall));
   RecordProperty("falsely_occupied_share", std::to_string(false_share));

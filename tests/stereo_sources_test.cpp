@@ -86,7 +86,7 @@ TEST(TumTrajectory, ReadsWhatItWritesAndRefusesBadLines) {
   EXPECT_TRUE(pose_at(trajectory, 0.751, 0.002)->isApprox(b.pose));
   EXPECT_FALSE(pose_at(trajectory, 0.6, 0.01));
 
-  EXPECT_NE(error_of([] { parse_tum_trajectory("1 0 0 0 0 0 1\n", "t.tum"); }).find("line 1"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_tum_trajectory("1 0 0 0 0 0 1\n", "t.tum"); }).find("t.tum:1:"), std::string::npos);
   EXPECT_NE(error_of([] { parse_tum_trajectory("1 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n", "t.tum"); }).find("timestamp"),
             std::string::npos);
   EXPECT_NE(error_of([] { parse_tum_trajectory("1 0 0 0 0 0 0 2\n", "t.tum"); }).find("unit quaternion"),

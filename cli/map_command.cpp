@@ -1,0 +1,298 @@
+// `vantage map`: a stream of stereo pairs (recorded, live, or the simulated head rendering a scene) through
+// disparity matching into an occupancy map, written as an OctoMap file.
+#include "cli/commands.h"
+#include "cli/common.h"
+
+#include "engine/error.h"
+#include "engine/image_io.h"
+#include "engine/octomap_io.h"
+#include "engine/output_file.h"
+#include "engine/pose_io.h"
+#include "engine/world_io.h"
+#include "robots/map_update.h"
+#include "robots/rendered_stereo.h"
+#include "robots/stereo_calibration.h"
+#include "robots/stereo_matching.h"
+#include "robots/stereo_source.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <numbers>
+#include <unistd.h>
+
+namespace vantage::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using robots::StereoImages;
+
+struct MapOptions {
+  std::string source, robot, out, trajectory, bounds, images, record, video, report;
+  double resolution = 0.05;
+  double fps = 10;
+  int stride = 2;
+  std::size_t max_frames = 0;
+  bool progress = false;
+  BackendChoice backend;
+};
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_interrupt(int) { g_interrupted = true; }
+
+// Without --trajectory the simulated head stands at the middle of the scene's floor plan at `height` and turns
+// round in steps of half its horizontal field of view, level and then tilted 20° down.
+std::vector<Pose> turn_on_the_spot(const World& truth, const robots::StereoHead& head, double height) {
+  const Eigen::AlignedBox3d bounds = truth.bounds();
+  const Eigen::Vector3d centre(bounds.center().x(), bounds.center().y(), bounds.min().z() + height);
+  const auto voxel = truth.voxel_at(centre);
+  if (!voxel || !truth.at(*voxel).is_free())
+    throw InputError("--trajectory", 0, "trajectory", "(none)",
+                     "a trajectory file: the middle of the scene at " + quote_number(height) +
+                         " m is not free space for the default turn on the spot");
+  const double fov = 2 * std::atan((head.camera.width / 2.0) / head.camera.fx);
+  const int steps = int(std::ceil(2 * std::numbers::pi / (fov / 2)));
+  std::vector<Pose> poses;
+  for (const double tilt_deg : {0.0, 20.0})
+    for (int k = 0; k < steps; ++k) {
+      const Pose head_pose = pose_from_pan_tilt(centre, 2 * std::numbers::pi * k / steps, tilt_deg * std::numbers::pi / 180);
+      poses.push_back(head_pose * Eigen::Translation3d(-head.baseline / 2, 0, 0));
+    }
+  return poses;
+}
+
+// The map's grid: --bounds (snapped outwards to multiples of the resolution, as OctoMap's grid is) or the box of
+// the trajectory's camera positions grown by the stereo range.
+World empty_map(const std::optional<Eigen::AlignedBox3d>& bounds, double resolution) {
+  const Eigen::Vector3d lo = (bounds->min() / resolution).array().floor() * resolution;
+  const Eigen::Vector3d hi = (bounds->max() / resolution).array().ceil() * resolution;
+  const Eigen::Vector3i dims = ((hi - lo) / resolution).array().round().cast<int>().max(1);
+  return World(lo, resolution, dims, Cell::unknown());
+}
+
+Eigen::AlignedBox3d parse_bounds(const std::string& text) {
+  std::vector<double> values;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    values.push_back(parse_finite_number(text.substr(start, comma - start), "--bounds", 0, "bounds"));
+    start = comma + 1;
+  }
+  if (values.size() != 6) throw InputError("--bounds", 0, "bounds", text, "xmin,ymin,zmin,xmax,ymax,zmax");
+  const Eigen::Vector3d lo(values[0], values[1], values[2]), hi(values[3], values[4], values[5]);
+  if (!(lo.array() < hi.array()).all()) throw InputError("--bounds", 0, "bounds", text, "each min below its max");
+  return {lo, hi};
+}
+
+struct ParsedSource {
+  std::string kind, rest;
+};
+ParsedSource parse_source(const std::string& spec) {
+  const std::size_t colon = spec.find(':');
+  const std::string kind = colon == std::string::npos ? spec : spec.substr(0, colon);
+  if (colon == std::string::npos || colon + 1 == spec.size() || (kind != "recorded" && kind != "live" && kind != "sim"))
+    throw InputError("--source", 0, "source", spec, "recorded:DIR, live:LEFT,RIGHT, live:SIDE_BY_SIDE or sim:SCENE");
+  return {kind, spec.substr(colon + 1)};
+}
+
+void run_map(const MapOptions& options) {
+  const ParsedSource source = parse_source(options.source);
+  if (!(options.resolution > 0 && std::isfinite(options.resolution)))
+    throw InputError("--resolution", 0, "resolution", quote_number(options.resolution), "a voxel size > 0 m");
+  if (!(options.fps > 0 && std::isfinite(options.fps)))
+    throw InputError("--fps", 0, "fps", quote_number(options.fps), "a frame rate > 0");
+  if (options.stride < 1) throw InputError("--stride", 0, "stride", std::to_string(options.stride), "a stride >= 1");
+  if (lower_case_extension(options.out) != ".bt" && lower_case_extension(options.out) != ".ot")
+    throw InputError("--out", 0, "out", options.out, "a file name ending in .bt or .ot");
+  std::vector<std::string> videos;
+  if (!options.video.empty()) {
+    const std::size_t comma = options.video.find(',');
+    if (comma == std::string::npos || comma == 0 || comma + 1 == options.video.size())
+      throw InputError("--video", 0, "video", options.video, "LEFT.mkv,RIGHT.mkv");
+    videos = {options.video.substr(0, comma), options.video.substr(comma + 1)};
+  }
+  refuse_clobbering({{"--out", options.out}, {"--report", options.report}},
+                    {{"--robot", options.robot}, {"--trajectory", options.trajectory},
+                     {"--source", source.kind == "sim" ? source.rest : ""}});
+
+  robots::RobotDescription robot = robots::load_robot(options.robot);
+  robots::StereoHead& head = robot.stereo;
+  std::optional<std::vector<StampedPose>> trajectory;
+  if (!options.trajectory.empty()) trajectory = load_tum_trajectory(options.trajectory);
+  std::optional<Eigen::AlignedBox3d> bounds;
+  if (!options.bounds.empty()) bounds = parse_bounds(options.bounds);
+
+  // The source, and the truth behind a simulated one.
+  std::optional<World> truth;
+  std::unique_ptr<Evaluator> truth_renderer;
+  std::unique_ptr<robots::StereoSource> stream;
+  std::optional<robots::StereoRectifier> rectifier;
+  robots::SourceSettings settings;
+  if (source.kind == "recorded") {
+    // A recording of raw images carries its calibration; the head then is the rectified one it describes.
+    const fs::path calibration_path = fs::path(source.rest) / "stereo.yaml";
+    if (fs::exists(calibration_path)) {
+      const robots::StereoCalibration calibration = robots::load_stereo_calibration(calibration_path.string());
+      head.camera = robots::rectified_camera(calibration);
+      head.camera.near = head.min_depth;
+      head.camera.far = head.max_depth;
+      head.baseline = robots::rectified_baseline(calibration);
+      rectifier.emplace(calibration);
+    }
+    settings.image_size = {head.camera.width, head.camera.height};
+    stream = robots::open_recorded_source(source.rest, settings);
+  } else if (source.kind == "live") {
+    settings.image_size = {head.camera.width, head.camera.height};
+    stream = robots::open_live_source(source.rest, settings, trajectory);
+  } else {
+    truth = load_world_option(source.rest, "");
+    truth_renderer = make_backend(options.backend, *truth);
+    std::vector<Pose> poses;
+    if (trajectory)
+      for (const StampedPose& stamped : *trajectory) poses.push_back(stamped.pose);
+    else
+      poses = turn_on_the_spot(*truth, head, robot.camera_heights.front());
+    // The poses as a TUM file carries them (a quaternion, 17 digits), so that --record replays the very same bits.
+    for (Pose& pose : poses) pose = parse_tum_trajectory(format_tum_line({0, pose}), "pose").front().pose;
+    if (!bounds) bounds = truth->bounds();
+    stream = std::make_unique<robots::RenderedStereoStream>(*truth_renderer, *truth, head, std::move(poses),
+                                                            options.fps);
+  }
+  if (!bounds) {
+    if (!trajectory && source.kind == "live")
+      throw InputError("--bounds", 0, "bounds", "(none)", "--bounds or a --trajectory for a live source");
+    // Every pose is known up front for a recording (its trajectory) and for a live source given --trajectory.
+    Eigen::AlignedBox3d box;
+    if (trajectory)
+      for (const StampedPose& stamped : *trajectory) box.extend(stamped.pose.translation());
+    if (box.isEmpty())
+      throw InputError("--bounds", 0, "bounds", "(none)", "--bounds (the recording has no trajectory.tum to size the map)");
+    bounds = Eigen::AlignedBox3d(box.min().array() - head.max_depth, box.max().array() + head.max_depth);
+  }
+  robots::BeliefMap belief(empty_map(bounds, options.resolution), robots::SensorModel::log_odds, head.max_depth);
+  std::unique_ptr<Evaluator> belief_renderer;
+  if (!options.images.empty()) {
+    fs::create_directories(options.images);
+    belief_renderer = make_backend(options.backend, belief.world());
+  }
+  std::optional<robots::StereoRecorder> recorder;
+  if (!options.record.empty()) recorder.emplace(options.record);
+  std::optional<robots::StereoVideoWriter> video;
+  if (!videos.empty()) video.emplace(videos[0], videos[1], cv::Size(head.camera.width, head.camera.height), options.fps);
+
+  g_interrupted = false;
+  const auto previous_handler = std::signal(SIGINT, on_interrupt);
+  const bool show_progress = options.progress || ::isatty(::fileno(stderr));
+  const auto start = std::chrono::steady_clock::now();
+  std::size_t frames = 0, points = 0;
+  double matching_s = 0, integration_s = 0;
+  const std::optional<std::size_t> total = stream->size();
+  while (!g_interrupted && (options.max_frames == 0 || frames < options.max_frames)) {
+    std::optional<StereoImages> images = stream->next();
+    if (!images) break;
+    if (rectifier) {
+      cv::Mat left, right;
+      rectifier->rectify(images->left, images->right, left, right);
+      images->left = left;
+      images->right = right;
+    }
+    if (!images->left_pose)
+      throw InputError(options.source, 0, "pose", "frame " + images->name,
+                       "a camera pose for every frame (a trajectory.tum in the recording, or --trajectory)");
+    if (recorder) recorder->write(*images);
+    if (video) video->write(*images);
+    const auto matching_start = std::chrono::steady_clock::now();
+    const cv::Mat disparity = robots::match_disparity(images->left, images->right, head.matching);
+    const robots::StereoFrame frame = robots::frame_from_disparity(disparity, head, *images->left_pose, options.stride);
+    const auto integration_start = std::chrono::steady_clock::now();
+    belief.integrate(frame);
+    const auto integration_end = std::chrono::steady_clock::now();
+    matching_s += std::chrono::duration<double>(integration_start - matching_start).count();
+    integration_s += std::chrono::duration<double>(integration_end - integration_start).count();
+    points += frame.points.size();
+    if (belief_renderer) {
+      const std::string stem = (fs::path(options.images) / ("frame_" + images->name)).string();
+      cv::imwrite(stem + "_disparity.png", robots::disparity_picture(disparity, head.matching.num_disparities));
+      write_label_png(belief_renderer->render(head.camera, *images->left_pose), stem + "_map.png");
+    }
+    ++frames;
+    if (show_progress) {
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::fprintf(stderr, "\rmap: frame %zu%s, %.1f frames/s, %zu points", frames,
+                   total ? (" of " + std::to_string(*total)).c_str() : "", double(frames) / elapsed, points);
+      std::fflush(stderr);
+    }
+  }
+  std::signal(SIGINT, previous_handler);
+  if (show_progress && frames > 0) std::fputc('\n', stderr);
+  if (recorder) recorder->finish();
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  save_octomap(belief.world(), options.out);
+  std::int64_t occupied = 0, free = 0;
+  const World& map = belief.world();
+  for (int z = 0; z < map.dims().z(); ++z)
+    for (int y = 0; y < map.dims().y(); ++y)
+      for (int x = 0; x < map.dims().x(); ++x) {
+        const Cell cell = map.at({x, y, z});
+        occupied += cell.is_solid();
+        free += cell.is_free();
+      }
+  if (!options.report.empty()) {
+    const nlohmann::json report = {{"frames", frames},
+                                   {"points", points},
+                                   {"seconds", elapsed},
+                                   {"frames_per_second", frames / std::max(elapsed, 1e-9)},
+                                   {"matching_seconds", matching_s},
+                                   {"integration_seconds", integration_s},
+                                   {"occupied_voxels", occupied},
+                                   {"free_voxels", free},
+                                   {"interrupted", bool(g_interrupted)}};
+    write_file_atomically(options.report, report.dump(2) + "\n");
+  }
+  std::cout << (g_interrupted ? "stopped by Ctrl-C after " : "mapped ") << frames << " frame"
+            << (frames == 1 ? "" : "s") << " (" << points << " points, " << std::fixed;
+  std::cout.precision(1);
+  std::cout << frames / std::max(elapsed, 1e-9) << " frames/s): " << occupied << " occupied and " << free
+            << " free voxels in " << options.out << '\n';
+  if (g_interrupted) throw CLI::RuntimeError("", 130);
+}
+
+}  // namespace
+
+void add_map_command(CLI::App& app) {
+  auto options = std::make_shared<MapOptions>();
+  CLI::App* map = app.add_subcommand("map", "Build an occupancy map (OctoMap) from a stream of stereo pairs");
+  map->add_option("--source", options->source,
+                  "recorded:DIR (DIR/left, DIR/right, optional trajectory.tum and stereo.yaml), live:LEFT,RIGHT or "
+                  "live:SIDE_BY_SIDE (devices, video files or streams), sim:SCENE (the scene rendered with texture)")
+      ->required();
+  map->add_option("--robot", options->robot, "Robot description (its stereo head and matcher settings)")->required();
+  map->add_option("--out", options->out, "The map (.bt or .ot)")->required();
+  map->add_option("--trajectory", options->trajectory,
+                  "Left camera poses, TUM format (timestamp tx ty tz qx qy qz qw): live: by timestamp; sim: the "
+                  "poses rendered, in order");
+  map->add_option("--bounds", options->bounds, "Map region xmin,ymin,zmin,xmax,ymax,zmax (default: the scene's, or the "
+                                               "trajectory's grown by the stereo range)");
+  map->add_option("--resolution", options->resolution, "Voxel size (m)")->capture_default_str();
+  map->add_option("--stride", options->stride, "Use every N-th pixel each way for the map")->capture_default_str();
+  map->add_option("--fps", options->fps, "Frame rate of the simulated head and of --video")->capture_default_str();
+  map->add_option("--max-frames", options->max_frames, "Stop after this many frames (0 = the whole stream)");
+  map->add_option("--images", options->images, "Per-frame disparity and map label PNGs into this directory");
+  map->add_option("--record", options->record, "Also write the pairs as a recording (for recorded:DIR)");
+  map->add_option("--video", options->video, "Also write the pairs as lossless videos LEFT.mkv,RIGHT.mkv (for live:)");
+  map->add_option("--report", options->report, "Frames, points, timings and voxel counts as JSON");
+  map->add_flag("--progress", options->progress, "A progress line even when stderr is not a terminal");
+  add_backend_options(*map, options->backend);
+  map->callback([options] { run_map(*options); });
+}
+
+}  // namespace vantage::cli
