@@ -214,6 +214,8 @@ def main(out_dir, bench_dir):
     # it), and the one record kept by hand, labelled as such.
     results = os.path.join(bench_dir, "results")
     sections = [("## MPI scaling (`bench/mpi_scaling.sh`)", os.path.join(results, "mpi_scaling", "table.md"), "mpi_scaling/", ""),
+                ("## Maps from stereo (`bench/stereo_map.sh`)", os.path.join(results, "stereo_map", "table.md"),
+                 "stereo_map/", ""),
                 ("## Planner runs: object search, λ_MC sweep (`bench/planner_sweep.sh`)",
                  os.path.join(results, "planner_sweep", "search.md"), "planner_sweep/",
                  "![walked distance per λ_MC](results/planner_sweep/search_distance.png)"),

@@ -92,17 +92,20 @@ class Resume : public ::testing::Test {
 
 TEST_F(Resume, AKilledRunResumedAtSeveralPointsWritesTheUninterruptedFile) {
   const fs::path whole = dir_ / "whole.csv";
-  const auto started = std::chrono::steady_clock::now();
   ASSERT_EQ(run(arguments(whole, false)), 0);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const std::string expected = read_text(whole);
-  // Kill points spread over the run (seeded), one resumed run after each; also a resume of a resume.
+  // Kill points spread over the run (seeded), one resumed run after each; also a resume of a resume. A kill point
+  // is a share of the log's chunks written, not of the time, so that a loaded machine (slower start-up) still
+  // kills mid-run: 6000 poses are 94 chunks of 64 of some 4,500 bytes each.
   std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> when(0.15, 0.85);
+  std::uniform_real_distribution<double> when(0.1, 0.6);
   int killed = 0;
   for (int trial = 0; trial < 4; ++trial) {
     const fs::path out = dir_ / ("out" + std::to_string(trial) + ".csv");
-    if (run(arguments(out, false), when(rng) * seconds) != -SIGKILL) continue;  // it finished first: no kill
+    const fs::path partial = out.string() + ".partial";
+    const double kill_at_bytes = when(rng) * 94 * 4500;
+    const auto far_enough = [&] { return fs::exists(partial) && double(fs::file_size(partial)) > kill_at_bytes; };
+    if (run(arguments(out, false), 0, nullptr, far_enough) != -SIGKILL) continue;  // it finished first: no kill
     ++killed;
     EXPECT_FALSE(fs::exists(out));
     ASSERT_TRUE(fs::exists(out.string() + ".partial"));
@@ -124,8 +127,10 @@ TEST_F(Resume, AKilledRunResumedAtSeveralPointsWritesTheUninterruptedFile) {
 TEST_F(Resume, ATornLastRecordIsScoredAgain) {
   const fs::path whole = dir_ / "whole.json", out = dir_ / "out.json";
   ASSERT_EQ(run(arguments(whole, false)), 0);
-  ASSERT_EQ(run(arguments(out, false), 0.5), -SIGKILL);
   const fs::path log = out.string() + ".partial";
+  // Killed once a few chunks are logged (a time would depend on the machine's load).
+  ASSERT_EQ(run(arguments(out, false), 0, nullptr, [&] { return fs::exists(log) && fs::file_size(log) > 5 * 4500; }),
+            -SIGKILL);
   ASSERT_TRUE(fs::exists(log));
   fs::resize_file(log, fs::file_size(log) - 5);  // the last record loses its checksum's bytes
   ASSERT_EQ(run(arguments(out, true)), 0);
