@@ -109,6 +109,18 @@ void run_calibrate(const CalibrateOptions& options) {
     throw attributed(error);
   }
 
+  // Vantage matches along image rows with the right camera to the right: a pair given the other way round (the
+  // globs swapped), or a rig stacked vertically, rectifies to something no stereo path here can use.
+  const double baseline = robots::rectified_baseline(calibration);
+  if (!(baseline > 0))
+    throw InputError("--right", 0, "right", options.right,
+                     "images of the camera to the right of the --left one (the rectified baseline is " +
+                         quote_number(baseline) + "; left and right swapped?)");
+  if (std::abs(calibration.right.P(1, 3)) > 1e-9 * std::abs(calibration.right.P(0, 0)))
+    throw InputError("--right", 0, "right", options.right,
+                     "a rig side by side (this one rectifies vertically: P_right[1,3] = " +
+                         quote_number(calibration.right.P(1, 3)) + ")");
+
   // Everything is computed and encoded before anything is written, and all files are written together, so that
   // a failure leaves no output behind.
   std::vector<std::pair<std::string, std::string>> files = {

@@ -74,8 +74,55 @@ std::vector<Pose> turn_on_the_spot(const World& truth, const robots::StereoHead&
 World empty_map(const std::optional<Eigen::AlignedBox3d>& bounds, double resolution) {
   const Eigen::Vector3d lo = (bounds->min() / resolution).array().floor() * resolution;
   const Eigen::Vector3d hi = (bounds->max() / resolution).array().ceil() * resolution;
-  const Eigen::Vector3i dims = ((hi - lo) / resolution).array().round().cast<int>().max(1);
-  return World(lo, resolution, dims, Cell::unknown());
+  const Eigen::Vector3d cells = ((hi - lo) / resolution).array().round().max(1.0);
+  // Every voxel carries 5 bytes of evidence and marks besides the world: the cap keeps that near 2 GB.
+  constexpr double kMaxVoxels = 4e8;
+  if (!(cells.prod() <= kMaxVoxels))
+    throw InputError("--bounds", 0, "bounds",
+                     quote_number(cells.x()) + " x " + quote_number(cells.y()) + " x " + quote_number(cells.z()) +
+                         " voxels at --resolution " + quote_number(resolution),
+                     "a map of at most 400 million voxels (a smaller --bounds or a coarser --resolution)");
+  return World(lo, resolution, cells.cast<int>(), Cell::unknown());
+}
+
+// Files and folders a run writes besides the map (--record, --video, --images) go to temporary names first and
+// take their own names only when the run ends well, so that an error leaves none of them behind.
+class PendingOutputs {
+ public:
+  // A temporary name beside `path` for it, keeping its extension (FFmpeg picks the container by it).
+  std::string add(const std::string& path) {
+    const fs::path final_path(path);
+    const fs::path temporary = final_path.parent_path() / (final_path.stem().string() + ".partial-" +
+                                                           std::to_string(::getpid()) + final_path.extension().string());
+    pending_.push_back({temporary, final_path});
+    return temporary.string();
+  }
+  void commit() {
+    for (const auto& [temporary, final_path] : pending_) {
+      std::error_code error;
+      if (fs::is_directory(temporary) && fs::is_directory(final_path)) {
+        // --images into an existing folder: the files move in.
+        for (const auto& entry : fs::directory_iterator(temporary)) fs::rename(entry.path(), final_path / entry.path().filename());
+        fs::remove(temporary, error);
+      } else {
+        fs::rename(temporary, final_path);
+      }
+    }
+    pending_.clear();
+  }
+  ~PendingOutputs() {
+    std::error_code error;
+    for (const auto& entry : pending_) fs::remove_all(entry.first, error);
+  }
+
+ private:
+  std::vector<std::pair<fs::path, fs::path>> pending_;
+};
+
+void make_folder(const std::string& path, const std::string& option) {
+  std::error_code error;
+  fs::create_directories(path, error);
+  if (error) throw InputError(option, 0, option.substr(2), path, "a folder that can be made (" + error.message() + ")");
 }
 
 Eigen::AlignedBox3d parse_bounds(const std::string& text) {
@@ -119,9 +166,25 @@ void run_map(const MapOptions& options) {
       throw InputError("--video", 0, "video", options.video, "LEFT.mkv,RIGHT.mkv");
     videos = {options.video.substr(0, comma), options.video.substr(comma + 1)};
   }
-  refuse_clobbering({{"--out", options.out}, {"--report", options.report}},
-                    {{"--robot", options.robot}, {"--trajectory", options.trajectory},
-                     {"--source", source.kind == "sim" ? source.rest : ""}});
+  if (!options.record.empty() && fs::exists(options.record))
+    throw InputError("--record", 0, "record", options.record, "a folder that does not exist yet (a new recording)");
+  std::vector<std::pair<std::string, std::string>> inputs = {{"--robot", options.robot},
+                                                             {"--trajectory", options.trajectory}};
+  if (source.kind == "live") {
+    std::size_t start = 0;
+    for (std::size_t comma; (comma = source.rest.find(',', start)) != std::string::npos; start = comma + 1)
+      inputs.emplace_back("--source", source.rest.substr(start, comma - start));
+    inputs.emplace_back("--source", source.rest.substr(start));
+  } else {
+    inputs.emplace_back("--source", source.rest);
+  }
+  std::vector<std::pair<std::string, std::string>> outputs = {
+      {"--out", options.out}, {"--report", options.report}, {"--record", options.record}, {"--images", options.images}};
+  for (const std::string& video_path : videos) outputs.emplace_back("--video", video_path);
+  refuse_clobbering(outputs, inputs);
+  if (source.kind == "recorded" && !options.trajectory.empty())
+    throw InputError("--trajectory", 0, "trajectory", options.trajectory,
+                     "no --trajectory with recorded: (the recording's poses are DIR/trajectory.tum)");
 
   robots::RobotDescription robot = robots::load_robot(options.robot);
   robots::StereoHead& head = robot.stereo;
@@ -135,22 +198,32 @@ void run_map(const MapOptions& options) {
   std::unique_ptr<Evaluator> truth_renderer;
   std::unique_ptr<robots::StereoSource> stream;
   std::optional<robots::StereoRectifier> rectifier;
+  std::string calibration_path;  // the calibration raw pairs are rectified with, if any
   robots::SourceSettings settings;
-  if (source.kind == "recorded") {
-    // A recording of raw images carries its calibration; the head then is the rectified one it describes.
-    const fs::path calibration_path = fs::path(source.rest) / "stereo.yaml";
-    if (fs::exists(calibration_path)) {
-      const robots::StereoCalibration calibration = robots::load_stereo_calibration(calibration_path.string());
+  if (source.kind != "sim") {
+    // Raw pairs: a recording carries its calibration (stereo.yaml), else the robot's camera file may be one; the
+    // head then is the rectified one it describes.
+    const fs::path recorded_calibration = fs::path(source.rest) / "stereo.yaml";
+    calibration_path = source.kind == "recorded" && fs::exists(recorded_calibration) ? recorded_calibration.string()
+                                                                                       : head.calibration_file;
+    if (!calibration_path.empty()) {
+      const robots::StereoCalibration calibration = robots::load_stereo_calibration(calibration_path);
       head.camera = robots::rectified_camera(calibration);
       head.camera.near = head.min_depth;
       head.camera.far = head.max_depth;
       head.baseline = robots::rectified_baseline(calibration);
+      if (!(head.baseline > 0))
+        throw InputError(calibration_path, 0, "right.projection_matrix", "baseline " + quote_number(head.baseline),
+                         "a right camera to the right of the left one (P_right[0,3] < 0; left and right swapped?)");
       rectifier.emplace(calibration);
     }
     settings.image_size = {head.camera.width, head.camera.height};
+  }
+  if (source.kind == "recorded") {
     stream = robots::open_recorded_source(source.rest, settings);
+    const fs::path recorded_trajectory = fs::path(source.rest) / "trajectory.tum";
+    if (fs::exists(recorded_trajectory)) trajectory = load_tum_trajectory(recorded_trajectory.string());
   } else if (source.kind == "live") {
-    settings.image_size = {head.camera.width, head.camera.height};
     stream = robots::open_live_source(source.rest, settings, trajectory);
   } else {
     truth = load_world_option(source.rest, "");
@@ -178,15 +251,34 @@ void run_map(const MapOptions& options) {
     bounds = Eigen::AlignedBox3d(box.min().array() - head.max_depth, box.max().array() + head.max_depth);
   }
   robots::BeliefMap belief(empty_map(bounds, options.resolution), robots::SensorModel::log_odds, head.max_depth);
+  PendingOutputs pending;
   std::unique_ptr<Evaluator> belief_renderer;
+  std::string images_folder;
   if (!options.images.empty()) {
-    fs::create_directories(options.images);
+    make_folder(options.images, "--images");
+    images_folder = pending.add(options.images);
+    make_folder(images_folder, "--images");
     belief_renderer = make_backend(options.backend, belief.world());
   }
   std::optional<robots::StereoRecorder> recorder;
-  if (!options.record.empty()) recorder.emplace(options.record);
+  std::string record_folder;
+  if (!options.record.empty()) {
+    record_folder = pending.add(options.record);
+    make_folder(record_folder, "--record");
+    recorder.emplace(record_folder);
+  }
   std::optional<robots::StereoVideoWriter> video;
-  if (!videos.empty()) video.emplace(videos[0], videos[1], cv::Size(head.camera.width, head.camera.height), options.fps);
+  if (!videos.empty()) {
+    // The pairs as they come (raw where a calibration rectifies them): a live replay rectifies them again.
+    const std::string left = pending.add(videos[0]), right = pending.add(videos[1]);
+    try {
+      video.emplace(left, right, settings.image_size.area() > 0 ? settings.image_size
+                                                               : cv::Size(head.camera.width, head.camera.height),
+                    options.fps);
+    } catch (const std::runtime_error& error) {
+      throw InputError("--video", 0, "video", options.video, "video files FFmpeg can write (" + std::string(error.what()) + ")");
+    }
+  }
 
   g_interrupted = false;
   const auto previous_handler = std::signal(SIGINT, on_interrupt);
@@ -198,17 +290,24 @@ void run_map(const MapOptions& options) {
   while (!g_interrupted && (options.max_frames == 0 || frames < options.max_frames)) {
     std::optional<StereoImages> images = stream->next();
     if (!images) break;
+    if (!images->left_pose)
+      throw InputError(options.source, 0, "pose", "frame " + images->name,
+                       "a camera pose for every frame (a trajectory.tum in the recording, or --trajectory)");
+    if (!belief.world().voxel_at(images->left_pose->translation()))
+      throw InputError(options.source, 0, "pose",
+                       "frame " + images->name + " at (" + quote_number(images->left_pose->translation().x()) + ", " +
+                           quote_number(images->left_pose->translation().y()) + ", " +
+                           quote_number(images->left_pose->translation().z()) + ")",
+                       "a camera inside the map (--bounds)");
+    // Recorded as they came, so that a replay with the same calibration rectifies them the same way.
+    if (recorder) recorder->write(*images);
+    if (video) video->write(*images);
     if (rectifier) {
       cv::Mat left, right;
       rectifier->rectify(images->left, images->right, left, right);
       images->left = left;
       images->right = right;
     }
-    if (!images->left_pose)
-      throw InputError(options.source, 0, "pose", "frame " + images->name,
-                       "a camera pose for every frame (a trajectory.tum in the recording, or --trajectory)");
-    if (recorder) recorder->write(*images);
-    if (video) video->write(*images);
     const auto matching_start = std::chrono::steady_clock::now();
     const cv::Mat disparity = robots::match_disparity(images->left, images->right, head.matching);
     const robots::StereoFrame frame = robots::frame_from_disparity(disparity, head, *images->left_pose, options.stride);
@@ -219,7 +318,7 @@ void run_map(const MapOptions& options) {
     integration_s += std::chrono::duration<double>(integration_end - integration_start).count();
     points += frame.points.size();
     if (belief_renderer) {
-      const std::string stem = (fs::path(options.images) / ("frame_" + images->name)).string();
+      const std::string stem = (fs::path(images_folder) / ("frame_" + images->name)).string();
       cv::imwrite(stem + "_disparity.png", robots::disparity_picture(disparity, head.matching.num_disparities));
       write_label_png(belief_renderer->render(head.camera, *images->left_pose), stem + "_map.png");
     }
@@ -233,7 +332,11 @@ void run_map(const MapOptions& options) {
   }
   std::signal(SIGINT, previous_handler);
   if (show_progress && frames > 0) std::fputc('\n', stderr);
-  if (recorder) recorder->finish();
+  if (recorder) {
+    recorder->finish();
+    if (!calibration_path.empty()) fs::copy_file(calibration_path, fs::path(record_folder) / "stereo.yaml");
+  }
+  video.reset();  // closes the files
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   save_octomap(belief.world(), options.out);
@@ -258,6 +361,7 @@ void run_map(const MapOptions& options) {
                                    {"interrupted", bool(g_interrupted)}};
     write_file_atomically(options.report, report.dump(2) + "\n");
   }
+  pending.commit();
   std::cout << (g_interrupted ? "stopped by Ctrl-C after " : "mapped ") << frames << " frame"
             << (frames == 1 ? "" : "s") << " (" << points << " points, " << std::fixed;
   std::cout.precision(1);

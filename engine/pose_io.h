@@ -51,7 +51,8 @@ struct StampedPose {
 // a non-finite value, a non-unit quaternion, and a timestamp not above the previous one.
 std::vector<StampedPose> load_tum_trajectory(const std::string& path);
 std::vector<StampedPose> parse_tum_trajectory(std::string_view text, const std::string& source);
-// One line of a TUM file (no newline), with enough digits to read the same pose back.
+// One line of a TUM file (no newline): the pose with enough digits to read the same doubles back, the stamp to the
+// microsecond.
 std::string format_tum_line(const StampedPose& stamped);
 // The trajectory's pose nearest to `stamp`, when one lies within `tolerance` seconds.
 std::optional<Pose> pose_at(const std::vector<StampedPose>& trajectory, double stamp, double tolerance);

@@ -10,7 +10,8 @@ stereo:
   baseline: 0.144           # left to right optical centre
   min_depth: 0.3            # stereo matching range (camera z)
   max_depth: 3.5
-  disparity_noise_px: 0.3   # sigma_d of the disparity
+  disparity_noise_px: 0.3   # sigma_d of the disparity (truth_depth simulation)
+  matching: {num_disparities: 272}   # f*b/272 = 0.29 m: the matcher reaches min_depth
 head:
   pan_limits_deg: [-45, 45]
   tilt_limits_deg: [-30, 45]       # positive tilt looks down

@@ -21,22 +21,27 @@ std::int64_t key_of(const World& world, const Eigen::Vector3i& v) {
 // Per voxel of one frame: crossed by a ray (kMissed), the end of a ray (kHit).
 constexpr std::uint8_t kMissed = 1, kHit = 2;
 
-// Walks the segment from `from` (inside the world) towards `to`, up to the world's edge, marking every voxel it
-// crosses but the end voxel (when the end lies inside) as missed; voxels marked for the first time go to
-// `touched`. Returns the end voxel's key, or -1 when the segment leaves the world first.
-std::int64_t walk_segment(const World& world, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                          std::vector<std::uint8_t>& marks, std::vector<std::int64_t>& touched) {
+// Walks the segment from `from` (inside the world) to `to`, up to the world's edge, marking the voxels it crosses
+// as missed (voxels marked for the first time go to `touched`). For a point (`to_a_hit`) the last voxel is not
+// marked when it is the point's own: its key is returned instead; otherwise -1.
+std::int64_t walk_segment(const World& world, const Eigen::Vector3d& from, const Eigen::Vector3d& to, bool to_a_hit,
+                          std::uint8_t* marks, std::vector<std::int64_t>& touched) {
   if (!world.voxel_at(from)) return -1;
-  const auto end = world.voxel_at(to);
+  const auto end = to_a_hit ? world.voxel_at(to) : std::nullopt;
+  const auto mark = [&](const Eigen::Vector3i& voxel) {
+    const std::int64_t key = key_of(world, voxel);
+    // Several threads mark the same voxels; whoever marks one first lists it.
+    if (std::atomic_ref<std::uint8_t>(marks[key]).fetch_or(kMissed, std::memory_order_relaxed) == 0)
+      touched.push_back(key);
+  };
   VoxelWalk walk(world, from, to - from);
   for (;;) {
-    const bool last = !(walk.exit_t() <= 1.0);
-    if (last && end && walk.voxel() == *end) return key_of(world, *end);
-    const std::int64_t key = key_of(world, walk.voxel());
-    // Several threads mark the same voxels; whoever marks one first lists it.
-    if (std::atomic_ref<std::uint8_t>(marks[std::size_t(key)]).fetch_or(kMissed, std::memory_order_relaxed) == 0)
-      touched.push_back(key);
-    if (last || !walk.advance()) return -1;
+    const Eigen::Vector3i voxel = walk.voxel();
+    // The walk ends where the segment does, or at the world's edge.
+    const bool last = !(walk.exit_t() <= 1.0) || !walk.advance();
+    if (last && end && voxel == *end) return key_of(world, voxel);
+    mark(voxel);
+    if (last) return -1;
   }
 }
 
@@ -51,12 +56,16 @@ OccupancyLogOdds::OccupancyLogOdds(const World& belief) : values_(std::size_t(be
       }
 }
 
-MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_depth, OccupancyLogOdds* evidence) {
+MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_depth, OccupancyLogOdds* evidence,
+                          std::vector<std::uint8_t>* scratch) {
   MapUpdate update;
   const Eigen::Vector3d origin = frame.left_pose.translation();
   // The rays are walked in parallel into one mark per voxel (a frame's rays cross millions of voxels, most of
   // them many times); what a voxel becomes depends only on its marks, so the result is that of any ray order.
-  std::vector<std::uint8_t> marks(std::size_t(belief.voxel_count()), 0);
+  std::vector<std::uint8_t> own_marks;
+  std::vector<std::uint8_t>& mark_store = scratch ? *scratch : own_marks;
+  if (mark_store.size() != std::size_t(belief.voxel_count())) mark_store.assign(std::size_t(belief.voxel_count()), 0);
+  std::uint8_t* marks = mark_store.data();
   std::vector<std::int64_t> end_of_point(frame.points.size(), -1);
   tbb::enumerable_thread_specific<std::vector<std::int64_t>> touched;
   const std::size_t rays = frame.points.size() + frame.free_directions.size();
@@ -64,12 +73,12 @@ MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_de
     std::vector<std::int64_t>& mine = touched.local();
     for (std::size_t k = range.begin(); k < range.end(); ++k) {
       if (k < frame.points.size()) {
-        end_of_point[k] = walk_segment(belief, origin, frame.points[k], marks, mine);
+        end_of_point[k] = walk_segment(belief, origin, frame.points[k], true, marks, mine);
       } else {
         // max_depth is a camera-z limit; along the ray the range to the depth plane is longer, but the nearer
         // sphere is the safe bound.
         const Eigen::Vector3d& direction = frame.free_directions[k - frame.points.size()];
-        walk_segment(belief, origin, origin + direction * max_depth, marks, mine);
+        walk_segment(belief, origin, origin + direction * max_depth, false, marks, mine);
       }
     }
   });
@@ -81,8 +90,8 @@ MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_de
   // Hits first, in the order of the points, so that a voxel both hit and crossed in this frame counts as hit
   // (occupied wins, as in OctoMap) and planners see the hit voxels in a reproducible order.
   for (const std::int64_t key : end_of_point) {
-    if (key < 0 || (marks[std::size_t(key)] & kHit)) continue;
-    marks[std::size_t(key)] |= kHit;
+    if (key < 0 || (marks[key] & kHit)) continue;
+    marks[key] |= kHit;
     const Eigen::Vector3i voxel = voxel_of(key);
     const Cell before = belief.at(voxel);
     bool occupied = true;
@@ -103,7 +112,7 @@ MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_de
   }
   for (const std::vector<std::int64_t>& keys : touched)
     for (const std::int64_t key : keys) {
-      if (marks[std::size_t(key)] & kHit) continue;
+      if (marks[key] & kHit) continue;
       const Eigen::Vector3i voxel = voxel_of(key);
       const Cell before = belief.at(voxel);
       if (!evidence) {
@@ -120,6 +129,11 @@ MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_de
         ++update.newly_free;
       }
     }
+  // Leave the marks cleared for the next frame: only the voxels this one touched.
+  for (const std::vector<std::int64_t>& keys : touched)
+    for (const std::int64_t key : keys) marks[key] = 0;
+  for (const std::int64_t key : end_of_point)
+    if (key >= 0) marks[key] = 0;
   return update;
 }
 
@@ -129,7 +143,7 @@ BeliefMap::BeliefMap(World world, SensorModel model, double max_depth)
 }
 
 MapUpdate BeliefMap::integrate(const StereoFrame& frame) {
-  return integrate_frame(world_, frame, max_depth_, evidence_ ? &*evidence_ : nullptr);
+  return integrate_frame(world_, frame, max_depth_, evidence_ ? &*evidence_ : nullptr, &marks_);
 }
 
 }  // namespace vantage::robots

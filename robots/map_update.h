@@ -40,7 +40,10 @@ class OccupancyLogOdds {
 // from the camera, which must lie inside the world, and end at the world's bounds. Without `evidence`, only
 // unknown voxels become free and a hit makes any voxel occupied; with it, each distinct voxel of the frame adds
 // one hit or one miss to its log-odds and takes the label they give (a landmark keeps its label while occupied).
-MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_depth, OccupancyLogOdds* evidence = nullptr);
+// `scratch`: one byte per voxel, zero (or empty: it is then sized), left zero again; passing the same vector frame after
+// frame saves clearing a whole world's worth each time.
+MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_depth, OccupancyLogOdds* evidence = nullptr,
+                          std::vector<std::uint8_t>* scratch = nullptr);
 
 enum class SensorModel {
   log_odds,  // OccupancyLogOdds: stray hits are cleared by later misses
@@ -63,6 +66,7 @@ class BeliefMap {
   World world_;
   std::optional<OccupancyLogOdds> evidence_;
   double max_depth_;
+  std::vector<std::uint8_t> marks_;  // integrate_frame's scratch
 };
 
 }  // namespace vantage::robots

@@ -17,6 +17,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+const std::vector<std::string_view> kMatchingKeys = {
+    "min_disparity",       "num_disparities", "block_size",     "p1",
+    "p2",                  "uniqueness_ratio", "speckle_window_size", "speckle_range",
+    "pre_filter_cap",      "disp12_max_diff", "left_right_tolerance_px", "mode"};
+
 class RobotReader {
  public:
   explicit RobotReader(std::string path) : path_(std::move(path)) {}
@@ -46,6 +51,7 @@ class RobotReader {
       if (const auto record = load_stereo_calibration_record_if_stereo(camera_path.string())) {
         const std::array<double, 12>& p = *record->right.projection_matrix;
         robot.stereo.baseline = -p[3] / p[0];
+        robot.stereo.calibration_file = camera_path.string();
         if (stereo.optional("baseline")) stereo.required("baseline").fail("no baseline beside a stereo calibration file");
       } else {
         robot.stereo.baseline = stereo.required("baseline").positive();
@@ -81,6 +87,17 @@ class RobotReader {
     camera.near = robot.stereo.min_depth;
     camera.far = robot.stereo.max_depth;
     camera.validate(path_);
+    // The matcher must reach the nearest depth the head claims: z = f·b/d, so d up to f·b/min_depth.
+    const double nearest_disparity = camera.fx * robot.stereo.baseline / robot.stereo.min_depth;
+    StereoMatching& m = robot.stereo.matching;
+    const auto matching_block = stereo.optional("matching");
+    if (!matching_block || !matching_block->mapping(kMatchingKeys).optional("num_disparities"))
+      m.num_disparities = std::max(16, int(std::ceil((nearest_disparity - m.min_disparity) / 16.0)) * 16);
+    if (m.min_disparity + m.num_disparities < nearest_disparity) {
+      const std::string rule = "min_disparity + num_disparities >= fx * baseline / min_depth = " +
+                               quote_number(std::ceil(nearest_disparity)) + " px (or a larger stereo.min_depth)";
+      matching_block->mapping(kMatchingKeys).required("num_disparities").fail(rule);
+    }
 
     const YamlMap head =
         root.required("head").mapping({"pan_limits_deg", "tilt_limits_deg", "waist_limits_deg", "camera_heights"});
@@ -112,6 +129,7 @@ class RobotReader {
       sensor.camera = load_camera(camera_path.string());
       sensor.max_range = block.required("max_range").positive();
       sensor.camera.far = std::min(sensor.camera.far, sensor.max_range);
+      sensor.camera.validate(camera_path.string());
       if (const auto offset = block.optional("offset_in_head")) sensor.offset_in_head = offset->vector3();
       robot.depth_sensor = sensor;
     }
@@ -121,9 +139,7 @@ class RobotReader {
  private:
   // Each key optional; StereoMatching's defaults stand for the rest. The domain checks name the YAML line.
   static void read_matching(const YamlValue& value, StereoMatching& m) {
-    const YamlMap block = value.mapping({"min_disparity", "num_disparities", "block_size", "p1", "p2",
-                                         "uniqueness_ratio", "speckle_window_size", "speckle_range",
-                                         "pre_filter_cap", "disp12_max_diff", "left_right_tolerance_px", "mode"});
+    const YamlMap block = value.mapping(kMatchingKeys);
     const std::pair<const char*, int*> integers[] = {
         {"min_disparity", &m.min_disparity},     {"num_disparities", &m.num_disparities},
         {"block_size", &m.block_size},           {"p1", &m.p1},

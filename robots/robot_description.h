@@ -19,7 +19,9 @@ namespace vantage::robots {
 // The defaults work on the OpenCV samples (Aloe) and on the simulated heads' rendered images.
 struct StereoMatching {
   int min_disparity = 0;
-  int num_disparities = 64;  // a positive multiple of 16
+  // A positive multiple of 16. A robot file without it gets the smallest that reaches stereo.min_depth
+  // (f·b/num_disparities <= min_depth); one that gives too few is an error.
+  int num_disparities = 64;
   int block_size = 5;        // odd, 1 … 31
   // Smoothness penalties; 0 = OpenCV's recommended 8·cn·block² and 32·cn·block² for one channel.
   int p1 = 0, p2 = 0;
@@ -51,6 +53,9 @@ struct StereoHead {
   double disparity_noise_px = 0.3;  // σ_d, truth_depth simulation only
   StereoMatching matching;
   StereoSimulation simulation = StereoSimulation::truth_depth;
+  // A `vantage calibrate` file the cameras came from (stereo.camera): raw images from this head are rectified
+  // with it. Empty: the head's images are rectified already.
+  std::string calibration_file;
 };
 
 // A depth camera on the head (a Kinect-class sensor), beside the stereo pair.

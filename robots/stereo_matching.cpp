@@ -7,7 +7,7 @@
 
 #include <cmath>
 #include <limits>
-#include <thread>
+#include <future>
 
 namespace vantage::robots {
 
@@ -67,7 +67,7 @@ cv::Mat match_disparity(const cv::Mat& left, const cv::Mat& right, const StereoM
   if (left.size() != right.size()) throw std::invalid_argument("match_disparity: left and right sizes differ");
   // SGBM leaves the first min_disparity + num_disparities columns without a result (their matches could lie left
   // of the right image); padding both images on that side by as many columns gives those pixels a search range
-  // too. Matches into the padding are caught by the uniqueness and left-right checks.
+  // too. A match that lands in the padding cannot be real (its point lies outside the right image) and is dropped.
   const int pad = std::max(0, matching.min_disparity + matching.num_disparities);
   const auto padded_disparity = [&](const cv::Mat& a, const cv::Mat& b) {
     cv::Mat a_padded, b_padded, fixed_point;
@@ -75,7 +75,13 @@ cv::Mat match_disparity(const cv::Mat& left, const cv::Mat& right, const StereoM
     cv::copyMakeBorder(b, b_padded, 0, 0, pad, 0, cv::BORDER_REPLICATE);
     // A matcher keeps scratch buffers: one per call, since the two directions run at the same time.
     make_matcher(matching)->compute(a_padded, b_padded, fixed_point);
-    return to_pixels(fixed_point(cv::Rect(pad, 0, a.cols, a.rows)), matching.min_disparity);
+    cv::Mat disparity = to_pixels(fixed_point(cv::Rect(pad, 0, a.cols, a.rows)), matching.min_disparity);
+    for (int v = 0; v < disparity.rows; ++v) {
+      float* row = disparity.ptr<float>(v);
+      for (int u = 0; u < disparity.cols; ++u)
+        if (!(float(u) - row[u] > -0.5f)) row[u] = kNoMatch;  // NaN stays NaN
+    }
+    return disparity;
   };
   if (matching.left_right_tolerance_px <= 0) return padded_disparity(left, right);
 
@@ -85,13 +91,13 @@ cv::Mat match_disparity(const cv::Mat& left, const cv::Mat& right, const StereoM
   cv::Mat left_flipped, right_flipped;
   cv::flip(left, left_flipped, 1);
   cv::flip(right, right_flipped, 1);
-  cv::Mat disparity, right_disparity;
-  std::thread mirrored([&] {
-    right_disparity = padded_disparity(right_flipped, left_flipped);
-    cv::flip(right_disparity, right_disparity, 1);
+  std::future<cv::Mat> mirrored = std::async(std::launch::async, [&] {
+    cv::Mat flipped_back;
+    cv::flip(padded_disparity(right_flipped, left_flipped), flipped_back, 1);
+    return flipped_back;
   });
-  disparity = padded_disparity(left, right);
-  mirrored.join();
+  cv::Mat disparity = padded_disparity(left, right);
+  const cv::Mat right_disparity = mirrored.get();
   const float tolerance = float(matching.left_right_tolerance_px);
   for (int v = 0; v < disparity.rows; ++v) {
     float* row = disparity.ptr<float>(v);

@@ -99,6 +99,8 @@ class RecordedSource : public StereoSource {
       if (!by_stamp.empty())
         throw InputError(source_, 0, "right image", by_stamp.begin()->second.string(),
                          "a left image within " + quote_number(settings.sync_tolerance_s) + " s of its timestamp");
+      // File names sort as text ("10.0" before "2.0"): play the pairs in the order of their stamps.
+      std::sort(pairs_.begin(), pairs_.end(), [](const Pair& x, const Pair& y) { return x.stamp < y.stamp; });
     } else {
       std::map<std::string, fs::path> by_name;
       for (const fs::path& right : rights) by_name[right.stem().string()] = right;
@@ -175,18 +177,29 @@ class CaptureDevice {
     cv::Mat image;
     double stamp = 0;
   };
-  // nullopt: the stream ended (a file played to its end). Throws InputError on a stall or a failed open.
-  std::optional<Frame> read(std::chrono::milliseconds timeout, const std::string& source) {
-    std::unique_lock lock(state_->mutex);
+  // Asks for the next frame; `collect` waits for it. Two devices asked one after the other grab at the same time.
+  void request() {
+    std::lock_guard lock(state_->mutex);
     state_->requested = true;
     state_->wake.notify_all();
+  }
+  // nullopt: the stream ended (a file played to its end). Throws InputError on a stall or a failed open.
+  std::optional<Frame> collect(std::chrono::milliseconds timeout, const std::string& source) {
+    std::unique_lock lock(state_->mutex);
     if (!state_->done.wait_for(lock, timeout, [&] { return !state_->requested; }))
       throw InputError(source, 0, "device", state_->name,
                        "a frame within " + quote_number(double(timeout.count()) / 1000.0) +
                            " s (the device stalled or never opened)");
     if (!state_->error.empty()) throw InputError(source, 0, "device", state_->name, state_->error);
     if (state_->ended) return std::nullopt;
+    if (state_->frame.depth() != CV_8U)
+      throw InputError(source, 0, "device", state_->name, "8-bit frames (this one delivers " +
+                                                              std::to_string(8 * state_->frame.elemSize1()) + "-bit)");
     return Frame{state_->frame, state_->stamp};
+  }
+  std::optional<Frame> read(std::chrono::milliseconds timeout, const std::string& source) {
+    request();
+    return collect(timeout, source);
   }
 
  private:
@@ -229,9 +242,12 @@ class CaptureDevice {
           if (is_device) error = "a device that keeps delivering frames (it stopped)";
           ended = !is_device;
         } else {
-          // Files and streams carry their own timestamps; for cameras the time of capture stands in.
-          stamp = is_device ? std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()
-                            : capture.get(cv::CAP_PROP_POS_MSEC) / 1000.0;
+          // Files and streams carry their own timestamps; for a camera whose driver gives none, the time of
+          // capture since the source opened stands in.
+          const double position_ms = capture.get(cv::CAP_PROP_POS_MSEC);
+          stamp = !is_device || position_ms > 0
+                      ? position_ms / 1000.0
+                      : std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         }
       }
       std::lock_guard lock(state.mutex);
@@ -274,8 +290,10 @@ class LiveSource : public StereoSource {
       images.right = grey(cv::Rect(expected.width / 2, 0, expected.width / 2, expected.height)).clone();
       images.stamp = frame->stamp;
     } else {
-      auto left = left_->read(settings_.stall_timeout, source_);
-      auto right = right_->read(settings_.stall_timeout, source_);
+      left_->request();
+      right_->request();
+      auto left = left_->collect(settings_.stall_timeout, source_);
+      auto right = right_->collect(settings_.stall_timeout, source_);
       // Advance whichever side is behind until the stamps agree; a few frames of skew are normal at start-up.
       for (int tries = 0; left && right && std::abs(left->stamp - right->stamp) > settings_.sync_tolerance_s; ++tries) {
         if (tries == 30)

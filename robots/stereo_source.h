@@ -7,8 +7,10 @@
 //                  left camera's poses, engine/pose_io.h) looked up by timestamp or, for non-numeric names, one line
 //                  per pair in name order; optional DIR/stereo.yaml (a `vantage calibrate` file): the pairs are raw
 //                  and rectified with it, else they are taken as rectified by the robot's head.
-//   live:L,R       two cv::VideoCapture devices (an integer is a camera index, anything else a file, URL or
-//                  GStreamer pipeline), pairs matched by timestamp within the tolerance;
+//   live:L,R       two cv::VideoCapture devices (an integer is a camera index, anything else a file or stream
+//                  URL that FFmpeg opens), both asked for a frame at once and paired by timestamp within the
+//                  tolerance: a file's or stream's own, or a camera driver's; for a camera that gives none, the
+//                  seconds since the source opened;
 //   live:S         one side-by-side stream (left half, right half).
 //   sim:SCENE      the ground truth rendered with its procedural texture along a trajectory (cli/map_command.cpp).
 #pragma once

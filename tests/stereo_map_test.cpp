@@ -255,6 +255,9 @@ TEST(MapCommand, BadInputIsOneLineAndExitTwo) {
       {{"--source", "tape:x"}, "field 'source'"},
       {{"--source", "sim:" + kRoom, "--resolution", "0"}, "resolution"},
       {{"--source", "live:" + folder.file("nothing.mkv"), "--bounds", "0,0,0,1,1,1"}, "nothing.mkv"},
+      {{"--source", "sim:" + kRoom, "--record", folder.file("empty")}, "does not exist yet"},
+      {{"--source", "sim:" + kRoom, "--bounds", "4,0,0,6,4,1.5"}, "a camera inside the map"},
+      {{"--source", "sim:" + kRoom, "--bounds", "0,0,0,6000,4000,1.5"}, "400 million voxels"},
       // A pipe nobody writes: the device stalls, and is named after the timeout.
       {{"--source", "live:" + folder.file("stalled.mkv"), "--bounds", "0,0,0,1,1,1"}, "stalled"},
   };
@@ -267,6 +270,20 @@ TEST(MapCommand, BadInputIsOneLineAndExitTwo) {
     EXPECT_NE(run.err.find(expected), std::string::npos) << run.err;
     EXPECT_FALSE(fs::exists(folder.file("map.bt"))) << run.err;
   }
+  // Nothing half-written is left beside the outputs either (recordings, videos and images are written under
+  // temporary names until the run ends well).
+  for (const auto& entry : fs::directory_iterator(folder.file("")))
+    EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos) << entry.path();
+}
+
+TEST(CalibrateCommand, SwappedCamerasAreRefused) {
+  MapFolder folder;
+  const std::string data = "/usr/share/doc/opencv-doc/examples/data";
+  const CliRun run = folder.run({"calibrate", "--left", data + "/right[0-9]*.jpg", "--right", data + "/left[0-9]*.jpg",
+                                 "--board", "9x6", "--square", "0.025", "--out", folder.file("stereo.yaml")});
+  EXPECT_EQ(run.status, 2) << run.err;
+  EXPECT_NE(run.err.find("swapped"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(folder.file("stereo.yaml")));
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // hand; plus the robot file's `stereo.matching:` block.
 #include "engine/error.h"
 #include "robots/robot_description.h"
+#include "robots/stereo_calibration.h"
 #include "robots/stereo_matching.h"
 
 #include <gtest/gtest.h>
@@ -71,6 +72,8 @@ TEST(StereoMatching, AloeWithTheMirroredLeftRightCheckStaysDenseAndIsCleaner) {
   const AloeScore plain = score_aloe(matching);
   matching.left_right_tolerance_px = 1.0;
   const AloeScore checked = score_aloe(matching);
+  RecordProperty("checked_density", std::to_string(checked.density));
+  RecordProperty("checked_bad_share", std::to_string(checked.bad_share));
   EXPECT_GE(checked.density, 0.70);
   EXPECT_LT(checked.density, plain.density);  // the check only removes matches
   EXPECT_LE(checked.bad_share, plain.bad_share);
@@ -155,10 +158,12 @@ fs::path robot_with_matching(const std::string& matching_block) {
   std::stringstream text;
   text << original.rdbuf();
   std::string yaml = text.str();
-  const std::string anchor = "  disparity_noise_px: 0.3   # sigma_d of the disparity\n";
+  // The block given stands in for hrp2's own matching line.
+  const std::string anchor = "  matching: {num_disparities: 272}";
   const auto at = yaml.find(anchor);
   EXPECT_NE(at, std::string::npos);
-  yaml.insert(at + anchor.size(), matching_block);
+  const auto line_end = yaml.find('\n', at);
+  yaml.replace(at, line_end + 1 - at, matching_block);
   const fs::path path = fs::temp_directory_path() / ("vantage_matching_" + std::to_string(::getpid()) + ".yaml");
   std::ofstream(path) << yaml;
   return path;
@@ -166,11 +171,11 @@ fs::path robot_with_matching(const std::string& matching_block) {
 
 TEST(StereoMatching, TheRobotFileSetsTheMatcher) {
   const fs::path path = robot_with_matching(
-      "  simulation: rendered_images\n  matching: {num_disparities: 96, block_size: 7, mode: sgbm, "
+      "  simulation: rendered_images\n  matching: {num_disparities: 288, block_size: 7, mode: sgbm, "
       "left_right_tolerance_px: 1.5}\n");
   const RobotDescription robot = load_robot(path.string());
   EXPECT_EQ(robot.stereo.simulation, StereoSimulation::rendered_images);
-  EXPECT_EQ(robot.stereo.matching.num_disparities, 96);
+  EXPECT_EQ(robot.stereo.matching.num_disparities, 288);
   EXPECT_EQ(robot.stereo.matching.block_size, 7);
   EXPECT_EQ(robot.stereo.matching.mode, StereoMatching::Mode::sgbm);
   EXPECT_EQ(robot.stereo.matching.left_right_tolerance_px, 1.5);
@@ -185,7 +190,9 @@ TEST(StereoMatching, BadMatcherParametersNameTheirLine) {
       {"  matching: {p1: 500, p2: 100}\n", "stereo.matching.p2"},
       {"  matching: {mode: fast}\n", "stereo.matching.mode"},
       {"  matching: {speed: 3}\n", "speed"},
-      {"  simulation: magic\n", "stereo.simulation"},
+      {"  simulation: magic\n  matching: {num_disparities: 272}\n", "stereo.simulation"},
+      // f·b / min_depth = 540 · 0.144 / 0.3 = 259.2 px (rounded up, 260): 256 disparities do not reach min_depth.
+      {"  matching: {num_disparities: 256}\n", "= 260 px"},
   };
   for (const auto& [block, field] : cases) {
     const fs::path path = robot_with_matching(block);
@@ -198,6 +205,71 @@ TEST(StereoMatching, BadMatcherParametersNameTheirLine) {
     }
     fs::remove(path);
   }
+}
+
+TEST(RobotFiles, TheShippedRobotsLoadWithTheirCameraFilesAndFixedJoints) {
+  const fs::path robots = fs::path(VANTAGE_SOURCE_DIR) / "robots";
+  const RobotDescription rover = load_robot((robots / "rover.yaml").string());
+  EXPECT_EQ(rover.stereo.camera.width, 640);
+  EXPECT_EQ(rover.stereo.camera.fx, 533.3);  // from assets/cameras/rover_stereo.yaml
+  EXPECT_EQ(rover.stereo.baseline, 0.21);
+  EXPECT_TRUE(rover.stereo.calibration_file.empty());  // a camera_info: rectified already
+  EXPECT_EQ(rover.pan_min, rover.pan_max);              // the rig cannot pan
+  EXPECT_NEAR(rover.tilt_min, 10 * M_PI / 180, 1e-12);
+  EXPECT_EQ(rover.stereo.matching.num_disparities, 128);
+  EXPECT_GE(rover.stereo.matching.num_disparities, rover.stereo.camera.fx * rover.stereo.baseline / rover.stereo.min_depth);
+  ASSERT_TRUE(rover.depth_sensor);
+  EXPECT_EQ(rover.depth_sensor->max_range, 2.5);
+  EXPECT_EQ(rover.depth_sensor->camera.far, 2.5);
+  const RobotDescription pr2 = load_robot((robots / "pr2.yaml").string());
+  EXPECT_EQ(pr2.stereo.camera.fx, 772.5);
+  EXPECT_NEAR(pr2.pan_max, 168 * M_PI / 180, 1e-12);
+  ASSERT_TRUE(pr2.depth_sensor);
+  const RobotDescription hrp2 = load_robot((robots / "hrp2.yaml").string());
+  EXPECT_EQ(hrp2.stereo.matching.num_disparities, 272);
+}
+
+TEST(RobotFiles, AStereoCalibrationFileGivesTheCamerasAndTheBaseline) {
+  const fs::path dir = fs::temp_directory_path() / ("vantage_robot_calibration_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  // A rectified pair 0.12 m apart: P_right[0,3] = −fx·b.
+  StereoCalibration calibration;
+  for (CameraInfo* side : {&calibration.left, &calibration.right}) {
+    side->width = 320;
+    side->height = 240;
+    side->K = cv::Matx33d(300, 0, 159.5, 0, 300, 119.5, 0, 0, 1);
+    side->distortion_model = "plumb_bob";
+    side->D = {0.1, -0.05, 0, 0, 0};
+    side->R = cv::Matx33d::eye();
+    side->P = cv::Matx34d(310, 0, 160, 0, 0, 310, 120, 0, 0, 0, 1, 0);
+  }
+  calibration.right.P(0, 3) = -310 * 0.12;
+  calibration.R = cv::Matx33d::eye();
+  calibration.T = cv::Vec3d(-0.12, 0, 0);
+  calibration.rms = 0.3;
+  write_stereo_calibration((dir / "head.yaml").string(), calibration);
+  std::ofstream(dir / "robot.yaml") << "name: calibrated\nstereo:\n  camera: head.yaml\n  min_depth: 0.5\n"
+                                       "  max_depth: 4\n  disparity_noise_px: 0.3\n"
+                                       "head:\n  pan_limits_deg: [0, 0]\n  tilt_limits_deg: [0, 0]\n"
+                                       "  waist_limits_deg: [-180, 180]\n  camera_heights: [1]\n"
+                                       "body:\n  radius: 0.2\n  height: 1\nrecognition:\n  min_range: 0.5\n"
+                                       "  max_range: 2\n";
+  const RobotDescription robot = load_robot((dir / "robot.yaml").string());
+  EXPECT_EQ(robot.stereo.camera.fx, 310);  // the rectified P, not K
+  EXPECT_EQ(robot.stereo.camera.cx, 160);
+  EXPECT_NEAR(robot.stereo.baseline, 0.12, 1e-12);
+  EXPECT_EQ(robot.stereo.calibration_file, (dir / "head.yaml").string());
+  // f·b / min_depth = 74.4 px: the derived search range is the next multiple of 16.
+  EXPECT_EQ(robot.stereo.matching.num_disparities, 80);
+  // A baseline beside a calibration file that has one is refused.
+  std::ofstream(dir / "both.yaml") << "name: both\nstereo:\n  camera: head.yaml\n  baseline: 0.1\n  min_depth: 0.5\n"
+                                      "  max_depth: 4\n  disparity_noise_px: 0.3\n"
+                                      "head:\n  pan_limits_deg: [0, 0]\n  tilt_limits_deg: [0, 0]\n"
+                                      "  waist_limits_deg: [-180, 180]\n  camera_heights: [1]\n"
+                                      "body:\n  radius: 0.2\n  height: 1\nrecognition:\n  min_range: 0.5\n"
+                                      "  max_range: 2\n";
+  EXPECT_THROW(load_robot((dir / "both.yaml").string()), InputError);
+  fs::remove_all(dir);
 }
 
 }  // namespace

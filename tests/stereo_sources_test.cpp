@@ -263,5 +263,30 @@ TEST(LiveSource, ADeviceThatCannotOpenIsNamed) {
   EXPECT_NE(error_of([&] { open_live_source("a.mkv,", settings); }).find("live:LEFT,RIGHT"), std::string::npos);
 }
 
+TEST(RecordedSource, StampedPairsPlayInTheOrderOfTheirStampsNotOfTheirNames) {
+  TempDir dir;
+  const cv::Size size(8, 6);
+  StereoRecorder recorder((dir / "rec").string());
+  for (const double stamp : {2.0, 10.0, 100.5}) {  // as text: "10.000000" < "100.500000" < "2.000000"
+    StereoImages images;
+    images.left = cv::Mat(size, CV_8UC1, cv::Scalar(int(stamp)));
+    images.right = images.left.clone();
+    images.stamp = stamp;
+    images.left_pose = Pose(Eigen::Translation3d(stamp, 0, 0));
+    recorder.write(images);
+  }
+  recorder.finish();
+  SourceSettings settings;
+  settings.image_size = size;
+  const auto source = open_recorded_source((dir / "rec").string(), settings);
+  for (const double stamp : {2.0, 10.0, 100.5}) {
+    const auto images = source->next();
+    ASSERT_TRUE(images);
+    EXPECT_EQ(images->stamp, stamp);
+    EXPECT_EQ(images->left_pose->translation().x(), stamp);
+    EXPECT_EQ(images->left.at<std::uint8_t>(0, 0), int(stamp));
+  }
+}
+
 }  // namespace
 }  // namespace vantage::robots
