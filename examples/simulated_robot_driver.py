@@ -11,27 +11,22 @@ import json, os, subprocess, sys, tempfile
 
 vantage, scene, camera = sys.argv[1:4]
 work = tempfile.mkdtemp(prefix="vantage_driver_")
-frames = 0
-for line in sys.stdin:
+for number, line in enumerate(sys.stdin):  # the request's number names its frame's files
     request = json.loads(line)
     if request["op"] == "hello":
-        head = request["start"]  # a real robot reports where it stands
-        reply = {"ok": True, "head": head}
+        reply = {"ok": True, "head": request["start"]}  # a real robot reports where it stands
     elif request["op"] == "move":
         reached = {"camera": request["camera"]} if "camera" in request else {"head": request["head"]}
         reply = {"ok": True, "reached": reached, "completed": True, "walked": request.get("path_length", 0)}
     elif request["op"] == "capture":
-        frames += 1
-        frame = {"stamp": frames}
-        for side, extra in (("left", ["--labels"]), ("right", [])):
+        frame = {"stamp": number, "labels": os.path.join(work, f"{number}_labels.png")}
+        for side in ("left", "right"):
+            frame[side] = os.path.join(work, f"{number}_{side}.png")
             pose = ",".join(repr(v) for v in request[side + "_camera"])
-            frame[side] = os.path.join(work, f"{frames}_{side}.png")
-            command = [vantage, "render", "--world", scene, "--camera", camera, "--pose", pose,
-                       "--out", os.path.join(work, "view.png"), "--grey", frame[side]]
-            if extra:
-                frame["labels"] = os.path.join(work, f"{frames}_labels.png")
-                command += [extra[0], frame["labels"]]
-            subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
+            labels = ["--labels", frame["labels"]] if side == "left" else []
+            subprocess.run([vantage, "render", "--world", scene, "--camera", camera, "--pose", pose, "--out",
+                            os.path.join(work, "view.png"), "--grey", frame[side], *labels],
+                           check=True, stdout=subprocess.DEVNULL)
         reply = {"ok": True, "frame": frame}
     else:  # bye
         break

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <fcntl.h>
 #include <limits>
+#include <mutex>
 #include <numbers>
 #include <poll.h>
 #include <sys/wait.h>
@@ -34,13 +35,110 @@ nlohmann::json pose_json(const Pose& pose) {
   return nlohmann::json::array({t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z()});
 }
 
+// Vantage ignores SIGPIPE while a driver runs: a driver that dies then makes writes fail with EPIPE, which is
+// reported, instead of killing vantage. The disposition it had before comes back with the last driver.
+class PipeSignalIgnored {
+ public:
+  PipeSignalIgnored() {
+    const std::lock_guard lock(mutex_);
+    if (count_++ > 0) return;
+    struct sigaction ignore {};
+    ignore.sa_handler = SIG_IGN;
+    sigemptyset(&ignore.sa_mask);
+    ::sigaction(SIGPIPE, &ignore, &previous_);
+  }
+  ~PipeSignalIgnored() {
+    const std::lock_guard lock(mutex_);
+    if (--count_ == 0) ::sigaction(SIGPIPE, &previous_, nullptr);
+  }
+  PipeSignalIgnored(const PipeSignalIgnored&) = delete;
+  PipeSignalIgnored& operator=(const PipeSignalIgnored&) = delete;
+
+ private:
+  static inline std::mutex mutex_;
+  static inline int count_ = 0;
+  static inline struct sigaction previous_ {};
+};
+
+// One reply and the line it came in: an error about any of its fields quotes what the driver sent.
+struct Reply {
+  nlohmann::json json;
+  std::string op, line, command;
+
+  [[noreturn]] void bad(const std::string& field, const std::string& expected) const {
+    throw InputError(kSource, 0, op + "." + field, "'" + command + "' sent " + line.substr(0, 200), expected);
+  }
+};
+
+// `object`'s member `key`, nullptr when it has none or is no object: every reader below takes the pointer, so
+// that no access to a reply can throw nlohmann's type_error (an "internal" exit) instead of naming the field.
+const nlohmann::json* member(const nlohmann::json& object, const std::string& key) {
+  const auto it = object.find(key);
+  return it == object.end() ? nullptr : &*it;
+}
+
+double read_number(const Reply& reply, const nlohmann::json* value, const std::string& field) {
+  if (!value || !value->is_number() || !std::isfinite(value->get<double>())) reply.bad(field, "a finite number");
+  return value->get<double>();
+}
+
+HeadConfiguration read_head(const Reply& reply, const nlohmann::json* head, const std::string& field) {
+  if (!head || !head->is_object())
+    reply.bad(field, "a head {\"x\",\"y\",\"z\",\"pan_deg\",\"tilt_deg\",\"waist_deg\"}");
+  const auto number = [&](const std::string& key) {
+    return read_number(reply, member(*head, key), field + "." + key);
+  };
+  HeadConfiguration h;
+  h.x = number("x");
+  h.y = number("y");
+  h.z = number("z");
+  h.pan = number("pan_deg") / kDegrees;
+  h.tilt = number("tilt_deg") / kDegrees;
+  h.waist = number("waist_deg") / kDegrees;
+  return h;
+}
+
+Pose read_pose(const Reply& reply, const nlohmann::json* value, const std::string& field) {
+  if (!value || !value->is_array() || value->size() != 7) reply.bad(field, "[x,y,z,qw,qx,qy,qz]");
+  double v[7];
+  for (std::size_t k = 0; k < 7; ++k) {
+    const nlohmann::json& number = (*value)[k];
+    if (!number.is_number() || !std::isfinite(number.get<double>()))
+      reply.bad(field, "[x,y,z,qw,qx,qy,qz] of numbers");
+    v[k] = number.get<double>();
+  }
+  const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+  if (!std::isfinite(q.norm()) || std::abs(q.norm() - 1) > kUnitQuaternionTolerance)
+    reply.bad(field, "a unit quaternion");
+  Pose pose = Pose::Identity();
+  pose.linear() = q.normalized().toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  return pose;
+}
+
+cv::Mat read_frame_image(const Reply& reply, const nlohmann::json& frame, const std::string& key,
+                         const Camera& camera, int flags) {
+  const nlohmann::json* value = member(frame, key);
+  if (!value || !value->is_string()) reply.bad("frame." + key, "the path of a PNG");
+  const std::string path = value->get<std::string>();
+  const cv::Mat image = cv::imread(path, flags);
+  if (image.empty())
+    throw InputError(path, 0, "capture.frame." + key, path, "a readable image from the driver");
+  if (image.cols != camera.width || image.rows != camera.height)
+    throw InputError(path, 0, "capture.frame." + key, std::to_string(image.cols) + "x" + std::to_string(image.rows),
+                     std::to_string(camera.width) + "x" + std::to_string(camera.height) + " (the head camera's size)");
+  return image;
+}
+
 }  // namespace
 
 // The driver process and its two pipes; every reply is read with a timeout, so a driver that hangs is reported.
 struct DriverRobot::Process {
+  PipeSignalIgnored pipe_signal;  // first: destroyed last, after the goodbye in ~Process has been written
   std::string command;
   std::chrono::milliseconds timeout;
-  pid_t pid = -1;
+  pid_t pid = -1;    // the driver's shell, until it is reaped
+  pid_t group = -1;  // its process group (the same id), which outlives it when the driver leaves children behind
   int to_driver = -1, from_driver = -1;
   std::string buffer;
 
@@ -49,23 +147,45 @@ struct DriverRobot::Process {
   }
 
   void start() {
+    // Close-on-exec from the start, not set after the fork: a process that another thread forks and execs in
+    // between would inherit them, and while anything else holds the write end the driver never sees "bye"'s EOF.
     int in[2], out[2];
-    if (::pipe(in) != 0 || ::pipe(out) != 0) fail("(no pipes)", "a driver process that can be started");
+    if (::pipe2(in, O_CLOEXEC) != 0) fail("(no pipes)", "a driver process that can be started");
+    if (::pipe2(out, O_CLOEXEC) != 0) {
+      for (int fd : in) ::close(fd);
+      fail("(no pipes)", "a driver process that can be started");
+    }
     pid = ::fork();
-    if (pid < 0) fail("(fork failed)", "a driver process that can be started");
-    if (pid == 0) {
-      ::dup2(in[0], STDIN_FILENO);
-      ::dup2(out[1], STDOUT_FILENO);
+    if (pid < 0) {
       for (int fd : {in[0], in[1], out[0], out[1]}) ::close(fd);
+      fail("(fork failed)", "a driver process that can be started");
+    }
+    if (pid == 0) {
+      // Only async-signal-safe calls until exec: vantage has threads. A process group of its own, so that the end
+      // of the run reaches whatever the shell starts, not only the shell.
+      ::setpgid(0, 0);
+      // Ignored signals stay ignored through exec; the driver's own pipelines (`… | head`) need SIGPIPE back.
+      struct sigaction default_action {};
+      default_action.sa_handler = SIG_DFL;
+      ::sigaction(SIGPIPE, &default_action, nullptr);
+      // Copies above stderr first: dup2 onto a descriptor that already is the target (vantage started with stdin
+      // or stdout closed) does nothing and would keep its close-on-exec. Every pipe descriptor but 0 and 1 then
+      // closes at exec.
+      const int requests = ::fcntl(in[0], F_DUPFD_CLOEXEC, 3), replies = ::fcntl(out[1], F_DUPFD_CLOEXEC, 3);
+      if (requests < 0 || replies < 0 || ::dup2(requests, STDIN_FILENO) < 0 ||
+          ::dup2(replies, STDOUT_FILENO) < 0)
+        ::_exit(127);
       ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
     }
+    // Also here, so that the group exists before any kill(-group) whichever of the two runs first (it fails
+    // harmlessly once the child has exec'd).
+    ::setpgid(pid, pid);
+    group = pid;
     ::close(in[0]);
     ::close(out[1]);
     to_driver = in[1];
     from_driver = out[0];
-    ::fcntl(to_driver, F_SETFD, FD_CLOEXEC);
-    ::fcntl(from_driver, F_SETFD, FD_CLOEXEC);
   }
 
   std::string exit_text() {
@@ -92,7 +212,7 @@ struct DriverRobot::Process {
     }
   }
 
-  nlohmann::json receive(const std::string& op) {
+  Reply receive(const std::string& op) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     std::size_t newline;
     while ((newline = buffer.find('\n')) == std::string::npos) {
@@ -110,20 +230,33 @@ struct DriverRobot::Process {
       buffer.append(chunk, std::size_t(n));
       if (buffer.size() > (1 << 20)) fail("sent a reply line over 1 MiB", "one JSON object per line");
     }
-    const std::string line = buffer.substr(0, newline);
+    Reply reply{{}, op, buffer.substr(0, newline), command};
     buffer.erase(0, newline + 1);
-    nlohmann::json reply;
     try {
-      reply = nlohmann::json::parse(line);
+      reply.json = nlohmann::json::parse(reply.line);
     } catch (const nlohmann::json::exception&) {
-      fail("replied to '" + op + "' with '" + line.substr(0, 200) + "'", "one JSON object per line");
+      fail("replied to '" + op + "' with '" + reply.line.substr(0, 200) + "'", "one JSON object per line");
     }
-    if (!reply.is_object() || !reply.contains("ok") || !reply["ok"].is_boolean())
-      fail("replied to '" + op + "' with '" + line.substr(0, 200) + "'", "an object with \"ok\": true or false");
-    if (!reply["ok"].get<bool>())
-      fail("reported an error on '" + op + "': " + reply.value("error", std::string("(no message)")),
+    const nlohmann::json* ok = member(reply.json, "ok");
+    if (!ok || !ok->is_boolean())
+      fail("replied to '" + op + "' with '" + reply.line.substr(0, 200) + "'", "an object with \"ok\": true or false");
+    if (!ok->get<bool>()) {
+      const nlohmann::json* error = member(reply.json, "error");
+      if (error && !error->is_string()) reply.bad("error", "the error message as a string");
+      fail("reported an error on '" + op + "': " + (error ? error->get<std::string>() : "(no message)"),
            "a request the robot can carry out");
+    }
     return reply;
+  }
+
+  // Waits up to a second for the shell to be reaped and, with `whole_group`, for its group to be empty too.
+  bool gone_within_a_second(bool whole_group) {
+    for (int k = 0; k < 100; ++k) {
+      if (pid > 0 && ::waitpid(pid, nullptr, WNOHANG) == pid) pid = -1;
+      if (pid < 0 && (!whole_group || ::kill(-group, 0) != 0)) return true;
+      ::usleep(10'000);
+    }
+    return false;
   }
 
   ~Process() {
@@ -133,85 +266,26 @@ struct DriverRobot::Process {
       ::close(to_driver);
     }
     if (from_driver >= 0) ::close(from_driver);
-    if (pid > 0) {
-      // A second to leave on its own, then it is stopped.
-      for (int k = 0; k < 100; ++k) {
-        if (::waitpid(pid, nullptr, WNOHANG) == pid) return;
-        ::usleep(10'000);
-      }
-      ::kill(pid, SIGTERM);
-      ::waitpid(pid, nullptr, 0);
-    }
+    if (group <= 0) return;  // never started: kill(-group) would reach far more than the driver
+    // A second to leave on its own after "bye"; then the whole group (children the shell did not exec, or left
+    // behind) is asked to stop, and a second later killed, so that a driver ignoring SIGTERM cannot hang vantage.
+    gone_within_a_second(false);
+    ::kill(-group, SIGTERM);
+    if (gone_within_a_second(true)) return;
+    ::kill(-group, SIGKILL);
+    if (pid > 0) ::waitpid(pid, nullptr, 0);
   }
 };
-
-namespace {
-
-double number_field(const nlohmann::json& object, const std::string& key, const std::string& where,
-                    const std::string& command) {
-  if (!object.is_object() || !object.contains(key) || !object[key].is_number() ||
-      !std::isfinite(object[key].get<double>()))
-    throw InputError(kSource, 0, where + "." + key, "'" + command + "' sent " + (object.is_object() && object.contains(key) ? object[key].dump() : "nothing"),
-                     "a finite number");
-  return object[key].get<double>();
-}
-
-HeadConfiguration read_head(const nlohmann::json& head, const std::string& where, const std::string& command) {
-  HeadConfiguration h;
-  h.x = number_field(head, "x", where, command);
-  h.y = number_field(head, "y", where, command);
-  h.z = number_field(head, "z", where, command);
-  h.pan = number_field(head, "pan_deg", where, command) / kDegrees;
-  h.tilt = number_field(head, "tilt_deg", where, command) / kDegrees;
-  h.waist = number_field(head, "waist_deg", where, command) / kDegrees;
-  return h;
-}
-
-Pose read_pose(const nlohmann::json& value, const std::string& where, const std::string& command) {
-  if (!value.is_array() || value.size() != 7)
-    throw InputError(kSource, 0, where, "'" + command + "' sent " + value.dump(), "[x,y,z,qw,qx,qy,qz]");
-  double v[7];
-  for (int k = 0; k < 7; ++k) {
-    if (!value[std::size_t(k)].is_number())
-      throw InputError(kSource, 0, where, "'" + command + "' sent " + value.dump(), "[x,y,z,qw,qx,qy,qz] of numbers");
-    v[k] = value[std::size_t(k)].get<double>();
-  }
-  const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
-  if (!std::isfinite(q.norm()) || std::abs(q.norm() - 1) > kUnitQuaternionTolerance)
-    throw InputError(kSource, 0, where, "'" + command + "' sent " + value.dump(), "a unit quaternion");
-  Pose pose = Pose::Identity();
-  pose.linear() = q.normalized().toRotationMatrix();
-  pose.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-  return pose;
-}
-
-cv::Mat read_frame_image(const nlohmann::json& frame, const std::string& key, const Camera& camera, int flags,
-                         const std::string& command) {
-  if (!frame.contains(key) || !frame[key].is_string())
-    throw InputError(kSource, 0, "frame." + key, "'" + command + "' sent " + (frame.contains(key) ? frame[key].dump() : "nothing"),
-                     "the path of a PNG");
-  const std::string path = frame[key].get<std::string>();
-  const cv::Mat image = cv::imread(path, flags);
-  if (image.empty()) throw InputError(path, 0, "frame." + key, path, "a readable image from the driver");
-  if (image.cols != camera.width || image.rows != camera.height)
-    throw InputError(path, 0, "frame." + key, std::to_string(image.cols) + "x" + std::to_string(image.rows),
-                     std::to_string(camera.width) + "x" + std::to_string(camera.height) + " (the head camera's size)");
-  return image;
-}
-
-}  // namespace
 
 DriverRobot::DriverRobot(const std::string& command, const RobotDescription& robot, const HeadConfiguration& start,
                          int pixel_stride, std::chrono::milliseconds reply_timeout)
     : process_(std::make_unique<Process>()), robot_(robot), stride_(std::max(1, pixel_stride)), head_(start) {
-  // A driver that dies makes writes fail with EPIPE, which is reported, instead of killing vantage.
-  std::signal(SIGPIPE, SIG_IGN);
   process_->command = command;
   process_->timeout = reply_timeout;
   process_->start();
   process_->send({{"op", "hello"}, {"protocol", "vantage-robot/1"}, {"robot", robot.name}, {"start", head_json(start)}});
-  const nlohmann::json reply = process_->receive("hello");
-  head_ = read_head(reply.value("head", nlohmann::json()), "hello.head", command);
+  const Reply reply = process_->receive("hello");
+  head_ = read_head(reply, member(reply.json, "head"), "head");
 }
 
 DriverRobot::~DriverRobot() = default;
@@ -230,27 +304,35 @@ MotionResult DriverRobot::execute(const Motion& motion) {
     request["path_length"] = motion.path_length;
   }
   process_->send(request);
-  const nlohmann::json reply = process_->receive("move");
-  const nlohmann::json reached = reply.value("reached", nlohmann::json());
+  const Reply reply = process_->receive("move");
+  const nlohmann::json* reached = member(reply.json, "reached");
+  if (reached && !reached->is_object()) reply.bad("reached", "an object with the head (or camera) reached");
   MotionResult result;
   if (motion.left_camera) {
-    camera_ = reached.contains("camera") ? read_pose(reached["camera"], "move.reached.camera", process_->command)
-                                         : *motion.left_camera;
+    // A driver may leave out where the camera went: then it reached the pose asked for.
+    const nlohmann::json* camera = reached ? member(*reached, "camera") : nullptr;
+    camera_ = camera ? read_pose(reply, camera, "reached.camera") : *motion.left_camera;
     const Eigen::Vector3d c = camera_->translation();
     head_.x = c.x();
     head_.y = c.y();
     head_.z = c.z();
   } else {
+    if (!reached) reply.bad("reached", "{\"head\": HEAD}, where the robot stopped");
     camera_.reset();
-    head_ = read_head(reached.value("head", nlohmann::json()), "move.reached.head", process_->command);
+    head_ = read_head(reply, member(*reached, "head"), "reached.head");
   }
-  result.completed = reply.value("completed", true);
-  result.walked = reply.contains("walked") ? number_field(reply, "walked", "move", process_->command) : motion.path_length;
-  if (reply.contains("blocked")) {
-    const auto& blocked = reply["blocked"];
-    if (!blocked.is_array() || blocked.size() != 2 || !blocked[0].is_number() || !blocked[1].is_number())
-      throw InputError(kSource, 0, "move.blocked", "'" + process_->command + "' sent " + blocked.dump(), "[x, y]");
-    result.blocked = Eigen::Vector2d(blocked[0].get<double>(), blocked[1].get<double>());
+  const nlohmann::json* completed = member(reply.json, "completed");
+  if (completed && !completed->is_boolean()) reply.bad("completed", "true or false");
+  result.completed = !completed || completed->get<bool>();
+  // Only the driver knows how much of the path a stop short of the goal walked; a completed move walked it all.
+  const nlohmann::json* walked = member(reply.json, "walked");
+  if (!walked && !result.completed) reply.bad("walked", "the metres walked (required when \"completed\" is false)");
+  result.walked = walked ? read_number(reply, walked, "walked") : motion.path_length;
+  if (result.walked < 0) reply.bad("walked", "a distance >= 0 m");
+  if (const nlohmann::json* blocked = member(reply.json, "blocked")) {
+    if (!blocked->is_array() || blocked->size() != 2 || !(*blocked)[0].is_number() || !(*blocked)[1].is_number())
+      reply.bad("blocked", "[x, y]");
+    result.blocked = Eigen::Vector2d((*blocked)[0].get<double>(), (*blocked)[1].get<double>());
   }
   walked_ += result.walked;
   return result;
@@ -260,21 +342,21 @@ StereoFrame DriverRobot::capture() {
   const Pose left = camera_ ? *camera_ : left_camera_pose(robot_, head_);
   const Pose right = camera_ ? *camera_ * Eigen::Translation3d(robot_.stereo.baseline, 0, 0) : right_camera_pose(robot_, head_);
   process_->send({{"op", "capture"}, {"left_camera", pose_json(left)}, {"right_camera", pose_json(right)}});
-  const nlohmann::json reply = process_->receive("capture");
-  if (!reply.contains("frame") || !reply["frame"].is_object())
-    throw InputError(kSource, 0, "capture.frame", "'" + process_->command + "' sent " + reply.dump().substr(0, 200),
-                     "a frame object with left and right image paths");
-  const nlohmann::json& frame = reply["frame"];
+  const Reply reply = process_->receive("capture");
+  const nlohmann::json* found = member(reply.json, "frame");
+  if (!found || !found->is_object()) reply.bad("frame", "a frame object with left and right image paths");
+  const nlohmann::json& frame = *found;
   const Camera& camera = robot_.stereo.camera;
-  const cv::Mat left_image = read_frame_image(frame, "left", camera, cv::IMREAD_GRAYSCALE, process_->command);
-  const cv::Mat right_image = read_frame_image(frame, "right", camera, cv::IMREAD_GRAYSCALE, process_->command);
-  const Pose left_pose = frame.contains("left_camera") ? read_pose(frame["left_camera"], "frame.left_camera", process_->command) : left;
+  const cv::Mat left_image = read_frame_image(reply, frame, "left", camera, cv::IMREAD_GRAYSCALE);
+  const cv::Mat right_image = read_frame_image(reply, frame, "right", camera, cv::IMREAD_GRAYSCALE);
+  const nlohmann::json* measured = member(frame, "left_camera");
+  const Pose left_pose = measured ? read_pose(reply, measured, "frame.left_camera") : left;
 
   // The recogniser's labels, when the driver has them: raw label PNG (R class, G id >> 8, B id & 255).
   LabelImage labels;
-  const bool labelled = frame.contains("labels");
+  const bool labelled = member(frame, "labels") != nullptr;
   if (labelled) {
-    const cv::Mat raw = read_frame_image(frame, "labels", camera, cv::IMREAD_COLOR, process_->command);
+    const cv::Mat raw = read_frame_image(reply, frame, "labels", camera, cv::IMREAD_COLOR);
     labels.width = camera.width;
     labels.height = camera.height;
     const std::size_t pixels = std::size_t(camera.width) * camera.height;
