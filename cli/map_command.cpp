@@ -221,8 +221,15 @@ void run_map(const MapOptions& options) {
   }
   if (source.kind == "recorded") {
     stream = robots::open_recorded_source(source.rest, settings);
+    // Its poses size the map when --bounds is not given.
     const fs::path recorded_trajectory = fs::path(source.rest) / "trajectory.tum";
-    if (fs::exists(recorded_trajectory)) trajectory = load_tum_trajectory(recorded_trajectory.string());
+    const fs::path recorded_poses = fs::path(source.rest) / "trajectory.csv";
+    if (fs::exists(recorded_trajectory)) {
+      trajectory = load_tum_trajectory(recorded_trajectory.string());
+    } else if (fs::exists(recorded_poses)) {
+      trajectory.emplace();
+      for (const Pose& pose : load_poses(recorded_poses.string())) trajectory->push_back({0, pose});
+    }
   } else if (source.kind == "live") {
     stream = robots::open_live_source(source.rest, settings, trajectory);
   } else {
@@ -247,7 +254,7 @@ void run_map(const MapOptions& options) {
     if (trajectory)
       for (const StampedPose& stamped : *trajectory) box.extend(stamped.pose.translation());
     if (box.isEmpty())
-      throw InputError("--bounds", 0, "bounds", "(none)", "--bounds (the recording has no trajectory.tum to size the map)");
+      throw InputError("--bounds", 0, "bounds", "(none)", "--bounds (the recording has no trajectory to size the map)");
     bounds = Eigen::AlignedBox3d(box.min().array() - head.max_depth, box.max().array() + head.max_depth);
   }
   robots::BeliefMap belief(empty_map(bounds, options.resolution), robots::SensorModel::log_odds, head.max_depth);

@@ -2,6 +2,7 @@
 
 #include "engine/error.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace vantage {
@@ -17,6 +18,18 @@ void Camera::validate(const std::string& source) const {
   need(std::isfinite(fy) && fy > 0, "fy", fy, "a finite positive focal length in pixels");
   need(std::isfinite(cx), "cx", cx, "a finite principal point");
   need(std::isfinite(cy), "cy", cy, "a finite principal point");
+  // What the ray casters can represent: pixel rays are float directions ((i − cx)/fx, (j − cy)/fy, 1). Beyond
+  // 1e6 px a pixel's step in direction (1e-6) nears float's resolution (6e-8) and neighbouring pixels merge; a
+  // slope beyond 1e4 (a half field of view past 89.99°) is no lens, and Embree refuses rays far beyond it.
+  constexpr double kMaxFocal = 1e6, kMaxSlope = 1e4;
+  need(fx <= kMaxFocal, "fx", fx, "a focal length of at most 1e6 pixels");
+  need(fy <= kMaxFocal, "fy", fy, "a focal length of at most 1e6 pixels");
+  const double slope_x = std::max(std::abs(0 - cx), std::abs(width - 1 - cx)) / fx;
+  const double slope_y = std::max(std::abs(0 - cy), std::abs(height - 1 - cy)) / fy;
+  need(slope_x <= kMaxSlope, "fx", fx,
+       "a focal length for which every pixel ray is within 89.99 deg of the optical axis (|i - cx| / fx <= 1e4)");
+  need(slope_y <= kMaxSlope, "fy", fy,
+       "a focal length for which every pixel ray is within 89.99 deg of the optical axis (|j - cy| / fy <= 1e4)");
   need(std::isfinite(near) && near >= 0, "near", near, "a finite depth >= 0");
   need(!std::isnan(far) && far > near, "far", far, "a depth greater than near");
   need(std::isfinite(min_range) && min_range >= 0, "min_range", min_range, "a finite range >= 0");

@@ -1,6 +1,7 @@
 #include "engine/octomap_io.h"
 
 #include "engine/error.h"
+#include "engine/input_file.h"
 #include "engine/output_file.h"
 
 #include <octomap/AbstractOcTree.h>
@@ -54,14 +55,6 @@ std::string printable(std::string_view text) {
   for (char c : text.substr(0, 60)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
   if (text.size() > 60) out += "...";
   return out;
-}
-
-std::string read_whole_file(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw InputError(path, 0, "path", path, "an existing, readable OctoMap file");
-  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-  if (file.bad()) throw InputError(path, 0, "path", path, "a readable file (read failed)");
-  return bytes;
 }
 
 struct Header {
@@ -144,6 +137,8 @@ Header parse_header(const std::string& path, const std::string& bytes, Format fo
       const auto [ptr, ec] = std::from_chars(value.data(), value.data() + value.size(), res);
       if (ec != std::errc() || ptr != value.data() + value.size() || !std::isfinite(res) || !(res > 0))
         throw InputError(path, line_number, "res", printable(value), "a finite resolution > 0 in metres");
+      if (!(res >= kMinResolution && res <= kMaxResolution))
+        throw InputError(path, line_number, "res", printable(value), kResolutionRange);
       header.resolution = res;
     }
   }
@@ -310,7 +305,7 @@ class BlockOcTree : public octomap::OcTree {
 
 World load_octomap(const std::string& path, const std::optional<Eigen::AlignedBox3d>& bounds) {
   const Format format = format_from_extension(path);
-  std::string bytes = read_whole_file(path);
+  std::string bytes = read_input_file(path, "OctoMap file", kMaxMapInputBytes);
   const Header header = parse_header(path, bytes, format);
 
   // liboctomap's readers recurse once per level and read past the end without noticing, so the body is checked

@@ -1,6 +1,8 @@
 #include "engine/pose_io.h"
 
 #include "engine/error.h"
+#include "engine/input_file.h"
+#include "engine/json_limits.h"
 
 #include <nlohmann/json.hpp>
 
@@ -12,6 +14,9 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <vector>
+#include <set>
+#include <optional>
 
 namespace vantage {
 
@@ -62,14 +67,7 @@ Pose pose_from_fields(const std::vector<std::string>& fields, const std::vector<
                             roll_deg * kRadiansPerDegree);
 }
 
-std::string read_whole_file(const std::string& path) {
-  std::ifstream stream(path, std::ios::binary);
-  if (!stream) throw InputError(path, 0, "file", path, "a readable pose file");
-  std::ostringstream contents;
-  contents << stream.rdbuf();
-  if (stream.bad()) throw InputError(path, 0, "file", path, "a readable pose file");
-  return contents.str();
-}
+std::string read_whole_file(const std::string& path) { return read_input_file(path, "pose file", kMaxTextInputBytes); }
 
 bool ends_with(std::string_view text, std::string_view suffix) {
   if (text.size() < suffix.size()) return false;
@@ -151,9 +149,25 @@ std::vector<Pose> parse_pose_csv(std::string_view text, const std::string& sourc
 }
 
 std::vector<Pose> parse_pose_json(std::string_view text, const std::string& source) {
+  const JsonNesting nesting = json_nesting(text);
+  if (nesting.first_too_deep != std::string_view::npos)
+    throw InputError(source, line_of_byte(text, nesting.first_too_deep), "document",
+                     "nested " + std::to_string(nesting.depth) + " deep",
+                     "JSON nested at most " + std::to_string(kMaxJsonNesting) + " deep (an array of pose objects)");
   nlohmann::json document;
+  // One rule for repeated keys in every file (the YAML readers refuse them too): nlohmann keeps the last copy.
+  std::vector<std::set<std::string>> keys_of_open_objects;
+  std::optional<std::string> repeated_key;
+  const auto watch_keys = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    if (event == nlohmann::json::parse_event_t::object_start) keys_of_open_objects.emplace_back();
+    if (event == nlohmann::json::parse_event_t::object_end && !keys_of_open_objects.empty()) keys_of_open_objects.pop_back();
+    if (event == nlohmann::json::parse_event_t::key && !keys_of_open_objects.empty() &&
+        !keys_of_open_objects.back().insert(parsed.get<std::string>()).second && !repeated_key)
+      repeated_key = parsed.get<std::string>();
+    return true;
+  };
   try {
-    document = nlohmann::json::parse(text.begin(), text.end());
+    document = nlohmann::json::parse(text.begin(), text.end(), watch_keys);
   } catch (const nlohmann::json::parse_error& error) {
     if (trim(text).empty()) throw InputError(source, 0, "document", "", "a JSON array of poses (the file is empty)");
     throw InputError(source, line_of_byte(text, error.byte == 0 ? 0 : error.byte - 1), "document", error.what(),
@@ -162,6 +176,7 @@ std::vector<Pose> parse_pose_json(std::string_view text, const std::string& sour
     // Numbers beyond double's range (1e999) end up here rather than as inf.
     throw InputError(source, 0, "document", error.what(), "JSON numbers within double range");
   }
+  if (repeated_key) throw InputError(source, 0, "key", *repeated_key, "each key at most once in an object");
   if (!document.is_array())
     throw InputError(source, 0, "document", std::string(document.type_name()), "a JSON array of pose objects");
   if (document.empty()) throw InputError(source, 0, "document", "[]", "at least one pose");

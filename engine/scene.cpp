@@ -98,9 +98,12 @@ IndexRange centres_within(const World& world, int axis, double lo, double hi) {
 }
 
 // Sets the voxels of column (x, y) whose centres have z in [z_lo, z_hi].
-void fill_column(World& world, int x, int y, double z_lo, double z_hi, const Paint& with) {
+// Returns how many voxels it painted.
+std::int64_t fill_column(World& world, int x, int y, double z_lo, double z_hi, const Paint& with) {
   const IndexRange zs = centres_within(world, 2, z_lo, z_hi);
-  if (!zs.empty()) paint(world, {x, y, zs.first}, {x + 1, y + 1, zs.last + 1}, with);
+  if (zs.empty()) return 0;
+  paint(world, {x, y, zs.first}, {x + 1, y + 1, zs.last + 1}, with);
+  return zs.last - zs.first + 1;
 }
 
 double column_centre(const World& world, int axis, int index) {
@@ -188,22 +191,25 @@ struct ConvexSolid {
   }
 };
 
-void fill_convex(World& world, const ConvexSolid& solid, const Paint& with) {
+// Returns how many voxels it painted (those whose centres lie inside the solid).
+std::int64_t fill_convex(World& world, const ConvexSolid& solid, const Paint& with) {
   const Eigen::AlignedBox3d box = solid.world_box();
   const IndexRange xs = centres_within(world, 0, box.min().x(), box.max().x());
   const IndexRange ys = centres_within(world, 1, box.min().y(), box.max().y());
-  if (xs.empty() || ys.empty()) return;
+  if (xs.empty() || ys.empty()) return 0;
   if (solid.shape == ConvexSolid::Shape::box && solid.world_T_local.linear() == Eigen::Matrix3d::Identity()) {
     // One fill keeps whole bricks uniform (floors, walls, big unknown blocks stay cheap).
     const IndexRange zs = centres_within(world, 2, box.min().z(), box.max().z());
-    if (!zs.empty())
-      paint(world, {xs.first, ys.first, zs.first}, {xs.last + 1, ys.last + 1, zs.last + 1}, with);
-    return;
+    if (zs.empty()) return 0;
+    paint(world, {xs.first, ys.first, zs.first}, {xs.last + 1, ys.last + 1, zs.last + 1}, with);
+    return std::int64_t(xs.last - xs.first + 1) * (ys.last - ys.first + 1) * (zs.last - zs.first + 1);
   }
+  std::int64_t painted = 0;
   for (int y = ys.first; y <= ys.last; ++y)
     for (int x = xs.first; x <= xs.last; ++x)
       if (const auto heights = solid.heights_inside(column_centre(world, 0, x), column_centre(world, 1, y)))
-        fill_column(world, x, y, heights->enter, heights->exit, with);
+        painted += fill_column(world, x, y, heights->enter, heights->exit, with);
+  return painted;
 }
 
 // --- meshes ---
@@ -436,7 +442,9 @@ class SceneReader {
   }
 
   static World make_world(const YamlMap& root) {
-    const double resolution = root.required("resolution").positive();
+    const YamlValue resolution_value = root.required("resolution");
+    const double resolution = resolution_value.positive();
+    if (!(resolution >= kMinResolution && resolution <= kMaxResolution)) resolution_value.fail(kResolutionRange);
     const YamlValue bounds_value = root.required("bounds");
     const Eigen::AlignedBox3d bounds = min_max_box(bounds_value);
     double bricks = 1;
@@ -508,7 +516,12 @@ class SceneReader {
       solid.radius = shape_value.mapping({"radius"}).required("radius").positive();
     }
     check_overlaps_world(world, solid.world_box(), shape_value);
-    fill_convex(world, solid, with);
+    // A voxel is the solid's when its centre lies inside: a shape that holds no centre would vanish from the
+    // world without a word (issue 19: a box smaller than a voxel).
+    if (fill_convex(world, solid, with) == 0)
+      shape_value.fail("extent " + quote_point(solid.world_box().min()) + " to " + quote_point(solid.world_box().max()),
+                       "a shape that holds at least one voxel centre at resolution " + quote_number(world.resolution()) +
+                           " (smaller ones vanish from the grid)");
   }
 
   void apply_mesh(World& world, const YamlValue& value, const Eigen::Isometry3d& world_T_local,

@@ -47,6 +47,12 @@ enum class Texture : std::uint8_t { noise = 0, plain = 1 };
 
 std::string to_string(Texture texture);
 
+// The voxel sizes a world may have (m). The backends work in float32 coordinates: at 1e-40 m a voxel is a
+// denormal that Embree's bounds degenerate on, at 8e39 m it overflows float and every ray misses. No map of a robot
+// is finer than 0.1 mm or coarser than 1 km, and both ends keep a voxel well resolved in float.
+inline constexpr double kMinResolution = 1e-4, kMaxResolution = 1e3;
+inline const std::string kResolutionRange = "a voxel size from 0.0001 to 1000 m";
+
 inline constexpr int kBrickEdge = 8;
 inline constexpr int kBrickVoxels = kBrickEdge * kBrickEdge * kBrickEdge;
 

@@ -1,5 +1,7 @@
 #include "engine/yaml_fields.h"
 
+#include "engine/input_file.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -146,23 +148,46 @@ YamlValue YamlMap::required(std::string_view key, const std::string& expected) c
                    expected.empty() ? "a value for '" + std::string(key) + "'" : expected);
 }
 
+namespace {
+
+// The nodes of a document with its aliases expanded, counted up to `budget`: yaml-cpp shares an aliased node, but
+// everything that walks the tree (the readers, the error messages that quote a value) sees every copy, so 9
+// levels of 8 aliases each (546 bytes) are 8⁹ = 134 million nodes. Counting stops at the budget.
+std::size_t expanded_nodes(const YAML::Node& node, std::size_t budget) {
+  std::size_t count = 1;
+  if (node.IsSequence() || node.IsMap())
+    for (const auto& child : node) {
+      if (count > budget) break;
+      if (node.IsMap()) {
+        count += expanded_nodes(child.first, budget - count);
+        if (count > budget) break;
+        count += expanded_nodes(child.second, budget - count);
+      } else {
+        count += expanded_nodes(child, budget - count);
+      }
+    }
+  return count;
+}
+
+// No Vantage file comes near this: the largest shipped scene has a few hundred nodes.
+constexpr std::size_t kMaxExpandedNodes = 1'000'000;
+
+}  // namespace
+
 YamlValue load_yaml_file(const std::string& path, const std::string& what) {
-  const std::string expected = "an existing, readable " + what;
-  std::error_code error;
-  const std::filesystem::file_status status = std::filesystem::status(path, error);
-  if (!std::filesystem::exists(status)) throw InputError(path, 0, "file", path, expected + " (there is no such file)");
-  if (std::filesystem::is_directory(status))
-    throw InputError(path, 0, "file", path, expected + " (this is a directory)");
-  std::ifstream stream(path, std::ios::binary);
-  if (!stream) throw InputError(path, 0, "file", path, expected + " (it cannot be opened)");
+  const std::string text = read_input_file(path, what, kMaxYamlInputBytes);
   YAML::Node root;
   try {
-    root = YAML::Load(stream);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InputError(path, e.mark.line >= 0 ? e.mark.line + 1 : 0, "document", e.msg, "well-formed YAML");
   }
   if (!root || root.IsNull())
     throw InputError(path, 0, "document", "", "a " + what + " with content (this one is empty)");
+  if (expanded_nodes(root, kMaxExpandedNodes) > kMaxExpandedNodes)
+    throw InputError(path, 0, "document", "aliases expanding beyond " + std::to_string(kMaxExpandedNodes) + " nodes",
+                     "a " + what + " of at most " + std::to_string(kMaxExpandedNodes) +
+                         " nodes with its aliases expanded");
   return YamlValue(root, "", std::make_shared<const std::string>(path));
 }
 

@@ -1,6 +1,7 @@
 #include "robots/driver_robot.h"
 
 #include "engine/error.h"
+#include "engine/json_limits.h"
 #include "robots/stereo_matching.h"
 
 #include <nlohmann/json.hpp>
@@ -232,6 +233,9 @@ struct DriverRobot::Process {
     }
     Reply reply{{}, op, buffer.substr(0, newline), command};
     buffer.erase(0, newline + 1);
+    if (json_nesting(reply.line).first_too_deep != std::string::npos)
+      fail("replied to '" + op + "' with JSON nested over " + std::to_string(kMaxJsonNesting) + " deep",
+           "one flat JSON object per line");
     try {
       reply.json = nlohmann::json::parse(reply.line);
     } catch (const nlohmann::json::exception&) {

@@ -130,6 +130,18 @@ class RecordedSource : public StereoSource {
                                pairs_[k].left.filename().string());
       }
     }
+    // Or the poses in Vantage's pose CSV (engine/pose_io.h), one row per pair in the order they play.
+    const fs::path csv_path = root / "trajectory.csv";
+    if (fs::exists(csv_path)) {
+      if (fs::exists(trajectory_path))
+        throw InputError(csv_path.string(), 0, "file", csv_path.string(),
+                         "one trajectory per recording (there is a trajectory.tum too)");
+      const std::vector<Pose> poses = load_poses(csv_path.string());
+      if (poses.size() != pairs_.size())
+        throw InputError(csv_path.string(), 0, "rows", std::to_string(poses.size()),
+                         std::to_string(pairs_.size()) + " poses, one per image pair in the order they play");
+      for (std::size_t k = 0; k < pairs_.size(); ++k) pairs_[k].pose = poses[k];
+    }
   }
 
   std::optional<StereoImages> next() override {

@@ -5,7 +5,8 @@
 //   recorded:DIR   DIR/left/NAME.png|jpg and DIR/right/NAME.png|jpg (pairs by equal NAME or, when every NAME is a
 //                  number of seconds, by nearest timestamp within the tolerance); optional DIR/trajectory.tum (the
 //                  left camera's poses, engine/pose_io.h) looked up by timestamp or, for non-numeric names, one line
-//                  per pair in name order; optional DIR/stereo.yaml (a `vantage calibrate` file): the pairs are raw
+//                  per pair in name order, or DIR/trajectory.csv (Vantage's pose CSV, one row per pair in the order
+//                  they play); optional DIR/stereo.yaml (a `vantage calibrate` file): the pairs are raw
 //                  and rectified with it, else they are taken as rectified by the robot's head.
 //   live:L,R       two cv::VideoCapture devices (an integer is a camera index, anything else a file or stream
 //                  URL that FFmpeg opens), both asked for a frame at once and paired by timestamp within the

@@ -73,6 +73,32 @@ TEST(Camera, ValidateNamesTheFieldOutOfItsDomain) {
   EXPECT_THROW(camera.validate(), InputError);
 }
 
+// Issue 19: fx = 1e-30 aborted Embree (a ray direction of 1e32 fails its validity check); the camera is refused up
+// front instead. The default camera (160 px wide, cx 79.5) is at the limit |i − cx|/fx = 1e4 for fx = 0.00795.
+TEST(Camera, FocalLengthsTheRayCastersCannotRepresentAreRefused) {
+  const auto field_of = [](const Camera& camera) {
+    try {
+      camera.validate("cam.yaml");
+    } catch (const InputError& error) {
+      return error.field();
+    }
+    return std::string("(accepted)");
+  };
+  Camera camera;
+  camera.fx = 1e-30;
+  EXPECT_EQ(field_of(camera), "fx");
+  camera.fx = 79.5 / 1e4 * 1.01;
+  EXPECT_EQ(field_of(camera), "(accepted)");
+  camera.fx = 79.5 / 1e4 * 0.99;
+  EXPECT_EQ(field_of(camera), "fx");
+  camera = Camera{};
+  camera.fy = 1e7;
+  EXPECT_EQ(field_of(camera), "fy");
+  camera = Camera{};
+  camera.cx = 1e20;  // a principal point far outside the image makes the edge rays as steep
+  EXPECT_EQ(field_of(camera), "fx");
+}
+
 }  // namespace
 }  // namespace vantage
 

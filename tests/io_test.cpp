@@ -4,6 +4,7 @@
 #include "engine/error.h"
 #include "engine/image_io.h"
 #include "engine/output_file.h"
+#include "engine/octomap_io.h"
 #include "engine/pose_io.h"
 #include "engine/world_io.h"
 #include "engine/yaml_fields.h"
@@ -12,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -202,6 +204,44 @@ TEST(PoseIo, EmptyFileIsRejected) {
   EXPECT_EQ(expect_input_error([&] { load_poses(json); }).field(), "document");
   const auto missing = folder.file("missing.csv");
   EXPECT_EQ(expect_input_error([&] { load_poses(missing); }).file(), missing);
+}
+
+// Issue 19: a pose file nested 100,000 deep crashed (nlohmann's recursive dump on the error path). It is refused
+// before parsing, on the line where the nesting passes the bound, and the CLI says so in one line.
+TEST(PoseIo, DeeplyNestedJsonIsRefusedBeforeParsing) {
+  IoFolder folder;
+  const std::string deep = folder.write("deep.json", std::string(100'000, '[') + std::string(100'000, ']'));
+  const InputError error = expect_input_error([&] { load_poses(deep); });
+  EXPECT_EQ(error.field(), "document");
+  EXPECT_NE(error.value().find("100000"), std::string::npos) << error.what();
+  // Brackets inside strings are text, not nesting; 64 levels are still read (and refused for their content).
+  const std::string quoted = folder.write("quoted.json", R"([{"x": 1, "y": 2, "z": 3, "pan_deg": 0, "tilt_deg": 0, "note": "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[["}])");
+  EXPECT_EQ(expect_input_error([&] { load_poses(quoted); }).field(), "[0]");
+  const std::string deep64 = folder.write("deep64.json", std::string(64, '[') + std::string(64, ']'));
+  EXPECT_NE(expect_input_error([&] { load_poses(deep64); }).field(), "document");
+}
+
+// Issue 19: a repeated key in a JSON pose kept its last value silently; YAML files refuse repeated keys, so does this.
+TEST(PoseIo, RepeatedJsonKeysAreRefused) {
+  IoFolder folder;
+  const std::string path =
+      folder.write("dup.json", R"([{"x": 1, "x": 2, "y": 2, "z": 1, "pan_deg": 0, "tilt_deg": 0}])");
+  const InputError error = expect_input_error([&] { load_poses(path); });
+  EXPECT_EQ(error.field(), "key");
+  EXPECT_EQ(error.value(), "x");
+  EXPECT_NE(error.expected().find("at most once"), std::string::npos);
+}
+
+// Issue 19: a pose file or an OctoMap that is /dev/zero (here through a link with the right extension) was read
+// until memory ran out; every reader now takes regular files only, of a bounded size.
+TEST(PoseIo, DevicesAreRefusedBeforeReading) {
+  IoFolder folder;
+  const std::string poses = folder.file("zero.csv"), map = folder.file("zero.bt"), scene = folder.file("zero.yaml");
+  for (const std::string& link : {poses, map, scene}) fs::create_symlink("/dev/zero", link);
+  EXPECT_NE(expect_input_error([&] { load_poses(poses); }).expected().find("not a regular file"), std::string::npos);
+  EXPECT_NE(expect_input_error([&] { load_octomap(map); }).expected().find("not a regular file"), std::string::npos);
+  EXPECT_NE(expect_input_error([&] { load_yaml_file(scene, "scene file"); }).expected().find("not a regular file"),
+            std::string::npos);
 }
 
 TEST(PoseIo, NotANumberIsRejected) {
@@ -505,6 +545,28 @@ TEST(YamlFields, FilesThatCannotBeReadAreNamed) {
   EXPECT_EQ(error.field(), "document");
   EXPECT_GE(error.line(), 2) << error.what();
   EXPECT_EQ(error.expected(), "well-formed YAML");
+}
+
+// Issue 19: a 546-byte alias bomb under `resolution:` hung the scene reader (8 copies per level, 9 levels: 134 M
+// nodes, and the error message walked them). Documents are refused once their aliases expand past 1 M nodes.
+TEST(YamlFields, AnAliasBombIsRefusedAtOnce) {
+  IoFolder folder;
+  std::string bomb = "resolution:\n  - &a0 [x, x, x, x, x, x, x, x]\n";
+  for (int level = 1; level < 9; ++level) {
+    bomb += "  - &a" + std::to_string(level) + " [";
+    for (int k = 0; k < 8; ++k) bomb += (k ? ", *a" : "*a") + std::to_string(level - 1);
+    bomb += "]\n";
+  }
+  bomb += "bounds: {min: [0, 0, 0], max: [1, 1, 1]}\n";
+  const std::string path = folder.write("bomb.yaml", bomb);
+  const auto started = std::chrono::steady_clock::now();
+  const InputError error = expect_input_error([&] { load_yaml_file(path, "scene file"); });
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(), 5.0);
+  EXPECT_EQ(error.field(), "document");
+  EXPECT_NE(error.expected().find("aliases expanded"), std::string::npos) << error.what();
+  // A few aliases, as people use them for repeated blocks, are fine.
+  const std::string modest = folder.write("modest.yaml", "a: &size [1, 2, 3]\nb: *size\nc: *size\n");
+  EXPECT_EQ(load_yaml_file(modest, "test file").mapping({"a", "b", "c"}).required("c").list().size(), 3u);
 }
 
 TEST(YamlFields, MappingsRefuseUnknownAndRepeatedKeysAndNameMissingOnes) {

@@ -318,7 +318,9 @@ TEST(OctomapIoBadInput, BadResNanZeroNegative) {
     const std::string real = read_bytes(write_reference_file(extension));
     const int res_line = line_of(real, "res ");
     ASSERT_GT(res_line, 1);
-    for (const std::string value : {"nan", "0", "-1", "inf", "0.1x"}) {
+    // 1e-40, 1e-300 and 8e39 (issue 19: Embree aborted, or every pixel was background) are outside what float32
+    // coordinates resolve.
+    for (const std::string value : {"nan", "0", "-1", "inf", "0.1x", "1e-40", "1e-300", "8e39"}) {
       const std::string path = scratch_path("bad_res" + extension);
       write_bytes(path, replace_line(real, "res ", "res " + value));
       expect_input_error([&] { load_octomap(path); }, {path + ":" + std::to_string(res_line), "'res'", value});

@@ -671,6 +671,14 @@ TEST_F(SceneTest, ErrorShapeMistakes) {
   expect_error_at([&] { load_scene(write("away.yaml", away)); }, "away.yaml", line_containing(away, "sphere"), "overlaps");
   const std::string huge = "resolution: 0.0001\nbounds: {min: [0, 0, 0], max: [100, 100, 10]}\n";
   expect_error_at([&] { load_scene(write("huge.yaml", huge)); }, "huge.yaml", line_containing(huge, "bounds"), "bounds");
+  // Issue 19: a box smaller than a voxel, between the centres, vanished without a word.
+  const std::string tiny = kUnitWorld + "objects:\n  - {box: {size: [0.02, 0.02, 0.02]}, pose: {position: [0.5, 0.5, 0.5]}, label: occupied}\n";
+  expect_error_at([&] { load_scene(write("tiny.yaml", tiny)); }, "tiny.yaml", line_containing(tiny, "box"), "voxel centre");
+  // Resolutions float32 coordinates cannot carry (Embree aborted at 1e-40; at 8e39 every pixel was background).
+  for (const std::string resolution : {"1e-40", "1e-300", "8e39"}) {
+    const std::string text = "resolution: " + resolution + "\nbounds: {min: [0, 0, 0], max: [1, 1, 1]}\n";
+    expect_error_at([&] { load_scene(write("res.yaml", text)); }, "res.yaml", 1, "0.0001 to 1000 m");
+  }
 }
 
 }  // namespace

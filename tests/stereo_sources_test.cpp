@@ -138,6 +138,27 @@ TEST(RecordedSource, PairsByNameWithATrajectoryLinePerPair) {
   EXPECT_DOUBLE_EQ(source->next()->left_pose->translation().x(), 2.0);
 }
 
+TEST(RecordedSource, PosesFromAPoseCsvOneRowPerPair) {
+  TempDir dir;
+  fs::create_directories(dir / "left");
+  fs::create_directories(dir / "right");
+  const cv::Mat image(10, 12, CV_8UC1, cv::Scalar(7));
+  for (const char* name : {"1.5", "0.5"}) {
+    cv::imwrite((dir / "left" / (std::string(name) + ".png")).string(), image);
+    cv::imwrite((dir / "right" / (std::string(name) + ".png")).string(), image);
+  }
+  std::ofstream(dir / "trajectory.csv") << "x,y,z,pan_deg,tilt_deg\n1,0,0,0,0\n2,0,0,90,0\n";
+  SourceSettings settings;
+  settings.image_size = {12, 10};
+  const auto source = open_recorded_source(dir.path().string(), settings);
+  const auto first = source->next();
+  EXPECT_EQ(first->stamp, 0.5);  // stamp order: the first row
+  EXPECT_TRUE(first->left_pose->isApprox(pose_from_pan_tilt({1, 0, 0}, 0, 0)));
+  EXPECT_TRUE(source->next()->left_pose->isApprox(pose_from_pan_tilt({2, 0, 0}, M_PI / 2, 0), 1e-12));
+  std::ofstream(dir / "trajectory.csv") << "x,y,z,pan_deg,tilt_deg\n1,0,0,0,0\n";
+  EXPECT_NE(error_of([&] { open_recorded_source(dir.path().string(), settings); }).find("2 poses"), std::string::npos);
+}
+
 TEST(RecordedSource, BadRecordingsAreOneClearError) {
   TempDir dir;
   const cv::Mat image(10, 12, CV_8UC1, cv::Scalar(7));
