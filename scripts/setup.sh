@@ -29,7 +29,8 @@ case "$job" in
       --poses assets/poses/search_room_poses.csv --format table
     ;;
   test)
-    ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
+    # Mesa's EGL and llvmpipe were installed above: a GL test that cannot run is a failure here, not a skip.
+    VANTAGE_TESTS_REQUIRE_GL=1 ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
     ;;
   *)
     echo "usage: scripts/setup.sh run|test" >&2

@@ -49,7 +49,7 @@ class Conformance : public ::testing::TestWithParam<std::string> {
   }
   void SetUp() override {
     const World probe({0, 0, 0}, 1.0, {1, 1, 1});
-    if (!evaluator(probe)) GTEST_SKIP() << GetParam() << " unavailable: " << skip_reason_;
+    if (!evaluator(probe)) VANTAGE_SKIP_UNAVAILABLE() << GetParam() << " unavailable: " << skip_reason_;
   }
   std::string skip_reason_;
   ViewCounts evaluate_one(const World& world, const Camera& camera, const Pose& pose,

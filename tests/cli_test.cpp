@@ -3,6 +3,8 @@
 #include "engine/surface_texture.h"
 #include "tests/png_test_reader.h"
 
+#include "tests/backend_test_support.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -458,7 +460,7 @@ TEST(Cli, GlDeviceOptionsAreHonouredOrRefusedOnOneLine) {
     return arguments;
   };
   const CliRun plain = folder.run(with({}));
-  if (plain.status != 0) GTEST_SKIP() << "no EGL context here: " << plain.err;
+  if (plain.status != 0) VANTAGE_SKIP_UNAVAILABLE() << "no EGL context here: " << plain.err;
   fs::remove(out);
   expect_one_line_error(folder.run(with({"--egl-device", "57"})), {"EGL device 57"});
   expect_one_line_error(folder.run(with({"--egl-device", "-1"})), {"--egl-device", "-1"});
@@ -490,7 +492,7 @@ TEST(Cli, GlEnvironmentGivesTheDefaultsParsedStrictlyAndFlagsWin) {
   fs::remove(out);
 
   const CliRun plain = folder.run(with("egl-compute"), {"VANTAGE_REQUIRE_GPU=0"});
-  if (plain.status != 0) GTEST_SKIP() << "no EGL context here: " << plain.err;
+  if (plain.status != 0) VANTAGE_SKIP_UNAVAILABLE() << "no EGL context here: " << plain.err;
   fs::remove(out);
   // The variable is the default of the command and of `vantage info`...
   expect_one_line_error(folder.run(with("egl-compute"), {"VANTAGE_EGL_DEVICE=57"}), {"EGL device 57"});

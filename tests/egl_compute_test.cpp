@@ -78,7 +78,7 @@ TEST(EglCompute, BatchOverSeveralDispatchesEqualsOnePoseAtATime) {
   std::string why;
   // 11 views = 4 dispatches of at most 3.
   auto split = evaluator_or_null("egl-compute", world, {.threads = 2, .compute_max_views = 3}, why);
-  if (!split) GTEST_SKIP() << why;
+  if (!split) VANTAGE_SKIP_UNAVAILABLE() << why;
   auto single = make_evaluator("egl-compute", world, {.threads = 2});
   const Camera camera = test_camera();
   const EvaluateOptions options{.landmark_min_px = 5, .volumetric = false};
@@ -103,7 +103,7 @@ TEST(EglCompute, UniformBrickSkippingAgreesWithTheReferenceAtBrickEdges) {
   const World world = blocky_world(rng);
   std::string why;
   auto backend = compute_or_null(world, why);
-  if (!backend) GTEST_SKIP() << why;
+  if (!backend) VANTAGE_SKIP_UNAVAILABLE() << why;
   auto poses = random_free_poses(world, 10, rng);
   // Eyes on brick corners looking along the grid axes: rays run inside brick faces, where the skip must settle
   // the order of equal crossings exactly as the voxel walk does.
@@ -120,7 +120,7 @@ TEST(EglCompute, DensePoolGrowsAndReusesSlotsAsTheWorldChanges) {
   world.fill({30, 0, 0}, {31, 40, 40}, Cell::occupied());  // one unaligned wall: a column of dense bricks
   std::string why;
   auto backend = compute_or_null(world, why);
-  if (!backend) GTEST_SKIP() << why;
+  if (!backend) VANTAGE_SKIP_UNAVAILABLE() << why;
   const Camera camera = test_camera();
   std::mt19937_64 rng(5);
   const std::vector<Pose> poses{pose_from_pan_tilt({1.05, 2.02, 2.03}, 0.0, 0.0),
@@ -149,7 +149,7 @@ TEST(EglCompute, MoreLandmarkIdsThanTheSharedHistogramHoldsAreCountedPerId) {
     for (int z = 2; z < 77; ++z) world.set({20, y, z}, Cell::landmark(std::uint16_t(1 + (y - 10) * 75 + (z - 2))));
   std::string why;
   auto backend = compute_or_null(world, why);
-  if (!backend) GTEST_SKIP() << why;
+  if (!backend) VANTAGE_SKIP_UNAVAILABLE() << why;
   auto reference = make_evaluator("reference", world, {.threads = 2});
   Camera camera = test_camera(96, 72);
   camera.fx = camera.fy = 20.0;  // wide enough to see the whole wall, about one pixel per id
@@ -184,7 +184,7 @@ TEST(EglCompute, GpuVisibilityFlagsAgreeWithCentreVisibleOnRandomCandidates) {
   const World world = cluttered_world(rng);
   std::string why;
   auto backend = compute_or_null(world, why);
-  if (!backend) GTEST_SKIP() << why;
+  if (!backend) VANTAGE_SKIP_UNAVAILABLE() << why;
   std::uniform_int_distribution<int> x(0, 63), y(0, 55), z(0, 39);
   std::size_t same = 0, total = 0, visible_count = 0;
   for (const Pose& pose : random_free_poses(world, 12, rng)) {
@@ -225,7 +225,7 @@ TEST(EglCompute, VolumetricCountsMatchTheReferenceOverDenseAndUniformBricks) {
       for (int x = 0; x < 32; ++x) world.set_weight({x, y, z}, float(unit(rng)));
   std::string why;
   auto backend = compute_or_null(world, why);
-  if (!backend) GTEST_SKIP() << why;
+  if (!backend) VANTAGE_SKIP_UNAVAILABLE() << why;
   auto reference = make_evaluator("reference", world, {.threads = 2});
   Camera camera = test_camera(64, 48);
   camera.min_range = 0.05;
@@ -266,7 +266,7 @@ TEST(EglCompute, DescriptionNamesTheRendererAndTheGrid) {
   const World world({0, 0, 0}, 0.1, {20, 20, 20});
   std::string why;
   auto backend = compute_or_null(world, why);
-  if (!backend) GTEST_SKIP() << why;
+  if (!backend) VANTAGE_SKIP_UNAVAILABLE() << why;
   const std::string description = backend->description();
   EXPECT_NE(description.find("GL "), std::string::npos) << description;
   EXPECT_NE(description.find("3x3x3 bricks"), std::string::npos) << description;

@@ -3,6 +3,8 @@
 #include "engine/backends/gl_objects.h"
 #include "engine/evaluator.h"
 
+#include "tests/backend_test_support.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -23,7 +25,7 @@ std::unique_ptr<EglContext> try_context(std::string& why) {
 TEST(EglContext, GivesAnOpenGl45CoreContextThatNamesItsRenderer) {
   std::string why;
   auto context = try_context(why);
-  if (!context) GTEST_SKIP() << why;
+  if (!context) VANTAGE_SKIP_UNAVAILABLE() << why;
   context->make_current();
   GLint major = 0, minor = 0;
   glGetIntegerv(GL_MAJOR_VERSION, &major);

@@ -64,7 +64,7 @@ TEST(EglRaster, ABatchOfSeveralAtlasesCountsLikeOnePoseAtATime) {
   const World world = furnished_world();
   std::string why;
   auto backend = try_egl(world, why);
-  if (!backend) GTEST_SKIP() << why;
+  if (!backend) VANTAGE_SKIP_UNAVAILABLE() << why;
   // More poses than one atlas holds (at most 256 views), with poses that cannot see mixed in.
   std::vector<Pose> poses = free_poses(world, 600, 7);
   Pose outside = poses[0];
@@ -94,7 +94,7 @@ TEST(EglRaster, AnEditedChunkIsReuploadedToMatchAFreshBuild) {
   World world = furnished_world();
   std::string why;
   auto backend = try_egl(world, why);
-  if (!backend) GTEST_SKIP() << why;
+  if (!backend) VANTAGE_SKIP_UNAVAILABLE() << why;
   const Camera camera = tiny_camera();
   const std::vector<Pose> poses = free_poses(world, 40, 11);
   backend->evaluate(camera, poses, {.volumetric = false});
@@ -118,7 +118,7 @@ TEST(EglRaster, AnAsymmetricCameraMatrixSamplesTheReferenceRays) {
   const World world = furnished_world();
   std::string why;
   auto backend = try_egl(world, why);
-  if (!backend) GTEST_SKIP() << why;
+  if (!backend) VANTAGE_SKIP_UNAVAILABLE() << why;
   auto reference = make_evaluator("reference", world, {.threads = 2});
   Camera camera;
   camera.width = 53;
@@ -150,7 +150,7 @@ TEST(EglRaster, DescriptionNamesTheRendererAndQuadCount) {
   const World world = furnished_world();
   std::string why;
   auto backend = try_egl(world, why);
-  if (!backend) GTEST_SKIP() << why;
+  if (!backend) VANTAGE_SKIP_UNAVAILABLE() << why;
   const Pose pose = free_poses(world, 1, 5)[0];
   backend->evaluate(tiny_camera(), std::span<const Pose>(&pose, 1));
   const EglContext context;
@@ -163,7 +163,7 @@ TEST(EglRaster, AShaderCompileErrorNamesTheShader) {
   try {
     context = std::make_unique<EglContext>();
   } catch (const BackendUnavailable& unavailable) {
-    GTEST_SKIP() << unavailable.what();
+    VANTAGE_SKIP_UNAVAILABLE() << unavailable.what();
   }
   context->make_current();
   // A valid shader broken only in this test, through a define.
@@ -204,7 +204,7 @@ TEST(EglRaster, VolumetricCountsMatchTheReferenceOverDenseAndUniformBricks) {
       for (int wx = 0; wx < 32; ++wx) world.set_weight({wx, wy, wz}, float(unit(rng)));
   std::string why;
   auto backend = try_egl(world, why);
-  if (!backend) GTEST_SKIP() << why;
+  if (!backend) VANTAGE_SKIP_UNAVAILABLE() << why;
   auto reference = make_evaluator("reference", world, {.threads = 2});
   Camera camera;
   camera.width = 64;

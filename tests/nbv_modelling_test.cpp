@@ -163,7 +163,7 @@ class ModellingOnEveryBackend : public NbvModelling, public ::testing::WithParam
 
 TEST_P(ModellingOnEveryBackend, ChoosesTheViewsEmbreeChooses) {
   std::string why;
-  if (!evaluator_or_null(GetParam(), World(Eigen::Vector3d::Zero(), 1.0, {1, 1, 1}), {}, why)) GTEST_SKIP() << why;
+  if (!evaluator_or_null(GetParam(), World(Eigen::Vector3d::Zero(), 1.0, {1, 1, 1}), {}, why)) VANTAGE_SKIP_UNAVAILABLE() << why;
   const World truth = load_scene(scene_);
   parameters_.max_views = 3;
   SimulatedModelling oracle(truth, robot_, parameters_, backend_factory("embree"));

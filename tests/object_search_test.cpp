@@ -198,7 +198,7 @@ class SearchOnEveryBackend : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(SearchOnEveryBackend, ChoosesTheViewsEmbreeChooses) {
   std::string why;
-  if (!evaluator_or_null(GetParam(), World(Eigen::Vector3d::Zero(), 1.0, {1, 1, 1}), {}, why)) GTEST_SKIP() << why;
+  if (!evaluator_or_null(GetParam(), World(Eigen::Vector3d::Zero(), 1.0, {1, 1, 1}), {}, why)) VANTAGE_SKIP_UNAVAILABLE() << why;
   const World truth = load_scene(std::string(VANTAGE_SOURCE_DIR) + "/assets/scenes/search_room.yaml");
   const robots::RobotDescription robot = hrp2();
   SearchParameters p;

@@ -61,7 +61,7 @@ TEST_P(OctomapCastRayAgreement, PixelLabelsMatchLiboctomapCastRay) {
   std::filesystem::remove(path);
   std::string why;
   auto evaluator = evaluator_or_null(GetParam(), world, {.threads = 2}, why);
-  if (!evaluator) GTEST_SKIP() << GetParam() << " unavailable: " << why;
+  if (!evaluator) VANTAGE_SKIP_UNAVAILABLE() << GetParam() << " unavailable: " << why;
 
   Camera camera;
   camera.width = 80;

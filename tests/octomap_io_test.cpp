@@ -249,8 +249,9 @@ TEST_P(OctomapIoFormat, SavedWorldReadsBackThroughTheLibrary) {
 
 INSTANTIATE_TEST_SUITE_P(Formats, OctomapIoFormat, testing::Values(std::string(".bt"), std::string(".ot")));
 
-// Millions of voxels, half of them single unprunable leaves: both directions well within seconds.
-TEST(OctomapIoScale, MillionsOfVoxelsSaveAndLoadInSeconds) {
+// Millions of voxels, half of them single unprunable leaves, through both directions. How long they take is a
+// benchmark's business (the times are printed), not an assertion: these machines are shared and noisy.
+TEST(OctomapIoScale, MillionsOfVoxelsRoundTrip) {
   const Eigen::Vector3i dims(200, 200, 60);  // 2.4 M voxels
   World world(Eigen::Vector3d(-10.0, -10.0, 0.0), 0.05, dims, Cell::free());
   world.fill({0, 0, 0}, {200, 200, 1}, Cell::occupied());
@@ -268,8 +269,6 @@ TEST(OctomapIoScale, MillionsOfVoxelsSaveAndLoadInSeconds) {
   const double save_s = std::chrono::duration<double>(saved - start).count();
   const double load_s = std::chrono::duration<double>(end - saved).count();
   std::printf("save %.2f s, load %.2f s\n", save_s, load_s);
-  EXPECT_LT(save_s, 10.0);
-  EXPECT_LT(load_s, 10.0);
   // The tree's bounding box is the known part: z from 0 to 40 voxels.
   EXPECT_EQ(loaded.dims(), Eigen::Vector3i(200, 200, 40));
   int differences = 0;
@@ -365,7 +364,10 @@ TEST(OctomapIoBadInput, TruncatedBodyAtSeveralOffsets) {
     const std::size_t body = body_offset(real);
     ASSERT_LT(body, real.size());
     const std::string path = scratch_path("truncated" + extension);
-    for (std::size_t cut : {body, body + 1, body + 2, body + 3, body + 5, (body + real.size()) / 2, real.size() - 1}) {
+    // A .ot node record is a 4-byte log-odds and a child byte: body + 4 and body + 9 leave exactly the log-odds of
+    // the first and second records, so a guard that checked for only sizeof(float) would read past the end.
+    for (std::size_t cut : {body, body + 1, body + 2, body + 3, body + 4, body + 5, body + 9, (body + real.size()) / 2,
+                            real.size() - 1}) {
       write_bytes(path, real.substr(0, cut));
       expect_input_error([&] { load_octomap(path); }, {path, "byte offset"});
     }

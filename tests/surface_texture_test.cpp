@@ -245,7 +245,7 @@ class GreyConformance : public ::testing::TestWithParam<std::string> {
   void SetUp() override {
     const World probe({0, 0, 0}, 1.0, {1, 1, 1});
     if (!evaluator_or_null(GetParam(), probe, {.threads = 2}, skip_reason_))
-      GTEST_SKIP() << GetParam() << " unavailable: " << skip_reason_;
+      VANTAGE_SKIP_UNAVAILABLE() << GetParam() << " unavailable: " << skip_reason_;
   }
   std::string skip_reason_;
 };
