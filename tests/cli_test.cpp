@@ -1,9 +1,9 @@
 // The `vantage` command end to end on the shipped assets: outputs that add up, and bad input that fails with
 // exit status 2, one line on stderr naming the file and field, and no output file.
 #include "engine/surface_texture.h"
-#include "tests/png_test_reader.h"
-
 #include "tests/backend_test_support.h"
+#include "tests/png_test_reader.h"
+#include "tests/test_folder.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -33,42 +33,15 @@ const std::string kPosesJson = kSource + "/assets/poses/search_room_poses.json";
 // assets/cameras/default.yaml is 160 × 120.
 constexpr std::uint64_t kDefaultCameraPixels = 160 * 120;
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-  std::vector<std::string> err_lines() const {
-    std::vector<std::string> lines;
-    std::istringstream stream(err);
-    for (std::string line; std::getline(stream, line);) lines.push_back(line);
-    return lines;
-  }
-};
+using vantage::CliRun;
+using vantage::read_text;
 
-std::string read_text(const fs::path& path) {
-  std::ifstream stream(path, std::ios::binary);
-  std::ostringstream text;
-  text << stream.rdbuf();
-  return text.str();
-}
-
-class CliFolder {
+class CliFolder : public vantage::TestFolder {
  public:
-  CliFolder() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / ("vantage_cli_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~CliFolder() { fs::remove_all(path_); }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  std::string write(const std::string& name, const std::string& contents) const {
-    std::ofstream(file(name), std::ios::binary) << contents;
-    return file(name);
-  }
   // Files in the folder other than the inputs the test wrote and the captured streams.
   std::vector<std::string> outputs(std::initializer_list<std::string> inputs = {}) const {
     std::vector<std::string> found;
-    for (const auto& entry : fs::recursive_directory_iterator(path_)) {
+    for (const auto& entry : fs::recursive_directory_iterator(path())) {
       const std::string name = entry.path().filename().string();
       if (name == "stdout.txt" || name == "stderr.txt" || entry.is_directory()) continue;
       if (std::find(inputs.begin(), inputs.end(), entry.path().string()) != inputs.end()) continue;
@@ -76,31 +49,6 @@ class CliFolder {
     }
     return found;
   }
-
-  // `environment`: NAME=value settings for this run only, over an environment without the GL variables.
-  CliRun run(const std::vector<std::string>& arguments, const std::vector<std::string>& environment = {}) const {
-    std::string command;
-    if (!environment.empty()) {
-      command = "env -u VANTAGE_EGL_DEVICE -u VANTAGE_REQUIRE_GPU";
-      for (const auto& setting : environment) command += " '" + setting + "'";
-      command += " ";
-    }
-    command += std::string("'") + VANTAGE_CLI_PATH + "'";
-    for (const auto& argument : arguments) command += " '" + argument + "'";
-    const auto out = path_ / "stdout.txt", err = path_ / "stderr.txt";
-    command += " > '" + out.string() + "' 2> '" + err.string() + "'";
-    CliRun result;
-    const int raw = std::system(command.c_str());
-    result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    result.out = read_text(out);
-    result.err = read_text(err);
-    fs::remove(out);
-    fs::remove(err);
-    return result;
-  }
-
- private:
-  fs::path path_;
 };
 
 std::vector<std::vector<std::string>> parse_csv(const std::string& text) {

@@ -2,6 +2,7 @@
 // planner episode end to end through the README's example driver, and drivers that misbehave.
 #include "engine/error.h"
 #include "robots/driver_robot.h"
+#include "tests/test_folder.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -28,23 +29,8 @@ namespace fs = std::filesystem;
 const std::string kSource = VANTAGE_SOURCE_DIR;
 const std::string kRoom = kSource + "/assets/scenes/search_room.yaml";
 
-std::string read_text(const fs::path& path) {
-  std::ifstream stream(path, std::ios::binary);
-  std::ostringstream text;
-  text << stream.rdbuf();
-  return text.str();
-}
-
-class DriverFolder {
+class DriverFolder : public TestFolder {
  public:
-  DriverFolder() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / ("vantage_driver_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~DriverFolder() { fs::remove_all(path_); }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
   // A driver in Python from `body`, which reads the requests as `request` and sets `reply`; every request line
   // is logged to log.jsonl.
   std::string driver(const std::string& body) const {
@@ -63,9 +49,6 @@ class DriverFolder {
     for (std::string line; std::getline(stream, line);) lines.push_back(nlohmann::json::parse(line));
     return lines;
   }
-
- private:
-  fs::path path_;
 };
 
 // A pose as the protocol sends it, [x,y,z,qw,qx,qy,qz].

@@ -8,6 +8,7 @@
 #include "engine/pose_io.h"
 #include "engine/world_io.h"
 #include "engine/yaml_fields.h"
+#include "tests/test_folder.h"
 #include "robots/robot_description.h"
 #include "tests/png_test_reader.h"
 
@@ -29,31 +30,13 @@ namespace {
 namespace fs = std::filesystem;
 
 // A fresh folder per test, removed afterwards.
-class IoFolder {
+class IoFolder : public TestFolder {
  public:
-  IoFolder() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("vantage_io_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
-             std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~IoFolder() { fs::remove_all(path_); }
-  std::string write(const std::string& name, const std::string& contents) const {
-    const std::string file = (path_ / name).string();
-    std::ofstream(file, std::ios::binary) << contents;
-    return file;
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
   std::vector<std::string> names() const {
     std::vector<std::string> found;
-    for (const auto& entry : fs::directory_iterator(path_)) found.push_back(entry.path().filename().string());
+    for (const auto& entry : fs::directory_iterator(path())) found.push_back(entry.path().filename().string());
     return found;
   }
-
- private:
-  fs::path path_;
 };
 
 // Runs `load` and returns the InputError it must throw.

@@ -2,6 +2,8 @@
 // to one process, a setup failure is one line with exit 2, and killing a rank ends the job within seconds with
 // one line and no output. Skipped with the reason where mpirun is missing (the set-up installs it).
 #include <Eigen/Core>
+#include "tests/test_folder.h"
+
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -28,13 +30,6 @@ const std::string kCli = VANTAGE_CLI_PATH;
 const std::string kMpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -q --oversubscribe";
 
 bool have_mpirun() { return std::system("command -v mpirun > /dev/null 2>&1") == 0; }
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 struct ShellRun {
   int status = -1;

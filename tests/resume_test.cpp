@@ -1,6 +1,8 @@
 // Resumable batches (`vantage score --resume`): a run killed at any point leaves the chunks it finished in
 // OUT.partial, and --resume completes the very file an uninterrupted run writes; a log of another job is refused,
 // a torn last record is scored again, and a run without --resume starts afresh.
+#include "tests/test_folder.h"
+
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -23,13 +25,6 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kSource = VANTAGE_SOURCE_DIR;
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 class Resume : public ::testing::Test {
  protected:

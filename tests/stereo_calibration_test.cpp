@@ -5,6 +5,7 @@
 
 #include "engine/camera_io.h"
 #include "engine/error.h"
+#include "tests/test_folder.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
@@ -54,28 +55,12 @@ const SampleCalibration& sample_calibration() {
   return result;
 }
 
-class TempFolder {
+class TempFolder : public TestFolder {
  public:
-  TempFolder() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / ("vantage_stereo_" + std::string(info->name()) + "_" +
-                                         std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempFolder() { fs::remove_all(path_); }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  std::string write(const std::string& name, const std::string& contents) const {
-    std::ofstream(file(name), std::ios::binary) << contents;
-    return file(name);
-  }
   std::string image(const std::string& name, const cv::Mat& pixels) const {
     EXPECT_TRUE(cv::imwrite(file(name), pixels));
     return file(name);
   }
-
- private:
-  fs::path path_;
 };
 
 InputError expect_input_error(const std::function<void()>& action) {

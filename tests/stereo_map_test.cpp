@@ -9,6 +9,7 @@
 #include "robots/rendered_stereo.h"
 #include "robots/robot_description.h"
 #include "robots/stereo_matching.h"
+#include "tests/test_folder.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -83,40 +84,7 @@ TEST(StereoSimulation, MatchedDepthOfTheTexturedRoomIsWithinTwoPercent) {
   EXPECT_LE(median_error, 0.02);
 }
 
-struct CliRun {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string read_text(const fs::path& path) {
-  std::ifstream stream(path, std::ios::binary);
-  std::ostringstream text;
-  text << stream.rdbuf();
-  return text.str();
-}
-
-class MapFolder {
- public:
-  MapFolder() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / ("vantage_map_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~MapFolder() { fs::remove_all(path_); }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
-  CliRun run(const std::vector<std::string>& arguments) const {
-    std::string command = std::string("'") + VANTAGE_CLI_PATH + "'";
-    for (const auto& argument : arguments) command += " '" + argument + "'";
-    command += " > '" + file("stdout.txt") + "' 2> '" + file("stderr.txt") + "'";
-    const int raw = std::system(command.c_str());
-    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read_text(file("stdout.txt")), read_text(file("stderr.txt"))};
-  }
-
- private:
-  fs::path path_;
-};
+using MapFolder = TestFolder;
 
 std::string write_trajectory(const std::string& path, const std::vector<Pose>& poses) {
   std::ofstream out(path);

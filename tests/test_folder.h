@@ -1,0 +1,91 @@
+// What the suites that work with files share: a fresh folder per test, removed afterwards, the `vantage` command
+// run in it with its streams captured, and reading a file whole.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
+
+namespace vantage {
+
+inline std::string read_text(const std::filesystem::path& path) {
+  std::ifstream stream(path, std::ios::binary);
+  std::ostringstream text;
+  text << stream.rdbuf();
+  return text.str();
+}
+
+struct CliRun {
+  int status = -1;
+  std::string out, err;
+  std::vector<std::string> err_lines() const {
+    std::vector<std::string> lines;
+    std::istringstream stream(err);
+    for (std::string line; std::getline(stream, line);) lines.push_back(line);
+    return lines;
+  }
+};
+
+// Named after the test and the process (ctest runs each test in a process of its own, so none share one); short,
+// since error messages quote paths only up to a length.
+class TestFolder {
+ public:
+  TestFolder() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = std::filesystem::temp_directory_path() /
+            ("vantage_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    // Parameterised tests are named Test/parameter: keep the folder one level deep.
+    std::string name = path_.filename().string();
+    for (char& c : name)
+      if (c == '/') c = '_';
+    path_ = path_.parent_path() / name;
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TestFolder() { std::filesystem::remove_all(path_); }
+  TestFolder(const TestFolder&) = delete;
+  TestFolder& operator=(const TestFolder&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  std::string write(const std::string& name, const std::string& contents) const {
+    std::ofstream(file(name), std::ios::binary) << contents;
+    return file(name);
+  }
+
+  // `vantage ARGUMENTS` with stdout and stderr captured (through stdout.txt and stderr.txt here, removed again).
+  // `environment`: NAME=value settings for this run only, over an environment without the GL variables.
+  CliRun run(const std::vector<std::string>& arguments, const std::vector<std::string>& environment = {}) const {
+    std::string command;
+    if (!environment.empty()) {
+      command = "env -u VANTAGE_EGL_DEVICE -u VANTAGE_REQUIRE_GPU";
+      for (const auto& setting : environment) command += " '" + setting + "'";
+      command += " ";
+    }
+    command += std::string("'") + VANTAGE_CLI_PATH + "'";
+    for (const auto& argument : arguments) command += " '" + argument + "'";
+    const auto out = path_ / "stdout.txt", err = path_ / "stderr.txt";
+    command += " > '" + out.string() + "' 2> '" + err.string() + "'";
+    CliRun result;
+    const int raw = std::system(command.c_str());
+    result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    result.out = read_text(out);
+    result.err = read_text(err);
+    std::filesystem::remove(out);
+    std::filesystem::remove(err);
+    return result;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+}  // namespace vantage
