@@ -75,6 +75,18 @@ bool ends_with(std::string_view text, std::string_view suffix) {
                     [](char a, char b) { return std::tolower((unsigned char)a) == std::tolower((unsigned char)b); });
 }
 
+// Calls visit(line number from 1, the line without its surrounding blanks) for every line of `text`.
+template <typename Visit>
+void for_each_line(std::string_view text, Visit&& visit) {
+  int line_number = 0;
+  for (std::size_t start = 0; start < text.size();) {
+    std::size_t newline = text.find('\n', start);
+    if (newline == std::string_view::npos) newline = text.size();
+    visit(++line_number, trim(text.substr(start, newline - start)));
+    start = newline + 1;
+  }
+}
+
 int line_of_byte(std::string_view text, std::size_t byte) {
   byte = std::min(byte, text.size());
   return 1 + int(std::count(text.begin(), text.begin() + std::ptrdiff_t(byte), '\n'));
@@ -116,23 +128,16 @@ std::vector<Pose> parse_pose_csv(std::string_view text, const std::string& sourc
   std::vector<std::string> fields;
   int header_line = 0;
   std::vector<Pose> poses;
-  int line_number = 0;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    auto newline = text.find('\n', start);
-    if (newline == std::string_view::npos) newline = text.size();
-    const std::string_view line = trim(text.substr(start, newline - start));
-    start = newline + 1;
-    ++line_number;
+  for_each_line(text, [&](int line_number, std::string_view line) {
     // Blank lines carry nothing (a trailing newline, a spacer); they are not rows with zero fields.
-    if (line.empty()) continue;
+    if (line.empty()) return;
     const auto cells = split_commas(line);
     if (header_line == 0) {
       header_line = line_number;
       fields.assign(cells.begin(), cells.end());
       if (fields != kQuaternionFields && fields != kPanTiltFields && fields != kPanTiltRollFields)
         throw InputError(source, line_number, "header", std::string(line), kHeaderChoices);
-      continue;
+      return;
     }
     if (cells.size() != fields.size())
       throw InputError(source, line_number, "row", std::string(line),
@@ -142,7 +147,7 @@ std::vector<Pose> parse_pose_csv(std::string_view text, const std::string& sourc
     for (std::size_t k = 0; k < cells.size(); ++k)
       values.push_back(parse_finite_number(cells[k], source, line_number, fields[k]));
     poses.push_back(pose_from_fields(fields, values, source, line_number, ""));
-  }
+  });
   if (header_line == 0) throw InputError(source, 0, "header", "", std::string(kHeaderChoices) + " (the file is empty)");
   if (poses.empty()) throw InputError(source, header_line, "rows", "none", "at least one pose after the header");
   return poses;
@@ -235,15 +240,8 @@ Pose parse_pose(std::string_view text, const std::string& source) {
 std::vector<StampedPose> parse_tum_trajectory(std::string_view text, const std::string& source) {
   static const char* const kFields[] = {"timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
   std::vector<StampedPose> trajectory;
-  int line_number = 0;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    auto newline = text.find('\n', start);
-    if (newline == std::string_view::npos) newline = text.size();
-    const std::string_view line = trim(text.substr(start, newline - start));
-    start = newline + 1;
-    ++line_number;
-    if (line.empty() || line.front() == '#') continue;
+  for_each_line(text, [&](int line_number, std::string_view line) {
+    if (line.empty() || line.front() == '#') return;
     std::vector<std::string_view> cells;
     for (std::size_t k = 0; k < line.size();) {
       while (k < line.size() && (line[k] == ' ' || line[k] == '\t' || line[k] == ',')) ++k;
@@ -261,7 +259,7 @@ std::vector<StampedPose> parse_tum_trajectory(std::string_view text, const std::
                        "a timestamp above the previous line's " + quote_number(trajectory.back().stamp));
     trajectory.push_back({values[0], pose_from_quaternion({values[1], values[2], values[3]}, values[7], values[4],
                                                           values[5], values[6], source, line_number, "qw,qx,qy,qz")});
-  }
+  });
   if (trajectory.empty())
     throw InputError(source, 0, "rows", "none", "at least one line `timestamp tx ty tz qx qy qz qw`");
   return trajectory;
