@@ -6,7 +6,6 @@
 #include "cli/parameter_flags.h"
 #include "cli/planner_run.h"
 #include "engine/error.h"
-#include "robots/driver_robot.h"
 #include "engine/image_io.h"
 #include "engine/octomap_io.h"
 #include "engine/output_file.h"
@@ -73,13 +72,9 @@ void run_model(ModelCommand& o) {
   const World truth = load_scene(o.scene);
   std::unique_ptr<nbv::SimulatedModelling> simulation;
   try {
-    planners::RobotFactory make_robot;
-    if (!o.robot_driver.empty())
-      make_robot = [&](const robots::HeadConfiguration& start) {
-        return std::make_unique<robots::DriverRobot>(o.robot_driver, robot, start, p.stereo_stride);
-      };
     simulation = std::make_unique<nbv::SimulatedModelling>(
-        truth, robot, p, [&](const World& world) { return make_backend(o.backend, world); }, make_robot);
+        truth, robot, p, [&](const World& world) { return make_backend(o.backend, world); },
+        robot_driver_factory(o.robot_driver, robot, p.stereo_stride));
   } catch (const InputError& error) {
     throw o.declared.attribute(error);
   }

@@ -1,5 +1,7 @@
 #include "cli/planner_run.h"
 
+#include "robots/driver_robot.h"
+
 namespace vantage::cli {
 
 planners::RunRecord planner_run_record(const std::string& command, const planners::ViewPlanner& planner,
@@ -25,6 +27,14 @@ planners::RunRecord planner_run_record(const std::string& command, const planner
 std::string run_json_text(const planners::RunRecord& record, const BackendChoice& backend, Evaluator& rater) {
   const std::string gl = backend.name.rfind("egl", 0) == 0 ? rater.description() : "";
   return planners::run_json(record, gl).dump(2) + "\n";
+}
+
+planners::RobotFactory robot_driver_factory(const std::string& command, const robots::RobotDescription& robot,
+                                            int stereo_stride) {
+  if (command.empty()) return {};
+  return [command, &robot, stereo_stride](const robots::HeadConfiguration& start) {
+    return std::make_unique<robots::DriverRobot>(command, robot, start, stereo_stride);
+  };
 }
 
 }  // namespace vantage::cli

@@ -17,6 +17,11 @@ planners::RunRecord planner_run_record(const std::string& command, const planner
                                        Evaluator& rater, const planners::ParameterSet& declared,
                                        nlohmann::json inputs, std::uint64_t seed, const std::string& started_utc,
                                        double wall_s);
+// --robot-driver: the robot an episode drives behind the driver COMMAND, or an empty factory (the simulated robot)
+// when `command` is empty. `robot` must outlive the factory.
+planners::RobotFactory robot_driver_factory(const std::string& command, const robots::RobotDescription& robot,
+                                            int stereo_stride);
+
 // run.json's text, naming the GL renderer when the backend is a GL one.
 std::string run_json_text(const planners::RunRecord& record, const BackendChoice& backend, Evaluator& rater);
 
