@@ -74,9 +74,15 @@ void World::set(const Eigen::Vector3i& voxel, Cell cell) {
   brick.stamp = ++version_;
 }
 
-void World::fill(const Eigen::Vector3i& lo_in, const Eigen::Vector3i& hi_in, Cell cell) {
+namespace {
+
+// Visits each brick that the voxel box [lo, hi), clipped to the world, touches: visit(brick coordinates, the
+// box's part of it [from, to), whether that part is the whole brick as far as it lies in the world).
+template <typename Visit>
+void for_each_brick_of_box(const Eigen::Vector3i& dims, const Eigen::Vector3i& lo_in, const Eigen::Vector3i& hi_in,
+                           Visit&& visit) {
   const Eigen::Vector3i lo = lo_in.cwiseMax(0);
-  const Eigen::Vector3i hi = hi_in.cwiseMin(dims_);
+  const Eigen::Vector3i hi = hi_in.cwiseMin(dims);
   if ((lo.array() >= hi.array()).any()) return;
   const Eigen::Vector3i brick_lo = lo / kBrickEdge;
   const Eigen::Vector3i brick_hi = (hi - Eigen::Vector3i::Ones()) / kBrickEdge;
@@ -84,20 +90,29 @@ void World::fill(const Eigen::Vector3i& lo_in, const Eigen::Vector3i& hi_in, Cel
     for (int by = brick_lo.y(); by <= brick_hi.y(); ++by)
       for (int bx = brick_lo.x(); bx <= brick_hi.x(); ++bx) {
         const Eigen::Vector3i first = Eigen::Vector3i(bx, by, bz) * kBrickEdge;
-        const Eigen::Vector3i last = (first + Eigen::Vector3i::Constant(kBrickEdge)).cwiseMin(dims_);
+        const Eigen::Vector3i last = (first + Eigen::Vector3i::Constant(kBrickEdge)).cwiseMin(dims);
         const Eigen::Vector3i from = first.cwiseMax(lo), to = last.cwiseMin(hi);
-        if (from == first && to == last) {  // the fill covers the whole brick (as far as it lies in the world)
-          Brick& brick = bricks_[std::size_t(brick_index({bx, by, bz}))];
-          if (!brick.dense && brick.uniform == cell) continue;
-          brick.dense.reset();
-          brick.uniform = cell;
-          brick.stamp = ++version_;
-          continue;
-        }
-        for (int z = from.z(); z < to.z(); ++z)
-          for (int y = from.y(); y < to.y(); ++y)
-            for (int x = from.x(); x < to.x(); ++x) set({x, y, z}, cell);
+        visit(Eigen::Vector3i(bx, by, bz), from, to, from == first && to == last);
       }
+}
+
+}  // namespace
+
+void World::fill(const Eigen::Vector3i& lo_in, const Eigen::Vector3i& hi_in, Cell cell) {
+  for_each_brick_of_box(dims_, lo_in, hi_in, [&](const Eigen::Vector3i& brick_at, const Eigen::Vector3i& from,
+                                                  const Eigen::Vector3i& to, bool whole) {
+    if (whole) {
+      Brick& brick = bricks_[std::size_t(brick_index(brick_at))];
+      if (!brick.dense && brick.uniform == cell) return;
+      brick.dense.reset();
+      brick.uniform = cell;
+      brick.stamp = ++version_;
+      return;
+    }
+    for (int z = from.z(); z < to.z(); ++z)
+      for (int y = from.y(); y < to.y(); ++y)
+        for (int x = from.x(); x < to.x(); ++x) set({x, y, z}, cell);
+  });
 }
 
 float World::weight(const Eigen::Vector3i& voxel) const {
@@ -143,33 +158,25 @@ void World::set_texture(const Eigen::Vector3i& voxel, Texture texture) {
 void World::fill_texture(const Eigen::Vector3i& lo_in, const Eigen::Vector3i& hi_in, Texture texture) {
   const bool plain = texture == Texture::plain;
   if (plain_.empty() && !plain) return;  // all noise already: no layer to make
-  const Eigen::Vector3i lo = lo_in.cwiseMax(0);
-  const Eigen::Vector3i hi = hi_in.cwiseMin(dims_);
-  if ((lo.array() >= hi.array()).any()) return;
+  if ((lo_in.cwiseMax(0).array() >= hi_in.cwiseMin(dims_).array()).any()) return;
   if (plain_.empty()) plain_.resize(bricks_.size());
-  const Eigen::Vector3i brick_lo = lo / kBrickEdge;
-  const Eigen::Vector3i brick_hi = (hi - Eigen::Vector3i::Ones()) / kBrickEdge;
-  for (int bz = brick_lo.z(); bz <= brick_hi.z(); ++bz)
-    for (int by = brick_lo.y(); by <= brick_hi.y(); ++by)
-      for (int bx = brick_lo.x(); bx <= brick_hi.x(); ++bx) {
-        const Eigen::Vector3i first = Eigen::Vector3i(bx, by, bz) * kBrickEdge;
-        const Eigen::Vector3i last = (first + Eigen::Vector3i::Constant(kBrickEdge)).cwiseMin(dims_);
-        const Eigen::Vector3i from = first.cwiseMax(lo), to = last.cwiseMin(hi);
-        auto& bits = plain_[std::size_t(brick_index({bx, by, bz}))];
-        if (from == first && to == last) {  // the whole brick (as far as it lies in the world)
-          if (!plain) bits.reset();
-          else if (!bits) bits = std::make_unique<std::bitset<kBrickVoxels>>();
-          if (plain) bits->set();
-          continue;
-        }
-        if (!bits) {
-          if (!plain) continue;
-          bits = std::make_unique<std::bitset<kBrickVoxels>>();
-        }
-        for (int z = from.z(); z < to.z(); ++z)
-          for (int y = from.y(); y < to.y(); ++y)
-            for (int x = from.x(); x < to.x(); ++x) bits->set(std::size_t(offset_in_brick({x, y, z})), plain);
-      }
+  for_each_brick_of_box(dims_, lo_in, hi_in, [&](const Eigen::Vector3i& brick_at, const Eigen::Vector3i& from,
+                                                  const Eigen::Vector3i& to, bool whole) {
+    auto& bits = plain_[std::size_t(brick_index(brick_at))];
+    if (whole) {
+      if (!plain) bits.reset();
+      else if (!bits) bits = std::make_unique<std::bitset<kBrickVoxels>>();
+      if (plain) bits->set();
+      return;
+    }
+    if (!bits) {
+      if (!plain) return;
+      bits = std::make_unique<std::bitset<kBrickVoxels>>();
+    }
+    for (int z = from.z(); z < to.z(); ++z)
+      for (int y = from.y(); y < to.y(); ++y)
+        for (int x = from.x(); x < to.x(); ++x) bits->set(std::size_t(offset_in_brick({x, y, z})), plain);
+  });
 }
 
 Eigen::Vector3i World::brick_coords(std::int64_t index) const {
