@@ -17,17 +17,6 @@
 namespace vantage {
 namespace {
 
-Camera small_camera(int width = 64, int height = 48, double f = 50.0) {
-  Camera camera;
-  camera.width = width;
-  camera.height = height;
-  camera.fx = camera.fy = f;
-  camera.cx = (width - 1) / 2.0;
-  camera.cy = (height - 1) / 2.0;
-  camera.near = 0.01;
-  camera.far = 100.0;
-  return camera;
-}
 
 // Looking along +x from `position`: image x runs along −y, image y along −z.
 Pose looking_along_x(const Eigen::Vector3d& position) { return pose_from_pan_tilt(position, 0.0, 0.0); }
@@ -61,7 +50,7 @@ class Conformance : public ::testing::TestWithParam<std::string> {
 
 TEST_P(Conformance, EmptyWorldIsAllBackground) {
   World world({0, 0, 0}, 0.1, {20, 20, 20});
-  const Camera camera = small_camera();
+  const Camera camera = centred_camera();
   const ViewCounts counts = evaluate_one(world, camera, looking_along_x({0.53, 1.02, 0.97}));
   EXPECT_EQ(counts.status, PoseStatus::ok);
   EXPECT_EQ(counts.background_px, std::uint64_t(camera.pixel_count()));
@@ -73,7 +62,7 @@ TEST_P(Conformance, EmptyWorldIsAllBackground) {
 TEST_P(Conformance, WallFillsTheViewAtItsDistance) {
   World world({0, 0, 0}, 0.1, {40, 40, 40});
   fill_metres(world, {3.0, 0, 0}, {3.1, 4, 4}, Cell::occupied());
-  const Camera camera = small_camera(64, 48, 40.0);
+  const Camera camera = centred_camera(64, 48, 40.0);
   const Pose pose = looking_along_x({1.05, 2.03, 2.04});
   const ViewCounts counts = evaluate_one(world, camera, pose);
   EXPECT_EQ(counts.occupied_px, std::uint64_t(camera.pixel_count()));
@@ -92,7 +81,7 @@ TEST_P(Conformance, WallFillsTheViewAtItsDistance) {
 TEST_P(Conformance, ZeroNearPlaneCountsEverySurfaceAhead) {
   World world({0, 0, 0}, 0.1, {40, 40, 40});
   fill_metres(world, {3.0, 0, 0}, {3.1, 4, 4}, Cell::occupied());
-  Camera camera = small_camera(64, 48, 40.0);
+  Camera camera = centred_camera(64, 48, 40.0);
   camera.near = 0.0;
   EXPECT_EQ(evaluate_one(world, camera, looking_along_x({1.05, 2.03, 2.04})).occupied_px,
             std::uint64_t(camera.pixel_count()));
@@ -101,7 +90,7 @@ TEST_P(Conformance, ZeroNearPlaneCountsEverySurfaceAhead) {
 TEST_P(Conformance, CubeFacingTheCameraCoversTheRectangleItsCornersProject) {
   World world({0, 0, 0}, 0.1, {40, 40, 40});
   fill_metres(world, {2.0, 1.8, 1.8}, {2.4, 2.2, 2.2}, Cell::occupied());
-  const Camera camera = small_camera();
+  const Camera camera = centred_camera();
   const Eigen::Vector3d eye(0.55, 2.0, 2.0);
   // The cube is centred on the optical axis, so its front face (depth 1.45) bounds its silhouette:
   // image x = cx + fx·(2.0 − y)/1.45 for y in [1.8, 2.2], likewise for z.
@@ -165,7 +154,7 @@ TEST_P(Conformance, ObliqueCubeCoversTheConvexHullOfItsProjectedCorners) {
   World world({0, 0, 0}, 0.1, {40, 40, 40});
   const Eigen::Vector3d lo(2.2, 2.3, 0.9), hi(2.7, 2.8, 1.4);
   fill_metres(world, lo, hi, Cell::landmark(42));
-  const Camera camera = small_camera(96, 72, 60.0);
+  const Camera camera = centred_camera(96, 72, 60.0);
   const Pose pose = pose_looking_at({0.77, 1.13, 1.91}, Eigen::Vector3d(2.41, 2.52, 1.17));
   const std::uint64_t inside = pixels_covered_by_box(camera, pose, lo, hi);
   ASSERT_GT(inside, 200u);
@@ -184,7 +173,7 @@ TEST_P(Conformance, LandmarksAreCountedPerIdWithTheMinimumPixelRule) {
   fill_metres(world, lo7, hi7, Cell::landmark(7));
   fill_metres(world, lo9, hi9, Cell::landmark(9));
   fill_metres(world, lo_occupied, hi_occupied, Cell::occupied());
-  const Camera camera = small_camera();
+  const Camera camera = centred_camera();
   const Pose pose = looking_along_x({0.55, 2.0, 2.0});
   const std::uint64_t id7 = pixels_covered_by_box(camera, pose, lo7, hi7);
   const std::uint64_t id9 = pixels_covered_by_box(camera, pose, lo9, hi9);
@@ -204,7 +193,7 @@ TEST_P(Conformance, LandmarksAreCountedPerIdWithTheMinimumPixelRule) {
 TEST_P(Conformance, RecognitionRangeAndFarSplitAWallByDistance) {
   World world({0, 0, 0}, 0.1, {40, 40, 40});
   fill_metres(world, {3.0, 0, 0}, {3.1, 4, 4}, Cell::unknown());
-  Camera camera = small_camera(64, 48, 40.0);
+  Camera camera = centred_camera(64, 48, 40.0);
   const Pose pose = looking_along_x({1.05, 2.03, 2.04});
   const double depth = 1.95;
   camera.min_range = 2.0;
@@ -232,7 +221,7 @@ TEST_P(Conformance, RecognitionRangeAndFarSplitAWallByDistance) {
 TEST_P(Conformance, NearPlaneInsideAWallSeesItsBackFace) {
   World world({0, 0, 0}, 0.1, {40, 40, 40});
   fill_metres(world, {3.0, 0, 0}, {3.1, 4, 4}, Cell::occupied());
-  Camera camera = small_camera(64, 48, 40.0);
+  Camera camera = centred_camera(64, 48, 40.0);
   const Pose pose = looking_along_x({1.05, 2.03, 2.04});
   camera.near = 2.0;  // between the front face (depth 1.95) and the back face (2.05)
   const LabelImage image = evaluator(world)->render(camera, pose);
@@ -246,7 +235,7 @@ TEST_P(Conformance, VolumetricCountsOnAHandCountableWorld) {
   World world({0, 0, 0}, 0.1, {30, 30, 30});
   // A 3×3×3 block of unknown voxels ahead of the camera, all 27 centres well inside the view.
   fill_metres(world, {2.0, 1.4, 1.4}, {2.3, 1.7, 1.7}, Cell::unknown());
-  Camera camera = small_camera(64, 48, 40.0);
+  Camera camera = centred_camera(64, 48, 40.0);
   const Eigen::Vector3d eye(0.52, 1.52, 1.55);
   const Pose pose = looking_along_x(eye);
   EXPECT_EQ(evaluate_one(world, camera, pose).unknown_voxels, 27u);
@@ -283,7 +272,7 @@ TEST_P(Conformance, WithoutOcclusionEveryVoxelInViewAndRangeCounts) {
   World world({0, 0, 0}, 0.1, {30, 30, 30});
   fill_metres(world, {2.0, 1.4, 1.4}, {2.3, 1.7, 1.7}, Cell::unknown());
   fill_metres(world, {1.0, 0.0, 0.0}, {1.1, 1.5, 3.0}, Cell::occupied());
-  Camera camera = small_camera(64, 48, 40.0);
+  Camera camera = centred_camera(64, 48, 40.0);
   camera.min_range = 1.0;
   camera.max_range = 1.65;  // the block's centres lie 1.53 to 1.74 m away: the range cuts some
   const Eigen::Vector3d eye(0.52, 1.52, 1.55);
@@ -311,7 +300,7 @@ TEST_P(Conformance, WithoutOcclusionEveryVoxelInViewAndRangeCounts) {
 TEST_P(Conformance, WeightLayerSumsVisibleWeightedVoxelsIncludingSolidOnes) {
   World world({0, 0, 0}, 0.1, {30, 30, 30});
   fill_metres(world, {2.0, 1.4, 1.4}, {2.1, 1.7, 1.7}, Cell::occupied());  // a 1×3×3 plate facing the camera
-  const Camera camera = small_camera(64, 48, 40.0);
+  const Camera camera = centred_camera(64, 48, 40.0);
   const Pose pose = looking_along_x({0.52, 1.55, 1.55});
   world.set_weight({20, 15, 15}, 0.5f);   // on the plate: visible (a solid voxel does not hide itself)
   world.set_weight({21, 15, 15}, 0.25f);  // behind the plate: hidden
@@ -328,7 +317,7 @@ TEST_P(Conformance, WithoutPixelCountsOnlyTheVolumetricFieldsAndStatusAreFilled)
   fill_metres(world, {2.0, 1.4, 1.4}, {2.3, 1.7, 1.7}, Cell::unknown());
   fill_metres(world, {2.8, 0.0, 0.0}, {2.9, 3.0, 3.0}, Cell::occupied());
   world.set_weight({21, 15, 15}, 0.5f);
-  const Camera camera = small_camera(64, 48, 40.0);
+  const Camera camera = centred_camera(64, 48, 40.0);
   const std::vector<Pose> poses{looking_along_x({0.52, 1.52, 1.55}), looking_along_x({2.85, 1.5, 1.5})};
   const auto counts = evaluator(world)->evaluate(camera, poses, {.pixel_counts = false});
   ASSERT_EQ(counts.size(), 2u);
@@ -351,7 +340,7 @@ TEST_P(Conformance, PosesThatCannotSeeGetTheirStatusAndTheBatchGoesOn) {
   World world({0, 0, 0}, 0.1, {20, 20, 20});
   fill_metres(world, {1.0, 0, 0}, {1.2, 2, 2}, Cell::occupied());
   fill_metres(world, {1.5, 0, 0}, {1.7, 2, 2}, Cell::unknown());
-  const Camera camera = small_camera();
+  const Camera camera = centred_camera();
   Pose skewed = looking_along_x({0.5, 1.0, 1.0});
   skewed.linear() *= 1.5;
   const std::vector<Pose> poses{looking_along_x({1.1, 1.0, 1.0}), looking_along_x({1.6, 1.0, 1.0}),
@@ -367,19 +356,6 @@ TEST_P(Conformance, PosesThatCannotSeeGetTheirStatusAndTheBatchGoesOn) {
   EXPECT_EQ(counts[4].occupied_px, std::uint64_t(camera.pixel_count()));  // the wall at x = 1 fills the view
 }
 
-// A random room-like world: boxes of every label on a free background, inside unknown-free bounds.
-World random_world(std::mt19937_64& rng) {
-  World world({-1.0, 0.5, 0.0}, 0.1, {36, 28, 18});
-  std::uniform_int_distribution<int> x(0, 35), y(0, 27), z(0, 17), size(1, 6), kind(0, 5);
-  for (int b = 0; b < 40; ++b) {
-    const Eigen::Vector3i lo(x(rng), y(rng), z(rng));
-    const Eigen::Vector3i hi = lo + Eigen::Vector3i(size(rng), size(rng), size(rng));
-    const int k = kind(rng);
-    const Cell cell = k <= 2 ? Cell::occupied() : k == 3 ? Cell::unknown() : Cell::landmark(std::uint16_t(1 + b));
-    world.fill(lo, hi, cell);
-  }
-  return world;
-}
 
 
 TEST_P(Conformance, AgreesWithTheReferenceOnRandomWorlds) {
@@ -387,9 +363,9 @@ TEST_P(Conformance, AgreesWithTheReferenceOnRandomWorlds) {
   std::mt19937_64 rng(20261212);
   std::uint64_t pixels = 0, same = 0;
   for (int w = 0; w < 4; ++w) {
-    const World world = random_world(rng);
+    const World world = random_room(rng);
     const auto poses = random_free_poses(world, 12, rng);
-    Camera camera = small_camera(64, 48, 45.0);
+    Camera camera = centred_camera(64, 48, 45.0);
     camera.near = 0.05;
     camera.min_range = 0.2;
     camera.max_range = 2.5;
@@ -420,7 +396,7 @@ TEST_P(Conformance, AgreesWithTheReferenceOnRandomWorlds) {
 TEST_P(Conformance, PicksUpWorldChangesBetweenBatches) {
   World world({0, 0, 0}, 0.1, {40, 40, 40});
   fill_metres(world, {3.0, 0, 0}, {3.1, 4, 4}, Cell::occupied());
-  const Camera camera = small_camera();
+  const Camera camera = centred_camera();
   const std::vector<Pose> poses{looking_along_x({0.55, 2.0, 2.0})};
   auto backend = evaluator(world);
   EXPECT_EQ(backend->evaluate(camera, poses)[0].occupied_px, std::uint64_t(camera.pixel_count()));
@@ -440,7 +416,7 @@ TEST_P(Conformance, LargeMostlyUniformWorldLoadsSparselyAndEvaluates) {
   world.fill({900, 900, 0}, {1100, 1100, 40}, Cell::free());
   world.fill({900, 900, 0}, {1100, 1100, 1}, Cell::occupied());  // floor
   EXPECT_LT(world.memory_bytes(), std::size_t(64) << 20);
-  Camera camera = small_camera();
+  Camera camera = centred_camera();
   camera.max_range = 4.0;
   const Pose pose = pose_from_pan_tilt({50.0, 50.0, 1.0}, 0.3, 0.2);
   const ViewCounts counts = evaluate_one(world, camera, pose, {.volumetric = false});
@@ -483,11 +459,7 @@ TEST(Registry, NamesEveryBackendAndRefusesUnknownNamesAndBadOptions) {
 }
 
 // GoogleTest names allow only letters, digits and '_': "egl-compute" runs as Backends/Conformance.*/egl_compute.
-INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::ValuesIn(backend_names()), [](const auto& test_param) {
-  std::string name = test_param.param;
-  std::replace(name.begin(), name.end(), '-', '_');
-  return name;
-});
+INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::ValuesIn(backend_names()), backend_test_name);
 
 }  // namespace
 }  // namespace vantage

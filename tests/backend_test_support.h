@@ -10,8 +10,10 @@
 
 #include <cstdlib>
 
+#include <algorithm>
 #include <functional>
 #include <memory>
+#include <random>
 #include <string>
 #include <string_view>
 
@@ -39,6 +41,43 @@ inline std::unique_ptr<Evaluator> evaluator_or_null(std::string_view name, const
     why = unavailable.what();
     return nullptr;
   }
+}
+
+// GoogleTest names allow only letters, digits and '_': "egl-compute" runs as .../egl_compute.
+inline std::string backend_test_name(const ::testing::TestParamInfo<std::string>& info) {
+  std::string name = info.param;
+  std::replace(name.begin(), name.end(), '-', '_');
+  return name;
+}
+
+// A pinhole with its principal point at the image centre and a near plane close enough for small test worlds.
+inline Camera centred_camera(int width = 64, int height = 48, double f = 50.0) {
+  Camera camera;
+  camera.width = width;
+  camera.height = height;
+  camera.fx = camera.fy = f;
+  camera.cx = (width - 1) / 2.0;
+  camera.cy = (height - 1) / 2.0;
+  camera.near = 0.01;
+  camera.far = 100.0;
+  return camera;
+}
+
+// A random room-like world: 40 boxes of every label on a free background, inside unknown-free bounds; with
+// `plain_every_other_solid`, every other solid box has the plain texture (the grey render's conformance).
+inline World random_room(std::mt19937_64& rng, bool plain_every_other_solid = false) {
+  World world({-1.0, 0.5, 0.0}, 0.1, {36, 28, 18});
+  std::uniform_int_distribution<int> x(0, 35), y(0, 27), z(0, 17), size(1, 6), kind(0, 5);
+  for (int b = 0; b < 40; ++b) {
+    const Eigen::Vector3i lo(x(rng), y(rng), z(rng));
+    const Eigen::Vector3i hi = lo + Eigen::Vector3i(size(rng), size(rng), size(rng));
+    const int k = kind(rng);
+    const Cell cell = k <= 2 ? Cell::occupied() : k == 3 ? Cell::unknown() : Cell::landmark(std::uint16_t(1 + b));
+    world.fill(lo, hi, cell);
+    if (plain_every_other_solid)
+      world.fill_texture(lo, hi, cell.is_solid() && b % 2 == 0 ? Texture::plain : Texture::noise);
+  }
+  return world;
 }
 
 // A factory of the named backend, for the simulations' EvaluatorFactory (planners/episode.h).

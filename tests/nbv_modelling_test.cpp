@@ -183,12 +183,7 @@ TEST_P(ModellingOnEveryBackend, ChoosesTheViewsEmbreeChooses) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, ModellingOnEveryBackend, ::testing::Values("reference", "egl", "egl-compute"),
-                         [](const auto& backend_name) {
-                           std::string name = backend_name.param;
-                           for (char& c : name)
-                             if (c == '-') c = '_';
-                           return name;
-                         });
+                         backend_test_name);
 
 // --- the CLI ---
 

@@ -227,12 +227,7 @@ TEST_P(SearchOnEveryBackend, ChoosesTheViewsEmbreeChooses) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, SearchOnEveryBackend, ::testing::Values("reference", "egl", "egl-compute"),
-                         [](const auto& backend_name) {
-                           std::string name = backend_name.param;
-                           for (char& c : name)
-                             if (c == '-') c = '_';
-                           return name;
-                         });
+                         backend_test_name);
 
 }  // namespace
 }  // namespace vantage::planners::visibility_map

@@ -103,13 +103,7 @@ TEST_P(OctomapCastRayAgreement, PixelLabelsMatchLiboctomapCastRay) {
   EXPECT_GE(double(agree) / double(pixels), 0.999) << agree << " of " << pixels << " pixels agree";
 }
 
-// GoogleTest names allow only letters, digits and '_': "egl-compute" runs as .../egl_compute.
-INSTANTIATE_TEST_SUITE_P(Backends, OctomapCastRayAgreement, ::testing::ValuesIn(backend_names()),
-                         [](const auto& test_param) {
-                           std::string name = test_param.param;
-                           std::replace(name.begin(), name.end(), '-', '_');
-                           return name;
-                         });
+INSTANTIATE_TEST_SUITE_P(Backends, OctomapCastRayAgreement, ::testing::ValuesIn(backend_names()), backend_test_name);
 
 }  // namespace
 }  // namespace vantage

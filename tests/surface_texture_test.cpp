@@ -22,17 +22,6 @@
 namespace vantage {
 namespace {
 
-Camera odd_camera(int width, int height, double f) {
-  Camera camera;
-  camera.width = width;
-  camera.height = height;
-  camera.fx = camera.fy = f;
-  camera.cx = (width - 1) / 2.0;
-  camera.cy = (height - 1) / 2.0;
-  camera.near = 0.01;
-  camera.far = 100.0;
-  return camera;
-}
 
 // The camera at `position` whose pixel (i, j) looks straight at `target` (the centre of its ray passes through it),
 // turned by `roll` about that ray.
@@ -64,7 +53,7 @@ TEST(SurfaceTexture, APointSeenFromTwoPosesHasOneGreyLevel) {
   // by far less than a grey level over that (its gradient is below 1e5 levels/m), so the two levels differ only
   // where the value lies that close to a rounding boundary: by at most 1.
   const World world = box_world();
-  const Camera camera = odd_camera(64, 48, 50.0);
+  const Camera camera = centred_camera(64, 48, 50.0);
   auto evaluator = make_evaluator("reference", world, {.threads = 2});
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> in_face(1.07, 1.93), up(0.07, 0.93), pixel_x(2, 61), pixel_y(2, 45);
@@ -131,7 +120,7 @@ TEST(SurfaceTexture, PlainFacesAreConstantAndNoiseFacesVary) {
   world.fill({20, 20, 0}, {36, 36, 16}, Cell::landmark(1));
   world.fill_texture({20, 20, 0}, {36, 36, 16}, Texture::plain);
   world.fill({44, 20, 0}, {60, 36, 16}, Cell::landmark(2));
-  const Camera camera = odd_camera(160, 120, 120.0);
+  const Camera camera = centred_camera(160, 120, 120.0);
   const Pose pose = pose_looking_at({0.6, 0.2, 1.6}, {2.0, 1.4, 0.4});
   auto evaluator = make_evaluator("reference", world, {.threads = 2});
   const LabelImage image = evaluator->render(camera, pose);
@@ -182,7 +171,7 @@ TEST(SurfaceTexture, NoiseHasTextureInSmallBlocksFromNearToFar) {
   for (const double distance : {0.4, 1.5, 5.0}) {
     World world({0, 0, 0}, 0.05, {200, 200, 120});
     world.fill({0, 0, 0}, {200, 200, 1}, Cell::occupied());  // a floor at z in [0, 0.05]
-    const Camera camera = odd_camera(321, 241, 540.0);
+    const Camera camera = centred_camera(321, 241, 540.0);
     // Looking straight down, slightly turned, so that the lattice and the image rows are not aligned.
     Pose pose = pose_from_pan_tilt({5.0, 5.0, 0.05 + distance}, 0.3, std::numbers::pi / 2 - 1e-3);
     auto evaluator = make_evaluator("embree", world, {.threads = 2});
@@ -208,7 +197,7 @@ TEST(SurfaceTexture, NoiseHasTextureInSmallBlocksFromNearToFar) {
 
 TEST(SurfaceTexture, ShadeRefusesARenderOfAnotherSize) {
   const World world = box_world();
-  const Camera camera = odd_camera(64, 48, 50.0);
+  const Camera camera = centred_camera(64, 48, 50.0);
   LabelImage image;
   image.width = 32;
   image.height = 48;
@@ -225,20 +214,6 @@ TEST(SurfaceTexture, GreyPngHoldsTheLevels) {
 
 // --- every backend renders the reference's grey image ---
 
-// The conformance suite's random room (boxes of every label), with every other solid box plain.
-World random_textured_world(std::mt19937_64& rng) {
-  World world({-1.0, 0.5, 0.0}, 0.1, {36, 28, 18});
-  std::uniform_int_distribution<int> x(0, 35), y(0, 27), z(0, 17), size(1, 6), kind(0, 5);
-  for (int b = 0; b < 40; ++b) {
-    const Eigen::Vector3i lo(x(rng), y(rng), z(rng));
-    const Eigen::Vector3i hi = lo + Eigen::Vector3i(size(rng), size(rng), size(rng));
-    const int k = kind(rng);
-    const Cell cell = k <= 2 ? Cell::occupied() : k == 3 ? Cell::unknown() : Cell::landmark(std::uint16_t(1 + b));
-    world.fill(lo, hi, cell);
-    world.fill_texture(lo, hi, cell.is_solid() && b % 2 == 0 ? Texture::plain : Texture::noise);
-  }
-  return world;
-}
 
 class GreyConformance : public ::testing::TestWithParam<std::string> {
  protected:
@@ -260,9 +235,9 @@ TEST_P(GreyConformance, RendersTheReferenceGreyImage) {
   std::mt19937_64 rng(20261212);
   std::uint64_t pixels = 0, same = 0, textured = 0;
   for (int w = 0; w < 4; ++w) {
-    const World world = random_textured_world(rng);
+    const World world = random_room(rng, /*plain_every_other_solid=*/true);
     const auto poses = random_free_poses(world, 12, rng);
-    Camera camera = odd_camera(64, 48, 45.0);
+    Camera camera = centred_camera(64, 48, 45.0);
     camera.near = 0.05;
     camera.min_range = 0.2;
     camera.max_range = 2.5;
@@ -284,11 +259,7 @@ TEST_P(GreyConformance, RendersTheReferenceGreyImage) {
   else EXPECT_GE(double(same) / double(pixels), 0.999) << same << " of " << pixels << " pixels agree";
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, GreyConformance, ::testing::ValuesIn(backend_names()), [](const auto& test_param) {
-  std::string name = test_param.param;
-  std::replace(name.begin(), name.end(), '-', '_');
-  return name;
-});
+INSTANTIATE_TEST_SUITE_P(Backends, GreyConformance, ::testing::ValuesIn(backend_names()), backend_test_name);
 
 }  // namespace
 }  // namespace vantage
