@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cstdint>
 #include <span>
 
 namespace vantage::planners {
@@ -51,10 +52,12 @@ struct PredictedPixel {
 };
 
 // p′ and Σ_p′ of one point under the displacement `camera_displacement` (current camera frame → future one).
+// in_front is false (and nothing else is computed) when d ≤ 0 or z′ ≤ 0.
 PredictedPixel predict_pixel(const StereoIntrinsics& k, const TrackedPoint& p, const Eigen::Isometry3d& camera_displacement,
                              const PredictionNoise& noise);
 
 // The analytic Jacobians at Θ = 0: ∂p′/∂Θ (2×6, Θ = (δt, δω)) and ∂p′/∂(u, v, d) (2×3). Exposed for the tests.
+// Meaningful only when d > 0 and z′ > 0.
 struct PredictionJacobians {
   Eigen::Matrix<double, 2, 6> theta;
   Eigen::Matrix<double, 2, 3> uvd;
@@ -64,12 +67,25 @@ PredictionJacobians prediction_jacobians(const StereoIntrinsics& k, const Tracke
 
 // The share of the ellipse (x − mean)ᵀ sigma⁻¹ (x − mean) ≤ s inside the rectangle [x_min, x_max] × [y_min, y_max],
 // exact (the unit disc intersected with the rectangle's affine image, a convex polygon). sigma must be positive
-// definite.
+// definite (its off-diagonal entries are averaged). Exact shortcuts, before the polygon: the ellipse's bounding box
+// (half-widths √(s·σxx), √(s·σyy)) inside the rectangle gives 1, beyond one of its edges 0, and crossing only one
+// edge the circular-segment formula. Bounds may be infinite. Edge cases: an empty rectangle (x_min ≥ x_max or
+// y_min ≥ y_max), a NaN anywhere, an infinite mean, sigma or s, or an indefinite sigma give 0; a singular positive semi-definite sigma (a zero matrix included) is
+// regularised by 1e-12·max(σxx, σyy) + 1e-30 on the diagonal (a point exactly on an edge then gives ½); s ≤ 0 gives
+// 1 when the mean is in the closed rectangle, else 0.
 double ellipse_share_in_rectangle(const Eigen::Vector2d& mean, const Eigen::Matrix2d& sigma, double s, double x_min,
                                   double x_max, double y_min, double y_max);
 
-// N of eq. 10: the points whose predicted 90 % ellipse lies more than `share_threshold` inside the image.
-// `counted` (optional, size points.size()) receives 1 per counted point.
+// The area of the unit disc (centre 0, radius 1) intersected with a simple polygon (convex for the ellipse share;
+// either orientation): the sum over the edges (a, b) of the signed area of disc ∩ triangle(0, a, b), where the
+// parts of the edge inside the disc contribute triangle area and those outside the sector ½·angle. Exposed for the
+// tests; fewer than three vertices give 0.
+double unit_disc_polygon_area(std::span<const Eigen::Vector2d> polygon);
+
+// N of eq. 10: the points whose predicted 90 % ellipse lies more than `share_threshold` inside the image
+// [−½, W − ½] × [−½, H − ½] (s = kEllipse90); only points in front (d > 0 and z′ > 0) count. `counted` (optional;
+// when given, its size must be points.size(), else std::invalid_argument) receives 1 per counted point, 0 otherwise.
+// Allocates nothing.
 int predicted_visible_count(const StereoIntrinsics& k, std::span<const TrackedPoint> points,
                             const Eigen::Isometry3d& camera_displacement, const PredictionNoise& noise,
                             double share_threshold = kDefaultShareThreshold, std::span<std::uint8_t> counted = {});
