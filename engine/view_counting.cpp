@@ -153,6 +153,16 @@ Eigen::AlignedBox3d frustum_box(const Camera& camera, const Pose& pose, double m
   return box;
 }
 
+// The frustum rule of volumetric candidates, for a point `p` in the camera frame: depth in [near, far] and a
+// projection into [−½, W−½) × [−½, H−½).
+inline bool in_frustum(const Camera& camera, const Eigen::Vector3d& p) {
+  if (p.z() < camera.near || p.z() > camera.far) return false;
+  const double u = camera.fx * p.x() / p.z() + camera.cx;
+  const double v = camera.fy * p.y() / p.z() + camera.cy;
+  const double u_min = -0.5, u_max = camera.width - 0.5, v_min = -0.5, v_max = camera.height - 0.5;
+  return !(u < u_min || u >= u_max || v < v_min || v >= v_max);
+}
+
 }  // namespace
 
 void count_volumetric(const World& world, const Camera& camera, const Pose& pose, const EvaluateOptions& options,
@@ -295,10 +305,7 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
               candidate.voxel.z() = z;
               candidate.centre = world.centre(candidate.voxel);
               const Eigen::Vector3d p = camera_R_world * (candidate.centre - eye);
-              if (p.z() < camera.near || p.z() > camera.far) continue;
-              const double u = camera.fx * p.x() / p.z() + camera.cx;
-              const double v = camera.fy * p.y() / p.z() + camera.cy;
-              if (u < u_min || u >= u_max || v < v_min || v >= v_max) continue;
+              if (!in_frustum(camera, p)) continue;
               const double range = p.norm();
               if (range < camera.min_range || range > camera.max_range) continue;
               candidate.range = range;
