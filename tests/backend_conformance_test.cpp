@@ -310,6 +310,22 @@ TEST_P(Conformance, WeightLayerSumsVisibleWeightedVoxelsIncludingSolidOnes) {
   EXPECT_EQ(counts.unknown_voxels, 0u);
 }
 
+TEST_P(Conformance, ASolidVoxelClippedJustBeforeTheCandidateHidesIt) {
+  // The segment to the unknown voxel C = (20, 15, 15), centre (2.05, 1.55, 1.55), passes η = 2e-5 m above C's edge
+  // x = 2.0, y = 1.5: with y − 1.5 = η + (x − 2)·(0.05 − η)/0.05 it rises through y = 1.5 at x = 2 − 2.0e-5, so it
+  // runs through the voxel S = (19, 15, 15) for 2.8e-5 m (3e-4 of a voxel) just before entering C, and through
+  // voxels of y < 1.5 (all free) before that. S solid hides C; S free does not.
+  World world({0, 0, 0}, 0.1, {30, 30, 30});
+  const double eta = 2e-5;
+  const Eigen::Vector3d eye(1.0, 0.5 + 21 * eta, 1.55), centre(2.05, 1.55, 1.55);  // eye = (2, 1.5 + η) − 20·(C − that)
+  world.fill({20, 15, 15}, {21, 16, 16}, Cell::unknown());
+  const Camera camera = centred_camera(64, 48, 40.0);
+  const Pose pose = pose_looking_at(eye, centre);
+  EXPECT_EQ(evaluate_one(world, camera, pose).unknown_voxels, 1u);
+  world.fill({19, 15, 15}, {20, 16, 16}, Cell::occupied());
+  EXPECT_EQ(evaluate_one(world, camera, pose).unknown_voxels, 0u);
+}
+
 TEST_P(Conformance, WithoutPixelCountsOnlyTheVolumetricFieldsAndStatusAreFilled) {
   // The hand-countable block of VolumetricCountsOnAHandCountableWorld (27 unknown voxels in view, one weighted)
   // in front of a wall, and a second pose inside the wall, which cannot see.

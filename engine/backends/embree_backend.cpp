@@ -5,7 +5,8 @@
 // free/non-free boundary at depth t in [near, far], in either orientation (no back-face culling, so a near plane
 // that cuts through solid sees the back faces). Embree finds the face in single precision; the depth is then
 // recomputed in double from the face's plane, so that range limits and near/far cut where the reference cuts.
-// Volumetric visibility asks a second scene, of the solid/non-solid boundaries, with rtcOccluded16.
+// Volumetric visibility asks a second scene, of the solid/non-solid boundaries, with rtcOccluded16, and walks the
+// segment's last thousandth of a voxel before the candidate exactly where it passes near the candidate's edges.
 //
 // One Embree geometry per 32³-voxel chunk, with geometry id = chunk index, so a world change replaces only the
 // geometries of the chunks it touched before the scene is recommitted.
@@ -13,6 +14,7 @@
 #include "engine/error.h"
 #include "engine/face_mesh.h"
 #include "engine/view_counting.h"
+#include "engine/voxel_walk.h"
 
 #include <embree3/rtcore.h>
 #include <oneapi/tbb/blocked_range.h>
@@ -409,7 +411,11 @@ class EmbreeEvaluator final : public Evaluator {
   }
 
   // A candidate is visible when the segment from the eye to its centre crosses no solid/non-solid boundary before
-  // it enters the candidate's own voxel (so a solid candidate does not hide itself).
+  // it enters the candidate's own voxel (so a solid candidate does not hide itself). Embree traces the segment up to
+  // a thousandth of a voxel short of that entry. The rest of the way lies in the one voxel before the candidate,
+  // which the ray has already entered, unless the segment runs that close to an edge of the candidate; there a
+  // solid voxel it clips just before the candidate would go unseen, so that stretch is walked exactly
+  // (centre_visible from where the ray stopped).
   void test_visibility(const Eigen::Vector3d& eye, std::span<const VolumetricCandidate> candidates,
                        std::span<std::uint8_t> visible) const {
     const double res = world_.resolution();
@@ -419,9 +425,11 @@ class EmbreeEvaluator final : public Evaluator {
     for (std::size_t first = 0; first < candidates.size(); first += kPacket) {
       RTCRay16 packet;
       alignas(64) int valid[kPacket];  // Embree requires the mask aligned like the packet
+      double walk_from[kPacket];       // t where the exact walk of the last stretch starts; < 0: no walk needed
       for (int lane = 0; lane < kPacket; ++lane) {
         const std::size_t c = first + std::size_t(lane);
         valid[lane] = 0;
+        walk_from[lane] = -1.0;
         packet.tnear[lane] = 0.0f;
         packet.tfar[lane] = 0.0f;
         packet.org_x[lane] = packet.org_y[lane] = packet.org_z[lane] = 0.0f;
@@ -436,11 +444,20 @@ class EmbreeEvaluator final : public Evaluator {
         // Entry into the candidate voxel, the segment running t = 0 (eye) to 1 (centre): the segment ends at the
         // cube's centre, so it crosses the slab of each axis from t = 1 − (res/2)/|segment_axis| and enters the
         // cube at the latest of those, set by the longest component.
-        const double entry = 1.0 - 0.5 * res / segment.cwiseAbs().maxCoeff();
+        const Eigen::Vector3d length = segment.cwiseAbs();
+        int axis = 0;
+        if (length.y() > length[axis]) axis = 1;
+        if (length.z() > length[axis]) axis = 2;
+        const double entry = 1.0 - 0.5 * res / length[axis];
         // A thousandth of a voxel short of the entry face: well above single-precision noise, well below a voxel.
         const double t_far = entry - 1e-3 * res / segment.norm();
+        // From max(t_far, 0) on, the segment stays in the voxel before the candidate's entry face when it is already
+        // inside the candidate's slabs of the two other axes there: 1 − (res/2)/|segment_other| <= tail.
+        const double tail = std::max(t_far, 0.0);
+        for (int other = 0; other < 3; ++other)
+          if (other != axis && length[other] * (1.0 - tail) > 0.5 * res) walk_from[lane] = tail;
         visible[c] = 1;
-        if (!(t_far > 0.0)) continue;  // the eye is in (or at) the candidate's voxel: nothing lies between
+        if (!(t_far > 0.0)) continue;  // the eye is in (or next to) the candidate's voxel: no ray
         valid[lane] = -1;
         packet.org_x[lane] = float(eye.x());
         packet.org_y[lane] = float(eye.y());
@@ -451,8 +468,15 @@ class EmbreeEvaluator final : public Evaluator {
         packet.tfar[lane] = float(t_far);
       }
       rtcOccluded16(valid, occluders_->scene(), &context, &packet);
-      for (int lane = 0; lane < kPacket; ++lane)
-        if (valid[lane] && packet.tfar[lane] == -kInfinityF) visible[first + std::size_t(lane)] = 0;
+      for (int lane = 0; lane < kPacket && first + std::size_t(lane) < candidates.size(); ++lane) {
+        const std::size_t c = first + std::size_t(lane);
+        if (valid[lane] && packet.tfar[lane] == -kInfinityF) {
+          visible[c] = 0;
+        } else if (walk_from[lane] >= 0.0) {
+          // A point of the segment, so inside the world, and a voxel or two from the candidate.
+          visible[c] = centre_visible(world_, eye + walk_from[lane] * (candidates[c].centre - eye), candidates[c]);
+        }
+      }
     }
   }
 
