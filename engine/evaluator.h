@@ -1,4 +1,5 @@
-// The Evaluator interface: a world, a camera and a batch of poses in; per pose a status and counts out.
+// The Evaluator interface: a world, a camera and a batch of poses in; per pose a status and counts out (or, for a
+// batch of points, which are in view and which hidden).
 //
 // Every backend (reference, embree, and later egl) implements this one interface and runs the same
 // parameterised tests (tests/backend_conformance_test.cpp), so that they can be swapped by name at run time.
@@ -70,6 +71,19 @@ struct ViewCounts {
   double weighted_sum = 0.0;
 };
 
+// Per pose of Evaluator::point_visibility: its status and, per point (in the order given), whether the point is in
+// view and whether it is hidden.
+struct PointVisibility {
+  PoseStatus status = PoseStatus::ok;  // not ok: in_view and hidden are all 0
+  // 1: the point lies inside the world, projects into [−½, W−½) × [−½, H−½) and has depth in [near, far] (the
+  // frustum rule of the volumetric candidates; the recognition range does not apply).
+  std::vector<std::uint8_t> in_view;
+  // 1: the segment from the optical centre to the centre of the voxel holding the point crosses a solid voxel
+  // other than that voxel: the visibility rule of the volumetric counts, exactly. Computed for every point inside
+  // the world, in view or not; 0 for a point outside the world's bounds.
+  std::vector<std::uint8_t> hidden;
+};
+
 // A rendered view: per pixel its class, landmark id (0 unless landmark) and range (m; +inf for background).
 struct LabelImage {
   int width = 0, height = 0;
@@ -91,6 +105,10 @@ class Evaluator {
                                            const EvaluateOptions& options = {}) = 0;
   // Renders one view. Throws InputError for a pose whose status is not ok.
   virtual LabelImage render(const Camera& camera, const Pose& pose) = 0;
+  // Per pose, which of `points` it has in view and which are hidden behind solid voxels (PointVisibility). Changes
+  // made to the world since the last call are picked up, as by evaluate().
+  virtual std::vector<PointVisibility> point_visibility(const Camera& camera, std::span<const Pose> poses,
+                                                        std::span<const Eigen::Vector3d> points) = 0;
 };
 
 // A backend that cannot run on this machine (e.g. no EGL display can be made). Not a bad input: the message says

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 namespace vantage {
@@ -317,6 +318,39 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
           }
       }
   flush();
+}
+
+PointVisibility point_visibility_of_pose(const World& world, const Camera& camera, const Pose& pose,
+                                         std::span<const Eigen::Vector3d> points, const EyeVisibilityTest& is_visible) {
+  PointVisibility result;
+  result.status = classify_pose(world, pose);
+  result.in_view.assign(points.size(), 0);
+  result.hidden.assign(points.size(), 0);
+  if (result.status != PoseStatus::ok) return result;
+  const Eigen::Matrix3d camera_R_world = pose.linear().transpose();
+  const Eigen::Vector3d eye = pose.translation();
+  const bool weighted = world.has_weights();
+  std::vector<VolumetricCandidate> candidates;
+  std::vector<std::size_t> point_of;  // candidate → index into `points`
+  candidates.reserve(points.size());
+  point_of.reserve(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const std::optional<Eigen::Vector3i> voxel = world.voxel_at(points[k]);
+    if (!voxel) continue;
+    result.in_view[k] = in_frustum(camera, camera_R_world * (points[k] - eye));
+    VolumetricCandidate candidate;
+    candidate.voxel = *voxel;
+    candidate.centre = world.centre(*voxel);
+    candidate.range = (candidate.centre - eye).norm();
+    candidate.unknown = world.at(*voxel).label == Label::unknown;
+    candidate.weight = weighted ? world.weight(*voxel) : (candidate.unknown ? 1.0f : 0.0f);
+    candidates.push_back(candidate);
+    point_of.push_back(k);
+  }
+  std::vector<std::uint8_t> visible(candidates.size(), 1);
+  if (!candidates.empty()) is_visible(eye, candidates, visible);
+  for (std::size_t c = 0; c < candidates.size(); ++c) result.hidden[point_of[c]] = visible[c] ? 0 : 1;
+  return result;
 }
 
 }  // namespace vantage

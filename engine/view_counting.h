@@ -1,6 +1,6 @@
 // The parts of scoring a view that every backend shares, so that backends differ only in how they find the
 // first surface along a ray and whether a point is hidden: the pose status, the class of a hit, the count
-// accumulation, and the enumeration of candidate voxels for the volumetric counts.
+// accumulation, the enumeration of candidate voxels for the volumetric counts, and the point visibility query.
 #pragma once
 
 #include "engine/evaluator.h"
@@ -66,5 +66,16 @@ using VisibilityTest = std::function<void(std::span<const VolumetricCandidate>, 
 // Fills unknown_voxels and weighted_sum of `counts` for a pose whose status is ok.
 void count_volumetric(const World& world, const Camera& camera, const Pose& pose, const EvaluateOptions& options,
                       const VisibilityTest& is_visible, ViewCounts& counts);
+
+// A backend's visibility test as a VisibilityTest, for candidates seen from `eye` (in a free voxel).
+using EyeVisibilityTest = std::function<void(const Eigen::Vector3d& eye, std::span<const VolumetricCandidate>,
+                                             std::span<std::uint8_t>)>;
+
+// Evaluator::point_visibility for one pose, shared by every backend: the pose's status (classify_pose); then, for a
+// pose that can see, each point inside the world becomes a candidate of the voxel holding it (centre, range, label
+// and weight of that voxel), in_view follows the frustum rule of count_volumetric's candidates applied to the point
+// itself, and hidden is the negation of `is_visible`, called once on every such candidate, in view or not.
+PointVisibility point_visibility_of_pose(const World& world, const Camera& camera, const Pose& pose,
+                                         std::span<const Eigen::Vector3d> points, const EyeVisibilityTest& is_visible);
 
 }  // namespace vantage

@@ -3,16 +3,22 @@
 // worlds compare each backend against the reference traversal.
 #include "engine/error.h"
 #include "engine/evaluator.h"
+#include "engine/octomap_io.h"
 #include "engine/pose_sampling.h"
+#include "engine/synthetic_world.h"
 #include "engine/view_counting.h"
 
 #include "tests/backend_test_support.h"
+#include "tests/test_folder.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <span>
+#include <string>
+#include <vector>
 
 namespace vantage {
 namespace {
@@ -441,6 +447,287 @@ TEST_P(Conformance, LargeMostlyUniformWorldLoadsSparselyAndEvaluates) {
             std::uint64_t(camera.pixel_count()));
   EXPECT_GT(counts.occupied_px, 0u);  // the floor, ahead and below
   EXPECT_GT(counts.out_of_range_px, 0u);  // the unknown wall 5 m ahead is beyond max_range
+}
+
+// Point visibility. A hand-built world, eye and points; the flags worked out from the geometry below.
+TEST_P(Conformance, PointVisibilityOnAHandBuiltWall) {
+  World world({0, 0, 0}, 0.1, {30, 30, 30});
+  fill_metres(world, {1.5, 0.0, 1.0}, {1.6, 3.0, 2.0}, Cell::occupied());  // a wall across the view, voxels x = 15
+  fill_metres(world, {0.3, 1.4, 1.4}, {0.4, 1.7, 1.7}, Cell::occupied());  // a block behind the camera
+  const Camera camera = centred_camera(64, 48, 40.0);  // u = 31.5 + 40·(eye.y − y)/(x − eye.x), in view for u < 63.5
+  const Eigen::Vector3d eye(0.52, 1.52, 1.55);
+  struct Case {
+    const char* what;
+    Eigen::Vector3d point;
+    std::uint8_t in_view, hidden;
+  };
+  // Each point's voxel centre has y = z = 1.55 (or as noted); along the segment y = 1.52 + (c.y − 1.52)·s with
+  // s = (x − 0.52)/(c.x − 0.52), z = 1.55 (or as noted).
+  const std::vector<Case> cases{
+      // Voxel (10, 15, 15), centre x = 1.05: the segment stays in free space before the wall. u = 31.5.
+      {"in front of the wall", {1.03, 1.52, 1.55}, 1, 0},
+      // Voxel (20, 15, 15), centre x = 2.05: at x = 1.5, y = 1.52 + 0.03·0.98/1.53 = 1.539, inside the wall.
+      // u = 31.5 + 40·0.01/1.52 = 31.8.
+      {"behind the wall", {2.04, 1.51, 1.56}, 1, 1},
+      // Voxel (15, 15, 15), a wall voxel: the segment enters it at x = 1.5 (y = 1.5485, z = 1.55), straight from
+      // the free voxel (14, 15, 15); its own voxel does not hide it.
+      {"on the wall", {1.55, 1.53, 1.57}, 1, 0},
+      // Voxel (20, 2, 15), centre (2.05, 0.25, 1.55): at x = 1.5, s = 0.98/1.53, y = 1.52 − 1.27·s = 0.707, inside
+      // the wall. u = 31.5 + 40·1.28/1.52 = 65.2: right of the image.
+      {"beside the image, behind the wall", {2.04, 0.24, 1.56}, 0, 1},
+      // Voxel (1, 15, 15), centre x = 0.15, behind the camera (depth −0.38): through x in [0.3, 0.4) the segment
+      // has y in [1.530, 1.538], inside the block.
+      {"behind the camera, behind the block", {0.14, 1.53, 1.54}, 0, 1},
+      // Voxel (1, 25, 5), centre (0.15, 2.55, 0.55): through x in [0.3, 0.4), y > 1.85, clear of the block; the
+      // wall lies ahead of the camera, not behind.
+      {"behind the camera, in the open", {0.14, 2.5, 0.5}, 0, 0},
+      // In front of the camera and on the optical axis, but beyond the world's box [0, 3)³ (or below it).
+      {"beyond the world", {3.2, 1.52, 1.55}, 0, 0},
+      {"below the world", {1.0, 1.52, -0.05}, 0, 0},
+  };
+  std::vector<Eigen::Vector3d> points;
+  for (const Case& c : cases) points.push_back(c.point);
+  const std::vector<Pose> poses{looking_along_x(eye), looking_along_x({1.55, 1.25, 1.55}),
+                                looking_along_x({3.5, 1.5, 1.5})};
+  const auto result = evaluator(world)->point_visibility(camera, poses, points);
+  ASSERT_EQ(result.size(), poses.size());
+  EXPECT_EQ(result[0].status, PoseStatus::ok);
+  ASSERT_EQ(result[0].in_view.size(), cases.size());
+  ASSERT_EQ(result[0].hidden.size(), cases.size());
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    EXPECT_EQ(result[0].in_view[k], cases[k].in_view) << cases[k].what;
+    EXPECT_EQ(result[0].hidden[k], cases[k].hidden) << cases[k].what;
+  }
+  // Poses that cannot see: their status, and every flag 0.
+  EXPECT_EQ(result[1].status, PoseStatus::inside_occupied);
+  EXPECT_EQ(result[2].status, PoseStatus::outside_world);
+  for (std::size_t p = 1; p < 3; ++p) {
+    EXPECT_EQ(result[p].in_view, std::vector<std::uint8_t>(cases.size(), 0)) << p;
+    EXPECT_EQ(result[p].hidden, std::vector<std::uint8_t>(cases.size(), 0)) << p;
+  }
+}
+
+// Points spread over the world's box widened by `margin` on every side, so that some fall outside it.
+std::vector<Eigen::Vector3d> random_points(const World& world, int count, double margin, std::mt19937_64& rng) {
+  const Eigen::AlignedBox3d bounds = world.bounds();
+  const Eigen::Vector3d lo = bounds.min() - Eigen::Vector3d::Constant(margin);
+  const Eigen::Vector3d size = bounds.sizes() + Eigen::Vector3d::Constant(2 * margin);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Eigen::Vector3d> points;
+  for (int k = 0; k < count; ++k)
+    points.push_back(lo + size.cwiseProduct(Eigen::Vector3d(unit(rng), unit(rng), unit(rng))));
+  return points;
+}
+
+// Poses that cannot see, as far as the world has the voxels: in a solid voxel, in an unknown one, outside the
+// world, and with a scaled rotation.
+std::vector<Pose> poses_that_cannot_see(const World& world) {
+  std::vector<Pose> poses;
+  bool solid = false, unknown = false;
+  const Eigen::Vector3i dims = world.dims();
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y)
+      for (int x = 0; x < dims.x(); ++x) {
+        const Cell cell = world.at({x, y, z});
+        if ((cell.is_solid() && !solid) || (cell.label == Label::unknown && !unknown)) {
+          poses.push_back(pose_from_pan_tilt(world.centre({x, y, z}), 0.4, 0.1));
+          (cell.is_solid() ? solid : unknown) = true;
+        }
+      }
+  poses.push_back(pose_from_pan_tilt(world.bounds().max() + Eigen::Vector3d::Constant(0.5), 0.0, 0.0));
+  Pose skewed = pose_from_pan_tilt(world.bounds().center(), 0.0, 0.0);
+  skewed.linear() *= 1.5;
+  poses.push_back(skewed);
+  return poses;
+}
+
+// True when the segment from `a` to `b` passes through the interior of the box [lo, hi] (slab test).
+bool segment_crosses_box(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& lo,
+                         const Eigen::Vector3d& hi) {
+  double t0 = 0.0, t1 = 1.0;
+  for (int axis = 0; axis < 3; ++axis) {
+    const double d = b[axis] - a[axis];
+    if (d == 0.0) {
+      if (a[axis] <= lo[axis] || a[axis] >= hi[axis]) return false;
+      continue;
+    }
+    double ta = (lo[axis] - a[axis]) / d, tb = (hi[axis] - a[axis]) / d;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 < t1;
+}
+
+// Checks `actual` of every pose against the definitions worked out independently here: the pose's status from its
+// voxel, in_view from the pinhole projection of the point, and (for the first `brute_force_points` points) hidden
+// from a slab test of the segment against every solid voxel other than the point's own.
+void expect_point_visibility_by_definition(const World& world, const Camera& camera, std::span<const Pose> poses,
+                                           std::span<const Eigen::Vector3d> points,
+                                           const std::vector<PointVisibility>& actual, std::size_t brute_force_points,
+                                           const std::string& where) {
+  ASSERT_EQ(actual.size(), poses.size()) << where;
+  std::size_t wrong_view = 0, wrong_hidden = 0, checked_hidden = 0;
+  for (std::size_t p = 0; p < poses.size(); ++p) {
+    const Pose& pose = poses[p];
+    const auto eye_voxel = world.voxel_at(pose.translation());
+    const bool rigid = pose.linear().allFinite() && (pose.linear().transpose() * pose.linear())
+                                                        .isApprox(Eigen::Matrix3d::Identity(), 1e-6);
+    const bool can_see = rigid && eye_voxel && world.at(*eye_voxel).is_free();
+    EXPECT_EQ(actual[p].status == PoseStatus::ok, can_see) << where << " pose " << p;
+    ASSERT_EQ(actual[p].in_view.size(), points.size()) << where;
+    ASSERT_EQ(actual[p].hidden.size(), points.size()) << where;
+    const Eigen::Isometry3d camera_T_world = pose.inverse();
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const auto voxel = world.voxel_at(points[k]);
+      std::uint8_t in_view = 0;
+      if (can_see && voxel) {
+        const Eigen::Vector3d c = camera_T_world * points[k];
+        const double u = camera.fx * c.x() / c.z() + camera.cx, v = camera.fy * c.y() / c.z() + camera.cy;
+        in_view = c.z() >= camera.near && c.z() <= camera.far && u >= -0.5 && u < camera.width - 0.5 &&
+                  v >= -0.5 && v < camera.height - 0.5;
+      }
+      wrong_view += actual[p].in_view[k] != in_view;
+      if (!can_see || !voxel) {
+        wrong_hidden += actual[p].hidden[k] != 0;
+        continue;
+      }
+      if (k >= brute_force_points) continue;
+      const Eigen::Vector3d a = pose.translation(), b = world.centre(*voxel);
+      const double r = world.resolution();
+      const Eigen::Vector3d half = Eigen::Vector3d::Constant(r / 2);
+      const Eigen::Vector3i lo = *world.voxel_at(a.cwiseMin(b)), hi = *world.voxel_at(a.cwiseMax(b));
+      bool hidden = false;
+      for (int z = lo.z(); z <= hi.z() && !hidden; ++z)
+        for (int y = lo.y(); y <= hi.y() && !hidden; ++y)
+          for (int x = lo.x(); x <= hi.x() && !hidden; ++x) {
+            const Eigen::Vector3i w(x, y, z);
+            if (w == *voxel || !world.at(w).is_solid()) continue;
+            hidden = segment_crosses_box(a, b, world.centre(w) - half, world.centre(w) + half);
+          }
+      wrong_hidden += actual[p].hidden[k] != std::uint8_t(hidden);
+      ++checked_hidden;
+    }
+  }
+  EXPECT_EQ(wrong_view, 0u) << where;
+  EXPECT_EQ(wrong_hidden, 0u) << where << ", of " << checked_hidden << " checked by brute force";
+}
+
+// Both flag vectors and the status of every pose, exactly; the first few differences are named.
+void expect_same_point_visibility(const std::vector<PointVisibility>& expected,
+                                  const std::vector<PointVisibility>& actual, std::span<const Eigen::Vector3d> points,
+                                  const std::string& where) {
+  ASSERT_EQ(actual.size(), expected.size()) << where;
+  std::size_t differences = 0;
+  for (std::size_t p = 0; p < expected.size(); ++p) {
+    EXPECT_EQ(actual[p].status, expected[p].status) << where << " pose " << p;
+    ASSERT_EQ(actual[p].in_view.size(), points.size()) << where;
+    ASSERT_EQ(actual[p].hidden.size(), points.size()) << where;
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      if (actual[p].in_view[k] == expected[p].in_view[k] && actual[p].hidden[k] == expected[p].hidden[k]) continue;
+      if (++differences <= 5)
+        ADD_FAILURE() << where << " pose " << p << " point " << k << " (" << points[k].transpose()
+                      << "): in_view " << int(actual[p].in_view[k]) << " vs " << int(expected[p].in_view[k])
+                      << ", hidden " << int(actual[p].hidden[k]) << " vs " << int(expected[p].hidden[k]);
+    }
+  }
+  EXPECT_EQ(differences, 0u) << where;
+}
+
+// Not a degenerate sample: points in view and out of it, hidden and not, among those the poses can see.
+void expect_both_outcomes_common(const std::vector<PointVisibility>& result, const std::string& where) {
+  std::size_t flags = 0, in_view = 0, hidden = 0;
+  for (const PointVisibility& pose : result) {
+    if (pose.status != PoseStatus::ok) continue;
+    flags += pose.in_view.size();
+    in_view += std::size_t(std::count(pose.in_view.begin(), pose.in_view.end(), 1));
+    hidden += std::size_t(std::count(pose.hidden.begin(), pose.hidden.end(), 1));
+  }
+  EXPECT_GT(in_view, flags / 100) << where;
+  EXPECT_LT(in_view, flags - flags / 100) << where;
+  EXPECT_GT(hidden, flags / 20) << where;
+  EXPECT_LT(hidden, flags - flags / 20) << where;
+}
+
+Camera point_visibility_camera() {
+  Camera camera = centred_camera(64, 48, 45.0);
+  camera.near = 0.05;
+  camera.far = 2.5;  // cuts some of the room's points off
+  camera.min_range = 0.2;  // the recognition range plays no part in in_view
+  camera.max_range = 1.0;
+  return camera;
+}
+
+TEST_P(Conformance, PointVisibilityEqualsTheReferenceOnRandomRooms) {
+  std::mt19937_64 rng(20270101);
+  const Camera camera = point_visibility_camera();
+  for (int w = 0; w < 3; ++w) {
+    const World world = random_room(rng);
+    std::vector<Pose> poses = random_free_poses(world, 16, rng);
+    for (const Pose& pose : poses_that_cannot_see(world)) poses.insert(poses.begin() + 3 * w, pose);
+    const std::vector<Eigen::Vector3d> points = random_points(world, 3000, 0.3, rng);
+    const auto actual = evaluator(world)->point_visibility(camera, poses, points);
+    const std::string where = "room " + std::to_string(w);
+    expect_point_visibility_by_definition(world, camera, poses, points, actual, 200, where);
+    expect_both_outcomes_common(actual, where);
+    if (GetParam() != "reference")
+      expect_same_point_visibility(make_evaluator("reference", world, {.threads = 2})->point_visibility(camera, poses,
+                                                                                                      points),
+                                   actual, points, where);
+  }
+}
+
+// An OctoMap-like map (engine/synthetic_world.h: rooms, walls with doors, furniture, unobserved regions) written
+// and read back through the OctoMap I/O, so that the world is what a real map loads to: bounds from the tree's
+// extent, not a multiple of the 8³ bricks, unknown wherever the tree has no leaf.
+TEST_P(Conformance, PointVisibilityEqualsTheReferenceOnAnOctomapLikeMap) {
+  TestFolder folder;
+  save_octomap(make_synthetic_map({.size_x = 9.3, .size_y = 6.7, .size_z = 2.7, .resolution = 0.1, .seed = 11}),
+               folder.file("map.bt"));
+  const World world = load_octomap(folder.file("map.bt"));
+  const Eigen::Vector3i dims = world.dims();
+  ASSERT_TRUE(dims.x() % kBrickEdge != 0 || dims.y() % kBrickEdge != 0 || dims.z() % kBrickEdge != 0)
+      << dims.transpose();
+  std::mt19937_64 rng(5);
+  std::vector<Pose> poses = random_free_poses(world, 12, rng);
+  for (const Pose& pose : poses_that_cannot_see(world)) poses.insert(poses.begin() + 2, pose);
+  const std::vector<Eigen::Vector3d> points = random_points(world, 4000, 0.2, rng);
+  const Camera camera = point_visibility_camera();
+  const auto actual = evaluator(world)->point_visibility(camera, poses, points);
+  expect_point_visibility_by_definition(world, camera, poses, points, actual, 150, "map");
+  expect_both_outcomes_common(actual, "map");
+  if (GetParam() != "reference")
+    expect_same_point_visibility(make_evaluator("reference", world, {.threads = 2})->point_visibility(camera, poses,
+                                                                                                    points),
+                                 actual, points, "map");
+}
+
+TEST_P(Conformance, PointVisibilityPicksUpWorldChangesBetweenCalls) {
+  World world({0, 0, 0}, 0.1, {30, 30, 30});
+  const Camera camera = centred_camera(64, 48, 40.0);
+  const std::vector<Pose> poses{looking_along_x({0.52, 1.52, 1.55})};
+  // Voxel (20, 15, 15), centre (2.05, 1.55, 1.55): through x in [1.5, 1.6) the segment has y in [1.539, 1.541],
+  // z = 1.55, so it crosses voxel (15, 15, 15) and not (15, 18, 15).
+  const std::vector<Eigen::Vector3d> points{{2.04, 1.51, 1.56}};
+  auto backend = evaluator(world);
+  auto hidden = [&] {
+    const auto result = backend->point_visibility(camera, poses, points);
+    EXPECT_EQ(result.at(0).in_view.at(0), 1);
+    return result.at(0).hidden.at(0);
+  };
+  EXPECT_EQ(hidden(), 0);
+  world.fill({15, 15, 15}, {16, 16, 16}, Cell::occupied());
+  EXPECT_EQ(hidden(), 1);
+  // Moved off the segment, after an evaluate() that syncs too: not hidden again.
+  world.fill({15, 15, 15}, {16, 16, 16}, Cell::free());
+  world.fill({15, 18, 15}, {16, 19, 16}, Cell::landmark(4));
+  EXPECT_EQ(backend->evaluate(camera, poses)[0].status, PoseStatus::ok);
+  EXPECT_EQ(hidden(), 0);
+  // A whole uniform brick turned solid (voxels 16..23 along x) hides it too.
+  world.fill({16, 8, 8}, {24, 24, 24}, Cell::unknown());
+  EXPECT_EQ(hidden(), 0);  // unknown is not solid
+  world.fill({16, 8, 8}, {24, 24, 24}, Cell::occupied());
+  EXPECT_EQ(hidden(), 1);
 }
 
 // The registry, without building a backend: the names as documented (README, `vantage info`), and options

@@ -86,6 +86,10 @@ class NoEvaluator : public Evaluator {
   std::string description() const override { return "none"; }
   std::vector<ViewCounts> evaluate(const Camera&, std::span<const Pose>, const EvaluateOptions&) override { return {}; }
   LabelImage render(const Camera&, const Pose&) override { return {}; }
+  std::vector<PointVisibility> point_visibility(const Camera&, std::span<const Pose>,
+                                                std::span<const Eigen::Vector3d>) override {
+    return {};
+  }
 };
 
 struct Fixture {

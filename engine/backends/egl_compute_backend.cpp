@@ -21,7 +21,7 @@
 // thread per candidate, with the walk and tie rule of the ray casting above. Pose by pose (count_volumetric is per
 // pose), one dispatch and one readback of a uint per candidate per batch of up to 4096 candidates; the candidate's
 // direction from the eye is computed in double, so the shader's walk agrees with centre_visible
-// (engine/voxel_walk.h) except for ties at voxel edges.
+// (engine/voxel_walk.h) except for ties at voxel edges. point_visibility asks the same test, pose by pose.
 #include "engine/backends/backends.h"
 #include "engine/backends/egl_compute_visibility.h"
 #include "engine/backends/egl_context.h"
@@ -162,6 +162,22 @@ class EglComputeEvaluator final : public Evaluator {
         if (pixel_class == PixelClass::landmark) image.landmark_ids[k] = std::uint16_t(word >> 8);
       }
     return image;
+  }
+
+  // Pose by pose on the thread that holds the context, with the visibility test of the volumetric counts.
+  std::vector<PointVisibility> point_visibility(const Camera& camera, std::span<const Pose> poses,
+                                                std::span<const Eigen::Vector3d> points) override {
+    camera.validate();
+    context_.make_current();
+    sync_world();
+    std::vector<PointVisibility> results(poses.size());
+    for (std::size_t p = 0; p < poses.size(); ++p)
+      results[p] = point_visibility_of_pose(world_, camera, poses[p], points, [&](const Eigen::Vector3d& eye,
+                                            std::span<const VolumetricCandidate> candidates,
+                                            std::span<std::uint8_t> visible) {
+        visibility_.test(*grid_, eye, candidates, visible);
+      });
+    return results;
   }
 
   // Visibility flags of candidates seen from `eye` (in a free voxel), as centre_visible gives them: the test hook of

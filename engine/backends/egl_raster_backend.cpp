@@ -17,10 +17,10 @@
 // (count_volumetric, so every backend tests the same set); their visibility is decided on the GPU by
 // shaders/compute_visibility.glsl (GlSegmentVisibility, engine/backends/gl_voxel_grid.h, the test egl-compute uses)
 // over a GlVoxelGrid, the world's brick table and dense-brick pool. The grid is built on the first volumetric
-// evaluate, so purely pixel-counting use never pays for it, and then follows world changes brick by brick. Poses go
-// one after another on the thread that holds the GL context. Where the brick table does not fit the driver's storage
-// block limit, the counts fall back to the exact CPU walk (vantage::centre_visible), in parallel over poses; dense
-// bricks outgrowing that limit throw, as on egl-compute.
+// evaluate (or point_visibility, which asks the same test), so purely pixel-counting use never pays for it, and then
+// follows world changes brick by brick. Poses go one after another on the thread that holds the GL context. Where the
+// brick table does not fit the driver's storage block limit, the counts fall back to the exact CPU walk
+// (vantage::centre_visible), in parallel over poses; dense bricks outgrowing that limit throw, as on egl-compute.
 #include "engine/backends/backends.h"
 #include "engine/backends/egl_context.h"
 #include "engine/backends/gl_math.h"
@@ -407,6 +407,34 @@ class EglRasterEvaluator final : public Evaluator {
       if (pixel_class == kLandmarkClass) image.landmark_ids[k] = ids.at(label >> 5);
     }
     return image;
+  }
+
+  // With the visibility test of the volumetric counts: the GPU's over the voxel grid (made here if no evaluate has
+  // made it yet), pose by pose, or the CPU walk in parallel over poses where the grid does not fit this driver.
+  std::vector<PointVisibility> point_visibility(const Camera& camera, std::span<const Pose> poses,
+                                                std::span<const Eigen::Vector3d> points) override {
+    camera.validate();
+    context_.make_current();
+    std::vector<PointVisibility> results(poses.size());
+    if (ensure_grid()) {
+      for (std::size_t p = 0; p < poses.size(); ++p)
+        results[p] = point_visibility_of_pose(world_, camera, poses[p], points, [&](const Eigen::Vector3d& eye,
+                                              std::span<const VolumetricCandidate> candidates,
+                                              std::span<std::uint8_t> visible) {
+          visibility_.test(*grid_, eye, candidates, visible);
+        });
+      return results;
+    }
+    arena_.execute([&] {
+      tbb::parallel_for(std::size_t(0), poses.size(), [&](std::size_t p) {
+        results[p] = point_visibility_of_pose(world_, camera, poses[p], points, [&](const Eigen::Vector3d& eye,
+                                              std::span<const VolumetricCandidate> candidates,
+                                              std::span<std::uint8_t> visible) {
+          for (std::size_t c = 0; c < candidates.size(); ++c) visible[c] = centre_visible(world_, eye, candidates[c]);
+        });
+      });
+    });
+    return results;
   }
 
  private:

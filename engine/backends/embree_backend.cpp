@@ -284,6 +284,24 @@ class EmbreeEvaluator final : public Evaluator {
     return image;
   }
 
+  std::vector<PointVisibility> point_visibility(const Camera& camera, std::span<const Pose> poses,
+                                                std::span<const Eigen::Vector3d> points) override {
+    camera.validate();
+    std::vector<PointVisibility> results(poses.size());
+    arena_.execute([&] {
+      sync(false, true);
+      tbb::parallel_for(std::size_t(0), poses.size(), [&](std::size_t p) {
+        FlushDenormals flush;
+        results[p] = point_visibility_of_pose(world_, camera, poses[p], points, [&](const Eigen::Vector3d& eye,
+                                              std::span<const VolumetricCandidate> candidates,
+                                              std::span<std::uint8_t> visible) {
+          test_visibility(eye, candidates, visible);
+        });
+      });
+    });
+    return results;
+  }
+
  private:
   // Brings the scenes a call needs up to the world's version (each scene catches up on its own changes when it
   // is next needed): the visible faces for pixels, the occluders for volumetric counts.

@@ -78,6 +78,22 @@ class ReferenceEvaluator final : public Evaluator {
     return image;
   }
 
+  std::vector<PointVisibility> point_visibility(const Camera& camera, std::span<const Pose> poses,
+                                                std::span<const Eigen::Vector3d> points) override {
+    camera.validate();
+    std::vector<PointVisibility> results(poses.size());
+    arena_.execute([&] {
+      tbb::parallel_for(std::size_t(0), poses.size(), [&](std::size_t i) {
+        results[i] = point_visibility_of_pose(world_, camera, poses[i], points, [&](const Eigen::Vector3d& eye,
+                                              std::span<const VolumetricCandidate> candidates,
+                                              std::span<std::uint8_t> visible) {
+          for (std::size_t c = 0; c < candidates.size(); ++c) visible[c] = centre_visible(world_, eye, candidates[c]);
+        });
+      });
+    });
+    return results;
+  }
+
  private:
   ViewCounts evaluate_one(const Camera& camera, const Pose& pose, const EvaluateOptions& options) const {
     ViewCounts counts;
