@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 namespace vantage {
@@ -153,6 +154,16 @@ Eigen::AlignedBox3d frustum_box(const Camera& camera, const Pose& pose, double m
   return box;
 }
 
+// The frustum rule of volumetric candidates, for a point `p` in the camera frame: depth in [near, far] and a
+// projection into [−½, W−½) × [−½, H−½).
+inline bool in_frustum(const Camera& camera, const Eigen::Vector3d& p) {
+  if (p.z() < camera.near || p.z() > camera.far) return false;
+  const double u = camera.fx * p.x() / p.z() + camera.cx;
+  const double v = camera.fy * p.y() / p.z() + camera.cy;
+  const double u_min = -0.5, u_max = camera.width - 0.5, v_min = -0.5, v_max = camera.height - 0.5;
+  return !(u < u_min || u >= u_max || v < v_min || v >= v_max);
+}
+
 }  // namespace
 
 void count_volumetric(const World& world, const Camera& camera, const Pose& pose, const EvaluateOptions& options,
@@ -295,10 +306,7 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
               candidate.voxel.z() = z;
               candidate.centre = world.centre(candidate.voxel);
               const Eigen::Vector3d p = camera_R_world * (candidate.centre - eye);
-              if (p.z() < camera.near || p.z() > camera.far) continue;
-              const double u = camera.fx * p.x() / p.z() + camera.cx;
-              const double v = camera.fy * p.y() / p.z() + camera.cy;
-              if (u < u_min || u >= u_max || v < v_min || v >= v_max) continue;
+              if (!in_frustum(camera, p)) continue;
               const double range = p.norm();
               if (range < camera.min_range || range > camera.max_range) continue;
               candidate.range = range;
@@ -310,6 +318,39 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
           }
       }
   flush();
+}
+
+PointVisibility point_visibility_of_pose(const World& world, const Camera& camera, const Pose& pose,
+                                         std::span<const Eigen::Vector3d> points, const EyeVisibilityTest& is_visible) {
+  PointVisibility result;
+  result.status = classify_pose(world, pose);
+  result.in_view.assign(points.size(), 0);
+  result.hidden.assign(points.size(), 0);
+  if (result.status != PoseStatus::ok) return result;
+  const Eigen::Matrix3d camera_R_world = pose.linear().transpose();
+  const Eigen::Vector3d eye = pose.translation();
+  const bool weighted = world.has_weights();
+  std::vector<VolumetricCandidate> candidates;
+  std::vector<std::size_t> point_of;  // candidate → index into `points`
+  candidates.reserve(points.size());
+  point_of.reserve(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const std::optional<Eigen::Vector3i> voxel = world.voxel_at(points[k]);
+    if (!voxel) continue;
+    result.in_view[k] = in_frustum(camera, camera_R_world * (points[k] - eye));
+    VolumetricCandidate candidate;
+    candidate.voxel = *voxel;
+    candidate.centre = world.centre(*voxel);
+    candidate.range = (candidate.centre - eye).norm();
+    candidate.unknown = world.at(*voxel).label == Label::unknown;
+    candidate.weight = weighted ? world.weight(*voxel) : (candidate.unknown ? 1.0f : 0.0f);
+    candidates.push_back(candidate);
+    point_of.push_back(k);
+  }
+  std::vector<std::uint8_t> visible(candidates.size(), 1);
+  if (!candidates.empty()) is_visible(eye, candidates, visible);
+  for (std::size_t c = 0; c < candidates.size(); ++c) result.hidden[point_of[c]] = visible[c] ? 0 : 1;
+  return result;
 }
 
 }  // namespace vantage
