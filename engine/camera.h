@@ -32,6 +32,7 @@ struct Camera {
 
   // Throws InputError (with `source` as the file) when a field is out of its domain.
   void validate(const std::string& source = "") const;
+  friend bool operator==(const Camera&, const Camera&) = default;
 };
 
 // Optical axis (cos tilt·cos pan, cos tilt·sin pan, −sin tilt): positive tilt looks down; the image x axis stays

@@ -224,7 +224,7 @@ class EmbreeEvaluator final : public Evaluator {
 
       // Work items are (pose, tile row) so that one pose alone still spreads over every thread.
       const int tile_rows = (camera.height + kTile - 1) / kTile;
-      const PixelRays rays(camera);
+      const PixelRays& rays = pixel_rays(camera);
       std::vector<PixelTally> tallies(options.pixel_counts ? poses.size() * std::size_t(tile_rows) : 0);
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tallies.size()), [&](const auto& range) {
         FlushDenormals flush;
@@ -266,7 +266,7 @@ class EmbreeEvaluator final : public Evaluator {
     arena_.execute([&] {
       sync(true, false);
       const int tile_rows = (camera.height + kTile - 1) / kTile;
-      const PixelRays rays(camera);
+      const PixelRays& rays = pixel_rays(camera);
       tbb::parallel_for(0, tile_rows, [&](int row) {
         FlushDenormals flush;
         trace_tile_row(camera, rays, pose, row, true,
@@ -498,7 +498,18 @@ class EmbreeEvaluator final : public Evaluator {
     }
   }
 
+  // The per-pixel ray tables of the last few cameras: a robot renders the same two or three cameras frame after
+  // frame, and remaking a VGA table each time (a third of a 640x480 render) is wasted.
+  const PixelRays& pixel_rays(const Camera& camera) {
+    for (const auto& [known, rays] : pixel_rays_)
+      if (known == camera) return *rays;
+    if (pixel_rays_.size() == 4) pixel_rays_.erase(pixel_rays_.begin());
+    pixel_rays_.emplace_back(camera, std::make_unique<const PixelRays>(camera));
+    return *pixel_rays_.back().second;
+  }
+
   const World& world_;
+  std::vector<std::pair<Camera, std::unique_ptr<const PixelRays>>> pixel_rays_;
   int threads_;
   tbb::task_arena arena_;
   RTCDevice device_ = nullptr;
