@@ -59,7 +59,7 @@ OccupancyLogOdds::OccupancyLogOdds(const World& belief) : values_(std::size_t(be
 MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_depth, OccupancyLogOdds* evidence,
                           std::vector<std::uint8_t>* scratch) {
   MapUpdate update;
-  const Eigen::Vector3d origin = frame.left_pose.translation();
+  const Eigen::Vector3d origin = (frame.depth_pose ? *frame.depth_pose : frame.left_pose).translation();
   // The rays are walked in parallel into one mark per voxel (a frame's rays cross millions of voxels, most of
   // them many times); what a voxel becomes depends only on its marks, so the result is that of any ray order.
   std::vector<std::uint8_t> own_marks;

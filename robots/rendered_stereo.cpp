@@ -31,7 +31,10 @@ StereoFrame RenderedStereo::capture(const Pose& left_pose, const Pose& right_pos
   LabelImage labels;
   const StereoImages images = render_stereo_pair(renderer_, truth_, head_, left_pose, right_pose, &labels);
   const cv::Mat disparity = match_disparity(images.left, images.right, head_.matching);
-  return frame_from_disparity(disparity, head_, left_pose, stride_, &labels);
+  StereoFrame frame = frame_from_disparity(disparity, head_, left_pose, stride_, &labels);
+  frame.left_grey = images.left;
+  frame.right_grey = images.right;
+  return frame;
 }
 
 RenderedStereoStream::RenderedStereoStream(Evaluator& truth_renderer, const World& truth, const StereoHead& head,

@@ -32,6 +32,7 @@ struct RobotState {
   HeadConfiguration head;
   Pose left_camera = Pose::Identity();
   double walked = 0;  // m since the start
+  bool localised = true;  // false once the robot's own localisation (robots/visual_odometry.h) has failed
 };
 
 class Robot {

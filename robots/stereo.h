@@ -6,18 +6,30 @@
 
 #include "engine/evaluator.h"
 
+#include <opencv2/core.hpp>
+
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace vantage::robots {
 
 struct StereoFrame {
   Pose left_pose;  // where the left camera was when the frame was taken
+  // Where the points' and free rays' sensor was when it is not the left camera (a depth camera beside the pair,
+  // robots/depth_camera.h): the map update starts their rays there.
+  std::optional<Pose> depth_pose;
   std::vector<Eigen::Vector3d> points;         // triangulated hits, world frame
   std::vector<std::uint16_t> point_landmarks;  // per point: the landmark id a recogniser would report (0 = none);
                                                // simulated sources fill it from the ground truth
   std::vector<Eigen::Vector3d> free_directions;  // world-frame unit directions of rays without a match in range
   LabelImage left;                               // the left view (labels where the source knows them)
+  // The images the frame was matched from, where the source has them (rendered or real stereo; not the
+  // truth-depth simulation): what visual odometry (robots/visual_odometry.h) tracks features in.
+  cv::Mat left_grey, right_grey;  // 8-bit, rectified
+  // (u, v, disparity) of the corners the robot's visual odometry tracks in the left image, in px (empty without
+  // visual odometry): the points whose visibility paper 003's planner predicts.
+  std::vector<Eigen::Vector3d> tracked_features;
 };
 
 class FrameSource {

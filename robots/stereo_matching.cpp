@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <future>
 
 namespace vantage::robots {
@@ -170,6 +171,44 @@ cv::Mat disparity_picture(const cv::Mat& disparity, int num_disparities) {
   cv::applyColorMap(scaled, picture, cv::COLORMAP_TURBO);
   picture.setTo(cv::Scalar(0, 0, 0), invalid);
   return picture;
+}
+
+std::vector<float> sparse_disparity(const cv::Mat& left_grey, const cv::Mat& right_grey,
+                                    const std::vector<cv::Point2f>& pixels, int num_disparities, int block,
+                                    int uniqueness_ratio) {
+  if (left_grey.type() != CV_8UC1 || right_grey.type() != CV_8UC1 || left_grey.size() != right_grey.size())
+    throw std::invalid_argument("sparse_disparity: needs two 8-bit images of one size");
+  const int half = block / 2;
+  std::vector<float> disparities(pixels.size(), std::numeric_limits<float>::quiet_NaN());
+  std::vector<int> cost(std::size_t(std::max(1, num_disparities)));
+  for (std::size_t n = 0; n < pixels.size(); ++n) {
+    const int u = int(std::lround(pixels[n].x)), v = int(std::lround(pixels[n].y));
+    if (v - half < 0 || v + half >= left_grey.rows || u - half < 0 || u + half >= left_grey.cols) continue;
+    const int top = std::min(num_disparities - 1, u - half);  // the right window stays inside the image
+    if (top < 1) continue;
+    int best = 0;
+    for (int d = 0; d <= top; ++d) {
+      int sum = 0;
+      for (int dy = -half; dy <= half; ++dy) {
+        const std::uint8_t* l = left_grey.ptr<std::uint8_t>(v + dy) + (u - half);
+        const std::uint8_t* r = right_grey.ptr<std::uint8_t>(v + dy) + (u - half - d);
+        for (int dx = 0; dx < block; ++dx) sum += std::abs(int(l[dx]) - int(r[dx]));
+      }
+      cost[std::size_t(d)] = sum;
+      if (sum < cost[std::size_t(best)]) best = d;
+    }
+    bool unique = true;
+    for (int d = 0; d <= top && unique; ++d)
+      if (std::abs(d - best) > 1 && cost[std::size_t(d)] * 100 < cost[std::size_t(best)] * (100 + uniqueness_ratio))
+        unique = false;
+    if (!unique || best == 0 || best == top) continue;  // at an end of the search the minimum may lie beyond it
+    const double left_cost = cost[std::size_t(best - 1)], centre = cost[std::size_t(best)],
+                 right_cost = cost[std::size_t(best + 1)];
+    const double curvature = left_cost - 2 * centre + right_cost;
+    const double offset = curvature > 0 ? 0.5 * (left_cost - right_cost) / curvature : 0.0;
+    disparities[n] = float(best + offset);
+  }
+  return disparities;
 }
 
 }  // namespace vantage::robots

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include <string>
+#include <vector>
 
 namespace vantage::robots {
 
@@ -30,6 +31,15 @@ cv::Mat match_disparity(const cv::Mat& left_grey, const cv::Mat& right_grey, con
 // Landmark ids come from `left_labels` where it has the image size (simulation), else 0.
 StereoFrame frame_from_disparity(const cv::Mat& disparity, const StereoHead& head, const Pose& left_pose,
                                  int stride = 1, const LabelImage* left_labels = nullptr);
+
+// Disparities at a few left pixels (the corners visual odometry tracks) by block matching along the row: the sum
+// of absolute differences over a block×block window for every disparity 0 .. num_disparities − 1, the minimum
+// refined to a sub-pixel by a parabola, NaN where the window leaves either image or the minimum is not unique
+// (another disparity, not a neighbour, within uniqueness_ratio % of it: a textureless or repetitive patch). A
+// sparse path for odometry, where the map needs no dense disparity (the map comes from a depth camera).
+std::vector<float> sparse_disparity(const cv::Mat& left_grey, const cv::Mat& right_grey,
+                                    const std::vector<cv::Point2f>& pixels, int num_disparities, int block = 9,
+                                    int uniqueness_ratio = 15);
 
 // Share of pixels with a valid disparity (NaN-free), for progress lines and tests.
 double disparity_density(const cv::Mat& disparity);
