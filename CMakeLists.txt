@@ -22,7 +22,7 @@ find_package(TBB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 # The stereo hardware layer: calibration, rectification, block matching, image and video I/O.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio features2d video)
 # NEWUOA for the next-best-view planner (paper 001). Debian ships two configs named NLopt (libnlopt-dev: the C
 # library, target NLopt::nlopt; libnlopt-cxx-dev: nlopt.hpp and NLopt::nlopt_cxx). nlopt.hpp is a header-only
 # wrapper over the C API, so either library serves; take whichever config was found.

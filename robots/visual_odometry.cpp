@@ -1,0 +1,221 @@
+#include "robots/visual_odometry.h"
+
+#include "robots/stereo_matching.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace vantage::robots {
+
+namespace {
+
+cv::Mat camera_matrix(const Camera& camera) {
+  return (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+}
+
+}  // namespace
+
+StereoVisualOdometry::StereoVisualOdometry(const StereoHead& head, VisualOdometryOptions options)
+    : head_(head), options_(options), orb_(cv::ORB::create(options.max_features)) {}
+
+std::optional<double> StereoVisualOdometry::usable(float d) const {
+  // A disparity of zero or NaN lifts to no point; too small a one to a point with too little parallax.
+  if (!(d > 0.0f) || head_.camera.fx * head_.baseline / d > options_.max_depth) return std::nullopt;
+  return double(d);
+}
+
+std::optional<Pose> StereoVisualOdometry::solve_motion(const std::vector<cv::Point3f>& object,
+                                                       const std::vector<cv::Point2f>& image, int method,
+                                                       bool from_velocity, int& inlier_count) const {
+  const cv::Mat intrinsics = camera_matrix(head_.camera);
+  const Pose guess = velocity_.inverse();
+  cv::Mat rotation_guess, rvec, tvec;
+  cv::eigen2cv(Eigen::Matrix3d(guess.linear()), rotation_guess);
+  cv::Rodrigues(rotation_guess, rvec);
+  cv::eigen2cv(Eigen::Vector3d(guess.translation()), tvec);
+  std::vector<int> inliers;
+  const bool solved = cv::solvePnPRansac(object, image, intrinsics, cv::noArray(), rvec, tvec, from_velocity,
+                                         options_.ransac_iterations, float(options_.ransac_reprojection_px), 0.999,
+                                         inliers, method);
+  if (!solved || int(inliers.size()) < options_.min_inliers) return std::nullopt;
+  std::vector<cv::Point3f> object_in;
+  std::vector<cv::Point2f> image_in;
+  for (const int n : inliers) {
+    object_in.push_back(object[std::size_t(n)]);
+    image_in.push_back(image[std::size_t(n)]);
+  }
+  cv::solvePnPRefineLM(object_in, image_in, intrinsics, cv::noArray(), rvec, tvec);
+  cv::Mat rotation;
+  cv::Rodrigues(rvec, rotation);
+  Eigen::Matrix3d r;
+  Eigen::Vector3d t;
+  cv::cv2eigen(rotation, r);
+  cv::cv2eigen(tvec, t);
+  Pose current_T_previous = Pose::Identity();
+  current_T_previous.linear() = r;
+  current_T_previous.translation() = t;
+  if (!current_T_previous.matrix().allFinite()) return std::nullopt;
+  // Cheirality: the mirror solution puts (nearly) every inlier behind the camera; a stray inlier or two behind
+  // it does not make a motion wrong.
+  std::size_t behind = 0;
+  for (const cv::Point3f& o : object_in) behind += (current_T_previous * Eigen::Vector3d(o.x, o.y, o.z)).z() <= 0;
+  if (behind * 10 > object_in.size()) return std::nullopt;
+  inlier_count = int(inliers.size());
+  return current_T_previous.inverse();
+}
+
+OdometryStep StereoVisualOdometry::track(const cv::Mat& left_grey, const cv::Mat& right_grey) {
+  if (left_grey.empty() || left_grey.type() != CV_8UC1 || right_grey.type() != CV_8UC1 ||
+      right_grey.size() != left_grey.size())
+    throw std::invalid_argument("StereoVisualOdometry::track: needs two 8-bit rectified images of one size");
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+  orb_->detectAndCompute(left_grey, cv::noArray(), keypoints, descriptors);
+  std::vector<cv::Point2f> corners;
+  for (const cv::KeyPoint& keypoint : keypoints) corners.push_back(keypoint.pt);
+  const std::vector<float> disparity = sparse_disparity(left_grey, right_grey, corners, head_.matching.num_disparities,
+                                                        head_.matching.block_size > 1 ? std::max(5, head_.matching.block_size) : 9);
+
+  OdometryStep step;
+  if (!features_.empty() && !descriptors.empty()) {
+    // Each corner of the previous frame (with its 3-D point) to its nearest descriptor here, kept when clearly
+    // nearer than the second nearest (Lowe's ratio test).
+    std::vector<std::vector<cv::DMatch>> matches;
+    cv::BFMatcher(cv::NORM_HAMMING).knnMatch(descriptors_, descriptors, matches, 2);
+    std::vector<cv::Point3f> object;  // previous camera frame
+    std::vector<cv::Point2f> image;   // current pixels
+    std::vector<int> previous_of;     // the feature each came from
+    const Camera& k = head_.camera;
+    for (const std::vector<cv::DMatch>& m : matches) {
+      if (m.size() < 2 || m[0].distance > options_.match_ratio * m[1].distance) continue;
+      const TrackedFeature& f = features_[std::size_t(m[0].queryIdx)];
+      const double z = k.fx * head_.baseline / f.disparity;
+      object.emplace_back(float(z * (f.u - k.cx) / k.fx), float(z * (f.v - k.cy) / k.fy), float(z));
+      image.push_back(keypoints[std::size_t(m[0].trainIdx)].pt);
+      previous_of.push_back(m[0].queryIdx);
+    }
+    // ORB places corners found on its coarser octaves to a pixel or worse; one level of KLT from each match
+    // aligns the previous corner's patch to a sub-pixel position here (PnP on 6 m far walls needs it: the first
+    // step of vo_room's start was 14 cm off with the ORB positions, ~1 cm with the refined ones).
+    if (!image.empty()) {
+      std::vector<cv::Point2f> before;
+      for (const int q : previous_of) before.emplace_back(float(features_[std::size_t(q)].u), float(features_[std::size_t(q)].v));
+      std::vector<cv::Point2f> refined = image;
+      std::vector<std::uint8_t> found;
+      std::vector<float> error;
+      cv::calcOpticalFlowPyrLK(previous_left_, left_grey, before, refined, found, error, cv::Size(15, 15), 1,
+                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01),
+                               cv::OPTFLOW_USE_INITIAL_FLOW);
+      std::size_t kept = 0;
+      for (std::size_t n = 0; n < image.size(); ++n) {
+        if (!found[n] || cv::norm(refined[n] - image[n]) > 3.0) continue;  // KLT wandered off the match
+        object[kept] = object[n];
+        image[kept] = refined[n];
+        ++kept;
+      }
+      object.resize(kept);
+      image.resize(kept);
+    }
+    step.tracked = int(image.size());
+    if (step.tracked >= options_.min_inliers) {
+      // First every RANSAC hypothesis runs iterative PnP from the last step's motion (constant velocity), which
+      // keeps it off the mirror solution of a far, nearly planar scene (through the plane, rolled by 180°); when
+      // that finds nothing acceptable (the motion changed more than the guess allows), SQPnP without a guess.
+      if (const auto motion = solve_motion(object, image, cv::SOLVEPNP_ITERATIVE, true, step.inliers)) {
+        step.ok = true;
+        step.motion = *motion;
+      } else if (const auto retry = solve_motion(object, image, cv::SOLVEPNP_SQPNP, false, step.inliers)) {
+        step.ok = true;
+        step.motion = *retry;
+      } else {
+        step.inliers = 0;
+      }
+    }
+  }
+  velocity_ = step.ok ? step.motion : Pose::Identity();
+  // This frame's corners with a disparity are what the next frame is matched against.
+  features_.clear();
+  descriptors_ = cv::Mat();
+  for (std::size_t n = 0; n < keypoints.size(); ++n)
+    if (const auto d = usable(disparity[n])) {
+      features_.push_back({keypoints[n].pt.x, keypoints[n].pt.y, *d});
+      descriptors_.push_back(descriptors.row(int(n)));
+    }
+  previous_left_ = left_grey.clone();
+  return step;
+}
+
+HeadConfiguration head_from_left_camera(const RobotDescription& robot, const Pose& left_camera,
+                                        const HeadConfiguration& like) {
+  HeadConfiguration head = like;
+  const Eigen::Vector3d centre = (left_camera * Eigen::Translation3d(robot.stereo.baseline / 2, 0, 0)).translation();
+  const Eigen::Vector3d axis = left_camera.linear().col(2);
+  head.x = centre.x();
+  head.y = centre.y();
+  head.waist = wrap_angle(std::atan2(axis.y(), axis.x()) - like.pan);
+  return head;
+}
+
+VisualOdometryRobot::VisualOdometryRobot(Robot& body, VisualOdometryOptions options)
+    : body_(body), odometry_(body.description().stereo, options) {
+  const RobotState start = body_.state();
+  estimate_ = start.left_camera;
+  estimated_head_ = start.head;
+}
+
+RobotState VisualOdometryRobot::state() const {
+  RobotState state = body_.state();
+  state.head = estimated_head_;
+  state.left_camera = estimate_;
+  state.localised = !lost_;
+  return state;
+}
+
+MotionResult VisualOdometryRobot::execute(const Motion& motion) {
+  // The planar motion the robot believes it is asked to make, from its estimated pose ...
+  const auto planar = [](const HeadConfiguration& h) {
+    return Eigen::Translation2d(h.x, h.y) * Eigen::Rotation2Dd(h.waist);
+  };
+  const Eigen::Isometry2d relative(planar(estimated_head_).inverse() * planar(motion.head));
+  // ... made from where the body really is.
+  const HeadConfiguration from = body_.state().head;
+  const Eigen::Isometry2d target(planar(from) * relative);
+  Motion command = motion;
+  command.head = from;
+  command.head.x = target.translation().x();
+  command.head.y = target.translation().y();
+  command.head.waist = wrap_angle(Eigen::Rotation2Dd(target.rotation()).angle());
+  command.head.pan = motion.head.pan;
+  command.head.tilt = motion.head.tilt;
+  command.path.clear();
+  if (motion.path.size() > 1) command.path = {{from.x, from.y}, target.translation()};
+  return body_.execute(command);
+}
+
+StereoFrame VisualOdometryRobot::capture() {
+  StereoFrame frame = body_.capture();
+  if (frame.left_grey.empty() || frame.right_grey.empty())
+    throw std::runtime_error("visual odometry needs the stereo images: the robot's stereo.simulation must be "
+                             "rendered_images (or a source with images)");
+  last_ = odometry_.track(frame.left_grey, frame.right_grey);
+  if (frames_++ > 0) {
+    if (last_.ok) estimate_ = estimate_ * last_.motion;
+    else lost_ = true;
+  }
+  estimated_head_ = head_from_left_camera(description(), estimate_, body_.state().head);
+  // Re-express what the body saw at the estimated pose: the map is built where the robot believes it was.
+  const Pose estimated_T_true = estimate_ * frame.left_pose.inverse();
+  for (Eigen::Vector3d& p : frame.points) p = estimated_T_true * p;
+  for (Eigen::Vector3d& d : frame.free_directions) d = estimated_T_true.linear() * d;
+  if (frame.depth_pose) frame.depth_pose = estimated_T_true * *frame.depth_pose;
+  frame.left_pose = estimate_;
+  for (const TrackedFeature& f : odometry_.features()) frame.tracked_features.emplace_back(f.u, f.v, f.disparity);
+  return frame;
+}
+
+}  // namespace vantage::robots

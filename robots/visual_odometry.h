@@ -1,0 +1,103 @@
+// Stereo visual odometry on image pairs, and a robot that localises itself with it.
+//
+// StereoVisualOdometry matches ORB corners of the left image from frame to frame (Hamming distance, Lowe's ratio
+// test; each match refined to a sub-pixel position by one level of KLT), lifts each corner of the previous frame
+// to 3-D with the disparity block-matched for it along its row (robots/stereo_matching.h: sparse_disparity),
+// and estimates the camera's motion with OpenCV's solvePnPRansac followed by a Levenberg–Marquardt refinement on
+// the inliers, keeping only motions that leave the inliers in front of the camera. When the images give too few inliers (a textureless wall fills the view) the estimate fails: drift
+// and failure come from this estimator, never from a model of it. (Descriptors rather than KLT: on the rendered
+// noise texture pyramidal KLT followed 42 of 287 corners through one 0.1 rad turn, ORB matching 180 of 226.)
+//
+// VisualOdometryRobot wraps the robot that really moves (the simulated one over the ground truth, or a real one
+// behind its driver) and reports the pose its visual odometry estimates: planners and the map see that pose only;
+// the body's own account stays available to a simulation's scorer through body_state().
+#pragma once
+
+#include "robots/robot.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+
+#include <optional>
+#include <vector>
+
+namespace vantage::robots {
+
+struct VisualOdometryOptions {
+  int max_features = 500;          // ORB corners detected per frame
+  double match_ratio = 0.8;        // a match is kept when its distance is below this share of the second best
+  double max_depth = 12;           // m: corners deeper than this are not lifted to 3-D (too little parallax)
+  double ransac_reprojection_px = 1.5;
+  int ransac_iterations = 200;
+  int min_inliers = 15;  // fewer: the step fails (the robot has lost its localisation)
+};
+
+// A corner the odometry tracks in the latest left image, with its disparity there (px).
+struct TrackedFeature {
+  double u = 0, v = 0, disparity = 0;
+};
+
+struct OdometryStep {
+  bool ok = false;            // the motion was estimated (false on the first frame and on failure)
+  Pose motion = Pose::Identity();  // previous left camera → current one (previous_T_current), when ok
+  int tracked = 0;            // corners of the previous frame matched in this one
+  int inliers = 0;            // of those, PnP inliers
+};
+
+class StereoVisualOdometry {
+ public:
+  StereoVisualOdometry(const StereoHead& head, VisualOdometryOptions options = {});
+  // One frame: the rectified pair. Each corner's disparity is matched along its row (sparse_disparity).
+  OdometryStep track(const cv::Mat& left_grey, const cv::Mat& right_grey);
+  // The corners with a valid disparity in the latest frame: what the next step will match.
+  const std::vector<TrackedFeature>& features() const { return features_; }
+
+ private:
+  std::optional<double> usable(float disparity) const;
+  // previous_T_current by RANSAC PnP with `method` (from the last motion when from_velocity), refined on the
+  // inliers; nothing without enough inliers or with most of them behind the camera.
+  std::optional<Pose> solve_motion(const std::vector<cv::Point3f>& object, const std::vector<cv::Point2f>& image,
+                                   int method, bool from_velocity, int& inlier_count) const;
+
+  StereoHead head_;
+  VisualOdometryOptions options_;
+  cv::Ptr<cv::ORB> orb_;
+  cv::Mat previous_left_;
+  std::vector<TrackedFeature> features_;
+  cv::Mat descriptors_;  // one row per feature
+  Pose velocity_ = Pose::Identity();  // the last step's motion: where PnP starts the next one
+};
+
+// The planar pose (x, y, heading) of a head whose left camera is at `left_camera` (pan and tilt as in `like`).
+HeadConfiguration head_from_left_camera(const RobotDescription& robot, const Pose& left_camera,
+                                        const HeadConfiguration& like);
+
+class VisualOdometryRobot : public Robot {
+ public:
+  // `body` must outlive this; the odometry starts from the body's pose at construction (a known start).
+  VisualOdometryRobot(Robot& body, VisualOdometryOptions options = {});
+
+  const RobotDescription& description() const override { return body_.description(); }
+  RobotState state() const override;  // the estimated pose
+  // The motion, given in the estimated frame, is made relative to where the robot believes it is and applied from
+  // where the body really is (a velocity command executes from the true pose).
+  MotionResult execute(const Motion& motion) override;
+  // The body's frame, tracked by the odometry and re-expressed at the estimated pose (points, free rays, pose),
+  // with the tracked features. Throws std::runtime_error when the body's frames carry no images.
+  StereoFrame capture() override;
+
+  RobotState body_state() const { return body_.state(); }  // the simulation's truth, for scoring only
+  const OdometryStep& last_step() const { return last_; }
+  bool lost() const { return lost_; }  // a step failed: the estimate no longer follows the body
+
+ private:
+  Robot& body_;
+  StereoVisualOdometry odometry_;
+  Pose estimate_;  // the left camera, as estimated
+  HeadConfiguration estimated_head_;
+  OdometryStep last_;
+  bool lost_ = false;
+  int frames_ = 0;
+};
+
+}  // namespace vantage::robots

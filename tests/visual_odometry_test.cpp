@@ -1,0 +1,90 @@
+// Stereo visual odometry on rendered textured pairs of vo_room: a known motion is recovered from the images, a
+// textureless wall filling the view makes it fail, and the robot that localises with it reports the estimate and
+// builds its frames there.
+#include "engine/scene.h"
+#include "robots/rendered_stereo.h"
+#include "robots/simulated_robot.h"
+#include "robots/visual_odometry.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace vantage::robots {
+namespace {
+
+struct VoRoom {
+  World truth = load_scene(std::string(VANTAGE_SOURCE_DIR) + "/assets/scenes/vo_room.yaml");
+  RobotDescription rover = load_robot(std::string(VANTAGE_SOURCE_DIR) + "/robots/rover.yaml");
+  std::unique_ptr<Evaluator> renderer = make_evaluator("embree", truth);
+  RenderedStereo head{*renderer, truth, rover.stereo, 4};
+  HeadConfiguration at(double x, double y, double heading) const {
+    return {x, y, rover.camera_heights.front(), 0, rover.tilt_min, heading};
+  }
+  StereoFrame capture(const HeadConfiguration& c) {
+    return head.capture(left_camera_pose(rover, c), right_camera_pose(rover, c));
+  }
+};
+
+TEST(VisualOdometry, RecoversAKnownMotionFromTheRenderedImages) {
+  VoRoom room;
+  StereoVisualOdometry odometry(room.rover.stereo);
+  // Facing the textured west wall from 3 m; then 6 cm forward and 0.1 rad to the left (one MPC step at the limits).
+  const HeadConfiguration a = room.at(3.0, 5.5, std::numbers::pi), b = room.at(2.94, 5.5, std::numbers::pi + 0.1);
+  const StereoFrame first = room.capture(a), second = room.capture(b);
+  EXPECT_FALSE(odometry.track(first.left_grey, first.right_grey).ok);  // the first frame only detects
+  EXPECT_GT(odometry.features().size(), 100u);
+  const OdometryStep step = odometry.track(second.left_grey, second.right_grey);
+  ASSERT_TRUE(step.ok);
+  EXPECT_GT(step.inliers, 100);
+  const Pose truth = left_camera_pose(room.rover, a).inverse() * left_camera_pose(room.rover, b);
+  EXPECT_LT((step.motion.translation() - truth.translation()).norm(), 0.005);
+  const double angle_error = Eigen::AngleAxisd(step.motion.linear().transpose() * truth.linear()).angle();
+  EXPECT_LT(angle_error, 0.2 * std::numbers::pi / 180);
+}
+
+TEST(VisualOdometry, FailsWhenTheTexturelessWallFillsTheView) {
+  VoRoom room;
+  StereoVisualOdometry odometry(room.rover.stereo);
+  const HeadConfiguration a = room.at(9.2, 5.5, 0.0), b = room.at(9.26, 5.5, 0.05);  // 1.7 m from the plain wall
+  const StereoFrame first = room.capture(a), second = room.capture(b);
+  odometry.track(first.left_grey, first.right_grey);
+  EXPECT_LT(odometry.features().size(), 15u);
+  EXPECT_FALSE(odometry.track(second.left_grey, second.right_grey).ok);
+}
+
+TEST(VisualOdometryRobot, ReportsTheEstimateAndBuildsItsFramesThere) {
+  VoRoom room;
+  const HeadConfiguration start = room.at(3.0, 5.5, std::numbers::pi);
+  SimulatedRobot body(room.truth, room.rover, room.head, start, 0.05);
+  VisualOdometryRobot robot(body);
+  robot.capture();
+  Motion forward;
+  forward.head = start;
+  forward.head.x -= 0.06;
+  forward.head.waist += 0.05;
+  forward.path = {{start.x, start.y}, {forward.head.x, forward.head.y}};
+  robot.execute(forward);
+  const StereoFrame frame = robot.capture();
+  ASSERT_TRUE(robot.last_step().ok);
+  const RobotState believed = robot.state(), truth = robot.body_state();
+  EXPECT_NEAR(believed.head.x, truth.head.x, 0.005);
+  EXPECT_NEAR(believed.head.y, truth.head.y, 0.005);
+  EXPECT_NEAR(believed.head.waist, truth.head.waist, 0.005);
+  EXPECT_TRUE(believed.localised);
+  EXPECT_TRUE(frame.left_pose.isApprox(believed.left_camera));
+  EXPECT_FALSE(frame.tracked_features.empty());
+  // The frame's points are re-expressed at the estimate: they land near the west wall's face (x = 0.1).
+  int on_wall = 0, total = 0;
+  for (const Eigen::Vector3d& p : frame.points) {
+    if (p.z() < 0.3 || p.z() > 1.3 || std::abs(p.y() - 5.5) > 1.0) continue;
+    ++total;
+    on_wall += std::abs(p.x() - 0.1) < 0.1;
+  }
+  ASSERT_GT(total, 100);
+  EXPECT_GT(double(on_wall) / total, 0.8);
+}
+
+}  // namespace
+}  // namespace vantage::robots
