@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   vantage::cli::add_model_command(app);
   vantage::cli::add_map_command(app);
   vantage::cli::add_calibrate_command(app);
+  vantage::cli::add_explore_command(app);
   try {
     app.parse(argc, argv);
     return 0;

@@ -1,0 +1,235 @@
+// `vantage explore`: paper 003's localisation-aware MPC exploration of a room by a rover whose only localisation
+// is stereo visual odometry on rendered textured images; the truth only scores. Writes steps.csv, run.json,
+// trajectory.png (the robot's map, the estimated and the true trajectories) and prediction.png (predicted vs
+// tracked points).
+#include "cli/commands.h"
+
+#include "cli/common.h"
+#include "cli/parameter_flags.h"
+#include "cli/planner_run.h"
+#include "engine/error.h"
+#include "engine/output_file.h"
+#include "engine/scene.h"
+#include "planners/mpc_exploration/simulated_exploration.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <sstream>
+
+namespace vantage::cli {
+
+namespace {
+
+namespace mpc = planners::mpc_exploration;
+
+struct ExploreCommand {
+  ExploreCommand() = default;
+  ExploreCommand(const ExploreCommand&) = delete;
+  ExploreCommand& operator=(const ExploreCommand&) = delete;
+  std::string scene, robot, out;
+  BackendChoice backend;
+  mpc::ExplorationParameters parameters;
+  planners::ParameterSet declared = mpc::declare_parameters(parameters);
+  std::unique_ptr<ParameterFlags> flags;
+};
+
+std::string png(const cv::Mat& image) {
+  std::vector<uchar> bytes;
+  cv::imencode(".png", image, bytes);
+  return std::string(bytes.begin(), bytes.end());
+}
+
+void put_text(cv::Mat& image, const std::string& text, cv::Point at, double scale = 0.45,
+              cv::Scalar colour = cv::Scalar(0, 0, 0)) {
+  cv::putText(image, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
+}
+
+// Top-down: the true room (grey obstacles), the cells the robot explored (light blue), what its map holds as
+// obstacles (black), the true trajectory (red) and the estimated one (blue), with a legend and a 1 m scale bar.
+cv::Mat trajectory_picture(mpc::SimulatedExploration& run, const std::string& title) {
+  const mpc::PlanarGrid& grid = run.grid();
+  const double px_per_m = 60;
+  const int margin = 20, legend = 120;
+  const int w = int(std::lround(grid.nx * grid.cell * px_per_m)), h = int(std::lround(grid.ny * grid.cell * px_per_m));
+  cv::Mat image(h + 2 * margin + legend, w + 2 * margin, CV_8UC3, cv::Scalar(255, 255, 255));
+  const auto to_px = [&](double x, double y) {
+    return cv::Point(margin + int(std::lround((x - grid.origin.x()) * px_per_m)),
+                     margin + h - int(std::lround((y - grid.origin.y()) * px_per_m)));
+  };
+  const auto& explored = run.planner().explored();
+  const auto& believed = run.planner().obstacles();
+  for (std::size_t c = 0; c < grid.size(); ++c) {
+    const Eigen::Vector2d centre = grid.centre(c);
+    const cv::Point a = to_px(centre.x() - grid.cell / 2, centre.y() + grid.cell / 2);
+    const cv::Point b = to_px(centre.x() + grid.cell / 2, centre.y() - grid.cell / 2);
+    cv::Scalar colour(255, 255, 255);
+    if (explored[c]) colour = cv::Scalar(245, 215, 170);
+    if (run.true_obstacles()[c]) colour = cv::Scalar(170, 170, 170);
+    if (believed[c]) colour = cv::Scalar(40, 40, 40);
+    cv::rectangle(image, a, b, colour, cv::FILLED);
+  }
+  std::vector<cv::Point> truth, estimate;
+  for (const mpc::ExplorationRow& row : run.rows()) {
+    truth.push_back(to_px(row.truth.x, row.truth.y));
+    estimate.push_back(to_px(row.planner.pose.x, row.planner.pose.y));
+  }
+  if (truth.size() > 1) {
+    cv::polylines(image, truth, false, cv::Scalar(0, 0, 220), 2, cv::LINE_AA);
+    cv::polylines(image, estimate, false, cv::Scalar(220, 80, 0), 2, cv::LINE_AA);
+  }
+  if (!truth.empty()) cv::circle(image, truth.front(), 6, cv::Scalar(0, 160, 0), 2, cv::LINE_AA);
+  int y = h + 2 * margin + 5;
+  const auto swatch = [&](cv::Scalar colour, const std::string& text, bool line) {
+    if (line) cv::line(image, {margin, y + 8}, {margin + 30, y + 8}, colour, 2, cv::LINE_AA);
+    else cv::rectangle(image, {margin, y + 2}, {margin + 30, y + 14}, colour, cv::FILLED);
+    put_text(image, text, {margin + 40, y + 13});
+    y += 20;
+  };
+  swatch(cv::Scalar(0, 0, 220), "true trajectory", true);
+  swatch(cv::Scalar(220, 80, 0), "visual odometry (what the robot believes)", true);
+  swatch(cv::Scalar(245, 215, 170), "explored by the robot (its own map)", false);
+  swatch(cv::Scalar(40, 40, 40), "obstacles in the robot's map / grey: true obstacles", false);
+  put_text(image, title, {margin, y + 13});
+  // 1 m scale bar, bottom right of the map.
+  const cv::Point bar_end(margin + w - 10, margin + h + 12), bar_start(bar_end.x - int(px_per_m), bar_end.y);
+  cv::line(image, bar_start, bar_end, cv::Scalar(0, 0, 0), 2);
+  put_text(image, "1 m", {bar_start.x + 15, bar_end.y - 4});
+  return image;
+}
+
+// Points predicted at the next step (the chosen control's N(X_{n+1})) against those the odometry really followed
+// into it, with N_max (tracked now), per step.
+cv::Mat prediction_picture(const std::vector<mpc::ExplorationRow>& rows, const std::string& title) {
+  const int w = 900, h = 360, left = 60, right = 20, top = 30, bottom = 60;
+  cv::Mat image(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  int top_value = 10;
+  for (const auto& row : rows) top_value = std::max({top_value, row.planner.tracked_points, row.planner.costs.predicted_next});
+  const double sx = double(w - left - right) / std::max<std::size_t>(1, rows.size());
+  const double sy = double(h - top - bottom) / top_value;
+  const auto at = [&](double step, double value) {
+    return cv::Point(left + int(std::lround(step * sx)), h - bottom - int(std::lround(value * sy)));
+  };
+  cv::rectangle(image, {left, top}, {w - right, h - bottom}, cv::Scalar(0, 0, 0), 1);
+  for (int k = 0; k <= 4; ++k) {
+    const int value = top_value * k / 4;
+    put_text(image, std::to_string(value), {5, at(0, value).y + 4}, 0.4);
+  }
+  put_text(image, "step", {w / 2, h - 20}, 0.45);
+  put_text(image, "0", {left - 4, h - bottom + 15}, 0.4);
+  put_text(image, std::to_string(rows.size()), {w - right - 30, h - bottom + 15}, 0.4);
+  std::vector<cv::Point> tracked_now, predicted, followed;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    tracked_now.push_back(at(double(k), rows[k].planner.tracked_points));
+    if (k + 1 < rows.size()) {
+      predicted.push_back(at(double(k), rows[k].planner.costs.predicted_next));
+      followed.push_back(at(double(k), rows[k + 1].tracked_from_previous));
+    }
+  }
+  if (tracked_now.size() > 1) cv::polylines(image, tracked_now, false, cv::Scalar(160, 160, 160), 1, cv::LINE_AA);
+  if (predicted.size() > 1) {
+    cv::polylines(image, predicted, false, cv::Scalar(220, 80, 0), 1, cv::LINE_AA);
+    cv::polylines(image, followed, false, cv::Scalar(0, 0, 220), 1, cv::LINE_AA);
+  }
+  put_text(image, title, {left, 20});
+  put_text(image, "grey: tracked now (N_max)   blue: predicted in the next image   red: followed into it (PnP inliers)",
+           {left, h - 5}, 0.4);
+  return image;
+}
+
+void run_explore(ExploreCommand& o) {
+  const auto started = std::chrono::steady_clock::now();
+  const std::string started_utc = planners::utc_now();
+  o.flags->apply();
+  const mpc::ExplorationParameters& p = o.parameters;
+  const robots::RobotDescription robot = robots::load_robot(o.robot);
+  const World truth = load_scene(o.scene);
+  std::unique_ptr<mpc::SimulatedExploration> run;
+  try {
+    run = std::make_unique<mpc::SimulatedExploration>(truth, robot, o.robot, p,
+                                                      [&](const World& world) { return make_backend(o.backend, world); });
+  } catch (const InputError& error) {
+    throw o.declared.attribute(error);
+  }
+  std::error_code error;
+  std::filesystem::create_directories(o.out, error);
+  if (error || !std::filesystem::is_directory(o.out)) throw InputError("--out", 0, "out", o.out, "a folder that can be created");
+  const std::filesystem::path dir(o.out);
+  const double deg = 180 / std::numbers::pi;
+  std::fprintf(stderr, "explore: w_loc %g, H_loc %d, predict %s, seed %llu, start (%.2f, %.2f) heading %.1f deg\n",
+               p.w_loc, p.h_loc, mpc::to_string(p.predict).c_str(), static_cast<unsigned long long>(p.seed),
+               run->start().x, run->start().y, run->start().waist * deg);
+  const planners::EpisodeResult result = run->run([&](const mpc::ExplorationRow& row) {
+    if (row.planner.step % 40 == 0)
+      std::fprintf(stderr, "explore: step %d, coverage %.1f %% (truly swept %.1f %%), %d points tracked, step error "
+                   "%.3f m, planning %.1f ms\n", row.planner.step, 100 * row.coverage, 100 * row.true_coverage,
+                   row.planner.tracked_points, row.step_error, row.planner.planning_ms);
+  });
+  const auto& rows = run->rows();
+  std::ostringstream csv;
+  csv << "step,true_x,true_y,true_heading_deg,vo_x,vo_y,vo_heading_deg,v,omega_deg_s,j_loc,j_expl,j_obs,j,"
+         "tracked_now,predicted_h_loc,predicted_next,tracked_next,matched,odometry_ok,step_error_m,coverage,"
+         "true_coverage,planning_ms\n";
+  std::vector<double> planning_ms;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const mpc::ExplorationRow& r = rows[k];
+    const mpc::ExplorationStep& s = r.planner;
+    const int tracked_next = k + 1 < rows.size() ? rows[k + 1].tracked_from_previous : -1;
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "%d,%.4f,%.4f,%.2f,%.4f,%.4f,%.2f,%.3f,%.2f,%.5f,%.5f,%.5f,%.5f,%d,%d,%d,%d,%d,%d,%.5f,%.4f,%.4f,%.3f\n",
+                  s.step, r.truth.x, r.truth.y, r.truth.heading * deg, s.pose.x, s.pose.y, s.pose.heading * deg,
+                  s.control.v, s.control.omega * deg, s.costs.j_loc, s.costs.j_expl, s.costs.j_obs, s.costs.j,
+                  s.tracked_points, s.costs.predicted, s.costs.predicted_next, tracked_next, r.matched_from_previous,
+                  r.odometry_ok ? 1 : 0,
+                  r.step_error, r.coverage, r.true_coverage, s.planning_ms);
+    csv << line;
+    if (k + 1 < rows.size()) planning_ms.push_back(s.planning_ms);
+  }
+  std::sort(planning_ms.begin(), planning_ms.end());
+  const double median_planning_ms = planning_ms.empty() ? 0.0 : planning_ms[planning_ms.size() / 2];
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  planners::RunRecord record = planner_run_record(
+      "explore", run->planner(), result, o.backend, run->evaluator(), o.declared,
+      {{"scene", o.scene}, {"robot", o.robot}, {"parameters", o.flags->file()}}, p.seed, started_utc, elapsed);
+  record.outcome["median_planning_ms"] = median_planning_ms;
+  record.outcome["library_sequences"] = run->planner().library().size();
+  char title[256];
+  std::snprintf(title, sizeof title, "w_loc %g, H_loc %d, predict %s, seed %llu: coverage %.1f %%, max step error %.3f m%s",
+                p.w_loc, p.h_loc, mpc::to_string(p.predict).c_str(), static_cast<unsigned long long>(p.seed),
+                rows.empty() ? 0.0 : 100 * rows.back().coverage, run->max_step_error(),
+                run->odometry_lost() ? ", odometry lost" : "");
+  std::vector<std::pair<std::string, std::string>> files;
+  files.emplace_back((dir / "steps.csv").string(), csv.str());
+  files.emplace_back((dir / "run.json").string(), run_json_text(record, o.backend, run->evaluator()));
+  files.emplace_back((dir / "trajectory.png").string(), png(trajectory_picture(*run, title)));
+  files.emplace_back((dir / "prediction.png").string(), png(prediction_picture(rows, title)));
+  write_files_atomically(files);
+  std::printf("explore: %zu steps (%s), coverage %.1f %% (truly swept %.1f %%), max step error %.3f m, %s, median "
+              "planning %.2f ms, total %.1f s\n",
+              rows.size(), planners::to_string(result.end).c_str(), rows.empty() ? 0.0 : 100 * rows.back().coverage,
+              rows.empty() ? 0.0 : 100 * rows.back().true_coverage, run->max_step_error(),
+              run->odometry_lost() ? "odometry lost" : "odometry kept", median_planning_ms, elapsed);
+}
+
+}  // namespace
+
+void add_explore_command(CLI::App& app) {
+  auto o = std::make_shared<ExploreCommand>();
+  CLI::App* cmd = app.add_subcommand(
+      "explore", "Localisation-aware MPC exploration (paper 003): a rover with stereo visual odometry explores a room");
+  cmd->add_option("--scene", o->scene, "Ground-truth scene (.yaml), e.g. assets/scenes/vo_room.yaml")->required();
+  cmd->add_option("--robot", o->robot, "Robot description (robots/rover.yaml)")->required();
+  cmd->add_option("--out", o->out, "Output folder")->required();
+  add_backend_options(*cmd, o->backend);
+  o->flags = std::make_unique<ParameterFlags>(*cmd, o->declared, std::string(VANTAGE_ASSETS_DIR) + "/exploration/default.yaml");
+  cmd->callback([o] { run_explore(*o); });
+}
+
+}  // namespace vantage::cli
