@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <numbers>
+#include <iomanip>
 #include <sstream>
 
 namespace vantage::cli {
@@ -174,23 +175,33 @@ void run_explore(ExploreCommand& o) {
   const auto& rows = run->rows();
   std::ostringstream csv;
   csv << "step,true_x,true_y,true_heading_deg,vo_x,vo_y,vo_heading_deg,v,omega_deg_s,j_loc,j_expl,j_obs,j,"
-         "tracked_now,predicted_h_loc,predicted_next,tracked_next,matched,odometry_ok,step_error_m,coverage,"
+         "tracked_now,predicted_h_loc,predicted_next,matched_next,tracked_next,odometry_ok,step_error_m,coverage,"
          "true_coverage,planning_ms\n";
   std::vector<double> planning_ms;
+  // Per row: the state at the step, what was planned there and what the next step made of it (matched_next,
+  // tracked_next); odometry_ok and step_error_m are about the motion into the step. The last step is not
+  // planned: its planning fields are empty.
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const mpc::ExplorationRow& r = rows[k];
     const mpc::ExplorationStep& s = r.planner;
-    const int tracked_next = k + 1 < rows.size() ? rows[k + 1].tracked_from_previous : -1;
-    char line[512];
-    std::snprintf(line, sizeof line,
-                  "%d,%.4f,%.4f,%.2f,%.4f,%.4f,%.2f,%.3f,%.2f,%.5f,%.5f,%.5f,%.5f,%d,%d,%d,%d,%d,%d,%.5f,%.4f,%.4f,%.3f\n",
-                  s.step, r.truth.x, r.truth.y, r.truth.heading * deg, s.pose.x, s.pose.y, s.pose.heading * deg,
-                  s.control.v, s.control.omega * deg, s.costs.j_loc, s.costs.j_expl, s.costs.j_obs, s.costs.j,
-                  s.tracked_points, s.costs.predicted, s.costs.predicted_next, tracked_next, r.matched_from_previous,
-                  r.odometry_ok ? 1 : 0,
-                  r.step_error, r.coverage, r.true_coverage, s.planning_ms);
-    csv << line;
-    if (k + 1 < rows.size()) planning_ms.push_back(s.planning_ms);
+    const bool planned = k + 1 < rows.size();
+    char head[256], plan[256], tail[160];
+    std::snprintf(head, sizeof head, "%d,%.4f,%.4f,%.2f,%.4f,%.4f,%.2f,", s.step, r.truth.x, r.truth.y,
+                  r.truth.heading * deg, s.pose.x, s.pose.y, s.pose.heading * deg);
+    if (planned)
+      std::snprintf(plan, sizeof plan, "%.3f,%.2f,%.5f,%.5f,%.5f,%.5f,%d,%d,%d,%d,%d,", s.control.v, s.control.omega * deg,
+                    s.costs.j_loc, s.costs.j_expl, s.costs.j_obs, s.costs.j, s.tracked_points, s.costs.predicted,
+                    s.costs.predicted_next, rows[k + 1].matched_from_previous, rows[k + 1].tracked_from_previous);
+    else
+      std::snprintf(plan, sizeof plan, ",,,,,,%d,,,,,", s.tracked_points);
+    std::snprintf(tail, sizeof tail, "%d,%.5f,%.4f,%.4f,", r.odometry_ok ? 1 : 0, r.step_error, r.coverage,
+                  r.true_coverage);
+    csv << head << plan << tail;
+    if (planned) {
+      csv << std::fixed << std::setprecision(3) << s.planning_ms << std::defaultfloat;
+      planning_ms.push_back(s.planning_ms);
+    }
+    csv << "\n";
   }
   std::sort(planning_ms.begin(), planning_ms.end());
   const double median_planning_ms = planning_ms.empty() ? 0.0 : planning_ms[planning_ms.size() / 2];

@@ -93,6 +93,8 @@ struct LabelImage {
   std::vector<float> depths;  // camera z of the hit (m); +inf for background
 };
 
+// One evaluator serves one caller at a time (backends keep per-call scratch, caches and GL state); callers that
+// score in parallel make one evaluator each.
 class Evaluator {
  public:
   virtual ~Evaluator() = default;

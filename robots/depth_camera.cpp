@@ -24,6 +24,10 @@ StereoFrame capture_depth(Evaluator& truth_renderer, const DepthSensor& sensor, 
   camera.fy /= s;
   camera.cx /= s;
   camera.cy /= s;
+  // Rendered from (almost) the optical centre: a renderer skips surfaces nearer than `near` and would report what
+  // lies behind them, so that a wall too near for the sensor became a point beyond it and a free ray through it.
+  // A surface nearer than the sensor's near limit is no return (neither a point nor a free ray), as on a Kinect.
+  camera.near = 1e-3;
   const LabelImage image = truth_renderer.render(camera, sensor_pose);
   StereoFrame frame;
   frame.depth_pose = sensor_pose;
@@ -33,6 +37,7 @@ StereoFrame capture_depth(Evaluator& truth_renderer, const DepthSensor& sensor, 
       const std::size_t k = std::size_t(j) * std::size_t(camera.width) + std::size_t(i);
       const Eigen::Vector3d ray = camera.ray_direction(i, j);
       const double z = image.depths[k];
+      if (std::isfinite(z) && z < sensor.camera.near) continue;
       if (!std::isfinite(z) || ray.norm() * z > sensor.max_range) {
         frame.free_directions.push_back((sensor_pose.linear() * ray).normalized());
         continue;

@@ -14,8 +14,8 @@ namespace vantage::robots {
 // head midway between the cameras).
 Pose depth_sensor_pose(const RobotDescription& robot, const Pose& left_camera);
 
-// The sensor's view of the truth from `sensor_pose`: every `stride`-th pixel with a surface within max_range a
-// point (depth noise σ_z = depth_noise·z², the quadratic growth of structured-light sensors), every other one a
+// The sensor's view of the truth from `sensor_pose`: every `stride`-th pixel with a surface within max_range (and
+// beyond the camera's near limit: nearer is no return) a point (depth noise σ_z = depth_noise·z², the quadratic growth of structured-light sensors), every other one a
 // free ray. The frame's depth_pose is set; left_pose is left for the caller.
 StereoFrame capture_depth(Evaluator& truth_renderer, const DepthSensor& sensor, const Pose& sensor_pose, int stride,
                           double depth_noise, std::mt19937_64& rng);

@@ -75,8 +75,8 @@ MapUpdate integrate_frame(World& belief, const StereoFrame& frame, double max_de
       if (k < frame.points.size()) {
         end_of_point[k] = walk_segment(belief, origin, frame.points[k], true, marks, mine);
       } else {
-        // max_depth is a camera-z limit; along the ray the range to the depth plane is longer, but the nearer
-        // sphere is the safe bound.
+        // Free up to max_depth along the ray: the stereo range is a camera-z limit (the range to that plane is
+        // longer, the sphere the safe bound), a depth camera's a range.
         const Eigen::Vector3d& direction = frame.free_directions[k - frame.points.size()];
         walk_segment(belief, origin, origin + direction * max_depth, false, marks, mine);
       }

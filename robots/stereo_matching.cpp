@@ -199,7 +199,7 @@ std::vector<float> sparse_disparity(const cv::Mat& left_grey, const cv::Mat& rig
     }
     bool unique = true;
     for (int d = 0; d <= top && unique; ++d)
-      if (std::abs(d - best) > 1 && cost[std::size_t(d)] * 100 < cost[std::size_t(best)] * (100 + uniqueness_ratio))
+      if (std::abs(d - best) > 1 && cost[std::size_t(d)] * 100 <= cost[std::size_t(best)] * (100 + uniqueness_ratio))
         unique = false;
     if (!unique || best == 0 || best == top) continue;  // at an end of the search the minimum may lie beyond it
     const double left_cost = cost[std::size_t(best - 1)], centre = cost[std::size_t(best)],

@@ -34,8 +34,9 @@ StereoFrame frame_from_disparity(const cv::Mat& disparity, const StereoHead& hea
 
 // Disparities at a few left pixels (the corners visual odometry tracks) by block matching along the row: the sum
 // of absolute differences over a block×block window for every disparity 0 .. num_disparities − 1, the minimum
-// refined to a sub-pixel by a parabola, NaN where the window leaves either image or the minimum is not unique
-// (another disparity, not a neighbour, within uniqueness_ratio % of it: a textureless or repetitive patch). A
+// refined to a sub-pixel by a parabola, NaN where the window leaves either image, the minimum lies at either end
+// of the search (it may lie beyond), or it is not unique (another disparity, not a neighbour, within
+// uniqueness_ratio % of it, ties included: a textureless or repetitive patch). A
 // sparse path for odometry, where the map needs no dense disparity (the map comes from a depth camera).
 std::vector<float> sparse_disparity(const cv::Mat& left_grey, const cv::Mat& right_grey,
                                     const std::vector<cv::Point2f>& pixels, int num_disparities, int block = 9,

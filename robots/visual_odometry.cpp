@@ -7,6 +7,7 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -21,7 +22,7 @@ cv::Mat camera_matrix(const Camera& camera) {
 }  // namespace
 
 StereoVisualOdometry::StereoVisualOdometry(const StereoHead& head, VisualOdometryOptions options)
-    : head_(head), options_(options), orb_(cv::ORB::create(options.max_features)) {}
+    : head_(head), options_(options), orb_(cv::ORB::create(options.detected_corners)) {}
 
 std::optional<double> StereoVisualOdometry::usable(float d) const {
   // A disparity of zero or NaN lifts to no point; too small a one to a point with too little parallax.
@@ -65,6 +66,7 @@ std::optional<Pose> StereoVisualOdometry::solve_motion(const std::vector<cv::Poi
   std::size_t behind = 0;
   for (const cv::Point3f& o : object_in) behind += (current_T_previous * Eigen::Vector3d(o.x, o.y, o.z)).z() <= 0;
   if (behind * 10 > object_in.size()) return std::nullopt;
+  if (current_T_previous.translation().norm() > options_.max_step_translation) return std::nullopt;
   inlier_count = int(inliers.size());
   return current_T_previous.inverse();
 }
@@ -99,7 +101,7 @@ OdometryStep StereoVisualOdometry::track(const cv::Mat& left_grey, const cv::Mat
       image.push_back(keypoints[std::size_t(m[0].trainIdx)].pt);
       previous_of.push_back(m[0].queryIdx);
     }
-    // ORB places corners found on its coarser octaves to a pixel or worse; one level of KLT from each match
+    // ORB places corners found on its coarser octaves to a pixel or worse; KLT over two pyramid levels from each match
     // aligns the previous corner's patch to a sub-pixel position here (PnP on 6 m far walls needs it: the first
     // step of vo_room's start was 14 cm off with the ORB positions, ~1 cm with the refined ones).
     if (!image.empty()) {
@@ -116,33 +118,38 @@ OdometryStep StereoVisualOdometry::track(const cv::Mat& left_grey, const cv::Mat
         if (!found[n] || cv::norm(refined[n] - image[n]) > 3.0) continue;  // KLT wandered off the match
         object[kept] = object[n];
         image[kept] = refined[n];
+        previous_of[kept] = previous_of[n];
         ++kept;
       }
       object.resize(kept);
       image.resize(kept);
+      previous_of.resize(kept);
     }
     step.tracked = int(image.size());
     if (step.tracked >= options_.min_inliers) {
-      // First every RANSAC hypothesis runs iterative PnP from the last step's motion (constant velocity), which
-      // keeps it off the mirror solution of a far, nearly planar scene (through the plane, rolled by 180°); when
-      // that finds nothing acceptable (the motion changed more than the guess allows), SQPnP without a guess.
+      // OpenCV's RANSAC makes its hypotheses with EPnP; the final fit on the inliers is iterative PnP started from
+      // the last step's motion (constant velocity), which keeps it off the mirror solution of a far, nearly
+      // planar scene (through the plane, rolled by 180°). (A retry with SQPnP's global fit where this failed gave
+      // steps metres off in vo_room: a failure is better reported than guessed.)
       if (const auto motion = solve_motion(object, image, cv::SOLVEPNP_ITERATIVE, true, step.inliers)) {
         step.ok = true;
         step.motion = *motion;
-      } else if (const auto retry = solve_motion(object, image, cv::SOLVEPNP_SQPNP, false, step.inliers)) {
-        step.ok = true;
-        step.motion = *retry;
       } else {
         step.inliers = 0;
       }
     }
   }
   velocity_ = step.ok ? step.motion : Pose::Identity();
-  // This frame's corners with a disparity are what the next frame is matched against.
+  // This frame's corners with a disparity, the strongest max_features of them, are what the next frame is
+  // matched against.
   features_.clear();
   descriptors_ = cv::Mat();
-  for (std::size_t n = 0; n < keypoints.size(); ++n)
-    if (const auto d = usable(disparity[n])) {
+  std::vector<std::size_t> order(keypoints.size());
+  for (std::size_t n = 0; n < order.size(); ++n) order[n] = n;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return keypoints[a].response > keypoints[b].response; });
+  for (const std::size_t n : order)
+    if (const auto d = usable(disparity[n]); d && int(features_.size()) < options_.max_features) {
       features_.push_back({keypoints[n].pt.x, keypoints[n].pt.y, *d});
       descriptors_.push_back(descriptors.row(int(n)));
     }

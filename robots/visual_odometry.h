@@ -1,7 +1,7 @@
 // Stereo visual odometry on image pairs, and a robot that localises itself with it.
 //
 // StereoVisualOdometry matches ORB corners of the left image from frame to frame (Hamming distance, Lowe's ratio
-// test; each match refined to a sub-pixel position by one level of KLT), lifts each corner of the previous frame
+// test; each match refined to a sub-pixel position by KLT over two pyramid levels), lifts each corner of the previous frame
 // to 3-D with the disparity block-matched for it along its row (robots/stereo_matching.h: sparse_disparity),
 // and estimates the camera's motion with OpenCV's solvePnPRansac followed by a Levenberg–Marquardt refinement on
 // the inliers, keeping only motions that leave the inliers in front of the camera. When the images give too few inliers (a textureless wall fills the view) the estimate fails: drift
@@ -24,12 +24,19 @@
 namespace vantage::robots {
 
 struct VisualOdometryOptions {
-  int max_features = 500;          // ORB corners detected per frame
+  // ORB corners detected per frame, and of those with a disparity the strongest kept: many of the strongest
+  // corners lie on the edges of walls against the background (no disparity), and a detector budget of 500 left
+  // 74 usable corners where a 3° turn in vo_room had 336.
+  int detected_corners = 1500;
+  int max_features = 500;
   double match_ratio = 0.8;        // a match is kept when its distance is below this share of the second best
   double max_depth = 12;           // m: corners deeper than this are not lifted to 3-D (too little parallax)
   double ransac_reprojection_px = 1.5;
   int ransac_iterations = 200;
   int min_inliers = 15;  // fewer: the step fails (the robot has lost its localisation)
+  // A motion longer than this between two frames fails too: a fit that jumps metres (as PnP on a few far, nearly
+  // coplanar corners did in vo_room, 8.9 m for a 6 cm step) is a failure to report, not a pose to follow.
+  double max_step_translation = 0.5;  // m
 };
 
 // A corner the odometry tracks in the latest left image, with its disparity there (px).
@@ -54,8 +61,8 @@ class StereoVisualOdometry {
 
  private:
   std::optional<double> usable(float disparity) const;
-  // previous_T_current by RANSAC PnP with `method` (from the last motion when from_velocity), refined on the
-  // inliers; nothing without enough inliers or with most of them behind the camera.
+  // previous_T_current by RANSAC PnP (`method` fits the inliers, from the last motion when from_velocity), refined
+  // by Levenberg–Marquardt; nothing without enough inliers or with more than a tenth of them behind the camera.
   std::optional<Pose> solve_motion(const std::vector<cv::Point3f>& object, const std::vector<cv::Point2f>& image,
                                    int method, bool from_velocity, int& inlier_count) const;
 

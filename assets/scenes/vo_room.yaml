@@ -7,9 +7,13 @@ resolution: 0.05
 bounds: {min: [0, 0, 0], max: [11, 11, 1.5]}
 default: free
 objects:
-  - name: floor                        # z in [0, 0.05]
+  - name: floor                        # z in [0, 0.05], textured
     box: {size: [11, 11, 0.05]}
     pose: {position: [5.5, 5.5, 0.025]}
+    label: occupied
+  - name: floor_before_the_plain_wall  # x in [8.4, 11]: the floor in front of the plain wall is plain too
+    box: {size: [2.6, 11, 0.05]}
+    pose: {position: [9.7, 5.5, 0.025]}
     label: occupied
     texture: plain
   - name: wall_west                    # walls 0.1 m thick, inside the bounds, on the floor

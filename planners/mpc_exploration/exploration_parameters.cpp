@@ -16,7 +16,7 @@ ParameterSet declare_parameters(ExplorationParameters& p) {
       .integer("h_loc", p.h_loc, 0, 1000, "steps", "Eq. 16: J_loc is predicted H_loc steps ahead (0: no J_loc)")
       .number("t_e", p.t_e, Range::above(0), "s", "Eq. 11: the MPC's time step")
       .integer("hp", p.hp, 1, 1000, "steps", "Prediction horizon H_p")
-      .integer("hc", p.hc, 1, 1000, "steps", "Control horizon H_c: the controls change up to step H_c, then hold")
+      .integer("hc", p.hc, 1, 1000, "steps", "Control horizon H_c: the library's second control starts at step H_c/2 and holds to H_p")
       .number("v_max", p.v_max, Range::above(0), "m/s", "Speed limit |v|")
       .angle("omega_max_deg", p.omega_max, Range::above(0), "Turn-rate limit |ω| (deg/s)")
       .integer("speed_levels", p.speed_levels, 2, 50, "", "Ours: speeds of the control library, evenly 0 .. v_max")
@@ -43,7 +43,7 @@ ParameterSet declare_parameters(ExplorationParameters& p) {
       .angle("start.heading_deg", p.start_heading, Range::any(), "The scenario's start: heading")
       .number("start.jitter", p.start_jitter, Range::at_least(0), "m", "Ours: each seed moves the start by up to this")
       .angle("start.heading_jitter_deg", p.start_heading_jitter, Range::at_least(0), "Ours: and turns it by up to this")
-      .seed("seed", p.seed, "Seed of the start's jitter and of the odometry's RANSAC")
+      .seed("seed", p.seed, "Seed of the start's jitter and of the depth camera's noise")
       .integer("stereo_stride", p.stereo_stride, 1, 64, "px", "Every n-th pixel of the depth camera (or the stereo pair) becomes a map ray");
   s.rule("hc", [&p] { return p.hc <= p.hp ? std::string() : "at most hp (" + std::to_string(p.hp) + ")"; })
       .rule("h_loc", [&p] { return p.h_loc <= p.hp ? std::string() : "at most hp (" + std::to_string(p.hp) + ")"; })

@@ -22,7 +22,7 @@ struct ExplorationParameters {
   int h_loc = 1;  // J_loc is predicted at step n + H_loc (eq. 16); 0 leaves J_loc out
   // MPC (eqs. 11–14): unicycle steps of t_e; H_p predicted steps, H_c controls.
   double t_e = 0.25;
-  int hp = 20, hc = 8;
+  int hp = 20, hc = 8;  // the library switches from its first to its second control at H_c/2
   double v_max = 0.25;                                     // m/s
   double omega_max = 0.4;                                  // rad/s
   int speed_levels = 3;  // ours: the library's speeds, evenly 0 .. v_max (the rover drives forwards only)

@@ -60,6 +60,7 @@ MpcExplorer::MpcExplorer(const ExplorationParameters& parameters, const robots::
                                      p_.sigma_disparity * p_.sigma_disparity)
                          .asDiagonal();
   grid_ = PlanarGrid::covering(belief, p_.cell);
+  resolution_ = belief.resolution();
   explored_.assign(grid_.size(), 0);
   obstacles_.assign(grid_.size(), 0);
   distance_.assign(grid_.size(), std::numeric_limits<float>::infinity());
@@ -92,7 +93,6 @@ void MpcExplorer::observe(robots::BeliefMap& map, const robots::RobotState& robo
   }
   points_.clear();
   for (const Eigen::Vector3d& f : frame.tracked_features) points_.push_back({f.x(), f.y(), f.z()});
-  points_camera_ = frame.left_pose;
   ExplorationStep step;
   step.step = int(history_.size()) + 1;
   step.pose = pose;
@@ -176,8 +176,14 @@ std::vector<StepCosts> MpcExplorer::rate_library(const PlanarPose& pose, const r
     for (const PlanarPose& x : targets) cameras.push_back(camera_at(x, robot));
     std::vector<PointVisibility> visibility;
     if (p_.predict == PredictionMode::occlusion) {
+      // In the frame of the planar prediction (as the future cameras), each point drawn 1.5 voxels towards the
+      // camera that saw it: a disparity that overshoots the surface puts the point in the voxel behind the map's
+      // face, which would hide it from every pose, this one included.
       std::vector<Eigen::Vector3d> world_points;
-      for (const TrackedPoint& t : points_) world_points.push_back(points_camera_ * back_project(intrinsics_, t));
+      for (const TrackedPoint& t : points_) {
+        const Eigen::Vector3d y = back_project(intrinsics_, t);
+        world_points.push_back(here * (y - 1.5 * resolution_ * y.normalized()));
+      }
       visibility = evaluator.point_visibility(robot_.stereo.camera, cameras, world_points);
     }
     std::vector<int> predicted(targets.size());

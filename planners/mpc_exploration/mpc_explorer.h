@@ -97,11 +97,11 @@ class MpcExplorer : public ViewPlanner {
   StereoIntrinsics intrinsics_;
   PredictionNoise noise_;
   PlanarGrid grid_;
+  double resolution_ = 0;  // of the robot's map
   std::vector<std::uint8_t> explored_, obstacles_;
   std::vector<float> distance_;
   std::vector<float> to_frontier_;  // path length to the nearest unexplored cell (ours, frontier_weight)
   std::vector<TrackedPoint> points_;  // tracked now, with their disparity
-  Pose points_camera_ = Pose::Identity();  // the left camera they were tracked from
   bool localised_ = true;
   std::vector<ExplorationStep> history_;
 };

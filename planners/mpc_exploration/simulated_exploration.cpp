@@ -60,7 +60,6 @@ SimulatedExploration::SimulatedExploration(const World& truth, const robots::Rob
 
   const PlanarGrid grid = PlanarGrid::covering(truth, p_.cell);
   true_obstacles_ = obstacle_cells(truth, grid, p_.obstacle_min_z, robot.body_height);
-  true_free_cells_ = std::size_t(std::count(true_obstacles_.begin(), true_obstacles_.end(), std::uint8_t(0)));
   truly_swept_.assign(grid.size(), 0);
   const robots::NavigationGrid footprint = robots::footprint_map(truth, robot, 0.05);
   const auto start_cell = footprint.cell_of({start_.x, start_.y});
@@ -71,6 +70,14 @@ SimulatedExploration::SimulatedExploration(const World& truth, const robots::Rob
   // The map is made from the depth camera where the robot has one (paper 003's Kinect), else from the stereo
   // points; the stereo images always feed the odometry.
   const double map_range = robot.depth_sensor ? robot.depth_sensor->max_range : robot.stereo.max_depth;
+  // The true free area: the obstacle-free cells connected to the start's.
+  {
+    std::vector<std::uint8_t> start_cell_only(grid.size(), 0), free_cells(grid.size());
+    for (std::size_t c = 0; c < grid.size(); ++c) free_cells[c] = !true_obstacles_[c];
+    if (const auto cell = grid.index(start_.x, start_.y)) start_cell_only[*cell] = 1;
+    const std::vector<float> reach = distance_to_targets(grid, start_cell_only, free_cells);
+    true_free_cells_ = std::size_t(std::count_if(reach.begin(), reach.end(), [](float d) { return std::isfinite(d); }));
+  }
   map_ = std::make_unique<robots::BeliefMap>(unknown_like(truth), robots::SensorModel::log_odds, map_range);
   truth_renderer_ = make_backend(truth);
   rater_ = make_backend(map_->world());

@@ -23,8 +23,11 @@ struct ExplorationRow {
   int matched_from_previous = 0;     // corners of the previous step matched in this one
   int tracked_from_previous = 0;     // of those, PnP inliers (0 when the odometry failed)
   double step_error = 0;             // m: |estimated − true| translation of the motion into this step
-  double coverage = 0;               // the robot's explored free area ÷ the true free area
-  double true_coverage = 0;          // the area really swept (at the true poses, in the true room) ÷ the same
+  // The true free area is the obstacle-free cells connected to the start. coverage (the and the paper's
+  // measure) counts what the robot's own map holds as explored and free, where the robot believes it is: after
+  // drift it may exceed true_coverage, which counts the cells really swept from the true poses in the true room.
+  double coverage = 0;
+  double true_coverage = 0;
 };
 
 class SimulatedExploration {
