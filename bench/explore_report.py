@@ -87,6 +87,11 @@ def report(results):
     for r in runs:
         lines.append(f"| {r['predict']} | {r['h_loc']} | {r['w_loc']} | {r['seed']} | {r['steps']} | {r['end']} "
                      f"| {r['odometry_lost']} | {r['coverage_pct']} | {r['max_step_error_m']} | {r['distance_m']} |")
+    pictures = sorted(results.glob("trajectory_*.png"))
+    if pictures:
+        lines += ["", "Trajectories of the first seed (blue: visual odometry, red: truth; light blue: explored by the "
+                  "robot; black: obstacles in its map, grey: true ones):", ""]
+        lines += [f"![{p.stem}]({p.name})" for p in pictures]
     (results / "table.md").write_text("\n".join(lines) + "\n")
     try:
         import matplotlib
