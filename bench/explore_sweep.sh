@@ -33,6 +33,8 @@ xargs -P "$jobs" -L 1 sh -c '
   "$build/vantage" explore --scene "$here/assets/scenes/vo_room.yaml" --robot "$here/robots/rover.yaml" \
     --out "$out" --h-loc "$0" --w-loc "$1" --predict "$2" --seed "$3" --max-steps "$max_steps" --threads 1 \
     2> "$out.log" | sed "s/^/H_loc $0, w_loc $1, $2, seed $3: /" >&2' < "$list"
+# The raw outputs (each run's steps.csv and run.json) are kept beside raw.csv as runs.tar.gz.
+(cd "$work" && tar czf "$results/runs.tar.gz" $(sed 's/^\([^ ]*\) \([^ ]*\) \([^ ]*\) \([^ ]*\)$/h\1_w\2_\3_s\4\/steps.csv h\1_w\2_\3_s\4\/run.json/' "$list"))
 python3 "$here/bench/explore_report.py" header > "$results/raw.csv"
 first_seed="$(echo $seeds | cut -d' ' -f1)"
 while read -r h w predict seed; do

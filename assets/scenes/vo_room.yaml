@@ -1,6 +1,7 @@
 # Paper 003's exploration room: 11 x 11 m with 1.5 m walls, the east wall textureless (`texture: plain`, as the
-# paper's low-texture wall), the floor plain too (a uniform lab floor: visual odometry must find its corners on
-# the walls and obstacles), two textured obstacles. `vantage explore`'s default start (assets/exploration/
+# paper's low-texture wall), the floor textured except a plain strip in front of that wall (with a plain floor
+# everywhere, visual odometry had only walls 5-10 m away to track and failed wherever the robot looked), two
+# textured obstacles. `vantage explore`'s default start (assets/exploration/
 # default.yaml) faces north 1.7 m from the textureless wall with the first obstacle 0.9 m to its left: exploring
 # alone, the robot turns right, into the open space in front of the plain wall.
 resolution: 0.05
