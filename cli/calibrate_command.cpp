@@ -87,9 +87,7 @@ std::string rectified_pair_png(const robots::StereoCalibration& calibration, con
   cv::hconcat(left, right, side_by_side);
   for (int row = 16; row < side_by_side.rows; row += 32)
     cv::line(side_by_side, {0, row}, {side_by_side.cols - 1, row}, cv::Scalar(0, 255, 0), 1);
-  std::vector<unsigned char> bytes;
-  cv::imencode(".png", side_by_side, bytes);
-  return std::string(bytes.begin(), bytes.end());
+  return encode_png(side_by_side);
 }
 
 void run_calibrate(const CalibrateOptions& options) {

@@ -5,6 +5,8 @@
 #include "engine/error.h"
 #include "engine/world_io.h"
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <charconv>
 #include <cstdlib>
 #include <filesystem>
@@ -100,6 +102,12 @@ std::unique_ptr<Evaluator> make_backend(const BackendChoice& choice, const World
       if (c == '_') c = '-';
     throw InputError("--" + flag, 0, flag, error.value(), error.expected());
   }
+}
+
+std::string encode_png(const cv::Mat& image) {
+  std::vector<unsigned char> bytes;
+  cv::imencode(".png", image, bytes);
+  return std::string(bytes.begin(), bytes.end());
 }
 
 }  // namespace vantage::cli

@@ -12,7 +12,6 @@
 #include "engine/scene.h"
 #include "planners/mpc_exploration/simulated_exploration.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -40,12 +39,6 @@ struct ExploreCommand {
   planners::ParameterSet declared = mpc::declare_parameters(parameters);
   std::unique_ptr<ParameterFlags> flags;
 };
-
-std::string png(const cv::Mat& image) {
-  std::vector<uchar> bytes;
-  cv::imencode(".png", image, bytes);
-  return std::string(bytes.begin(), bytes.end());
-}
 
 void put_text(cv::Mat& image, const std::string& text, cv::Point at, double scale = 0.45,
               cv::Scalar colour = cv::Scalar(0, 0, 0)) {
@@ -219,8 +212,8 @@ void run_explore(ExploreCommand& o) {
   std::vector<std::pair<std::string, std::string>> files;
   files.emplace_back((dir / "steps.csv").string(), csv.str());
   files.emplace_back((dir / "run.json").string(), run_json_text(record, o.backend, run->evaluator()));
-  files.emplace_back((dir / "trajectory.png").string(), png(trajectory_picture(*run, title)));
-  files.emplace_back((dir / "prediction.png").string(), png(prediction_picture(rows, title)));
+  files.emplace_back((dir / "trajectory.png").string(), encode_png(trajectory_picture(*run, title)));
+  files.emplace_back((dir / "prediction.png").string(), encode_png(prediction_picture(rows, title)));
   write_files_atomically(files);
   std::printf("explore: %zu steps (%s), coverage %.1f %% (truly swept %.1f %%), max step error %.3f m, %s, median "
               "planning %.2f ms, total %.1f s\n",

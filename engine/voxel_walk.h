@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <span>
 
 namespace vantage {
 
@@ -71,6 +72,12 @@ inline bool centre_visible(const World& world, const Eigen::Vector3d& eye, const
     if (walk.exit_t() > 1.0 + 1e-9 || !walk.advance()) return true;
   }
   return true;
+}
+
+// centre_visible for each candidate, the exact CPU form of a VisibilityTest (engine/view_counting.h).
+inline void centre_visibility(const World& world, const Eigen::Vector3d& eye,
+                              std::span<const VolumetricCandidate> candidates, std::span<std::uint8_t> visible) {
+  for (std::size_t c = 0; c < candidates.size(); ++c) visible[c] = centre_visible(world, eye, candidates[c]);
 }
 
 }  // namespace vantage

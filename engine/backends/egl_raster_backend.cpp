@@ -366,8 +366,7 @@ class EglRasterEvaluator final : public Evaluator {
           const Eigen::Vector3d eye = pose.translation();
           count_volumetric(world_, camera, pose, options,
                            [&](std::span<const VolumetricCandidate> candidates, std::span<std::uint8_t> visible) {
-                             for (std::size_t c = 0; c < candidates.size(); ++c)
-                               visible[c] = centre_visible(world_, eye, candidates[c]);
+                             centre_visibility(world_, eye, candidates, visible);
                            },
                            results[ok[k]]);
         });
@@ -430,7 +429,7 @@ class EglRasterEvaluator final : public Evaluator {
         results[p] = point_visibility_of_pose(world_, camera, poses[p], points, [&](const Eigen::Vector3d& eye,
                                               std::span<const VolumetricCandidate> candidates,
                                               std::span<std::uint8_t> visible) {
-          for (std::size_t c = 0; c < candidates.size(); ++c) visible[c] = centre_visible(world_, eye, candidates[c]);
+          centre_visibility(world_, eye, candidates, visible);
         });
       });
     });
