@@ -11,7 +11,7 @@ import statistics
 import sys
 from pathlib import Path
 
-FIELDS = ["h_loc", "w_loc", "predict", "seed", "steps", "end", "odometry_lost", "coverage_pct", "true_coverage_pct",
+FIELDS = ["scene", "h_loc", "w_loc", "predict", "seed", "steps", "end", "odometry_lost", "coverage_pct", "true_coverage_pct",
           "max_step_error_m", "distance_m", "prediction_abs_error", "prediction_rel_error", "median_planning_ms",
           "cpu", "cores"]
 
@@ -40,7 +40,7 @@ def summarise(run_dir, cpu, cores):
         relative.append(e / int(r["tracked_now"]))
     planning = [float(r["planning_ms"]) for r in rows if r["planning_ms"] != ""]
     values = {
-        "h_loc": params["h_loc"], "w_loc": params["w_loc"], "predict": params["predict"], "seed": params["seed"],
+        "scene": Path(record["inputs"]["scene"]).stem, "h_loc": params["h_loc"], "w_loc": params["w_loc"], "predict": params["predict"], "seed": params["seed"],
         "steps": len(rows), "end": record["outcome"]["end"], "odometry_lost": int(bool(truth["odometry_lost"])),
         "coverage_pct": f'{100 * truth["coverage"]:.2f}', "true_coverage_pct": f'{100 * truth["true_coverage"]:.2f}',
         "max_step_error_m": f'{truth["max_step_error_m"]:.4f}', "distance_m": f"{distance:.2f}",
@@ -58,7 +58,8 @@ def report(results):
     groups = {}
     for r in runs:
         groups.setdefault((r["predict"], int(r["h_loc"]), float(r["w_loc"])), []).append(r)
-    lines = ["# Paper 003, Table 1: `vantage explore` in vo_room", "",
+    scenes = ", ".join(sorted({r["scene"] for r in runs}))
+    lines = [f"# Paper 003, Table 1: `vantage explore` in {scenes}", "",
              f"Written by bench/explore_report.py from raw.csv ({len(runs)} runs, {runs[0]['cpu']}, "
              f"{runs[0]['cores']} cores). Coverage = the robot's own explored free area / the true free area at the "
              "end of the run; a run ends when its odometry is lost or after max_steps. Max step error = the largest "

@@ -5,17 +5,20 @@
 # and run.json are summarised into bench/results/explore/raw.csv (one line per run, by bench/explore_report.py
 # summarise); bench/explore_report.py report then writes table.md and the plots from raw.csv alone. The
 # trajectory pictures of the first seed of the w_loc = 0 row and of the best row are kept beside them.
-# Seeds 1..5 are the reported ones; the scenario and the odometry were tuned on seeds 101..103 only.
+# Seeds 1..5 are the reported ones; the scenario, the odometry and the planner were tuned on seeds 101..103 only.
 # Usage: bench/explore_sweep.sh [build dir, default build]
-#   env: SEEDS="1 2 3 4 5" MAX_STEPS=500 ROWS="h_loc:w_loc ..." OCCLUSION_ROWS="1:0.2" JOBS=N
+#   env: SEEDS="1 2 3 4 5" MAX_STEPS=N (default: the parameter file's, 920) ROWS="h_loc:w_loc ..."
+#        OCCLUSION_ROWS="1:0.05" JOBS=N
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$here/build}"
 seeds="${SEEDS:-1 2 3 4 5}"
-max_steps="${MAX_STEPS:-500}"
-# The paper's rows, then larger weights (ours: where the localisation term takes effect with our cost scales).
-rows="${ROWS:-0:0 1:0.02 1:0.05 1:0.07 1:0.11 2:0.02 2:0.05 2:0.07 2:0.11 3:0.07 3:0.08 4:0.07 1:0.2 2:0.2 1:0.5}"
-occlusion_rows="${OCCLUSION_ROWS:-1:0.2}"
+max_steps="${MAX_STEPS:-}"
+# The paper's rows that its trend is read from: w_loc = 0; H_loc = 1 with w_loc from 0.02 past 0.07; H_loc 1 to 4
+# at w_loc = 0.07. (All 12 of its settings are ROWS="0:0 1:0.02 1:0.05 1:0.07 1:0.11 2:0.02 2:0.05 2:0.07 2:0.11
+# 3:0.07 3:0.08 4:0.07"; a run lasts up to 920 steps, about 3 min on one core.)
+rows="${ROWS:-0:0 1:0.02 1:0.05 1:0.07 1:0.11 2:0.07 3:0.07 4:0.07}"
+occlusion_rows="${OCCLUSION_ROWS:-1:0.05}"
 results="$here/bench/results/explore"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
@@ -31,11 +34,12 @@ export build here work max_steps
 xargs -P "$jobs" -L 1 sh -c '
   out="$work/h$0_w$1_$2_s$3"
   "$build/vantage" explore --scene "$here/assets/scenes/vo_room.yaml" --robot "$here/robots/rover.yaml" \
-    --out "$out" --h-loc "$0" --w-loc "$1" --predict "$2" --seed "$3" --max-steps "$max_steps" --threads 1 \
+    --out "$out" --h-loc "$0" --w-loc "$1" --predict "$2" --seed "$3" ${max_steps:+--max-steps "$max_steps"} --threads 1 \
     2> "$out.log" | sed "s/^/H_loc $0, w_loc $1, $2, seed $3: /" >&2' < "$list"
 # The raw outputs (each run's steps.csv and run.json) are kept beside raw.csv as runs.tar.gz.
 (cd "$work" && tar czf "$results/runs.tar.gz" $(sed 's/^\([^ ]*\) \([^ ]*\) \([^ ]*\) \([^ ]*\)$/h\1_w\2_\3_s\4\/steps.csv h\1_w\2_\3_s\4\/run.json/' "$list"))
 python3 "$here/bench/explore_report.py" header > "$results/raw.csv"
+rm -f "$results"/trajectory_*.png  # of an earlier grid
 first_seed="$(echo $seeds | cut -d' ' -f1)"
 while read -r h w predict seed; do
   out="$work/h${h}_w${w}_${predict}_s${seed}"

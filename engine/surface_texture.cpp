@@ -58,12 +58,6 @@ std::uint64_t mix(std::uint64_t h) {  // the splitmix64 finaliser
   return h;
 }
 
-std::uint64_t lattice_hash(std::int64_t x, std::int64_t y, std::int64_t z, std::uint64_t key) {
-  std::uint64_t h = mix(key ^ std::uint64_t(x));
-  h = mix(h ^ std::uint64_t(y));
-  return mix(h ^ std::uint64_t(z));
-}
-
 // Perlin's improved noise ("Improving Noise", SIGGRAPH 2002): one of 12 cube-edge gradients per lattice point.
 double gradient_dot(std::uint64_t hash, double x, double y, double z) {
   switch (hash & 15) {
@@ -90,10 +84,15 @@ double gradient_noise(double x, double y, double z, std::uint64_t key) {
   const double fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
   const auto ix = std::int64_t(fx), iy = std::int64_t(fy), iz = std::int64_t(fz);
   const double dx = x - fx, dy = y - fy, dz = z - fz;
+  // The hash of lattice point (x, y, z) is mix(mix(mix(key ^ x) ^ y) ^ z); of the cell's 8 corners, those that
+  // share x (and y) share its first stages: 14 mixes instead of 24.
+  std::uint64_t along_x[2], along_xy[4];
+  for (int cx = 0; cx < 2; ++cx) along_x[cx] = mix(key ^ std::uint64_t(ix + cx));
+  for (int c = 0; c < 4; ++c) along_xy[c] = mix(along_x[c & 1] ^ std::uint64_t(iy + (c >> 1)));
   double corner[8];
   for (int c = 0; c < 8; ++c) {
     const int cx = c & 1, cy = (c >> 1) & 1, cz = (c >> 2) & 1;
-    corner[c] = gradient_dot(lattice_hash(ix + cx, iy + cy, iz + cz, key), dx - cx, dy - cy, dz - cz);
+    corner[c] = gradient_dot(mix(along_xy[c & 3] ^ std::uint64_t(iz + cz)), dx - cx, dy - cy, dz - cz);
   }
   const double u = fade(dx), v = fade(dy), w = fade(dz);
   const double x00 = lerp(corner[0], corner[1], u), x10 = lerp(corner[2], corner[3], u);
@@ -101,17 +100,28 @@ double gradient_noise(double x, double y, double z, std::uint64_t key) {
   return lerp(lerp(x00, x10, v), lerp(x01, x11, v), w);
 }
 
-double octave_sum(const Eigen::Vector3d& point) {
+// How much of an octave a pixel whose footprint on the surface is `footprint` m across can show: all of it from two
+// pixels per lattice cell, none at one or less (a camera's pixel integrates over its footprint, so finer noise
+// averages out instead of aliasing into grain that moves as the view moves), smoothly in between.
+double octave_weight(double cell, double footprint) {
+  const double t = std::clamp(cell / footprint - 1.0, 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+double octave_sum(const Eigen::Vector3d& point, double footprint) {
   double rotated[3];
   for (int row = 0; row < 3; ++row) {
     const double* r = kLatticeRotation[row];
     rotated[row] = r[0] * point.x() + r[1] * point.y() + r[2] * point.z();
   }
   double sum = 0.0;
-  for (const Octave& octave : kOctaves)
-    sum += octave.amplitude * gradient_noise(rotated[0] / octave.cell + octave.shift[0],
+  for (const Octave& octave : kOctaves) {
+    const double weight = footprint > 0.0 ? octave_weight(octave.cell, footprint) : 1.0;
+    if (weight == 0.0) continue;
+    sum += weight * octave.amplitude * gradient_noise(rotated[0] / octave.cell + octave.shift[0],
                                              rotated[1] / octave.cell + octave.shift[1],
                                              rotated[2] / octave.cell + octave.shift[2], octave.key);
+  }
   return sum;
 }
 
@@ -222,16 +232,39 @@ Face facing_face(const Eigen::Vector3d& ray) {
   return Face(2 * axis + (ray[axis] > 0 ? 1 : 0));
 }
 
-std::uint8_t shade_hit(const World& world, const Eigen::Vector3d& eye, const Eigen::Vector3d& ray, float depth) {
+// The longer side of a pixel's footprint on a face: the pixel's ray `ray` (z = 1 in the camera, `step_x` and
+// `step_y` the change of the world ray from one pixel to the next along the image's x and y) meets the face's plane
+// at depth `depth`; moving the ray by a pixel moves that point by depth · (δr − r (n·δr)/(n·r)).
+double pixel_footprint(const Eigen::Vector3d& ray, const Eigen::Vector3d& step_x, const Eigen::Vector3d& step_y,
+                       double depth, Face face) {
+  const int axis = int(face) / 2;
+  if (ray[axis] == 0.0) return INFINITY;  // along the plane: the pixel spans the whole face
+  const auto across = [&](const Eigen::Vector3d& step) {
+    const double slide = step[axis] / ray[axis];
+    double squared = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const double d = depth * (step[a] - ray[a] * slide);
+      squared += d * d;
+    }
+    return std::sqrt(squared);
+  };
+  return std::max(across(step_x), across(step_y));
+}
+
+std::uint8_t shade_hit(const World& world, const Eigen::Vector3d& eye, const Eigen::Vector3d& ray,
+                       const Eigen::Vector3d& step_x, const Eigen::Vector3d& step_y, float depth) {
   if (!std::isfinite(depth)) return kBackgroundGrey;
   const std::optional<FaceHit> hit = face_hit(world, eye, ray, double(depth));
   // A depth that lands on no face (a backend's error at a silhouette, or a world changed since the render) still
   // shows a surface: the texture at the point itself.
-  if (!hit) return noise_grey(along_ray(eye, ray, double(depth)), facing_face(ray));
+  if (!hit) {
+    const Face face = facing_face(ray);
+    return noise_grey(along_ray(eye, ray, double(depth)), face, pixel_footprint(ray, step_x, step_y, depth, face));
+  }
   const Cell cell = world.at(hit->voxel);
   if (!cell.is_solid()) return kUnknownGrey;
   if (world.texture(hit->voxel) == Texture::plain) return plain_grey(hit->face);
-  return noise_grey(hit->point, hit->face);
+  return noise_grey(hit->point, hit->face, pixel_footprint(ray, step_x, step_y, depth, hit->face));
 }
 
 }  // namespace
@@ -240,8 +273,8 @@ std::uint8_t shade_hit(const World& world, const Eigen::Vector3d& eye, const Eig
 // meet, all of them between 106 and 182.
 std::uint8_t plain_grey(Face face) { return to_grey(144.0 + 2.0 * kFaceShade[int(face)]); }
 
-std::uint8_t noise_grey(const Eigen::Vector3d& point, Face face) {
-  const double level = kNoiseGain * octave_sum(point);
+std::uint8_t noise_grey(const Eigen::Vector3d& point, Face face, double footprint) {
+  const double level = kNoiseGain * octave_sum(point, footprint);
   return to_grey(kNoiseMean + kFaceShade[int(face)] + level / (1.0 + std::abs(level) / kNoiseLimit));
 }
 
@@ -255,6 +288,7 @@ GreyImage shade_texture(const World& world, const Camera& camera, const Pose& po
                                 std::to_string(camera.width) + " x " + std::to_string(camera.height) + " camera");
   GreyImage grey{camera.width, camera.height, std::vector<std::uint8_t>(pixels, kBackgroundGrey)};
   const Eigen::Vector3d eye = pose.translation();
+  const Eigen::Vector3d step_x = pose.linear().col(0) / camera.fx, step_y = pose.linear().col(1) / camera.fy;
   // Rows in parallel (a VGA image is about 0.15 s on one core); each pixel is computed on its own, so the image
   // does not depend on the split.
   tbb::parallel_for(0, camera.height, [&](int j) {
@@ -266,7 +300,7 @@ GreyImage shade_texture(const World& world, const Camera& camera, const Pose& po
         case PixelClass::occupied:
         case PixelClass::landmark:
         case PixelClass::out_of_range:
-          grey.pixels[k] = shade_hit(world, eye, pixel_ray(camera, pose, i, j), image.depths[k]);
+          grey.pixels[k] = shade_hit(world, eye, pixel_ray(camera, pose, i, j), step_x, step_y, image.depths[k]);
           break;
       }
     }

@@ -6,8 +6,10 @@
 // - noise (the default): band-limited 3-D gradient noise of the world point, three octaves (16 cm, 4 cm and 1.5 cm
 //   cells) so that there is texture at every pixel scale from 0.4 m to 5 m for VGA-class cameras; hashed from the
 //   integer lattice point, no random generator, and computed with IEEE double operations in a fixed order, so it
-//   is identical on every machine. A mild shade per face orientation (a fixed light from above) makes faces read
-//   apart where they meet.
+//   is identical on every machine. A pixel shows it averaged over the pixel's footprint on the face: octaves whose
+//   cells span fewer than two footprints fade out (none below one), as a camera's pixel integrates, so that far
+//   and grazing surfaces do not alias into grain that changes as the view moves. A mild shade per face orientation
+//   (a fixed light from above) makes faces read apart where they meet.
 // - plain: one grey per face orientation, no texture, so a matcher finds nothing inside a face (only its edges).
 // Pixels that show no solid surface are constants: background kBackgroundGrey, unknown voxels kUnknownGrey
 // (nothing is known of their surface). out_of_range pixels are shaded as the surface they hit: the recognition
@@ -41,8 +43,10 @@ inline constexpr std::uint8_t kUnknownGrey = 96;
 
 // The grey level of a plain face.
 std::uint8_t plain_grey(Face face);
-// The grey level of the noise texture at world point `point` on a face.
-std::uint8_t noise_grey(const Eigen::Vector3d& point, Face face);
+// The grey level of the noise texture at world point `point` on a face, seen by a pixel whose footprint on the face
+// is `footprint` m across (its longer side): octaves whose cells span fewer than two footprints fade out, none is
+// left below one, as a camera's pixel averages them; 0 gives every octave (a point, not a pixel).
+std::uint8_t noise_grey(const Eigen::Vector3d& point, Face face, double footprint = 0.0);
 
 // The grey image of a view from its render. `image` must be `camera`'s size (std::invalid_argument otherwise) and
 // rendered from `world` at `pose`: for each pixel that hit, the world point pose · (ray_direction(i, j) · depth)

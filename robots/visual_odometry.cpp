@@ -4,10 +4,12 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
+#include <opencv2/core/hal/hal.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/video/tracking.hpp>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <stdexcept>
 
@@ -19,14 +21,24 @@ cv::Mat camera_matrix(const Camera& camera) {
   return (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
 }
 
+// Pyramidal KLT of the corners at `from` in `previous` into `current`, each started at its entry of `to`, which
+// receives where it converged; `found` and `error` (the mean absolute grey difference over the window) per corner.
+void follow_corners(const cv::Mat& previous, const cv::Mat& current, const std::vector<cv::Point2f>& from,
+                    std::vector<cv::Point2f>& to, int window, int levels, std::vector<std::uint8_t>& found,
+                    std::vector<float>& error) {
+  cv::calcOpticalFlowPyrLK(previous, current, from, to, found, error, cv::Size(window, window), levels,
+                           cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01),
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+}
+
 }  // namespace
 
 StereoVisualOdometry::StereoVisualOdometry(const StereoHead& head, VisualOdometryOptions options)
-    : head_(head), options_(options), orb_(cv::ORB::create(options.detected_corners)) {}
+    : head_(head), options_(options), orb_(cv::ORB::create(options.detected_corners, 1.2f, 8, options.detector_border_px)) {}
 
 std::optional<double> StereoVisualOdometry::usable(float d) const {
   // A disparity of zero or NaN lifts to no point; too small a one to a point with too little parallax.
-  if (!(d > 0.0f) || head_.camera.fx * head_.baseline / d > options_.max_depth) return std::nullopt;
+  if (!(d > 0.0f) || head_.camera.fx * head_.baseline / d > std::min(options_.max_depth, head_.max_depth)) return std::nullopt;
   return double(d);
 }
 
@@ -84,54 +96,93 @@ OdometryStep StereoVisualOdometry::track(const cv::Mat& left_grey, const cv::Mat
                                                         head_.matching.block_size > 1 ? std::max(5, head_.matching.block_size) : 9);
 
   OdometryStep step;
-  if (!features_.empty() && !descriptors.empty()) {
-    // Each corner of the previous frame (with its 3-D point) to its nearest descriptor here, kept when clearly
-    // nearer than the second nearest (Lowe's ratio test).
-    std::vector<std::vector<cv::DMatch>> matches;
-    cv::BFMatcher(cv::NORM_HAMMING).knnMatch(descriptors_, descriptors, matches, 2);
+  if (!features_.empty()) {
     std::vector<cv::Point3f> object;  // previous camera frame
     std::vector<cv::Point2f> image;   // current pixels
     std::vector<int> previous_of;     // the feature each came from
     const Camera& k = head_.camera;
-    for (const std::vector<cv::DMatch>& m : matches) {
-      if (m.size() < 2 || m[0].distance > options_.match_ratio * m[1].distance) continue;
-      const TrackedFeature& f = features_[std::size_t(m[0].queryIdx)];
+    const auto point_of = [&](const TrackedFeature& f) {
       const double z = k.fx * head_.baseline / f.disparity;
-      object.emplace_back(float(z * (f.u - k.cx) / k.fx), float(z * (f.v - k.cy) / k.fy), float(z));
-      image.push_back(keypoints[std::size_t(m[0].trainIdx)].pt);
-      previous_of.push_back(m[0].queryIdx);
-    }
-    // ORB places corners found on its coarser octaves to a pixel or worse; KLT over two pyramid levels from each match
-    // aligns the previous corner's patch to a sub-pixel position here (PnP on 6 m far walls needs it: the first
-    // step of vo_room's start was 14 cm off with the ORB positions, ~1 cm with the refined ones).
-    if (!image.empty()) {
-      std::vector<cv::Point2f> before;
-      for (const int q : previous_of) before.emplace_back(float(features_[std::size_t(q)].u), float(features_[std::size_t(q)].v));
-      std::vector<cv::Point2f> refined = image;
-      std::vector<std::uint8_t> found;
-      std::vector<float> error;
-      cv::calcOpticalFlowPyrLK(previous_left_, left_grey, before, refined, found, error, cv::Size(15, 15), 1,
-                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01),
-                               cv::OPTFLOW_USE_INITIAL_FLOW);
-      std::size_t kept = 0;
-      for (std::size_t n = 0; n < image.size(); ++n) {
-        if (!found[n] || cv::norm(refined[n] - image[n]) > 3.0) continue;  // KLT wandered off the match
-        object[kept] = object[n];
-        image[kept] = refined[n];
-        previous_of[kept] = previous_of[n];
-        ++kept;
+      return Eigen::Vector3d(z * (f.u - k.cx) / k.fx, z * (f.v - k.cy) / k.fy, z);
+    };
+    const auto add = [&](int previous, const cv::Point2f& here) {
+      const Eigen::Vector3d p = point_of(features_[std::size_t(previous)]);
+      object.emplace_back(float(p.x()), float(p.y()), float(p.z()));
+      image.push_back(here);
+      previous_of.push_back(previous);
+    };
+    if (expected_motion_) {
+      // Guided by the expected motion: each corner of the previous frame is followed by KLT (two pyramid levels)
+      // from where that motion puts its 3-D point, and kept where it converges within search_radius_px of there
+      // with a small patch difference. Matching ORB descriptors instead, even within that radius, kept 60 % of the
+      // corners that stayed in view (the noise texture's corners look alike, and ORB finds each one again only now
+      // and then); KLT so seeded keeps 88 % (vo_room, seed 1, the first 50 steps).
+      const Pose current_T_previous = expected_motion_->inverse();
+      std::vector<cv::Point2f> before, predicted;
+      std::vector<int> which;
+      for (std::size_t q = 0; q < features_.size(); ++q) {
+        const Eigen::Vector3d p = current_T_previous * point_of(features_[q]);
+        if (p.z() <= 0) continue;
+        const double u = k.fx * p.x() / p.z() + k.cx, v = k.fy * p.y() / p.z() + k.cy;
+        if (!(u >= 0 && v >= 0 && u <= k.width - 1 && v <= k.height - 1)) continue;
+        before.emplace_back(float(features_[q].u), float(features_[q].v));
+        predicted.emplace_back(float(u), float(v));
+        which.push_back(int(q));
       }
-      object.resize(kept);
-      image.resize(kept);
-      previous_of.resize(kept);
+      if (!before.empty()) {
+        std::vector<cv::Point2f> found_at = predicted;
+        std::vector<std::uint8_t> found;
+        std::vector<float> error;
+        follow_corners(previous_left_, left_grey, before, found_at, 21, 2, found, error);
+        for (std::size_t n = 0; n < before.size(); ++n)
+          if (found[n] && cv::norm(found_at[n] - predicted[n]) < options_.search_radius_px &&
+              error[n] < options_.max_track_error)
+            add(which[n], found_at[n]);
+      }
+    } else {
+      // Each corner of the previous frame (with its 3-D point) to its nearest descriptor here, kept when clearly
+      // nearer than the second nearest (Lowe's ratio test).
+      std::vector<std::vector<cv::DMatch>> matches;
+      if (!descriptors.empty()) cv::BFMatcher(cv::NORM_HAMMING).knnMatch(descriptors_, descriptors, matches, 2);
+      for (const std::vector<cv::DMatch>& m : matches) {
+        if (m.size() < 2 || m[0].distance > options_.match_ratio * m[1].distance) continue;
+        add(m[0].queryIdx, keypoints[std::size_t(m[0].trainIdx)].pt);
+      }
+      // ORB places corners found on its coarser octaves to a pixel or worse; KLT over two pyramid levels from each
+      // match aligns the previous corner's patch to a sub-pixel position here (PnP on 6 m far walls needs it: the
+      // first step of vo_room's start was 14 cm off with the ORB positions, ~1 cm with the refined ones).
+      if (!image.empty()) {
+        std::vector<cv::Point2f> before;
+        for (const int q : previous_of)
+          before.emplace_back(float(features_[std::size_t(q)].u), float(features_[std::size_t(q)].v));
+        std::vector<cv::Point2f> refined = image;
+        std::vector<std::uint8_t> found;
+        std::vector<float> error;
+        follow_corners(previous_left_, left_grey, before, refined, 15, 1, found, error);
+        std::size_t kept = 0;
+        for (std::size_t n = 0; n < image.size(); ++n) {
+          if (!found[n] || cv::norm(refined[n] - image[n]) > 3.0) continue;  // KLT wandered off the match
+          object[kept] = object[n];
+          image[kept] = refined[n];
+          previous_of[kept] = previous_of[n];
+          ++kept;
+        }
+        object.resize(kept);
+        image.resize(kept);
+        previous_of.resize(kept);
+      }
     }
     step.tracked = int(image.size());
     if (step.tracked >= options_.min_inliers) {
       // OpenCV's RANSAC makes its hypotheses with EPnP; the final fit on the inliers is iterative PnP started from
       // the last step's motion (constant velocity), which keeps it off the mirror solution of a far, nearly
-      // planar scene (through the plane, rolled by 180°). (A retry with SQPnP's global fit where this failed gave
-      // steps metres off in vo_room: a failure is better reported than guessed.)
-      if (const auto motion = solve_motion(object, image, cv::SOLVEPNP_ITERATIVE, true, step.inliers)) {
+      // planar scene (through the plane, rolled by 180°). Where that fit fails the gates (it can run off to a
+      // motion of a metre with a tenth of the inliers behind the camera while turning in place), EPnP's own fit
+      // on RANSAC's inliers is tried under the same gates; failing both, the step fails. (SQPnP's global fit in
+      // that place gave steps metres off in vo_room: a failure is better reported than guessed.)
+      std::optional<Pose> motion = solve_motion(object, image, cv::SOLVEPNP_ITERATIVE, true, step.inliers);
+      if (!motion) motion = solve_motion(object, image, cv::SOLVEPNP_EPNP, false, step.inliers);
+      if (motion) {
         step.ok = true;
         step.motion = *motion;
       } else {
@@ -140,19 +191,37 @@ OdometryStep StereoVisualOdometry::track(const cv::Mat& left_grey, const cv::Mat
     }
   }
   velocity_ = step.ok ? step.motion : Pose::Identity();
-  // This frame's corners with a disparity, the strongest max_features of them, are what the next frame is
-  // matched against.
+  expected_motion_.reset();
+  // This frame's corners with a disparity, max_features of them, are what the next frame is matched against:
+  // first the strongest few of each cell of a grid over the image, then the strongest of the rest. The strongest
+  // alone all lay on the far walls (compressed texture has the sharpest corners) and none on the floor nearer than
+  // 4 m, and far points alone cannot tell a sideways step from a turn (9 cm steps went wrong so in vo_room).
   features_.clear();
   descriptors_ = cv::Mat();
-  std::vector<std::size_t> order(keypoints.size());
-  for (std::size_t n = 0; n < order.size(); ++n) order[n] = n;
+  std::vector<std::size_t> order;
+  for (std::size_t n = 0; n < keypoints.size(); ++n)
+    if (usable(disparity[n])) order.push_back(n);
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return keypoints[a].response > keypoints[b].response; });
-  for (const std::size_t n : order)
-    if (const auto d = usable(disparity[n]); d && int(features_.size()) < options_.max_features) {
-      features_.push_back({keypoints[n].pt.x, keypoints[n].pt.y, *d});
-      descriptors_.push_back(descriptors.row(int(n)));
-    }
+  const int columns = options_.feature_grid[0], rows = options_.feature_grid[1];
+  const int per_cell = (options_.max_features + columns * rows - 1) / (columns * rows);
+  std::vector<int> in_cell(std::size_t(columns * rows), 0);
+  std::vector<std::uint8_t> taken(keypoints.size(), 0);
+  const auto take = [&](std::size_t n) {
+    features_.push_back({keypoints[n].pt.x, keypoints[n].pt.y, double(disparity[n])});
+    descriptors_.push_back(descriptors.row(int(n)));
+    taken[n] = 1;
+  };
+  for (const std::size_t n : order) {
+    if (int(features_.size()) >= options_.max_features) break;
+    const int column = std::clamp(int(keypoints[n].pt.x * columns / head_.camera.width), 0, columns - 1);
+    const int row = std::clamp(int(keypoints[n].pt.y * rows / head_.camera.height), 0, rows - 1);
+    if (in_cell[std::size_t(row * columns + column)]++ < per_cell) take(n);
+  }
+  for (const std::size_t n : order) {
+    if (int(features_.size()) >= options_.max_features) break;
+    if (!taken[n]) take(n);
+  }
   previous_left_ = left_grey.clone();
   return step;
 }
@@ -201,6 +270,9 @@ MotionResult VisualOdometryRobot::execute(const Motion& motion) {
   command.head.tilt = motion.head.tilt;
   command.path.clear();
   if (motion.path.size() > 1) command.path = {{from.x, from.y}, target.translation()};
+  // The motion it commands is what the odometry expects to see (a wheel-odometry prior): where to look for each
+  // corner, not the estimate.
+  odometry_.expect_motion(estimate_.inverse() * left_camera_pose(description(), motion.head));
   return body_.execute(command);
 }
 
@@ -215,6 +287,10 @@ StereoFrame VisualOdometryRobot::capture() {
     else lost_ = true;
   }
   estimated_head_ = head_from_left_camera(description(), estimate_, body_.state().head);
+  // The base drives on the floor: of the estimated motion only the planar part (x, y, heading) is kept, the height,
+  // pitch and roll come from the head's kinematics. Left free, a pitch drift of 2° raised the floor 9 cm at 2.5 m
+  // into the obstacle band of the robot's map.
+  estimate_ = left_camera_pose(description(), estimated_head_);
   // Re-express what the body saw at the estimated pose: the map is built where the robot believes it was.
   const Pose estimated_T_true = estimate_ * frame.left_pose.inverse();
   for (Eigen::Vector3d& p : frame.points) p = estimated_T_true * p;

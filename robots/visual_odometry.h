@@ -1,12 +1,15 @@
 // Stereo visual odometry on image pairs, and a robot that localises itself with it.
 //
-// StereoVisualOdometry matches ORB corners of the left image from frame to frame (Hamming distance, Lowe's ratio
-// test; each match refined to a sub-pixel position by KLT over two pyramid levels), lifts each corner of the previous frame
-// to 3-D with the disparity block-matched for it along its row (robots/stereo_matching.h: sparse_disparity),
-// and estimates the camera's motion with OpenCV's solvePnPRansac followed by a Levenberg–Marquardt refinement on
-// the inliers, keeping only motions that leave the inliers in front of the camera. When the images give too few inliers (a textureless wall fills the view) the estimate fails: drift
-// and failure come from this estimator, never from a model of it. (Descriptors rather than KLT: on the rendered
-// noise texture pyramidal KLT followed 42 of 287 corners through one 0.1 rad turn, ORB matching 180 of 226.)
+// StereoVisualOdometry follows corners of the left image from frame to frame and estimates the camera's motion
+// from them. Each frame it detects ORB corners, block-matches each one's disparity along its row
+// (robots/stereo_matching.h: sparse_disparity) and keeps up to max_features of those with a disparity, spread over
+// the image. In the next frame each kept corner is found again: with an expected motion (expect_motion: the
+// robot's commands, as wheel odometry would give) by KLT started where that motion puts its 3-D point; without one
+// by its ORB descriptor across the image (Lowe's ratio test), refined by KLT. OpenCV's solvePnPRansac and a
+// Levenberg–Marquardt refinement on the inliers then give the motion, kept only when it leaves the inliers in front
+// of the camera and is not a jump. When the images give too few inliers (a textureless wall fills the view) the
+// step fails: drift and failure come from this estimator, never from a model of it. The expected motion only says
+// where to look; the estimate starts from the last estimated motion.
 //
 // VisualOdometryRobot wraps the robot that really moves (the simulated one over the ground truth, or a real one
 // behind its driver) and reports the pose its visual odometry estimates: planners and the map see that pose only;
@@ -29,9 +32,17 @@ struct VisualOdometryOptions {
   // 74 usable corners where a 3° turn in vo_room had 336.
   int detected_corners = 1500;
   int max_features = 500;
+  int feature_grid[2] = {8, 6};  // columns, rows: the kept corners are spread over these cells first
+  int detector_border_px = 31;  // ORB finds no corner this near the image's edge (its edge threshold, its default)
   double match_ratio = 0.8;        // a match is kept when its distance is below this share of the second best
+  // With an expected motion (expect_motion), each corner is followed by KLT from where the motion puts it and
+  // kept within this radius of there (generous for a prior off by a few centimetres or a degree: 1° is 9 px at
+  // f = 533) and below this mean absolute grey difference over KLT's window (the texture's spread is ~38 levels).
+  double search_radius_px = 40;
+  double max_track_error = 20;
+
   double max_depth = 12;           // m: corners deeper than this are not lifted to 3-D (too little parallax)
-  double ransac_reprojection_px = 1.5;
+  double ransac_reprojection_px = 1.0;
   int ransac_iterations = 200;
   int min_inliers = 15;  // fewer: the step fails (the robot has lost its localisation)
   // A motion longer than this between two frames fails too: a fit that jumps metres (as PnP on a few far, nearly
@@ -56,6 +67,10 @@ class StereoVisualOdometry {
   StereoVisualOdometry(const StereoHead& head, VisualOdometryOptions options = {});
   // One frame: the rectified pair. Each corner's disparity is matched along its row (sparse_disparity).
   OdometryStep track(const cv::Mat& left_grey, const cv::Mat& right_grey);
+  // The motion (previous_T_current) the next frame is expected to show, e.g. from the commands or the wheels:
+  // track() then matches each corner near where that motion puts it, not across the whole image. The estimate
+  // still comes from the images alone (PnP starts from the last estimated motion). Applies to the next frame only.
+  void expect_motion(const Pose& previous_T_current) { expected_motion_ = previous_T_current; }
   // The corners with a valid disparity in the latest frame: what the next step will match.
   const std::vector<TrackedFeature>& features() const { return features_; }
 
@@ -73,6 +88,7 @@ class StereoVisualOdometry {
   std::vector<TrackedFeature> features_;
   cv::Mat descriptors_;  // one row per feature
   Pose velocity_ = Pose::Identity();  // the last step's motion: where PnP starts the next one
+  std::optional<Pose> expected_motion_;
 };
 
 // The planar pose (x, y, heading) of a head whose left camera is at `left_camera` (pan and tilt as in `like`).

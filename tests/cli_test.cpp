@@ -193,10 +193,20 @@ TEST(Cli, RenderWritesTheGreyImage) {
   EXPECT_EQ(grey_png.bit_depth, 8);
   EXPECT_EQ(grey_png.colour_type, PNG_COLOR_TYPE_GRAY);
   // Pixel (80, 60) sees the west face of the large obstacle at the point worked out in RenderWritesThePngs.
-  const double degree = 3.14159265358979323846 / 180.0, offset = 0.5 / 140.0;
-  const double t = 2.8 / (std::cos(15 * degree) - offset * std::sin(15 * degree));
-  const Eigen::Vector3d point(3.8, 2 - t * offset, 1.3 - t * (std::sin(15 * degree) + offset * std::cos(15 * degree)));
-  EXPECT_LE(std::abs(int(grey_png.sample(80, 60, 0)) - int(vantage::noise_grey(point, vantage::Face::neg_x))), 1);
+  // Its grey is the texture there averaged over the pixel's footprint: the longer side of the patch between the
+  // points the neighbouring pixels' rays meet (the same worked-out intersection at i ± h, j ± h).
+  const double degree = 3.14159265358979323846 / 180.0;
+  const auto on_face = [&](double i, double j) {
+    const double across = (i - 79.5) / 140.0, down = (j - 59.5) / 140.0;
+    const double t = 2.8 / (std::cos(15 * degree) - down * std::sin(15 * degree));
+    return Eigen::Vector3d(3.8, 2 - t * across, 1.3 - t * (std::sin(15 * degree) + down * std::cos(15 * degree)));
+  };
+  const Eigen::Vector3d point = on_face(80, 60);
+  const double h = 1e-3;
+  const double footprint =
+      std::max((on_face(80 + h, 60) - on_face(80 - h, 60)).norm(), (on_face(80, 60 + h) - on_face(80, 60 - h)).norm()) / (2 * h);
+  EXPECT_NEAR(footprint, 0.0214, 0.0002);  // ≈ t / f / cos 15°, worked by hand
+  EXPECT_LE(std::abs(int(grey_png.sample(80, 60, 0)) - int(vantage::noise_grey(point, vantage::Face::neg_x, footprint))), 1);
   // Textured: many levels, not a few constants.
   std::vector<bool> seen(256, false);
   for (int y = 0; y < grey_png.height; ++y)

@@ -565,5 +565,32 @@ TEST(LocalisationPrediction, VisibleCountAtTheImageBorder) {
   EXPECT_EQ(predicted_visible_count(k, on_border, identity, noise, 0.6), 0);
 }
 
+TEST(LocalisationPrediction, VisibleCountLeavesOutTheDetectorsBorder) {
+  // With a border b the image of eq. 10 is [b − ½, W − ½ − b] × [b − ½, H − ½ − b]: the same four points 3σ inside
+  // and 3σ outside, now of the shrunken rectangle, and a point 10 px inside the full image that a border of 31 px
+  // leaves out.
+  StereoIntrinsics k = test_camera();
+  k.border = 31;
+  const double sigma = 0.3;
+  PredictionNoise noise;
+  noise.sigma_theta.setZero();
+  noise.sigma_uvd = Eigen::Matrix3d::Identity() * sigma * sigma;
+  const double left = k.border - 0.5, right = k.width - 0.5 - k.border, top = k.border - 0.5,
+               bottom = k.height - 0.5 - k.border;
+  const double d = 20;
+  const std::vector<TrackedPoint> inside = {
+      {left + 3 * sigma, 200, d}, {right - 3 * sigma, 100, d}, {300, top + 3 * sigma, d}, {40, bottom - 3 * sigma, d}};
+  const std::vector<TrackedPoint> outside = {
+      {left - 3 * sigma, 200, d}, {right + 3 * sigma, 100, d}, {300, top - 3 * sigma, d}, {40, bottom + 3 * sigma, d}};
+  const Eigen::Isometry3d identity = Eigen::Isometry3d::Identity();
+  EXPECT_EQ(predicted_visible_count(k, inside, identity, noise), 4);
+  EXPECT_EQ(predicted_visible_count(k, outside, identity, noise), 0);
+  const std::vector<TrackedPoint> near_the_edge = {{10, 240, d}};
+  EXPECT_EQ(predicted_visible_count(k, near_the_edge, identity, noise), 0);
+  k.border = 0;
+  EXPECT_EQ(predicted_visible_count(k, near_the_edge, identity, noise), 1);
+  EXPECT_EQ(predicted_visible_count(k, outside, identity, noise), 4);
+}
+
 }  // namespace
 }  // namespace vantage::planners

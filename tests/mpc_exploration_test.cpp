@@ -16,6 +16,7 @@
 #include <filesystem>
 
 #include <cmath>
+#include <memory>
 #include <numbers>
 
 namespace vantage::planners::mpc_exploration {
@@ -150,22 +151,34 @@ TEST(MpcParameters, RulesBetweenParametersAreOneErrorEach) {
 }
 
 // The planner's J_expl: a sequence that drives into cells already explored gains less than one into new ones.
-TEST(MpcExplorer, ExploredCellsGainNothingAndObstaclesCost) {
-  World belief(Eigen::Vector3d::Zero(), 0.05, {120, 120, 20}, Cell::unknown());
-  const robots::RobotDescription rover = robots::load_robot(std::string(VANTAGE_SOURCE_DIR) + "/robots/rover.yaml");
+// The rover at (3, 3) with `heading` in an unknown 6 × 6 m map, no points tracked, its first frame observed.
+struct RoverInAnUnknownMap {
+  robots::RobotDescription rover = robots::load_robot(std::string(VANTAGE_SOURCE_DIR) + "/robots/rover.yaml");
   ExplorationParameters p;
-  p.w_loc = 0;
-  MpcExplorer explorer(p, rover, belief);
-  robots::BeliefMap map(World(Eigen::Vector3d::Zero(), 0.05, {120, 120, 20}, Cell::unknown()),
-                        robots::SensorModel::hard, 6.0);
+  robots::BeliefMap map{World(Eigen::Vector3d::Zero(), 0.05, {120, 120, 20}, Cell::unknown()),
+                        robots::SensorModel::hard, 6.0};
   robots::RobotState state;
-  state.head = {3, 3, 0.45, 0, rover.tilt_min, 0};
-  state.left_camera = robots::left_camera_pose(rover, state.head);
-  robots::StereoFrame frame;
-  frame.left_pose = state.left_camera;
-  explorer.observe(map, state, frame, {});
-  auto evaluator = make_evaluator("reference", map.world());
-  const std::vector<StepCosts> costs = explorer.rate_library({3, 3, 0}, state, *evaluator);
+  std::unique_ptr<MpcExplorer> explorer;
+  std::unique_ptr<Evaluator> evaluator = make_evaluator("reference", map.world());
+
+  RoverInAnUnknownMap(const ExplorationParameters& parameters, double heading) : p(parameters) {
+    explorer = std::make_unique<MpcExplorer>(p, rover, map.world());
+    state.head = {3, 3, 0.45, 0, rover.tilt_min, heading};
+    state.left_camera = robots::left_camera_pose(rover, state.head);
+    robots::StereoFrame frame;
+    frame.left_pose = state.left_camera;
+    explorer->observe(map, state, frame, {});
+  }
+  std::vector<StepCosts> rate() { return explorer->rate_library({3, 3, state.head.waist}, state, *evaluator); }
+};
+
+TEST(MpcExplorer, ExploredCellsGainNothingAndObstaclesCost) {
+  ExplorationParameters parameters;
+  parameters.w_loc = 0;
+  RoverInAnUnknownMap at(parameters, 0);
+  const ExplorationParameters& p = at.p;
+  const MpcExplorer& explorer = *at.explorer;
+  const std::vector<StepCosts> costs = at.rate();
   // Straight ahead at full speed (u_a = u_b = (v_max, 0)) sweeps new cells beyond the first sector.
   const auto find = [&](double v, double omega) {
     for (std::size_t s = 0; s < explorer.library().size(); ++s) {
@@ -184,6 +197,32 @@ TEST(MpcExplorer, ExploredCellsGainNothingAndObstaclesCost) {
     EXPECT_GE(c.j_expl + p.frontier_weight * c.frontier_progress, 0.0);
     EXPECT_LE(c.j_expl + p.frontier_weight * c.frontier_progress, 1.0);
   }
+}
+
+// The rest of the last plan is rated with the library: with a control horizon of one every sequence holds one
+// control, so the rest of the chosen one is that same sequence again, and from the same pose and maps it must cost
+// exactly what the library's copy costs.
+TEST(MpcExplorer, RatesTheRestOfTheLastPlanWithTheLibrary) {
+  ExplorationParameters parameters;
+  parameters.w_loc = 0;
+  parameters.hc = 1;
+  RoverInAnUnknownMap at(parameters, 0.3);
+  MpcExplorer& explorer = *at.explorer;
+  const std::vector<StepCosts> before = at.rate();
+  ASSERT_EQ(before.size(), explorer.library().size());
+  explorer.plan(at.map, at.state, *at.evaluator, {});
+  const Control chosen = explorer.history().back().control;
+  const std::vector<StepCosts> after = at.rate();
+  ASSERT_EQ(after.size(), explorer.library().size() + 1);
+  std::size_t same = explorer.library().size();
+  for (std::size_t s = 0; s < explorer.library().size(); ++s)
+    if (explorer.library()[s].controls.front().v == chosen.v && explorer.library()[s].controls.front().omega == chosen.omega)
+      same = s;
+  ASSERT_LT(same, explorer.library().size());
+  EXPECT_EQ(after.back().j_expl, after[same].j_expl);
+  EXPECT_EQ(after.back().j_obs, after[same].j_obs);
+  EXPECT_EQ(after.back().j, after[same].j);
+  EXPECT_EQ(after[same].j, before[same].j);  // and rating it added nothing to the library's own costs
 }
 
 TEST(SimulatedExploration, ShortRunInTheVoRoomKeepsTheOdometryOnTheTruth) {

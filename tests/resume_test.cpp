@@ -133,9 +133,11 @@ TEST_F(Resume, ATornLastRecordIsScoredAgain) {
 }
 
 TEST_F(Resume, ALogOfAnotherJobIsRefusedAndAFreshRunDiscardsIt) {
-  const fs::path out = dir_ / "out.csv";
-  ASSERT_EQ(run(arguments(out, false), 0.5), -SIGKILL);
-  ASSERT_TRUE(fs::exists(out.string() + ".partial"));
+  const fs::path out = dir_ / "out.csv", log = out.string() + ".partial";
+  // Killed once a chunk is logged (half a second was too early on a loaded machine).
+  ASSERT_EQ(run(arguments(out, false), 0, nullptr, [&] { return fs::exists(log) && fs::file_size(log) > 4500; }),
+            -SIGKILL);
+  ASSERT_TRUE(fs::exists(log));
   std::ofstream(poses_, std::ios::app) << "1,1,1,0,0\n";  // the poses changed since
   std::string err;
   EXPECT_EQ(run(arguments(out, true), -1, &err), 2);

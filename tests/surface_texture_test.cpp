@@ -46,14 +46,64 @@ World box_world() {
   return world;
 }
 
+double standard_deviation(const std::vector<int>& values) {
+  double mean = 0, square = 0;
+  for (const int v : values) mean += v;
+  mean /= double(values.size());
+  for (const int v : values) square += (v - mean) * (v - mean);
+  return std::sqrt(square / double(values.size()));
+}
+
+// The longer side of pixel (i, j)'s footprint on the plane x[axis] = plane: the exact intersections of the rays
+// through (i ± h, j) and (i, j ± h) with the plane, differenced numerically (no closed form shared with the
+// engine).
+double footprint_on_plane(const Camera& camera, const Pose& pose, int i, int j, int axis, double plane) {
+  const auto hit = [&](double u, double v) {
+    const Eigen::Vector3d ray = pose.linear() * camera.ray_direction(u, v);
+    return Eigen::Vector3d(pose.translation() + ray * ((plane - pose.translation()[axis]) / ray[axis]));
+  };
+  const double h = 1e-3;
+  return std::max((hit(i + h, j) - hit(i - h, j)).norm(), (hit(i, j + h) - hit(i, j - h)).norm()) / (2 * h);
+}
+
+TEST(NoiseTexture, APixelAveragesAwayOctavesFinerThanItsFootprint) {
+  // A footprint below a sixth of the finest cell (1.5 cm) shows every octave, as a point does; one beyond the
+  // coarsest cell (16 cm) none: the face's mean grey; the fine grain fades first, so the spread over many points
+  // falls as the footprint grows.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> coordinate(0.0, 5.0);
+  std::vector<double> spread;
+  for (const double footprint : {0.002, 0.02, 0.06, 0.2}) {
+    std::vector<int> levels;
+    for (int n = 0; n < 2000; ++n) {
+      const Eigen::Vector3d point(coordinate(rng), coordinate(rng), 1.0);
+      const int level = noise_grey(point, Face::pos_z, footprint);
+      levels.push_back(level);
+      if (footprint == 0.002) {
+        EXPECT_EQ(level, noise_grey(point, Face::pos_z));
+      }
+      if (footprint == 0.2) {
+        EXPECT_EQ(level, 128 + 19);  // the mean and the +z face's shade
+      }
+    }
+    spread.push_back(standard_deviation(levels));
+  }
+  EXPECT_GT(spread[0], spread[1]);
+  EXPECT_GT(spread[1], spread[2]);
+  EXPECT_GT(spread[2], spread[3]);
+}
+
 TEST(SurfaceTexture, APointSeenFromTwoPosesHasOneGreyLevel) {
   // Points on three faces of the box, each seen from two random cameras on the face's side of its plane (so the
   // box cannot hide it), each at a random pixel of a random roll: the pixel's ray passes through the point by
-  // construction, so the two pixels sample the texture at the same world point (to ~1e-12 m). The noise changes
-  // by far less than a grey level over that (its gradient is below 1e5 levels/m), so the two levels differ only
-  // where the value lies that close to a rounding boundary: by at most 1.
+  // construction, so the two pixels sample the texture at the same world point (to ~1e-12 m). Each pixel shows the
+  // texture there as averaged over its footprint (worked out here from the rays through the pixel's neighbours);
+  // the noise changes by far less than a grey level over 1e-12 m, so a level differs from that only where the
+  // value lies that close to a rounding boundary: by at most 1. Two views with footprints too small to average any
+  // octave away (below 1.5 cm / 2) see one level.
   const World world = box_world();
-  const Camera camera = centred_camera(64, 48, 50.0);
+  // Every other point through a long lens, whose footprints (1 to 4 mm) average nothing away.
+  const Camera wide = centred_camera(64, 48, 50.0), narrow = centred_camera(64, 48, 500.0);
   auto evaluator = make_evaluator("reference", world, {.threads = 2});
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> in_face(1.07, 1.93), up(0.07, 0.93), pixel_x(2, 61), pixel_y(2, 45);
@@ -64,7 +114,7 @@ TEST(SurfaceTexture, APointSeenFromTwoPosesHasOneGreyLevel) {
                            lo.z() + (hi.z() - lo.z()) * unit(rng));
   };
   std::set<int> levels;
-  int points = 0, exactly_equal = 0;
+  int points = 0, exactly_equal = 0, sharp_pairs = 0;
   for (const Face face : {Face::pos_x, Face::pos_z, Face::neg_y}) {
     for (int n = 0; n < 8; ++n) {
       Eigen::Vector3d point;
@@ -84,6 +134,8 @@ TEST(SurfaceTexture, APointSeenFromTwoPosesHasOneGreyLevel) {
           break;
       }
       int grey[2];
+      double footprint[2];
+      const Camera& camera = n % 2 ? wide : narrow;
       for (int view = 0; view < 2; ++view) {
         const int i = int(pixel_x(rng)), j = int(pixel_y(rng));
         const Pose pose = pose_seeing_at_pixel(camera, camera_position(), point, i, j, roll(rng));
@@ -92,25 +144,23 @@ TEST(SurfaceTexture, APointSeenFromTwoPosesHasOneGreyLevel) {
         const Eigen::Vector3d hit = pose * (camera.ray_direction(i, j) * double(image.depths[index(camera, i, j)]));
         ASSERT_LT((hit - point).norm(), 1e-5) << "the pixel's ray misses the point";
         grey[view] = shade_texture(world, camera, pose, image).pixels[index(camera, i, j)];
+        const int axis = int(face) / 2;
+        footprint[view] = footprint_on_plane(camera, pose, i, j, axis, point[axis]);
+        EXPECT_LE(std::abs(grey[view] - int(noise_grey(point, face, footprint[view]))), 1)
+            << "face " << int(face) << " point " << point.transpose() << " footprint " << footprint[view];
       }
-      EXPECT_LE(std::abs(grey[0] - grey[1]), 1) << "face " << int(face) << " point " << point.transpose();
-      // And it is the texture's value at that point.
-      EXPECT_LE(std::abs(grey[0] - int(noise_grey(point, face))), 1);
-      exactly_equal += grey[0] == grey[1];
+      if (std::max(footprint[0], footprint[1]) < 0.0075) {
+        EXPECT_LE(std::abs(grey[0] - grey[1]), 1) << "face " << int(face) << " point " << point.transpose();
+        ++sharp_pairs;
+      }
+      exactly_equal += grey[0] == grey[1] || std::max(footprint[0], footprint[1]) >= 0.0075;
       levels.insert(grey[0]);
       ++points;
     }
   }
   EXPECT_GE(exactly_equal, points - 1);
+  EXPECT_GE(sharp_pairs, 1) << "no pair of views sharp enough to compare";
   EXPECT_GE(levels.size(), std::size_t(points / 2)) << "the points should not all look alike";
-}
-
-double standard_deviation(const std::vector<int>& values) {
-  double mean = 0, square = 0;
-  for (const int v : values) mean += v;
-  mean /= double(values.size());
-  for (const int v : values) square += (v - mean) * (v - mean);
-  return std::sqrt(square / double(values.size()));
 }
 
 TEST(SurfaceTexture, PlainFacesAreConstantAndNoiseFacesVary) {

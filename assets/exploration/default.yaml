@@ -13,4 +13,4 @@ v_max: 0.25            # m/s
 omega_max_deg: 22.918311805232928   # 0.4 rad/s
 predict: paper         # paper | occlusion
 start: {x: 9.3, y: 5.0, heading_deg: 90}   # vo_room's start, see assets/scenes/vo_room.yaml
-max_steps: 600         # 150 s of driving
+max_steps: 920         # 230 s of driving: the paper's longest run lasted 229 s

@@ -29,6 +29,8 @@ ParameterSet declare_parameters(ExplorationParameters& p) {
       .angle("sigma_rotation_deg", p.sigma_rotation, Range::at_least(0), "Σ_Θ: σ_θx = σ_θy = σ_θz")
       .number("sigma_pixel", p.sigma_pixel, Range::at_least(0), "px", "Σ_uvd: σ_u = σ_v")
       .number("sigma_disparity", p.sigma_disparity, Range::at_least(0), "px", "Σ_uvd: σ_d")
+      .number("image_border_px", p.image_border, Range::at_least(0), "px",
+              "Ours: eq. 10's image leaves out this band along its edges, where the odometry finds no corner")
       .number("cell", p.cell, Range::above(0), "m", "Eq. 17: cell size r of the exploration and obstacle maps")
       .number("sensor_range", p.sensor_range, Range::above(0), "m", "Eq. 17: range d of the exploring sensor")
       .angle("sensor_opening_deg", p.sensor_opening, Range::left_open(0, 360), "Eq. 17: opening α of the exploring sensor")

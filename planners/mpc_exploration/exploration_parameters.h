@@ -34,19 +34,24 @@ struct ExplorationParameters {
   double sigma_rotation = 0.001;     // σ_θx = σ_θy = σ_θz (rad)
   double sigma_pixel = 0.2;          // σ_u = σ_v (px)
   double sigma_disparity = 0.4;      // σ_d (px)
+  // Ours: the image of eq. 10 leaves out the band along its edges where the odometry finds no corner (ORB's border,
+  // robots/visual_odometry.h): a point there is lost to the next frame's matching as if it had left the image.
+  double image_border = 31;          // px
   // Exploration map G (eq. 17): cells of r swept by a sensor of range d and opening α.
   double cell = 0.2;
   double sensor_range = 2.5;
   double sensor_opening = 0.5;  // rad, the whole opening angle
-  // Ours: the exploration term also rewards progress along the map towards the nearest unexplored cell, by this
-  // weight (0: the paper's J_expl alone). Without it the robot stands still once nothing new lies within the
-  // horizon's reach (H_p·t_e·v_max + d = 3.75 m), which in vo_room happened after ~60 steps of 600.
-  double frontier_weight = 0.1;
+  // Ours, off by default: the exploration term can also reward progress along the map towards the nearest
+  // unexplored cell, by this weight (0: the paper's J_expl alone). It was meant for a robot standing still once
+  // nothing new lies within the horizon's reach (H_p·t_e·v_max + d = 3.75 m); at 0.1 it outweighed J_loc and drove
+  // the robot into the textureless corner (vo_room, tuning seeds 101-103), and at 0.02 or 0.05 it changed the
+  // coverage after 920 steps by less than the seeds do.
+  double frontier_weight = 0;
   // Obstacle cost (eq. 18): f_obs = 1 below d_sec, 0 above d_des, a cosine step in between.
   double d_sec = 0.5, d_des = 0.5;
   double obstacle_min_z = 0.1;  // ours: occupied voxels from this height to the body's height are obstacles
   // The run.
-  int max_steps = 600;
+  int max_steps = 920;  // 230 s: the paper's longest run lasted 229 s
   double start_x = 1.5, start_y = 1.5, start_heading = 0;  // the scenario's start (m, rad)
   double start_jitter = 0.1, start_heading_jitter = 0.0872664625997165;  // ours: each seed moves the start by up to this
   std::uint64_t seed = 1;

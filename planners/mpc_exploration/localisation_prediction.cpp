@@ -240,14 +240,15 @@ int predicted_visible_count(const StereoIntrinsics& k, std::span<const TrackedPo
   if (!counted.empty() && counted.size() != points.size())
     throw std::invalid_argument("predicted_visible_count: counted has " + std::to_string(counted.size()) +
                                 " entries for " + std::to_string(points.size()) + " points");
-  const double x_max = k.width - 0.5, y_max = k.height - 0.5;
+  const double x_min = k.border - 0.5, y_min = k.border - 0.5;
+  const double x_max = k.width - 0.5 - k.border, y_max = k.height - 0.5 - k.border;
   const Eigen::Matrix3d r = camera_displacement.linear();
   const Eigen::Vector3d t = camera_displacement.translation();
   const NoiseModel nm(noise);
   int n = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const PredictedPixel px = predict(k, points[i], r, t, nm);
-    const bool visible = px.in_front && ellipse_share_in_rectangle(px.mean, px.sigma, kEllipse90, -0.5, x_max, -0.5,
+    const bool visible = px.in_front && ellipse_share_in_rectangle(px.mean, px.sigma, kEllipse90, x_min, x_max, y_min,
                                                                    y_max) > share_threshold;
     if (!counted.empty()) counted[i] = visible ? 1 : 0;
     n += visible ? 1 : 0;

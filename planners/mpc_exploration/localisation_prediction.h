@@ -26,6 +26,9 @@ struct StereoIntrinsics {
   double fx = 0, fy = 0, cx = 0, cy = 0;  // px
   double baseline = 0;                     // m
   int width = 0, height = 0;               // px
+  // The band along the image's edges where the odometry cannot use a point (its corner detector's border):
+  // the image of eq. 10 is the rectangle inside it.
+  double border = 0;                       // px
 };
 
 struct TrackedPoint {
@@ -83,7 +86,7 @@ double ellipse_share_in_rectangle(const Eigen::Vector2d& mean, const Eigen::Matr
 double unit_disc_polygon_area(std::span<const Eigen::Vector2d> polygon);
 
 // N of eq. 10: the points whose predicted 90 % ellipse lies more than `share_threshold` inside the image
-// [−½, W − ½] × [−½, H − ½] (s = kEllipse90); only points in front (d > 0 and z′ > 0) count. `counted` (optional;
+// [−½ + b, W − ½ − b] × [−½ + b, H − ½ − b] (b = k.border; s = kEllipse90); only points in front (d > 0 and z′ > 0) count. `counted` (optional;
 // when given, its size must be points.size(), else std::invalid_argument) receives 1 per counted point, 0 otherwise.
 // Allocates nothing.
 int predicted_visible_count(const StereoIntrinsics& k, std::span<const TrackedPoint> points,

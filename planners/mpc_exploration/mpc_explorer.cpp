@@ -52,7 +52,8 @@ MpcExplorer::MpcExplorer(const ExplorationParameters& parameters, const robots::
                          const World& belief)
     : p_(parameters), robot_(robot), library_(control_library(parameters)) {
   const Camera& camera = robot.stereo.camera;
-  intrinsics_ = {camera.fx, camera.fy, camera.cx, camera.cy, robot.stereo.baseline, camera.width, camera.height};
+  intrinsics_ = {camera.fx, camera.fy, camera.cx, camera.cy, robot.stereo.baseline, camera.width, camera.height,
+                 p_.image_border};
   noise_.sigma_theta.setZero();
   noise_.sigma_theta.diagonal() << Eigen::Vector3d::Constant(p_.sigma_position * p_.sigma_position),
       Eigen::Vector3d::Constant(p_.sigma_rotation * p_.sigma_rotation);
@@ -110,12 +111,18 @@ std::size_t MpcExplorer::explored_free_cells() const {
 
 std::vector<StepCosts> MpcExplorer::rate_library(const PlanarPose& pose, const robots::RobotState& robot,
                                                  Evaluator& evaluator) {
-  const std::size_t count = library_.size();
+  // The library, and the rest of the last step's plan (its first control done, its last held one step more): a
+  // plan is kept unless another beats it, so that two near-equal sequences that turn opposite ways cannot take turns
+  // for ever (they did: the robot rocked ±3° in place for 280 steps of vo_room).
+  const std::size_t count = library_.size() + (rest_of_plan_ ? 1 : 0);
+  const auto sequence = [&](std::size_t s) -> const ControlSequence& {
+    return s < library_.size() ? library_[s] : *rest_of_plan_;
+  };
   const int hp = p_.hp;
   std::vector<PlanarPose> poses(count * std::size_t(hp));  // X_{n+1} .. X_{n+H_p} per sequence
   for (std::size_t s = 0; s < count; ++s) {
     PlanarPose x = pose;
-    for (int k = 0; k < hp; ++k) poses[s * hp + k] = x = unicycle_step(x, library_[s].controls[std::size_t(k)], p_.t_e);
+    for (int k = 0; k < hp; ++k) poses[s * hp + k] = x = unicycle_step(x, sequence(s).controls[std::size_t(k)], p_.t_e);
   }
   std::vector<StepCosts> costs(count);
 
@@ -219,7 +226,12 @@ PlanResult MpcExplorer::plan(robots::BeliefMap&, const robots::RobotState& robot
   const std::size_t best = std::size_t(
       std::min_element(costs.begin(), costs.end(), [](const StepCosts& a, const StepCosts& b) { return a.j < b.j; }) -
       costs.begin());
-  const Control u = library_[best].controls.front();
+  const ControlSequence& chosen = best < library_.size() ? library_[best] : *rest_of_plan_;
+  const Control u = chosen.controls.front();
+  ControlSequence rest;
+  rest.controls.assign(chosen.controls.begin() + 1, chosen.controls.end());
+  rest.controls.push_back(chosen.controls.back());
+  rest_of_plan_ = std::move(rest);
   const PlanarPose next = unicycle_step(pose, u, p_.t_e);
   ExplorationStep& step = history_.back();
   step.control = u;

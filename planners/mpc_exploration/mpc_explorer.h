@@ -4,17 +4,19 @@
 //   J_loc  = 1 − N(X_{n+H_loc}) / N_max           (eq. 16; N from planners/mpc_exploration/localisation_prediction.h)
 //   J_expl = 1 − r²·(cells newly swept over H_p) / (H_p·α·d²/2)   (eq. 17, see below)
 //   J_obs  = (1/H_p) Σ_k f_obs(G_dist(X_k))       (eq. 18)
-// plus, ours, − frontier_weight × the progress along the map towards the nearest unexplored cell over the
-// horizon (normalised by the most a sequence can make), added to J_expl: the paper's J_expl is zero for every
-// sequence once nothing new lies within reach, and the robot would stand still.
-// and applying the first control of the best sequence, every step.
+// (optionally, ours, − frontier_weight × the progress along the map towards the nearest unexplored cell over the
+// horizon, normalised by the most a sequence can make, added to J_expl; off by default), and applying the first
+// control of the best sequence, every step. N counts the points inside the image less the band along its edges
+// where the odometry finds no corner (image_border_px).
 //
 // Eq. 17 as extracted, (2r²/(H_p α d²)) Σ (g(n) − g(n + H_p)), is the newly explored area over H_p sensor sectors
 // (α d²/2 each); it is a gain, so we minimise one minus it (the extraction loses the sign).
 //
 // The control library (ours; the paper says only "a finite set of predefined sequences"): every control pair
 // (u_a, u_b) of speed_levels × turn_levels controls, u_a for the first H_c/2 steps, u_b up to H_c, u_b held to
-// H_p, except those that stand still first: 14·15 = 210 sequences with the defaults. The rover drives forwards only (its exploring sensor looks ahead).
+// H_p, except those that stand still first: 14·15 = 210 sequences with the defaults. The rover drives forwards
+// only (its exploring sensor looks ahead). Each step also rates the rest of the last step's plan (its first
+// control done, its last one held a step more), so that a plan is kept unless another beats it.
 //
 // It is a ViewPlanner: each MPC step is one view of an episode (planners/episode.h). It sees the robot's own pose
 // (visual odometry, robots/visual_odometry.h) and map; the truth only scores.
@@ -26,6 +28,7 @@
 #include "planners/view_planner.h"
 #include "robots/robot_description.h"
 
+#include <optional>
 #include <vector>
 
 namespace vantage::planners::mpc_exploration {
@@ -85,7 +88,7 @@ class MpcExplorer : public ViewPlanner {
   const std::vector<ControlSequence>& library() const { return library_; }
 
   // The costs of every sequence of the library from `pose` with the current maps and tracked points (the part of
-  // plan() the benchmark times). `evaluator` rates on the robot's map (occlusion mode only).
+  // plan() the benchmark times), then, after the first plan(), of the rest of the last plan. `evaluator` rates on the robot's map (occlusion mode only).
   std::vector<StepCosts> rate_library(const PlanarPose& pose, const robots::RobotState& robot, Evaluator& evaluator);
 
  private:
@@ -94,6 +97,7 @@ class MpcExplorer : public ViewPlanner {
   ExplorationParameters p_;
   const robots::RobotDescription& robot_;
   std::vector<ControlSequence> library_;
+  std::optional<ControlSequence> rest_of_plan_;  // the last plan less its first control: rated with the library
   StereoIntrinsics intrinsics_;
   PredictionNoise noise_;
   PlanarGrid grid_;
