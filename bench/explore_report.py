@@ -57,19 +57,19 @@ def report(results):
     runs = list(csv.DictReader((results / "raw.csv").open()))
     groups = {}
     for r in runs:
-        groups.setdefault((r["predict"], int(r["h_loc"]), float(r["w_loc"])), []).append(r)
-    scenes = ", ".join(sorted({r["scene"] for r in runs}))
+        groups.setdefault((r.get("scene", "vo_room"), r["predict"], int(r["h_loc"]), float(r["w_loc"])), []).append(r)
+    scenes = ", ".join(sorted({r.get("scene", "vo_room") for r in runs}))
     lines = [f"# Paper 003, Table 1: `vantage explore` in {scenes}", "",
              f"Written by bench/explore_report.py from raw.csv ({len(runs)} runs, {runs[0]['cpu']}, "
              f"{runs[0]['cores']} cores). Coverage = the robot's own explored free area / the true free area at the "
              "end of the run; a run ends when its odometry is lost or after max_steps. Max step error = the largest "
              "|estimated - true| translation of one step's motion. Prediction error = mean |N(X_n+1) - points followed "
              "into step n+1| over the run.", "",
-             "| predict | H_loc | w_loc | runs | odometry lost | max step error >= 0.10 m | max step error (median, max) m "
+             "| scene | predict | H_loc | w_loc | runs | odometry lost | max step error >= 0.10 m | max step error (median, max) m "
              "| coverage median % (min-max) | truly swept median % | distance median m | prediction error (points, rel.) "
              "| MPC step median ms |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for (predict, h, w), rs in sorted(groups.items()):
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for (scene, predict, h, w), rs in sorted(groups.items()):
         cov = [float(r["coverage_pct"]) for r in rs]
         swept = [float(r["true_coverage_pct"]) for r in rs]
         err = [float(r["max_step_error_m"]) for r in rs]
@@ -79,14 +79,14 @@ def report(results):
         ms = [float(r["median_planning_ms"]) for r in rs if r["median_planning_ms"]]
         lost = sum(int(r["odometry_lost"]) for r in rs)
         big = sum(e >= 0.10 for e in err)
-        lines.append(f"| {predict} | {h} | {w:g} | {len(rs)} | {lost} | {big} | {statistics.median(err):.3f}, {max(err):.3f} "
+        lines.append(f"| {scene} | {predict} | {h} | {w:g} | {len(rs)} | {lost} | {big} | {statistics.median(err):.3f}, {max(err):.3f} "
                      f"| {statistics.median(cov):.1f} ({min(cov):.1f}-{max(cov):.1f}) | {statistics.median(swept):.1f} "
                      f"| {statistics.median(dist):.1f} | {statistics.mean(pe) if pe else 0:.1f}, "
                      f"{statistics.mean(pr) if pr else 0:.3f} | {statistics.median(ms) if ms else 0:.2f} |")
-    lines += ["", "Per run:", "", "| predict | H_loc | w_loc | seed | steps | end | odometry lost | coverage % "
-              "| max step error m | distance m |", "|---|---|---|---|---|---|---|---|---|---|"]
+    lines += ["", "Per run:", "", "| scene | predict | H_loc | w_loc | seed | steps | end | odometry lost | coverage % "
+              "| max step error m | distance m |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in runs:
-        lines.append(f"| {r['predict']} | {r['h_loc']} | {r['w_loc']} | {r['seed']} | {r['steps']} | {r['end']} "
+        lines.append(f"| {r.get('scene', 'vo_room')} | {r['predict']} | {r['h_loc']} | {r['w_loc']} | {r['seed']} | {r['steps']} | {r['end']} "
                      f"| {r['odometry_lost']} | {r['coverage_pct']} | {r['max_step_error_m']} | {r['distance_m']} |")
     pictures = sorted(results.glob("trajectory_*.png"))
     if pictures:
@@ -102,12 +102,14 @@ def report(results):
         print("explore_report.py: no matplotlib, table only", file=sys.stderr)
         return
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    paper = {k: v for k, v in groups.items() if k[0] == "paper"}
-    for h in sorted({k[1] for k in paper}):
-        keys = sorted(k for k in paper if k[1] == h)
+    # The plots by (scene, H_loc, w_loc), the paper's prediction only.
+    paper = {(k[0], k[2], k[3]): v for k, v in groups.items() if k[1] == "paper"}
+    several = len({k[0] for k in paper}) > 1
+    for scene, h in sorted({k[:2] for k in paper}):
+        keys = sorted(k for k in paper if k[:2] == (scene, h))
         ws = [k[2] for k in keys]
         meds = [statistics.median(float(r["coverage_pct"]) for r in paper[k]) for k in keys]
-        axes[0].plot(ws, meds, "o-", label=f"H_loc = {h}")
+        axes[0].plot(ws, meds, "o-", label=f"{scene + ', ' if several else ''}H_loc = {h}")
         for k in keys:
             axes[0].scatter([k[2]] * len(paper[k]), [float(r["coverage_pct"]) for r in paper[k]], s=8, alpha=0.4)
     axes[0].set_xlabel("w_loc")
@@ -116,7 +118,7 @@ def report(results):
     axes[0].set_title("Coverage against w_loc and H_loc")
     for k, rs in sorted(paper.items()):
         axes[1].scatter([k[2] + 0.003 * k[1]] * len(rs), [float(r["max_step_error_m"]) for r in rs], s=12,
-                        label=f"H_loc {k[1]}" if k[2] == 0.07 or k[1] == 0 else None)
+                        label=f"{k[0] + ', ' if several else ''}H_loc {k[1]}" if k[2] == 0.07 or k[1] == 0 else None)
     axes[1].axhline(0.10, color="grey", ls="--", lw=0.8)
     axes[1].set_xlabel("w_loc (offset by H_loc)")
     axes[1].set_ylabel("max step error (m)")

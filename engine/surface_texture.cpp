@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <string>
 
-// The noise must give the same grey level on every machine: only +, −, ×, ÷, abs and floor on doubles, each rounded on
-// its own (CMakeLists.txt builds this file with -ffp-contract=off, so no fused multiply–add changes a rounding),
+// The noise must give the same grey level on every machine: only +, −, ×, ÷, sqrt, abs and floor on doubles (all
+// correctly rounded), each rounded on its own (CMakeLists.txt builds this file with -ffp-contract=off, so no fused multiply–add changes a rounding),
 // written out in scalar code so that no vectorised library reorders a sum.
 
 namespace vantage {
@@ -139,6 +139,7 @@ constexpr double kFaceTolerance = 0.02;
 
 struct FaceHit {
   Eigen::Vector3d point;  // on the face plane
+  double depth;           // along the ray to that point (the ray's own parameter, not the backend's depth)
   Eigen::Vector3i voxel;  // the non-free voxel whose face it is
   Face face;
 };
@@ -214,7 +215,8 @@ std::optional<FaceHit> face_hit(const World& world, const Eigen::Vector3d& eye, 
     const int plane_index = candidate.voxel[axis] + (candidate.positive ? 1 : 0);
     const double plane = world.origin()[axis] + double(plane_index) * resolution;
     FaceHit result;
-    result.point = along_ray(eye, ray, (plane - eye[axis]) / ray[axis]);
+    result.depth = (plane - eye[axis]) / ray[axis];
+    result.point = along_ray(eye, ray, result.depth);
     result.point[axis] = plane;
     result.voxel = candidate.voxel;
     result.face = Face(2 * axis + (candidate.positive ? 0 : 1));
@@ -264,7 +266,8 @@ std::uint8_t shade_hit(const World& world, const Eigen::Vector3d& eye, const Eig
   const Cell cell = world.at(hit->voxel);
   if (!cell.is_solid()) return kUnknownGrey;
   if (world.texture(hit->voxel) == Texture::plain) return plain_grey(hit->face);
-  return noise_grey(hit->point, hit->face, pixel_footprint(ray, step_x, step_y, depth, hit->face));
+  // The footprint from the face's own depth, so that backends that agree on the face agree on the grey.
+  return noise_grey(hit->point, hit->face, pixel_footprint(ray, step_x, step_y, hit->depth, hit->face));
 }
 
 }  // namespace

@@ -4,12 +4,10 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
-#include <opencv2/core/hal/hal.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/video/tracking.hpp>
 
 #include <algorithm>
-#include <climits>
 #include <cmath>
 #include <stdexcept>
 
@@ -23,10 +21,11 @@ cv::Mat camera_matrix(const Camera& camera) {
 
 // Pyramidal KLT of the corners at `from` in `previous` into `current`, each started at its entry of `to`, which
 // receives where it converged; `found` and `error` (the mean absolute grey difference over the window) per corner.
+// `max_level` is OpenCV's: 0 works on the full image only, 2 on three levels.
 void follow_corners(const cv::Mat& previous, const cv::Mat& current, const std::vector<cv::Point2f>& from,
-                    std::vector<cv::Point2f>& to, int window, int levels, std::vector<std::uint8_t>& found,
+                    std::vector<cv::Point2f>& to, int window, int max_level, std::vector<std::uint8_t>& found,
                     std::vector<float>& error) {
-  cv::calcOpticalFlowPyrLK(previous, current, from, to, found, error, cv::Size(window, window), levels,
+  cv::calcOpticalFlowPyrLK(previous, current, from, to, found, error, cv::Size(window, window), max_level,
                            cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01),
                            cv::OPTFLOW_USE_INITIAL_FLOW);
 }
@@ -112,7 +111,7 @@ OdometryStep StereoVisualOdometry::track(const cv::Mat& left_grey, const cv::Mat
       previous_of.push_back(previous);
     };
     if (expected_motion_) {
-      // Guided by the expected motion: each corner of the previous frame is followed by KLT (two pyramid levels)
+      // Guided by the expected motion: each corner of the previous frame is followed by KLT (three pyramid levels)
       // from where that motion puts its 3-D point, and kept where it converges within search_radius_px of there
       // with a small patch difference. Matching ORB descriptors instead, even within that radius, kept 60 % of the
       // corners that stayed in view (the noise texture's corners look alike, and ORB finds each one again only now
@@ -148,8 +147,8 @@ OdometryStep StereoVisualOdometry::track(const cv::Mat& left_grey, const cv::Mat
         if (m.size() < 2 || m[0].distance > options_.match_ratio * m[1].distance) continue;
         add(m[0].queryIdx, keypoints[std::size_t(m[0].trainIdx)].pt);
       }
-      // ORB places corners found on its coarser octaves to a pixel or worse; KLT over two pyramid levels from each
-      // match aligns the previous corner's patch to a sub-pixel position here (PnP on 6 m far walls needs it: the
+      // ORB places corners found on its coarser octaves to a pixel or worse; KLT over two pyramid levels (max level
+      // 1) from each match aligns the previous corner's patch to a sub-pixel position here (PnP on 6 m far walls needs it: the
       // first step of vo_room's start was 14 cm off with the ORB positions, ~1 cm with the refined ones).
       if (!image.empty()) {
         std::vector<cv::Point2f> before;

@@ -7,7 +7,8 @@
 // robot's commands, as wheel odometry would give) by KLT started where that motion puts its 3-D point; without one
 // by its ORB descriptor across the image (Lowe's ratio test), refined by KLT. OpenCV's solvePnPRansac and a
 // Levenberg–Marquardt refinement on the inliers then give the motion, kept only when it leaves the inliers in front
-// of the camera and is not a jump. When the images give too few inliers (a textureless wall fills the view) the
+// of the camera and is not a jump (the iterative fit from the last motion first, EPnP's fit where that one fails
+// those gates). When the images give too few inliers (a textureless wall fills the view) the
 // step fails: drift and failure come from this estimator, never from a model of it. The expected motion only says
 // where to look; the estimate starts from the last estimated motion.
 //
@@ -27,12 +28,14 @@
 namespace vantage::robots {
 
 struct VisualOdometryOptions {
-  // ORB corners detected per frame, and of those with a disparity the strongest kept: many of the strongest
+  // ORB corners detected per frame, and of those with a disparity max_features kept: many of the strongest
   // corners lie on the edges of walls against the background (no disparity), and a detector budget of 500 left
-  // 74 usable corners where a 3° turn in vo_room had 336.
+  // 74 usable corners where a 3° turn in vo_room had 336. The kept ones are taken in order of strength, up to
+  // ⌈max_features / cells⌉ from each cell of feature_grid, until max_features; what is left of the budget then
+  // goes to the strongest of the rest.
   int detected_corners = 1500;
   int max_features = 500;
-  int feature_grid[2] = {8, 6};  // columns, rows: the kept corners are spread over these cells first
+  int feature_grid[2] = {8, 6};  // columns, rows
   int detector_border_px = 31;  // ORB finds no corner this near the image's edge (its edge threshold, its default)
   double match_ratio = 0.8;        // a match is kept when its distance is below this share of the second best
   // With an expected motion (expect_motion), each corner is followed by KLT from where the motion puts it and
@@ -41,7 +44,10 @@ struct VisualOdometryOptions {
   double search_radius_px = 40;
   double max_track_error = 20;
 
-  double max_depth = 12;           // m: corners deeper than this are not lifted to 3-D (too little parallax)
+  // m: corners deeper than this or than the head's stereo.max_depth are not lifted to 3-D (too little parallax)
+  double max_depth = 12;
+  // The tighter of the two values tried in vo_room's tuning runs (1.5 px gave the same largest step errors there,
+  // ~9 cm, until the kept corners were spread over the image; 1.0 px is what the reported runs used).
   double ransac_reprojection_px = 1.0;
   int ransac_iterations = 200;
   int min_inliers = 15;  // fewer: the step fails (the robot has lost its localisation)

@@ -175,6 +175,7 @@ struct RoverInAnUnknownMap {
 TEST(MpcExplorer, ExploredCellsGainNothingAndObstaclesCost) {
   ExplorationParameters parameters;
   parameters.w_loc = 0;
+  parameters.frontier_weight = 0.1;  // ours, off by default: its share of J_expl is bounded too
   RoverInAnUnknownMap at(parameters, 0);
   const ExplorationParameters& p = at.p;
   const MpcExplorer& explorer = *at.explorer;

@@ -135,8 +135,12 @@ TEST_F(Resume, ATornLastRecordIsScoredAgain) {
 TEST_F(Resume, ALogOfAnotherJobIsRefusedAndAFreshRunDiscardsIt) {
   const fs::path out = dir_ / "out.csv", log = out.string() + ".partial";
   // Killed once a chunk is logged (half a second was too early on a loaded machine).
-  ASSERT_EQ(run(arguments(out, false), 0, nullptr, [&] { return fs::exists(log) && fs::file_size(log) > 4500; }),
-            -SIGKILL);
+  const auto logged = [&] {
+    std::error_code error;  // the log can go between two looks (renamed into place at the end)
+    const auto size = fs::file_size(log, error);
+    return !error && size > 4500;
+  };
+  ASSERT_EQ(run(arguments(out, false), 0, nullptr, logged), -SIGKILL);
   ASSERT_TRUE(fs::exists(log));
   std::ofstream(poses_, std::ios::app) << "1,1,1,0,0\n";  // the poses changed since
   std::string err;

@@ -67,7 +67,7 @@ double footprint_on_plane(const Camera& camera, const Pose& pose, int i, int j, 
 }
 
 TEST(NoiseTexture, APixelAveragesAwayOctavesFinerThanItsFootprint) {
-  // A footprint below a sixth of the finest cell (1.5 cm) shows every octave, as a point does; one beyond the
+  // A footprint below half the finest cell (1.5 cm) shows every octave, as a point does; one beyond the
   // coarsest cell (16 cm) none: the face's mean grey; the fine grain fades first, so the spread over many points
   // falls as the footprint grows.
   std::mt19937_64 rng(3);
@@ -114,7 +114,7 @@ TEST(SurfaceTexture, APointSeenFromTwoPosesHasOneGreyLevel) {
                            lo.z() + (hi.z() - lo.z()) * unit(rng));
   };
   std::set<int> levels;
-  int points = 0, exactly_equal = 0, sharp_pairs = 0;
+  int points = 0, sharp_pairs = 0, sharp_and_equal = 0;
   for (const Face face : {Face::pos_x, Face::pos_z, Face::neg_y}) {
     for (int n = 0; n < 8; ++n) {
       Eigen::Vector3d point;
@@ -152,14 +152,14 @@ TEST(SurfaceTexture, APointSeenFromTwoPosesHasOneGreyLevel) {
       if (std::max(footprint[0], footprint[1]) < 0.0075) {
         EXPECT_LE(std::abs(grey[0] - grey[1]), 1) << "face " << int(face) << " point " << point.transpose();
         ++sharp_pairs;
+        sharp_and_equal += grey[0] == grey[1];
       }
-      exactly_equal += grey[0] == grey[1] || std::max(footprint[0], footprint[1]) >= 0.0075;
       levels.insert(grey[0]);
       ++points;
     }
   }
-  EXPECT_GE(exactly_equal, points - 1);
   EXPECT_GE(sharp_pairs, 1) << "no pair of views sharp enough to compare";
+  EXPECT_GE(sharp_and_equal, sharp_pairs - 1);
   EXPECT_GE(levels.size(), std::size_t(points / 2)) << "the points should not all look alike";
 }
 

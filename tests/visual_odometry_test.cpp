@@ -47,26 +47,26 @@ TEST(VisualOdometry, RecoversAKnownMotionFromTheRenderedImages) {
 
 TEST(VisualOdometry, AnExpectedMotionFindsMoreCornersAndTheImagesStillDecide) {
   // A turn at the limit (0.1 rad in one step) with 6 cm forward, facing the textured south-west corner; the
-  // expected motion is off by 1 cm sideways and 0.5°, as a wheel prior would be. Guided, the corners are followed
-  // from where that motion puts them; the estimate still comes from the images: it lands on the true motion, not
-  // on the expected one.
+  // expected motion is off by 2 cm sideways and 0.5°, as a wheel prior might be. Guided, the corners are followed
+  // from where that motion puts them; the estimate still comes from the images: it lands within 5 mm of the true
+  // motion, which the expected one misses by 2 cm.
   VoRoom room;
   const HeadConfiguration a = room.at(3.0, 3.0, -2.4), b = room.at(2.955, 2.96, -2.3);
   const StereoFrame first = room.capture(a), second = room.capture(b);
   const Pose truth = left_camera_pose(room.rover, a).inverse() * left_camera_pose(room.rover, b);
-  const Pose expected = truth * Eigen::Translation3d(0.01, 0, 0) * Eigen::AngleAxisd(0.5 * std::numbers::pi / 180, Eigen::Vector3d::UnitY());
+  const Pose expected = truth * Eigen::Translation3d(0.02, 0, 0) * Eigen::AngleAxisd(0.5 * std::numbers::pi / 180, Eigen::Vector3d::UnitY());
 
   StereoVisualOdometry unguided(room.rover.stereo), guided(room.rover.stereo);
   unguided.track(first.left_grey, first.right_grey);
   guided.track(first.left_grey, first.right_grey);
+  const std::size_t corners = guided.features().size();
   guided.expect_motion(expected);
   const OdometryStep without = unguided.track(second.left_grey, second.right_grey);
   const OdometryStep with = guided.track(second.left_grey, second.right_grey);
   ASSERT_TRUE(with.ok);
   EXPECT_GT(with.tracked, without.tracked);
-  EXPECT_GT(with.tracked, int(0.8 * double(unguided.features().size())));  // most corners stay in view
+  EXPECT_GT(with.tracked, int(0.8 * double(corners)));  // most corners stay in view
   EXPECT_LT((with.motion.translation() - truth.translation()).norm(), 0.005);
-  EXPECT_GT((with.motion.translation() - expected.translation()).norm(), 0.005);
   const double angle_error = Eigen::AngleAxisd(with.motion.linear().transpose() * truth.linear()).angle();
   EXPECT_LT(angle_error, 0.2 * std::numbers::pi / 180);
 }
@@ -117,8 +117,11 @@ TEST(VisualOdometryRobot, ReportsTheEstimateAndBuildsItsFramesThere) {
   EXPECT_NEAR(believed.head.waist, truth.head.waist, 0.005);
   EXPECT_TRUE(believed.localised);
   EXPECT_TRUE(frame.left_pose.isApprox(believed.left_camera));
-  // On the floor: of the estimate only x, y and the heading are kept; the camera's height and tilt are the head's.
-  EXPECT_TRUE(believed.left_camera.isApprox(left_camera_pose(room.rover, believed.head), 1e-12));
+  // On the floor: of the estimate only x, y and the heading are kept; the camera's height and its tilt (the
+  // optical axis's slope) are exactly those of the camera that really moved.
+  EXPECT_NEAR(believed.left_camera.translation().z(), truth.left_camera.translation().z(), 1e-12);
+  EXPECT_NEAR(believed.left_camera.linear()(2, 2), truth.left_camera.linear()(2, 2), 1e-12);
+  EXPECT_NEAR(believed.left_camera.linear()(2, 0), truth.left_camera.linear()(2, 0), 1e-12);
   EXPECT_FALSE(frame.tracked_features.empty());
   // The frame's points are re-expressed at the estimate: they land near the west wall's face (x = 0.1).
   int on_wall = 0, total = 0;

@@ -34,8 +34,10 @@ struct ExplorationParameters {
   double sigma_rotation = 0.001;     // σ_θx = σ_θy = σ_θz (rad)
   double sigma_pixel = 0.2;          // σ_u = σ_v (px)
   double sigma_disparity = 0.4;      // σ_d (px)
-  // Ours: the image of eq. 10 leaves out the band along its edges where the odometry finds no corner (ORB's border,
-  // robots/visual_odometry.h): a point there is lost to the next frame's matching as if it had left the image.
+  // Ours: the image of eq. 10 leaves out the band along its edges where the odometry detects no corner
+  // (VisualOdometryOptions::detector_border_px, robots/visual_odometry.h). The odometry detects its corners anew
+  // every frame, so a point that lands in that band is followed into that frame but not carried to the one after:
+  // as good as lost. (At H_loc = 1 this undercounts the points followed into the next frame, the measured column.)
   double image_border = 31;          // px
   // Exploration map G (eq. 17): cells of r swept by a sensor of range d and opening α.
   double cell = 0.2;

@@ -11,7 +11,8 @@
 // so J_Θ = ∂Π/∂Y′ · [I | −[Y′]×] at Θ = 0; J_uvd = ∂Π/∂Y′ · R · ∂Π⁻¹/∂(u, v, d). Both are analytic.
 //
 // The 90 % ellipse (x − p′)ᵀ Σ_p′⁻¹ (x − p′) ≤ s, s = 4.605 (χ², two degrees of freedom; eq. 10). A point counts
-// when the share of the ellipse's area inside the image rectangle [−½, W − ½] × [−½, H − ½] is above s_proba.
+// when the share of the ellipse's area inside the image rectangle [−½ + b, W − ½ − b] × [−½ + b, H − ½ − b] is
+// above s_proba (b: StereoIntrinsics::border, 0 for the paper's whole image).
 #pragma once
 
 #include <Eigen/Core>

@@ -112,7 +112,7 @@ std::size_t MpcExplorer::explored_free_cells() const {
 std::vector<StepCosts> MpcExplorer::rate_library(const PlanarPose& pose, const robots::RobotState& robot,
                                                  Evaluator& evaluator) {
   // The library, and the rest of the last step's plan (its first control done, its last held one step more): a
-  // plan is kept unless another beats it, so that two near-equal sequences that turn opposite ways cannot take turns
+  // plan is kept unless another costs no more (ties go to the library, rated first), so that two near-equal sequences that turn opposite ways cannot take turns
   // for ever (they did: the robot rocked ±3° in place for 280 steps of vo_room).
   const std::size_t count = library_.size() + (rest_of_plan_ ? 1 : 0);
   const auto sequence = [&](std::size_t s) -> const ControlSequence& {
