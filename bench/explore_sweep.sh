@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Paper 003's Table 1 grid with `vantage explore` in assets/scenes/vo_room.yaml (robots/rover.yaml, rendered
+# Paper 003's Table 1 grid with `vantage explore` in assets/scenes/vo_room.yaml (or SCENE; robots/rover.yaml, rendered
 # textured stereo, stereo visual odometry as the only localisation), SEEDS seeds per row, plus the occlusion-aware
 # prediction (--predict occlusion) on the rows named in OCCLUSION_ROWS with the same seeds. Every run's steps.csv
 # and run.json are summarised into bench/results/explore/raw.csv (one line per run, by bench/explore_report.py
@@ -9,6 +9,10 @@
 # Usage: bench/explore_sweep.sh [build dir, default build]
 #   env: SEEDS="1 2 3 4 5" MAX_STEPS=N (default: the parameter file's, 920) ROWS="h_loc:w_loc ..."
 #        OCCLUSION_ROWS="1:0.05" JOBS=N
+#        SCENE=assets/scenes/vo_room.yaml PARAMETERS=assets/exploration/default.yaml (the room's start is there)
+#        RESULTS=bench/results/explore
+# The held-out room: SCENE=assets/scenes/vo_room_north.yaml PARAMETERS=assets/exploration/vo_room_north.yaml
+#   RESULTS=bench/results/explore_north ROWS="0:0 1:0.02 1:0.05" OCCLUSION_ROWS= SEEDS="1 2 3"
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$here/build}"
@@ -18,8 +22,10 @@ max_steps="${MAX_STEPS:-}"
 # at w_loc = 0.07. (All 12 of its settings are ROWS="0:0 1:0.02 1:0.05 1:0.07 1:0.11 2:0.02 2:0.05 2:0.07 2:0.11
 # 3:0.07 3:0.08 4:0.07"; a run lasts up to 920 steps, about 3 min on one core.)
 rows="${ROWS:-0:0 1:0.02 1:0.05 1:0.07 1:0.11 2:0.07 3:0.07 4:0.07}"
-occlusion_rows="${OCCLUSION_ROWS:-1:0.05}"
-results="$here/bench/results/explore"
+occlusion_rows="${OCCLUSION_ROWS-1:0.05}"  # set and empty: none
+scene="$(realpath -m "${SCENE:-$here/assets/scenes/vo_room.yaml}")"
+parameters="$(realpath -m "${PARAMETERS:-$here/assets/exploration/default.yaml}")"
+results="$(realpath -m "${RESULTS:-$here/bench/results/explore}")"  # absolute: the tar below runs in the work folder
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$results"
@@ -30,10 +36,10 @@ list="$work/runs.txt"
 : > "$list"
 for row in $rows; do for seed in $seeds; do echo "${row%%:*} ${row##*:} paper $seed" >> "$list"; done; done
 for row in $occlusion_rows; do for seed in $seeds; do echo "${row%%:*} ${row##*:} occlusion $seed" >> "$list"; done; done
-export build here work max_steps
+export build here work max_steps scene parameters
 xargs -P "$jobs" -L 1 sh -c '
   out="$work/h$0_w$1_$2_s$3"
-  "$build/vantage" explore --scene "$here/assets/scenes/vo_room.yaml" --robot "$here/robots/rover.yaml" \
+  "$build/vantage" explore --scene "$scene" --parameters "$parameters" --robot "$here/robots/rover.yaml" \
     --out "$out" --h-loc "$0" --w-loc "$1" --predict "$2" --seed "$3" ${max_steps:+--max-steps "$max_steps"} --threads 1 \
     2> "$out.log" | sed "s/^/H_loc $0, w_loc $1, $2, seed $3: /" >&2' < "$list"
 # The raw outputs (each run's steps.csv and run.json) are kept beside raw.csv as runs.tar.gz.

@@ -147,7 +147,15 @@ TEST_F(MpiScoring, KillingARankEndsTheJobWithinSecondsWithOneLineAndNoOutput) {
     }
   }
   ASSERT_FALSE(victim.empty()) << "rank 1 never started";
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // well into the scoring
+  // Well into the scoring: once the ranks have logged a chunk (a fixed 1.5 s was before it on a loaded
+  // machine, and the job then ended with no line and no log).
+  const fs::path log = out.string() + ".partial";
+  for (int wait = 0; wait < 600 && !fs::exists(dir_ / "status"); ++wait) {
+    std::error_code error;
+    const auto size = fs::file_size(log, error);
+    if (!error && size > 4500) break;  // past the header: a chunk of 64 poses is some 4,500 bytes
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
   ASSERT_FALSE(fs::exists(dir_ / "status")) << "the job ended before the kill: " << read_text(dir_ / "err");
   const auto killed = std::chrono::steady_clock::now();
   std::system(("kill -9 " + victim).c_str());
