@@ -9,8 +9,8 @@
 #include <string>
 
 // The noise must give the same grey level on every machine: only +, −, ×, ÷, sqrt, abs and floor on doubles (all
-// correctly rounded), each rounded on its own (CMakeLists.txt builds this file with -ffp-contract=off, so no fused multiply–add changes a rounding),
-// written out in scalar code so that no vectorised library reorders a sum.
+// correctly rounded), each rounded on its own (CMakeLists.txt builds this file with -ffp-contract=off, so no fused
+// multiply–add changes a rounding), written out in scalar code so that no vectorised library reorders a sum.
 
 namespace vantage {
 namespace {

@@ -35,10 +35,9 @@ void follow_corners(const cv::Mat& previous, const cv::Mat& current, const std::
 StereoVisualOdometry::StereoVisualOdometry(const StereoHead& head, VisualOdometryOptions options)
     : head_(head), options_(options), orb_(cv::ORB::create(options.detected_corners, 1.2f, 8, options.detector_border_px)) {}
 
-std::optional<double> StereoVisualOdometry::usable(float d) const {
+bool StereoVisualOdometry::usable(float d) const {
   // A disparity of zero or NaN lifts to no point; too small a one to a point with too little parallax.
-  if (!(d > 0.0f) || head_.camera.fx * head_.baseline / d > std::min(options_.max_depth, head_.max_depth)) return std::nullopt;
-  return double(d);
+  return d > 0.0f && head_.camera.fx * head_.baseline / d <= std::min(options_.max_depth, head_.max_depth);
 }
 
 std::optional<Pose> StereoVisualOdometry::solve_motion(const std::vector<cv::Point3f>& object,
@@ -148,8 +147,9 @@ OdometryStep StereoVisualOdometry::track(const cv::Mat& left_grey, const cv::Mat
         add(m[0].queryIdx, keypoints[std::size_t(m[0].trainIdx)].pt);
       }
       // ORB places corners found on its coarser octaves to a pixel or worse; KLT over two pyramid levels (max level
-      // 1) from each match aligns the previous corner's patch to a sub-pixel position here (PnP on 6 m far walls needs it: the
-      // first step of vo_room's start was 14 cm off with the ORB positions, ~1 cm with the refined ones).
+      // 1) from each match aligns the previous corner's patch to a sub-pixel position here (PnP on 6 m far walls
+      // needs it: the first step of vo_room's start was 14 cm off with the ORB positions, ~1 cm with the refined
+      // ones).
       if (!image.empty()) {
         std::vector<cv::Point2f> before;
         for (const int q : previous_of)

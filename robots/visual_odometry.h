@@ -81,7 +81,7 @@ class StereoVisualOdometry {
   const std::vector<TrackedFeature>& features() const { return features_; }
 
  private:
-  std::optional<double> usable(float disparity) const;
+  bool usable(float disparity) const;  // lifts to a 3-D point with enough parallax
   // previous_T_current by RANSAC PnP (`method` fits the inliers, from the last motion when from_velocity), refined
   // by Levenberg–Marquardt; nothing without enough inliers or with more than a tenth of them behind the camera.
   std::optional<Pose> solve_motion(const std::vector<cv::Point3f>& object, const std::vector<cv::Point2f>& image,

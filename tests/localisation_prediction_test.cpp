@@ -520,14 +520,20 @@ TEST(LocalisationPrediction, VisibleCountNearTheCentreUnderIdentityAndAfterTurni
                std::invalid_argument);
 }
 
+// No displacement noise and σ_u = σ_v = σ_d = σ.
+PredictionNoise pixel_noise_only(double sigma) {
+  PredictionNoise noise;
+  noise.sigma_theta.setZero();
+  noise.sigma_uvd = Eigen::Matrix3d::Identity() * sigma * sigma;
+  return noise;
+}
+
 TEST(LocalisationPrediction, VisibleCountAtTheImageBorder) {
   const StereoIntrinsics k = test_camera();
   // No displacement noise and σ_u = σ_v = σ_d = σ: under the identity, ∂p′/∂(u, v) = I and ∂p′/∂d = 0 (d moves Y
   // along its ray), so Σ_p′ = σ²·I: the 90 % ellipse is a circle of radius √s·σ ≈ 2.15·σ about (u, v).
   const double sigma = 0.3;
-  PredictionNoise noise;
-  noise.sigma_theta.setZero();
-  noise.sigma_uvd = Eigen::Matrix3d::Identity() * sigma * sigma;
+  const PredictionNoise noise = pixel_noise_only(sigma);
   const double left = -0.5, right = k.width - 0.5, top = -0.5, bottom = k.height - 0.5;
   const double d = 20;
   // 3σ inside an edge: the whole circle is inside (share 1); 3σ outside: none of it.
@@ -572,9 +578,7 @@ TEST(LocalisationPrediction, VisibleCountLeavesOutTheDetectorsBorder) {
   StereoIntrinsics k = test_camera();
   k.border = 31;
   const double sigma = 0.3;
-  PredictionNoise noise;
-  noise.sigma_theta.setZero();
-  noise.sigma_uvd = Eigen::Matrix3d::Identity() * sigma * sigma;
+  const PredictionNoise noise = pixel_noise_only(sigma);
   const double left = k.border - 0.5, right = k.width - 0.5 - k.border, top = k.border - 0.5,
                bottom = k.height - 0.5 - k.border;
   const double d = 20;

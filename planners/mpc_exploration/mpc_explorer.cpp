@@ -37,6 +37,10 @@ std::vector<ControlSequence> control_library(const ExplorationParameters& p) {
   return library;
 }
 
+const ControlSequence& MpcExplorer::candidate(std::size_t s) const {
+  return s < library_.size() ? library_[s] : *rest_of_plan_;
+}
+
 PlanarPose unicycle_step(const PlanarPose& pose, const Control& u, double t_e) {
   return {pose.x + t_e * u.v * std::cos(pose.heading), pose.y + t_e * u.v * std::sin(pose.heading),
           pose.heading + t_e * u.omega};
@@ -112,17 +116,15 @@ std::size_t MpcExplorer::explored_free_cells() const {
 std::vector<StepCosts> MpcExplorer::rate_library(const PlanarPose& pose, const robots::RobotState& robot,
                                                  Evaluator& evaluator) {
   // The library, and the rest of the last step's plan (its first control done, its last held one step more): a
-  // plan is kept unless another costs no more (ties go to the library, rated first), so that two near-equal sequences that turn opposite ways cannot take turns
-  // for ever (they did: the robot rocked ±3° in place for 280 steps of vo_room).
+  // plan is kept unless another costs no more (ties go to the library, rated first), so that two near-equal
+  // sequences that turn opposite ways cannot take turns for ever (they did: the robot rocked ±3° in place for 280
+  // steps of vo_room).
   const std::size_t count = library_.size() + (rest_of_plan_ ? 1 : 0);
-  const auto sequence = [&](std::size_t s) -> const ControlSequence& {
-    return s < library_.size() ? library_[s] : *rest_of_plan_;
-  };
   const int hp = p_.hp;
   std::vector<PlanarPose> poses(count * std::size_t(hp));  // X_{n+1} .. X_{n+H_p} per sequence
   for (std::size_t s = 0; s < count; ++s) {
     PlanarPose x = pose;
-    for (int k = 0; k < hp; ++k) poses[s * hp + k] = x = unicycle_step(x, sequence(s).controls[std::size_t(k)], p_.t_e);
+    for (int k = 0; k < hp; ++k) poses[s * hp + k] = x = unicycle_step(x, candidate(s).controls[std::size_t(k)], p_.t_e);
   }
   std::vector<StepCosts> costs(count);
 
@@ -226,7 +228,7 @@ PlanResult MpcExplorer::plan(robots::BeliefMap&, const robots::RobotState& robot
   const std::size_t best = std::size_t(
       std::min_element(costs.begin(), costs.end(), [](const StepCosts& a, const StepCosts& b) { return a.j < b.j; }) -
       costs.begin());
-  const ControlSequence& chosen = best < library_.size() ? library_[best] : *rest_of_plan_;
+  const ControlSequence& chosen = candidate(best);
   const Control u = chosen.controls.front();
   ControlSequence rest;
   rest.controls.assign(chosen.controls.begin() + 1, chosen.controls.end());

@@ -93,6 +93,8 @@ class MpcExplorer : public ViewPlanner {
 
  private:
   Pose camera_at(const PlanarPose& pose, const robots::RobotState& robot) const;
+  // Sequence s of what rate_library() rates: the library's, then (s = library size) the rest of the last plan.
+  const ControlSequence& candidate(std::size_t s) const;
 
   ExplorationParameters p_;
   const robots::RobotDescription& robot_;
