@@ -13,12 +13,14 @@ bool is_heavy(Cell cell, FaceSet set) { return set == FaceSet::visible ? !cell.i
 // A plane-mask entry: 0 = no face, otherwise the heavy cell packed (its label is never free, so the key is never 0).
 using FaceKey = std::uint32_t;
 FaceKey key_of(Cell cell) { return (FaceKey(cell.label) << 16) | cell.landmark_id; }
-Cell cell_of(FaceKey key) { return {Label(key >> 16), std::uint16_t(key & 0xffff)}; }
+// Occluder faces also key the heavy side (below the plane), so a merged occluder quad is one-sided.
+constexpr FaceKey kHeavyBelow = FaceKey(1) << 31;
+Cell cell_of(FaceKey key) { return {Label((key & ~kHeavyBelow) >> 16), std::uint16_t(key & 0xffff)}; }
 
 FaceKey face_key(Cell below, Cell above, FaceSet set) {
   const bool heavy_below = is_heavy(below, set), heavy_above = is_heavy(above, set);
   if (heavy_below == heavy_above) return 0;
-  return key_of(heavy_below ? below : above);
+  return key_of(heavy_below ? below : above) | (set == FaceSet::occluders && heavy_below ? kHeavyBelow : 0);
 }
 
 // The uniform cells of the chunk's bricks and of the brick layers just below it, asked of the world once each:
@@ -134,6 +136,7 @@ std::vector<FaceQuad> mesh_chunk(const World& world, FaceSet set, const Eigen::V
           quad.axis = axis;
           quad.plane = plane;
           quad.cell = cell_of(key);
+          if (set == FaceSet::occluders) quad.heavy_side = key & kHeavyBelow ? -1 : 1;
           const double u_lo = origin[u_axis] + (lo[u_axis] + u) * res, u_hi = u_lo + width * res;
           const double v_lo = origin[v_axis] + (lo[v_axis] + v) * res, v_hi = v_lo + height * res;
           const double uv[4][2] = {{u_lo, v_lo}, {u_hi, v_lo}, {u_hi, v_hi}, {u_lo, v_hi}};

@@ -2,9 +2,11 @@
 //
 // A face lies on an interior plane between two voxel layers where the two voxels differ in the property of the
 // face set (free vs non-free for what a camera sees, solid vs non-solid for what hides a voxel). Its key is the
-// cell on the "heavy" side (the non-free, resp. solid, voxel): label and landmark id. Which side is heavy does not
-// matter — both orientations share one plane mask — so a ray that starts inside solid still finds the back faces.
-// The world's outer faces are never faces.
+// cell on the "heavy" side (the non-free, resp. solid, voxel): label and landmark id. For visible faces, which side
+// is heavy does not matter — both orientations share one plane mask — so a ray that starts inside solid still finds
+// the back faces. Occluder faces are keyed by their heavy side too, so every occluder quad has its solid voxels on
+// one side: a segment crossing its inside, on the edges between its unit faces too, enters solid
+// (engine/occlusion_bounds.h relies on it). The world's outer faces are never faces.
 //
 // Faces of equal key on one plane are merged greedily into maximal rectangles, within one chunk (32³ voxels =
 // 4³ bricks). A chunk owns the planes inside it and its lower boundary planes, so its faces depend only on its own
@@ -40,6 +42,7 @@ struct FaceQuad {
   int axis = 0;   // the axis the rectangle is normal to
   int plane = 0;  // the voxels on either side have index plane − 1 and plane along `axis`
   Cell cell;      // the heavy (non-free, resp. solid) voxel's cell
+  int heavy_side = 0;  // occluders: −1 when the solid voxels lie below the plane (index plane − 1), +1 above
 
   double area() const { return (corners[1] - corners[0]).norm() * (corners[3] - corners[0]).norm(); }
 };

@@ -1,6 +1,7 @@
 #include "engine/view_counting.h"
 
 #include "engine/error.h"
+#include "engine/occlusion_bounds.h"
 
 #include <algorithm>
 #include <cmath>
@@ -167,7 +168,7 @@ inline bool in_frustum(const Camera& camera, const Eigen::Vector3d& p) {
 }  // namespace
 
 void count_volumetric(const World& world, const Camera& camera, const Pose& pose, const EvaluateOptions& options,
-                      const VisibilityTest& is_visible, ViewCounts& counts) {
+                      const VisibilityTest& is_visible, ViewCounts& counts, const FaceMesh* occluders) {
   counts.unknown_voxels = 0;
   counts.weighted_sum = 0.0;
   // Depth never exceeds range (the direction has unit z), so max_range bounds the depth too.
@@ -216,18 +217,25 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
   std::vector<VolumetricCandidate> batch;
   std::vector<std::uint8_t> visible;
   constexpr std::size_t kBatch = 4096;
+  auto add = [&](const VolumetricCandidate& candidate) {
+    if (candidate.unknown) ++counts.unknown_voxels;
+    if (candidate.weight != 0.0f)
+      counts.weighted_sum += double(candidate.weight) * range_weight(options.range_weighting, camera, candidate.range);
+  };
   auto flush = [&] {
     if (batch.empty()) return;
     visible.assign(batch.size(), options.occlusion ? 0 : 1);
     if (options.occlusion) is_visible(batch, visible);
-    for (std::size_t i = 0; i < batch.size(); ++i) {
-      if (!visible[i]) continue;
-      if (batch[i].unknown) ++counts.unknown_voxels;
-      if (batch[i].weight != 0.0f)
-        counts.weighted_sum += double(batch[i].weight) * range_weight(options.range_weighting, camera, batch[i].range);
-    }
+    for (std::size_t i = 0; i < batch.size(); ++i)
+      if (visible[i]) add(batch[i]);
     batch.clear();
   };
+  // Bounds that settle most candidates without the backend's walk, with the walk's answer.
+  std::optional<OcclusionBounds> bounds;
+  if (occluders && options.occlusion) {
+    bounds.emplace(world, *occluders, camera, pose, box);
+    if (!bounds->usable()) bounds.reset();
+  }
 
   // Per row of voxels along x (fixed y, z) the camera-frame centre is linear in x, p(t) = a + t·d, so each
   // frustum plane and the far plane bound t by a linear inequality and the recognition range by a quadratic
@@ -288,6 +296,11 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
         const Eigen::Vector3i last = (Eigen::Vector3i(bx, by, bz) * kBrickEdge +
                                       Eigen::Vector3i::Constant(kBrickEdge - 1)).cwiseMin(hi);
         if (!may_hold_candidates(world.centre(first), world.centre(last))) continue;
+        // A brick all behind a surface holds no visible candidate; one all in front of every surface needs no
+        // per-voxel verdict.
+        const auto brick_verdict =
+            bounds ? bounds->box_verdict(world.centre(first), world.centre(last)) : OcclusionBounds::Verdict::unsettled;
+        if (brick_verdict == OcclusionBounds::Verdict::hidden) continue;
         for (int z = first.z(); z <= last.z(); ++z)
           for (int y = first.y(); y <= last.y(); ++y) {
             const auto [span_first, span_last] =
@@ -312,8 +325,14 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
               candidate.range = range;
               candidate.unknown = unknown;
               candidate.weight = weight;
-              batch.push_back(candidate);
-              if (batch.size() == kBatch) flush();
+              const auto verdict = brick_verdict != OcclusionBounds::Verdict::unsettled ? brick_verdict
+                                   : bounds ? bounds->verdict(candidate.centre) : OcclusionBounds::Verdict::unsettled;
+              if (verdict == OcclusionBounds::Verdict::visible) {
+                add(candidate);
+              } else if (verdict == OcclusionBounds::Verdict::unsettled) {
+                batch.push_back(candidate);
+                if (batch.size() == kBatch) flush();
+              }
             }
           }
       }

@@ -9,6 +9,8 @@
 
 namespace vantage {
 
+class FaceMesh;  // engine/face_mesh.h
+
 // ok, or why the pose cannot be scored (non-finite or non-orthonormal rotation, centre outside the world or in a
 // non-free voxel).
 PoseStatus classify_pose(const World& world, const Pose& pose);
@@ -63,9 +65,11 @@ struct VolumetricCandidate {
 // other than the candidate itself; writes 1 (visible) or 0 per candidate.
 using VisibilityTest = std::function<void(std::span<const VolumetricCandidate>, std::span<std::uint8_t>)>;
 
-// Fills unknown_voxels and weighted_sum of `counts` for a pose whose status is ok.
+// Fills unknown_voxels and weighted_sum of `counts` for a pose whose status is ok. With `occluders` (a
+// FaceSet::occluders mesh up to date with the world), per-view depth bounds (engine/occlusion_bounds.h) settle
+// most candidates, exactly as the walk would, and only the rest go to `is_visible`.
 void count_volumetric(const World& world, const Camera& camera, const Pose& pose, const EvaluateOptions& options,
-                      const VisibilityTest& is_visible, ViewCounts& counts);
+                      const VisibilityTest& is_visible, ViewCounts& counts, const FaceMesh* occluders = nullptr);
 
 // A backend's visibility test as a VisibilityTest, for candidates seen from `eye` (in a free voxel).
 using EyeVisibilityTest = std::function<void(const Eigen::Vector3d& eye, std::span<const VolumetricCandidate>,

@@ -1,14 +1,13 @@
 // Voxel traversal along a ray (Amanatides & Woo, "A Fast Voxel Traversal Algorithm for Ray Tracing", 1987): the
-// exact walk the reference backend is built on, shared with whoever needs the voxels a ray passes (the CPU
-// visibility test of volumetric counts, map updates along sensor rays).
+// walk the reference backend casts its pixel rays with, shared with whoever needs the voxels a ray passes (map
+// updates along sensor rays). The visibility of volumetric counts has its own exact walk
+// (engine/segment_visibility.h).
 #pragma once
 
-#include "engine/view_counting.h"
 #include "engine/world.h"
 
 #include <algorithm>
 #include <limits>
-#include <span>
 
 namespace vantage {
 
@@ -61,23 +60,5 @@ class VoxelWalk {
   int step_[3];
   double t_delta_[3], t_next_[3];
 };
-
-// True when the segment from `eye` to the candidate's centre crosses no solid voxel before the candidate's own:
-// the visibility rule of the volumetric counts, exactly.
-inline bool centre_visible(const World& world, const Eigen::Vector3d& eye, const VolumetricCandidate& candidate) {
-  VoxelWalk walk(world, eye, candidate.centre - eye);
-  while (walk.voxel() != candidate.voxel) {
-    if (world.at(walk.voxel()).is_solid()) return false;
-    // The segment ends at t = 1 inside the candidate; the walk cannot pass it, so this only guards rounding.
-    if (walk.exit_t() > 1.0 + 1e-9 || !walk.advance()) return true;
-  }
-  return true;
-}
-
-// centre_visible for each candidate, the exact CPU form of a VisibilityTest (engine/view_counting.h).
-inline void centre_visibility(const World& world, const Eigen::Vector3d& eye,
-                              std::span<const VolumetricCandidate> candidates, std::span<std::uint8_t> visible) {
-  for (std::size_t c = 0; c < candidates.size(); ++c) visible[c] = centre_visible(world, eye, candidates[c]);
-}
 
 }  // namespace vantage

@@ -1,69 +1,78 @@
 #version 450 core
 // Visibility of volumetric candidates (GlSegmentVisibility in engine/backends/gl_voxel_grid.cpp, used by the
-// egl-compute and egl backends): one thread per candidate voxel of one view. The candidate is visible when the
-// segment from the optical centre to its centre crosses no solid (occupied or landmark) voxel before the
-// candidate's own: vantage::centre_visible (engine/voxel_walk.h), whose loop this follows test for test.
+// egl-compute and egl backends): one thread per candidate voxel of one view. The rule and the walk are
+// vantage::centre_visible's (engine/segment_visibility.h), test for test: the candidate is visible when the
+// segment from the eye, rounded to 1/1024 of a voxel, to the candidate's centre passes through the interior of no
+// solid (occupied or landmark) voxel other than the candidate; touching a face, edge or corner does not block.
 //
-// The walk is compute_raycast.glsl's: crossings recomputed from integer counts as (k + offset) / |d|, the lowest
-// axis winning equal crossing parameters, and a uniform brick crossed in one jump to its last voxel along the ray
-// (a uniform solid brick blocks at once; a uniform non-solid brick holding the candidate is crossed inside a
-// convex box, so the candidate is visible). The direction is the candidate's centre minus the eye, in voxel units,
-// computed in double on the CPU, so t = 1 at the centre.
+// Everything is in integer lattice units (1024 per voxel edge), so the walk is exact: a crossing along axis a
+// comes at t = distance[a] / length[a], and two crossings are ordered by comparing the 64-bit products
+// distance[a]·length[b] and distance[b]·length[a] (umulExtended; both below 2^62 for the world's 2^20 voxels per
+// axis at most).
 
 layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
 
 #include "voxel_grid_walk.glsl"
 
-// As centre_visible's guard (exit_t > 1 + 1e-9), widened to float: the walk cannot pass the candidate in exact
-// arithmetic, so the guard only catches rounding.
-const float kEndSlack = 1e-5;
+const int kEyeLattice = 1024;
 
-struct Candidate {
-  vec4 direction;  // xyz: (centre − eye) / resolution
-  ivec4 voxel;     // xyz: the candidate's voxel
-};
-
-layout(std430, binding = 6) readonly buffer Candidates { Candidate candidates[]; };
+layout(std430, binding = 6) readonly buffer Candidates { ivec4 candidates[]; };  // xyz: the candidate's voxel
 layout(std430, binding = 7) writeonly buffer Visible { uint visible[]; };
 
-uniform ivec3 eye_start;   // the voxel holding the optical centre (as VoxelWalk: floor, clamped into the world)
-uniform vec3 eye_offset;   // (eye − world origin) / resolution − eye_start
+uniform ivec3 eye_lattice;  // the eye in lattice units: round((eye − origin) / resolution · 1024), on the CPU
 uniform uint candidate_count;
 
-bool visible_along(vec3 d, ivec3 target) {
-  start_walk(d, eye_offset);
-  ivec3 k3 = ivec3(0);
-  ivec3 v = eye_start;
-  vec3 t_next = vec3(crossing_t(0, 0), crossing_t(1, 0), crossing_t(2, 0));
-  // Every step moves one voxel along one axis: a walk longer than the world's three edges has gone wrong.
-  int steps_left = world_dims.x + world_dims.y + world_dims.z + 3;
-  for (; steps_left > 0; --steps_left) {
-    if (all(equal(v, target))) return true;
-    uint entry = brick_entry(v);
-    if ((entry & kDense) == 0u) {
-      if (is_solid(entry)) return false;
-      if (all(equal(v >> 3, target >> 3))) return true;
-      v = jump_across_uniform_brick(eye_start, v, k3, t_next);
-      // v is still inside the uniform non-solid brick, which does not hold the candidate: step on.
-    } else if (is_solid(cell_in(entry, v))) {
-      return false;
-    }
-    bool on_x = t_next.x <= t_next.y && t_next.x <= t_next.z;
-    bool on_y = !on_x && t_next.y <= t_next.z;
-    bvec3 lane = bvec3(on_x, on_y, !on_x && !on_y);
-    float t = on_x ? t_next.x : (on_y ? t_next.y : t_next.z);
-    if (t > 1.0 + kEndSlack) return true;
-    v += g_step * ivec3(lane);
-    if (any(lessThan(v, ivec3(0))) || any(greaterThanEqual(v, world_dims))) return true;
-    k3 += ivec3(lane);
-    t_next = mix(t_next, (vec3(k3) + g_off) / g_speed, lane);
+uint g_distance[3];
+uint g_length[3];
+
+// Whether the next crossing along axis a comes strictly before the next one along axis b.
+bool before(int a, int b) {
+  uint high_a, low_a, high_b, low_b;
+  umulExtended(g_distance[a], g_length[b], high_a, low_a);
+  umulExtended(g_distance[b], g_length[a], high_b, low_b);
+  return high_a < high_b || (high_a == high_b && low_a < low_b);
+}
+
+// 1 visible, 0 hidden, 2 when the walk missed the target (cannot happen in exact arithmetic; the CPU throws).
+uint visible_from_eye(ivec3 target) {
+  ivec3 voxel, step;
+  for (int a = 0; a < 3; ++a) {
+    int d = target[a] * kEyeLattice + kEyeLattice / 2 - eye_lattice[a];
+    step[a] = d > 0 ? 1 : (d < 0 ? -1 : 0);
+    g_length[a] = uint(abs(d));
+    // An eye on a boundary starts in the voxel on the segment's side (eye_lattice ≥ 0 inside the world).
+    voxel[a] = eye_lattice[a] / kEyeLattice;
+    if (d < 0 && eye_lattice[a] % kEyeLattice == 0) voxel[a] -= 1;
+    g_distance[a] = uint(d > 0 ? (voxel[a] + 1) * kEyeLattice - eye_lattice[a] : eye_lattice[a] - voxel[a] * kEyeLattice);
   }
-  return true;
+  // Each crossing brings one coordinate one voxel closer to the target's.
+  int steps_left = abs(target.x - voxel.x) + abs(target.y - voxel.y) + abs(target.z - voxel.z) + 1;
+  ivec3 brick = ivec3(-1);
+  uint entry = 0u;
+  while (any(notEqual(voxel, target))) {
+    if (--steps_left < 0 || any(lessThan(voxel, ivec3(0))) || any(greaterThanEqual(voxel, world_dims))) return 2u;
+    if (any(notEqual(voxel >> 3, brick))) {
+      brick = voxel >> 3;
+      entry = brick_entry(voxel);
+    }
+    if (is_solid(cell_in(entry, voxel))) return 0u;
+    // The next crossing, and every axis crossing at the same t (an edge or a corner: a diagonal step).
+    int first = -1;
+    for (int a = 0; a < 3; ++a)
+      if (step[a] != 0 && (first < 0 || before(a, first))) first = a;
+    bvec3 tied;
+    for (int a = 0; a < 3; ++a) tied[a] = step[a] != 0 && (a == first || !before(first, a));
+    for (int a = 0; a < 3; ++a)
+      if (tied[a]) {
+        voxel[a] += step[a];
+        g_distance[a] += uint(kEyeLattice);
+      }
+  }
+  return 1u;
 }
 
 void main() {
   uint index = gl_GlobalInvocationID.x;
   if (index >= candidate_count) return;
-  Candidate candidate = candidates[index];
-  visible[index] = visible_along(candidate.direction.xyz, candidate.voxel.xyz) ? 1u : 0u;
+  visible[index] = visible_from_eye(candidates[index].xyz);
 }

@@ -7,7 +7,7 @@
 #include "engine/evaluator.h"
 #include "engine/pose_sampling.h"
 #include "engine/view_counting.h"
-#include "engine/voxel_walk.h"
+#include "engine/segment_visibility.h"
 
 #include "tests/backend_test_support.h"
 
@@ -187,8 +187,16 @@ TEST(EglCompute, GpuVisibilityFlagsAgreeWithCentreVisibleOnRandomCandidates) {
   if (!backend) VANTAGE_SKIP_UNAVAILABLE() << why;
   std::uniform_int_distribution<int> x(0, 63), y(0, 55), z(0, 39);
   std::size_t same = 0, total = 0, visible_count = 0;
-  for (const Pose& pose : random_free_poses(world, 12, rng)) {
-    const Eigen::Vector3d eye = pose.translation();
+  std::vector<Eigen::Vector3d> eyes;
+  for (const Pose& pose : random_free_poses(world, 12, rng)) eyes.push_back(pose.translation());
+  // Eyes on voxel corners and edges too, where segments to centres pass exactly through edges and corners of
+  // other voxels (eye and centre both on the half-voxel lattice): the ties the exact walk settles.
+  for (std::size_t e = 0, random_eyes = eyes.size(); e < random_eyes; ++e) {
+    const Eigen::Vector3d corner = world.origin() + ((eyes[e] - world.origin()) / world.resolution()).array().round().matrix() * world.resolution();
+    if (const auto voxel = world.voxel_at(corner); voxel && world.at(*voxel).label == Label::free) eyes.push_back(corner);
+  }
+  ASSERT_GT(eyes.size(), 14u);
+  for (const Eigen::Vector3d& eye : eyes) {
     // Candidates anywhere in the world, of any label (weighted candidates may be solid), 10 000 per eye: several
     // dispatches of 4096.
     std::vector<VolumetricCandidate> candidates;
@@ -200,7 +208,7 @@ TEST(EglCompute, GpuVisibilityFlagsAgreeWithCentreVisibleOnRandomCandidates) {
     const std::vector<std::uint8_t> gpu = gpu_centre_visibility(*backend, eye, candidates);
     ASSERT_EQ(gpu.size(), candidates.size());
     for (std::size_t c = 0; c < candidates.size(); ++c) {
-      const bool expected = centre_visible(world, eye, candidates[c]);
+      const bool expected = centre_visible(world, eye_on_lattice(world, eye), candidates[c].voxel);
       same += (gpu[c] != 0) == expected;
       visible_count += expected;
       ++total;
@@ -209,7 +217,7 @@ TEST(EglCompute, GpuVisibilityFlagsAgreeWithCentreVisibleOnRandomCandidates) {
   // Not a degenerate sample: both outcomes are common.
   EXPECT_GT(visible_count, total / 20);
   EXPECT_LT(visible_count, total - total / 20);
-  EXPECT_GE(double(same) / double(total), 0.999) << total - same << " of " << total << " differ";
+  EXPECT_EQ(same, total) << total - same << " of " << total << " differ";
 }
 
 TEST(EglCompute, VolumetricCountsMatchTheReferenceOverDenseAndUniformBricks) {
@@ -239,11 +247,10 @@ TEST(EglCompute, VolumetricCountsMatchTheReferenceOverDenseAndUniformBricks) {
   double weighted_total = 0.0;
   for (std::size_t p = 0; p < poses.size(); ++p) {
     ASSERT_EQ(actual[p].status, PoseStatus::ok);
-    // Ties at voxel edges may flip a voxel or two per view, never more.
-    EXPECT_NEAR(double(actual[p].unknown_voxels), double(expected[p].unknown_voxels),
-                std::max(2.0, 1e-3 * double(expected[p].unknown_voxels)))
-        << p;
-    EXPECT_NEAR(actual[p].weighted_sum, expected[p].weighted_sum, std::max(2.0, 1e-3 * expected[p].weighted_sum))
+    // The same walk in integers: the same voxels, so the same counts, and sums that differ only in the order of
+    // their terms.
+    EXPECT_EQ(actual[p].unknown_voxels, expected[p].unknown_voxels) << p;
+    EXPECT_NEAR(actual[p].weighted_sum, expected[p].weighted_sum, 1e-9 * std::max(1.0, expected[p].weighted_sum))
         << p;
     unknown_total += expected[p].unknown_voxels;
     weighted_total += expected[p].weighted_sum;
@@ -256,9 +263,7 @@ TEST(EglCompute, VolumetricCountsMatchTheReferenceOverDenseAndUniformBricks) {
   const auto actual_after = backend->evaluate(camera, poses, options);
   for (std::size_t p = 0; p < poses.size(); ++p) {
     EXPECT_EQ(actual_after[p].status, expected_after[p].status) << p;
-    EXPECT_NEAR(double(actual_after[p].unknown_voxels), double(expected_after[p].unknown_voxels),
-                std::max(2.0, 1e-3 * double(expected_after[p].unknown_voxels)))
-        << p;
+    EXPECT_EQ(actual_after[p].unknown_voxels, expected_after[p].unknown_voxels) << p;
   }
 }
 

@@ -18,16 +18,16 @@
 // Volumetric counts (unknown_voxels, weighted_sum): the candidate voxels come from the shared CPU enumeration
 // (count_volumetric, so every backend tests the same set); their visibility is decided on the GPU by
 // shaders/compute_visibility.glsl over the same GlVoxelGrid (GlSegmentVisibility, shared with the egl backend), one
-// thread per candidate, with the walk and tie rule of the ray casting above. Pose by pose (count_volumetric is per
-// pose), one dispatch and one readback of a uint per candidate per batch of up to 4096 candidates; the candidate's
-// direction from the eye is computed in double, so the shader's walk agrees with centre_visible
-// (engine/voxel_walk.h) except for ties at voxel edges. point_visibility asks the same test, pose by pose.
+// thread per candidate, with the exact integer walk of centre_visible (engine/segment_visibility.h), so the flags
+// are the CPU backends' to the last voxel. Pose by pose (count_volumetric is per pose), one dispatch and one
+// readback of a uint per candidate per batch of up to 4096 candidates. point_visibility asks the same test.
 #include "engine/backends/backends.h"
 #include "engine/backends/egl_compute_visibility.h"
 #include "engine/backends/egl_context.h"
 #include "engine/backends/gl_math.h"
 #include "engine/backends/gl_objects.h"
 #include "engine/backends/gl_voxel_grid.h"
+#include "engine/face_mesh.h"
 #include "engine/view_counting.h"
 
 #include <algorithm>
@@ -131,6 +131,7 @@ class EglComputeEvaluator final : public Evaluator {
       check_gl("egl-compute counting dispatch");
       for (std::size_t v = 0; v < n; ++v) finish(&host[v * stride], options, results[ok[first + v]]);
     }
+    if (options.volumetric && options.occlusion) occluders_.update(world_);
     if (options.volumetric)
       for (const std::size_t p : ok) count_volumetric_on_gpu(camera, poses[p], options, results[p]);
     return results;
@@ -199,7 +200,7 @@ class EglComputeEvaluator final : public Evaluator {
         [&](std::span<const VolumetricCandidate> batch, std::span<std::uint8_t> visible) {
           visibility_.test(*grid_, eye, batch, visible);
         },
-        counts);
+        counts, &occluders_);
   }
 
   const std::vector<std::uint16_t>& landmark_ids() const { return grid_->landmark_ids(); }
@@ -283,6 +284,9 @@ class EglComputeEvaluator final : public Evaluator {
   GlProgram count_program_, render_program_;
   // Volumetric visibility: kept across calls, grown to the largest batch of candidates.
   GlSegmentVisibility visibility_;
+  // The solid/non-solid faces for the bounds that settle most volumetric candidates on the CPU
+  // (engine/occlusion_bounds.h), brought up to date on each volumetric evaluate.
+  FaceMesh occluders_{FaceSet::occluders};
   int program_slots_ = -1;
 };
 

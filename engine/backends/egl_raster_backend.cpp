@@ -19,8 +19,8 @@
 // over a GlVoxelGrid, the world's brick table and dense-brick pool. The grid is built on the first volumetric
 // evaluate (or point_visibility, which asks the same test), so purely pixel-counting use never pays for it, and then
 // follows world changes brick by brick. Poses go one after another on the thread that holds the GL context. Where the
-// brick table does not fit the driver's storage block limit, the counts fall back to the exact CPU walk
-// (vantage::centre_visible), in parallel over poses; dense bricks outgrowing that limit throw, as on egl-compute.
+// brick table does not fit the driver's storage block limit, the counts fall back to the CPU form of the same walk
+// (vantage::centre_visibility, engine/segment_visibility.h), in parallel over poses; dense bricks outgrowing that limit throw, as on egl-compute.
 #include "engine/backends/backends.h"
 #include "engine/backends/egl_context.h"
 #include "engine/backends/gl_math.h"
@@ -28,8 +28,8 @@
 #include "engine/backends/gl_voxel_grid.h"
 #include "engine/error.h"
 #include "engine/face_mesh.h"
+#include "engine/segment_visibility.h"
 #include "engine/view_counting.h"
-#include "engine/voxel_walk.h"
 
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/task_arena.h>
@@ -349,6 +349,7 @@ class EglRasterEvaluator final : public Evaluator {
     }
     check_gl("evaluating a batch on the egl raster backend");
 
+    if (options.volumetric && options.occlusion) occluders_.update(world_);
     if (options.volumetric && ensure_grid()) {
       for (const std::size_t p : ok) {
         const Pose& pose = poses[p];
@@ -357,7 +358,7 @@ class EglRasterEvaluator final : public Evaluator {
                          [&](std::span<const VolumetricCandidate> candidates, std::span<std::uint8_t> visible) {
                            visibility_.test(*grid_, eye, candidates, visible);
                          },
-                         results[p]);
+                         results[p], &occluders_);
       }
     } else if (options.volumetric) {
       arena_.execute([&] {
@@ -368,7 +369,7 @@ class EglRasterEvaluator final : public Evaluator {
                            [&](std::span<const VolumetricCandidate> candidates, std::span<std::uint8_t> visible) {
                              centre_visibility(world_, eye, candidates, visible);
                            },
-                           results[ok[k]]);
+                           results[ok[k]], &occluders_);
         });
       });
     }
@@ -618,6 +619,9 @@ class EglRasterEvaluator final : public Evaluator {
   // Volumetric visibility on the GPU: the grid is made on the first volumetric evaluate.
   std::optional<GlVoxelGrid> grid_;
   GlSegmentVisibility visibility_;
+  // The solid/non-solid faces for the bounds that settle most volumetric candidates on the CPU
+  // (engine/occlusion_bounds.h), brought up to date on each volumetric evaluate.
+  FaceMesh occluders_{FaceSet::occluders};
   bool cpu_volumetric_ = false;  // the grid does not fit this driver
 };
 

@@ -5,8 +5,8 @@
 // free/non-free boundary at depth t in [near, far], in either orientation (no back-face culling, so a near plane
 // that cuts through solid sees the back faces). Embree finds the face in single precision; the depth is then
 // recomputed in double from the face's plane, so that range limits and near/far cut where the reference cuts.
-// Volumetric visibility asks a second scene, of the solid/non-solid boundaries, with rtcOccluded16, and walks the
-// segment's last thousandth of a voxel before the candidate exactly where it passes near the candidate's edges.
+// Volumetric visibility: the exact walk of every CPU backend (engine/segment_visibility.h) for the candidates that
+// the per-view bounds of the solid/non-solid boundary faces (engine/occlusion_bounds.h) leave unsettled.
 //
 // One Embree geometry per 32³-voxel chunk, with geometry id = chunk index, so a world change replaces only the
 // geometries of the chunks it touched before the scene is recommitted.
@@ -14,7 +14,7 @@
 #include "engine/error.h"
 #include "engine/face_mesh.h"
 #include "engine/view_counting.h"
-#include "engine/voxel_walk.h"
+#include "engine/segment_visibility.h"
 
 #include <embree3/rtcore.h>
 #include <oneapi/tbb/blocked_range.h>
@@ -191,11 +191,9 @@ class EmbreeEvaluator final : public Evaluator {
       throw std::runtime_error("Embree could not create a device (rtcNewDevice error " +
                                std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
     visible_.emplace(device_, FaceSet::visible);
-    occluders_.emplace(device_, FaceSet::occluders);
   }
   ~EmbreeEvaluator() override {
     visible_.reset();
-    occluders_.reset();
     rtcReleaseDevice(device_);
   }
   EmbreeEvaluator(const EmbreeEvaluator&) = delete;
@@ -210,7 +208,7 @@ class EmbreeEvaluator final : public Evaluator {
                        property(RTC_DEVICE_PROPERTY_VERSION_PATCH) + ", " + std::to_string(threads_) +
                        " threads, 4x4-ray packets";
     text += visible_->built() ? ", " + std::to_string(visible_->quad_count()) + " visible quads" : ", not built yet";
-    if (occluders_->built()) text += ", " + std::to_string(occluders_->quad_count()) + " occluder quads";
+    if (occluders_built_) text += ", " + std::to_string(occluders_.quad_count()) + " occluder quads";
     return text;
   }
 
@@ -252,9 +250,9 @@ class EmbreeEvaluator final : public Evaluator {
           const Eigen::Vector3d eye = poses[p].translation();
           count_volumetric(world_, camera, poses[p], options,
                            [&](std::span<const VolumetricCandidate> candidates, std::span<std::uint8_t> visible) {
-                             test_visibility(eye, candidates, visible);
+                             centre_visibility(world_, eye, candidates, visible);
                            },
-                           counts);
+                           counts, &occluders_);
         }
       });
     });
@@ -289,13 +287,12 @@ class EmbreeEvaluator final : public Evaluator {
     camera.validate();
     std::vector<PointVisibility> results(poses.size());
     arena_.execute([&] {
-      sync(false, true);
       tbb::parallel_for(std::size_t(0), poses.size(), [&](std::size_t p) {
         FlushDenormals flush;
         results[p] = point_visibility_of_pose(world_, camera, poses[p], points, [&](const Eigen::Vector3d& eye,
                                               std::span<const VolumetricCandidate> candidates,
                                               std::span<std::uint8_t> visible) {
-          test_visibility(eye, candidates, visible);
+          centre_visibility(world_, eye, candidates, visible);
         });
       });
     });
@@ -303,11 +300,14 @@ class EmbreeEvaluator final : public Evaluator {
   }
 
  private:
-  // Brings the scenes a call needs up to the world's version (each scene catches up on its own changes when it
-  // is next needed): the visible faces for pixels, the occluders for volumetric counts.
+  // Brings what a call needs up to the world's version (each catches up on its own changes when it is next
+  // needed): the visible faces' scene for pixels, the occluder faces for the bounds of volumetric counts.
   void sync(bool need_visible, bool need_occluders) {
     if (need_visible) visible_->update(world_);
-    if (need_occluders) occluders_->update(world_);
+    if (need_occluders) {
+      occluders_.update(world_);
+      occluders_built_ = true;
+    }
   }
 
   // Casts the packets of one row of 4×4 tiles and reports each pixel's class, landmark id, depth t (kNoHit for
@@ -428,76 +428,6 @@ class EmbreeEvaluator final : public Evaluator {
     return kNoHit;  // 64 faces within a hair of the near plane: a degenerate world; treat the ray as unblocked
   }
 
-  // A candidate is visible when the segment from the eye to its centre crosses no solid/non-solid boundary before
-  // it enters the candidate's own voxel (so a solid candidate does not hide itself). Embree traces the segment up to
-  // a thousandth of a voxel short of that entry. The rest of the way lies in the one voxel before the candidate,
-  // which the ray has already entered, unless the segment runs that close to an edge of the candidate; there a
-  // solid voxel it clips just before the candidate would go unseen, so that stretch is walked exactly
-  // (centre_visible from where the ray stopped).
-  void test_visibility(const Eigen::Vector3d& eye, std::span<const VolumetricCandidate> candidates,
-                       std::span<std::uint8_t> visible) const {
-    const double res = world_.resolution();
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    for (std::size_t first = 0; first < candidates.size(); first += kPacket) {
-      RTCRay16 packet;
-      alignas(64) int valid[kPacket];  // Embree requires the mask aligned like the packet
-      double walk_from[kPacket];       // t where the exact walk of the last stretch starts; < 0: no walk needed
-      for (int lane = 0; lane < kPacket; ++lane) {
-        const std::size_t c = first + std::size_t(lane);
-        valid[lane] = 0;
-        walk_from[lane] = -1.0;
-        packet.tnear[lane] = 0.0f;
-        packet.tfar[lane] = 0.0f;
-        packet.org_x[lane] = packet.org_y[lane] = packet.org_z[lane] = 0.0f;
-        packet.dir_x[lane] = packet.dir_y[lane] = 0.0f;
-        packet.dir_z[lane] = 1.0f;
-        packet.time[lane] = 0.0f;
-        packet.mask[lane] = ~0u;
-        packet.id[lane] = unsigned(lane);
-        packet.flags[lane] = 0;
-        if (c >= candidates.size()) continue;
-        const Eigen::Vector3d segment = candidates[c].centre - eye;
-        // Entry into the candidate voxel, the segment running t = 0 (eye) to 1 (centre): the segment ends at the
-        // cube's centre, so it crosses the slab of each axis from t = 1 − (res/2)/|segment_axis| and enters the
-        // cube at the latest of those, set by the longest component.
-        const Eigen::Vector3d length = segment.cwiseAbs();
-        int axis = 0;
-        if (length.y() > length[axis]) axis = 1;
-        if (length.z() > length[axis]) axis = 2;
-        const double entry = 1.0 - 0.5 * res / length[axis];
-        // A thousandth of a voxel short of the entry face: well above single-precision noise, well below a voxel.
-        const double t_far = entry - 1e-3 * res / segment.norm();
-        // From max(t_far, 0) on, the segment stays in the voxel before the candidate's entry face when it is already
-        // inside the candidate's slabs of the two other axes there: 1 − (res/2)/|segment_other| <= tail.
-        const double tail = std::max(t_far, 0.0);
-        for (int other = 0; other < 3; ++other)
-          if (other != axis && length[other] * (1.0 - tail) > 0.5 * res) walk_from[lane] = tail;
-        visible[c] = 1;
-        if (!(t_far > 0.0)) continue;  // the eye is in (or next to) the candidate's voxel: no ray
-        valid[lane] = -1;
-        packet.org_x[lane] = float(eye.x());
-        packet.org_y[lane] = float(eye.y());
-        packet.org_z[lane] = float(eye.z());
-        packet.dir_x[lane] = float(segment.x());
-        packet.dir_y[lane] = float(segment.y());
-        packet.dir_z[lane] = float(segment.z());
-        packet.tfar[lane] = float(t_far);
-      }
-      rtcOccluded16(valid, occluders_->scene(), &context, &packet);
-      for (int lane = 0; lane < kPacket && first + std::size_t(lane) < candidates.size(); ++lane) {
-        const std::size_t c = first + std::size_t(lane);
-        if (valid[lane] && packet.tfar[lane] == -kInfinityF) {
-          visible[c] = 0;
-        } else if (walk_from[lane] >= 0.0) {
-          // A point of the segment, so inside the world, and a voxel or two from the candidate.
-          visible[c] = centre_visible(world_, eye + walk_from[lane] * (candidates[c].centre - eye), candidates[c]);
-        }
-      }
-    }
-  }
-
   // The per-pixel ray tables of the last few cameras: a robot renders the same two or three cameras frame after
   // frame, and remaking a VGA table each time (a third of a 640x480 render) is wasted.
   const PixelRays& pixel_rays(const Camera& camera) {
@@ -513,7 +443,9 @@ class EmbreeEvaluator final : public Evaluator {
   int threads_;
   tbb::task_arena arena_;
   RTCDevice device_ = nullptr;
-  std::optional<FaceScene> visible_, occluders_;
+  std::optional<FaceScene> visible_;
+  FaceMesh occluders_{FaceSet::occluders};
+  bool occluders_built_ = false;
 };
 
 }  // namespace

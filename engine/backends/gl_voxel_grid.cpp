@@ -1,9 +1,11 @@
 #include "engine/backends/gl_voxel_grid.h"
 
 #include "engine/error.h"
+#include "engine/segment_visibility.h"
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace vantage {
@@ -173,7 +175,7 @@ void GlSegmentVisibility::test(const GlVoxelGrid& grid, const Eigen::Vector3d& e
   bind(grid, eye);
   for (std::size_t first = 0; first < candidates.size(); first += kVisibilityChunk) {
     const std::size_t n = std::min(kVisibilityChunk, candidates.size() - first);
-    dispatch(grid, eye, candidates.subspan(first, n), visible.subspan(first, n));
+    dispatch(candidates.subspan(first, n), visible.subspan(first, n));
   }
 }
 
@@ -181,35 +183,27 @@ void GlSegmentVisibility::ensure_program() {
   if (program_) return;
   program_ = build_program({{GL_COMPUTE_SHADER, "compute_visibility.glsl"}});
   const GLuint id = program_.id();
-  uniforms_.eye_start = glGetUniformLocation(id, "eye_start");
-  uniforms_.eye_offset = glGetUniformLocation(id, "eye_offset");
+  uniforms_.eye_lattice = glGetUniformLocation(id, "eye_lattice");
   uniforms_.candidate_count = glGetUniformLocation(id, "candidate_count");
   check_gl("building the visibility program");
 }
 
 // The per-eye state of compute_visibility.glsl: program, world and eye uniforms, world buffers.
 void GlSegmentVisibility::bind(const GlVoxelGrid& grid, const Eigen::Vector3d& eye) const {
-  const GlWalkStart start = walk_start(grid.world(), eye);
+  // Rounded here once, as centre_visibility rounds it (below 2^30 lattice units: fits the shader's int).
+  const Eigen::Matrix<std::int64_t, 3, 1> lattice = eye_on_lattice(grid.world(), eye);
   const GLuint id = program_.id();
   glUseProgram(id);
   grid.set_walk_uniforms(id);
-  set_uniform(id, uniforms_.eye_start, start.voxel);
-  set_uniform(id, uniforms_.eye_offset, start.offset);
+  set_uniform(id, uniforms_.eye_lattice, glm::ivec3(int(lattice.x()), int(lattice.y()), int(lattice.z())));
   grid.bind(0, 1);
 }
 
 // One dispatch over a batch of candidates, after bind(grid, eye).
-void GlSegmentVisibility::dispatch(const GlVoxelGrid& grid, const Eigen::Vector3d& eye,
-                                   std::span<const VolumetricCandidate> batch, std::span<std::uint8_t> visible) {
+void GlSegmentVisibility::dispatch(std::span<const VolumetricCandidate> batch, std::span<std::uint8_t> visible) {
   const std::size_t n = batch.size();
-  const double inverse_resolution = 1.0 / grid.world().resolution();
   staged_candidates_.resize(n);
-  for (std::size_t c = 0; c < n; ++c) {
-    GpuCandidate& gpu = staged_candidates_[c];
-    // In double, so that t = 1 is the centre to float precision rather than the difference of two floats.
-    gpu.direction = glm::vec4(to_glm(Eigen::Vector3d((batch[c].centre - eye) * inverse_resolution)), 0.0f);
-    gpu.voxel = glm::ivec4(to_glm(batch[c].voxel), 0);
-  }
+  for (std::size_t c = 0; c < n; ++c) staged_candidates_[c] = glm::ivec4(to_glm(batch[c].voxel), 0);
   // reserve() may replace a buffer, so bind after it.
   candidates_.reserve(n * sizeof(GpuCandidate));
   visible_.reserve(n * 4);
@@ -222,7 +216,13 @@ void GlSegmentVisibility::dispatch(const GlVoxelGrid& grid, const Eigen::Vector3
   staged_visible_.resize(n);
   glGetNamedBufferSubData(visible_.id(), 0, GLsizeiptr(n * 4), staged_visible_.data());
   check_gl("visibility dispatch");
-  for (std::size_t c = 0; c < n; ++c) visible[c] = staged_visible_[c] != 0;
+  for (std::size_t c = 0; c < n; ++c) {
+    if (staged_visible_[c] > 1)
+      throw std::logic_error("compute_visibility.glsl: the walk to voxel (" + std::to_string(batch[c].voxel.x()) +
+                             ", " + std::to_string(batch[c].voxel.y()) + ", " + std::to_string(batch[c].voxel.z()) +
+                             ") missed it");
+    visible[c] = std::uint8_t(staged_visible_[c]);
+  }
 }
 
 }  // namespace vantage

@@ -91,9 +91,8 @@ class GlVoxelGrid {
 };
 
 // The GPU visibility test of volumetric candidates (shaders/compute_visibility.glsl) over a GlVoxelGrid: one
-// thread per candidate, with the walk and tie rule of VoxelWalk. One dispatch and one readback of a uint per
-// candidate per batch of up to 4096 candidates; the candidate's direction from the eye is computed in double here,
-// so the shader's walk agrees with centre_visible (engine/voxel_walk.h) except for ties at voxel edges.
+// thread per candidate, with the exact integer walk of centre_visible (engine/segment_visibility.h), so its flags
+// are the CPU's. One dispatch and one readback of a uint per candidate per batch of up to 4096 candidates.
 class GlSegmentVisibility {
  public:
   // 1 in `visible` where the segment from `eye` (in a free voxel) to the candidate's centre crosses no solid voxel
@@ -104,19 +103,15 @@ class GlSegmentVisibility {
  private:
   void ensure_program();
   void bind(const GlVoxelGrid& grid, const Eigen::Vector3d& eye) const;
-  void dispatch(const GlVoxelGrid& grid, const Eigen::Vector3d& eye, std::span<const VolumetricCandidate> batch,
-                std::span<std::uint8_t> visible);
+  void dispatch(std::span<const VolumetricCandidate> batch, std::span<std::uint8_t> visible);
 
-  // Must match `struct Candidate` of compute_visibility.glsl (std430: two 16-byte rows).
-  struct GpuCandidate {
-    glm::vec4 direction;  // xyz: (centre − eye) / resolution
-    glm::ivec4 voxel;     // xyz: the candidate's voxel
-  };
-  static_assert(sizeof(GpuCandidate) == 32 && offsetof(GpuCandidate, voxel) == 16);
+  // Must match the candidates buffer of compute_visibility.glsl (std430: one ivec4, xyz the candidate's voxel).
+  using GpuCandidate = glm::ivec4;
+  static_assert(sizeof(GpuCandidate) == 16);
 
   GlProgram program_;
   struct {
-    GLint eye_start = -1, eye_offset = -1, candidate_count = -1;
+    GLint eye_lattice = -1, candidate_count = -1;
   } uniforms_;
   // Kept across calls, grown to the largest batch of candidates.
   GlGrowingBuffer candidates_, visible_;

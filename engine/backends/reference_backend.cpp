@@ -3,6 +3,7 @@
 // and obviously correct rather than fast: it visits every voxel along every ray and knows nothing of bricks.
 #include "engine/backends/backends.h"
 #include "engine/error.h"
+#include "engine/segment_visibility.h"
 #include "engine/view_counting.h"
 #include "engine/voxel_walk.h"
 

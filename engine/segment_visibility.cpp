@@ -1,0 +1,101 @@
+#include "engine/segment_visibility.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace vantage {
+
+Eigen::Matrix<std::int64_t, 3, 1> eye_on_lattice(const World& world, const Eigen::Vector3d& eye) {
+  Eigen::Matrix<std::int64_t, 3, 1> lattice;
+  for (int axis = 0; axis < 3; ++axis)
+    lattice[axis] = std::llround((eye[axis] - world.origin()[axis]) / world.resolution() * double(kEyeLattice));
+  return lattice;
+}
+
+bool centre_visible(const World& world, const Eigen::Matrix<std::int64_t, 3, 1>& eye, const Eigen::Vector3i& target) {
+  // Along each axis the segment eye + t·d (t from 0 to 1) crosses voxel boundaries, which lie on multiples of
+  // kEyeLattice. `distance[a]` is how far (along a) the next boundary is from the eye, so the walk crosses it at
+  // t = distance[a] / |d[a]|; two crossings are ordered by comparing distance[a]·|d[b]| with distance[b]·|d[a]|.
+  std::int64_t voxel[3], distance[3], length[3];
+  int step[3];
+  for (int a = 0; a < 3; ++a) {
+    const std::int64_t d = target[a] * kEyeLattice + kEyeLattice / 2 - eye[a];
+    step[a] = d > 0 ? 1 : (d < 0 ? -1 : 0);
+    length[a] = d < 0 ? -d : d;
+    // The voxel the segment enters first: an eye on a boundary belongs to the voxel on the segment's side. With
+    // d = 0 the eye shares the centre's coordinate, which is never on a boundary.
+    voxel[a] = eye[a] / kEyeLattice;  // eye[a] ≥ 0 inside the world
+    if (d < 0 && eye[a] % kEyeLattice == 0) --voxel[a];
+    distance[a] = d > 0 ? (voxel[a] + 1) * kEyeLattice - eye[a] : eye[a] - voxel[a] * kEyeLattice;
+  }
+  // t_a < t_b, exactly (unsigned: both products are below 2^62).
+  auto before = [&](int a, int b) {
+    return std::uint64_t(distance[a]) * std::uint64_t(length[b]) < std::uint64_t(distance[b]) * std::uint64_t(length[a]);
+  };
+  // Each crossing brings one coordinate one voxel closer to the target's, so the walk ends after at most this many.
+  std::int64_t steps_left = 1;
+  for (int a = 0; a < 3; ++a) steps_left += std::abs(target[a] - voxel[a]);
+
+  std::int64_t brick = -1;  // the brick of the last solid test, and what it holds
+  const Cell* cells = nullptr;
+  Cell fill;
+  while (voxel[0] != target[0] || voxel[1] != target[1] || voxel[2] != target[2]) {
+    if (--steps_left < 0 || !world.contains(Eigen::Vector3i{int(voxel[0]), int(voxel[1]), int(voxel[2])}))
+      throw std::logic_error("centre_visible: the walk to voxel (" + std::to_string(target[0]) + ", " +
+                             std::to_string(target[1]) + ", " + std::to_string(target[2]) + ") missed it");
+    const Eigen::Vector3i v{int(voxel[0]), int(voxel[1]), int(voxel[2])};
+    const std::int64_t here = world.brick_index({v.x() >> 3, v.y() >> 3, v.z() >> 3});
+    if (here != brick) {
+      brick = here;
+      cells = world.brick_cells(brick);
+      fill = world.brick_fill(brick);
+    }
+    if ((cells ? cells[World::brick_offset(v)] : fill).is_solid()) return false;
+    if (!cells) {
+      // A uniform non-solid brick holds no solid voxel. If it holds the target, the rest of the segment lies in it
+      // (a box is convex): visible. Otherwise jump to where the walk leaves it, crossing for crossing the state
+      // that stepping voxel by voxel would reach: first the exit, the earliest of the brick's far faces...
+      const Eigen::Vector3i lo = (v / kBrickEdge) * kBrickEdge;  // v ≥ 0
+      if ((target.array() >= lo.array()).all() && (target.array() < lo.array() + kBrickEdge).all()) return true;
+      std::int64_t exit[3];
+      int exit_axis = -1;
+      for (int a = 0; a < 3; ++a) {
+        if (step[a] == 0) continue;
+        exit[a] = distance[a] + (step[a] > 0 ? lo[a] + kBrickEdge - 1 - voxel[a] : voxel[a] - lo[a]) * kEyeLattice;
+        if (exit_axis < 0 || exit[a] * length[exit_axis] < exit[exit_axis] * length[a]) exit_axis = a;
+      }
+      // ...then along each axis every crossing up to and including that t = exit / length (ties cross together):
+      // k ≥ 0 with (distance + k·lattice)·length[exit_axis] ≤ exit·length[a]. Products stay below 2^61.
+      for (int a = 0; a < 3; ++a) {
+        if (step[a] == 0) continue;
+        const std::int64_t slack = exit[exit_axis] * length[a] - distance[a] * length[exit_axis];
+        const std::int64_t crossings = slack < 0 ? 0 : slack / (kEyeLattice * length[exit_axis]) + 1;
+        voxel[a] += step[a] * crossings;
+        distance[a] += crossings * kEyeLattice;
+      }
+      continue;
+    }
+    // The next crossing, and every axis that crosses at the same t: passing an edge or a corner exactly steps
+    // diagonally, past the voxels that only touch the segment there.
+    int first = -1;
+    for (int a = 0; a < 3; ++a)
+      if (step[a] != 0 && (first < 0 || before(a, first))) first = a;
+    bool tied[3];
+    for (int a = 0; a < 3; ++a) tied[a] = step[a] != 0 && (a == first || !before(first, a));
+    for (int a = 0; a < 3; ++a)
+      if (tied[a]) {
+        voxel[a] += step[a];
+        distance[a] += kEyeLattice;
+      }
+  }
+  return true;
+}
+
+void centre_visibility(const World& world, const Eigen::Vector3d& eye, std::span<const VolumetricCandidate> candidates,
+                       std::span<std::uint8_t> visible) {
+  const Eigen::Matrix<std::int64_t, 3, 1> lattice = eye_on_lattice(world, eye);
+  for (std::size_t c = 0; c < candidates.size(); ++c) visible[c] = centre_visible(world, lattice, candidates[c].voxel);
+}
+
+}  // namespace vantage

@@ -1,0 +1,364 @@
+// Every backend's volumetric counts against a brute-force oracle that shares no counting code with the engine: it
+// visits every voxel of a small world, projects its centre with its own arithmetic, applies the frustum and range
+// rules as written in engine/view_counting.h, and decides visibility by testing the segment against every solid
+// voxel's open box in exact rational arithmetic (no walk at all). The rule (engine/segment_visibility.h): the
+// segment from the eye, rounded to 1/1024 of a voxel, to the centre of v must pass through the interior of no
+// solid voxel other than v; touching faces, edges and corners does not block.
+//
+// Worlds: random noisy labels on every voxel (ragged like a real scan, so segments graze edges and corners
+// everywhere), and hand-placed eyes on voxel corners whose segments tie exactly at edges, with cameras whose
+// image borders, near and far planes and recognition range fall exactly on voxel centres.
+#include "engine/evaluator.h"
+#include "engine/pose_sampling.h"
+
+#include "tests/backend_test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace vantage {
+namespace {
+
+__extension__ using Int128 = __int128;  // exact products of 64-bit lattice coordinates
+
+struct OracleCounts {
+  std::uint64_t unknown_voxels = 0;
+  double weighted_sum = 0.0;
+  std::uint64_t hidden = 0;  // candidates in view and range that a solid voxel hides
+};
+
+// True when the open segment part with t in [0, 1] of e + t·d (lattice units, 1024 per voxel) meets the open box
+// (1024·w, 1024·(w + 1)) of voxel w: the slab intervals of t, compared as fractions.
+bool segment_meets_open_box(const std::int64_t e[3], const std::int64_t d[3], const Eigen::Vector3i& w) {
+  // The interval along each axis is (lo_num/den, hi_num/den) with den > 0; the running bounds start at [0, 1].
+  Int128 low_num = 0, low_den = 1, high_num = 1, high_den = 1;
+  bool low_open = false, high_open = false;  // t = 0 and t = 1 themselves belong to the segment
+  for (int a = 0; a < 3; ++a) {
+    const std::int64_t box_lo = std::int64_t(w[a]) * 1024, box_hi = box_lo + 1024;
+    if (d[a] == 0) {
+      if (!(e[a] > box_lo && e[a] < box_hi)) return false;
+      continue;
+    }
+    Int128 num_lo = box_lo - e[a], num_hi = box_hi - e[a], den = d[a];
+    if (den < 0) {
+      std::swap(num_lo, num_hi);
+      num_lo = -num_lo;
+      num_hi = -num_hi;
+      den = -den;
+    }
+    // Open: t must exceed num_lo/den and stay below num_hi/den.
+    if (num_lo * low_den >= low_num * den) {  // num_lo/den ≥ low: the strict bound replaces it
+      low_num = num_lo;
+      low_den = den;
+      low_open = true;
+    }
+    if (num_hi * high_den <= high_num * den) {
+      high_num = num_hi;
+      high_den = den;
+      high_open = true;
+    }
+  }
+  const Int128 lhs = low_num * high_den, rhs = high_num * low_den;
+  return low_open || high_open ? lhs < rhs : lhs <= rhs;
+}
+
+OracleCounts oracle(const World& world, const Camera& camera, const Pose& pose, RangeWeighting weighting) {
+  const Eigen::Isometry3d camera_from_world = pose.inverse();
+  const Eigen::Vector3d eye = pose.translation();
+  std::int64_t e[3];
+  for (int a = 0; a < 3; ++a) e[a] = std::int64_t(std::round((eye[a] - world.origin()[a]) / world.resolution() * 1024.0));
+  std::vector<Eigen::Vector3i> solids;
+  const Eigen::Vector3i dims = world.dims();
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y)
+      for (int x = 0; x < dims.x(); ++x)
+        if (world.at({x, y, z}).is_solid()) solids.emplace_back(x, y, z);
+  OracleCounts counts;
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y)
+      for (int x = 0; x < dims.x(); ++x) {
+        const Eigen::Vector3i v(x, y, z);
+        const bool unknown = world.at(v).label == Label::unknown;
+        const double weight = world.has_weights() ? world.weight(v) : (unknown ? 1.0 : 0.0);
+        if (!unknown && weight == 0.0) continue;
+        const Eigen::Vector3d centre = world.origin() + world.resolution() * (v.cast<double>() + Eigen::Vector3d::Constant(0.5));
+        const Eigen::Vector3d p = camera_from_world * centre;
+        if (!(p.z() >= camera.near && p.z() <= camera.far)) continue;
+        const double u = camera.cx + camera.fx * (p.x() / p.z()), w = camera.cy + camera.fy * (p.y() / p.z());
+        if (!(u >= -0.5 && u < camera.width - 0.5 && w >= -0.5 && w < camera.height - 0.5)) continue;
+        const double range = (centre - eye).norm();
+        if (!(range >= camera.min_range && range <= camera.max_range)) continue;
+        std::int64_t d[3];
+        for (int a = 0; a < 3; ++a) d[a] = std::int64_t(v[a]) * 1024 + 512 - e[a];
+        bool hidden = false;
+        for (const Eigen::Vector3i& s : solids)
+          if (s != v && segment_meets_open_box(e, d, s)) {
+            hidden = true;
+            break;
+          }
+        if (hidden) {
+          ++counts.hidden;
+          continue;
+        }
+        if (unknown) ++counts.unknown_voxels;
+        if (weight != 0.0) {
+          double factor = 1.0;
+          if (weighting == RangeWeighting::gaussian) {
+            const double mean = (camera.min_range + camera.max_range) / 2, sigma = (camera.max_range - camera.min_range) / 2;
+            factor = std::exp(-(range - mean) * (range - mean) / (2 * sigma * sigma));
+          }
+          counts.weighted_sum += weight * factor;
+        }
+      }
+  return counts;
+}
+
+// Each voxel free, occupied, unknown or a landmark at random: a ragged world without any large uniform part.
+World noisy_world(std::mt19937_64& rng, const Eigen::Vector3i& dims, double resolution, double solid_fraction) {
+  World world({-0.4, 0.3, -0.2}, resolution, dims);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y)
+      for (int x = 0; x < dims.x(); ++x) {
+        const double r = unit(rng);
+        if (r < solid_fraction * 0.8) world.set({x, y, z}, Cell::occupied());
+        else if (r < solid_fraction) world.set({x, y, z}, Cell::landmark(std::uint16_t(1 + x % 5)));
+        else if (r < solid_fraction + 0.2) world.set({x, y, z}, Cell::unknown());
+      }
+  return world;
+}
+
+class VolumetricOracle : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    const World probe({0, 0, 0}, 1.0, {1, 1, 1});
+    if (!evaluator_or_null(GetParam(), probe, {.threads = 2}, skip_reason_))
+      VANTAGE_SKIP_UNAVAILABLE() << GetParam() << " unavailable: " << skip_reason_;
+  }
+  // The backend's counts of every pose against the oracle's: unknown_voxels to the unit, weighted_sum to the
+  // rounding of its summation order. Returns the oracle's totals of visible unknown and of hidden candidates, so
+  // that callers can check the cases are not empty.
+  std::pair<std::uint64_t, std::uint64_t> expect_oracle_counts(const World& world, const Camera& camera, const std::vector<Pose>& poses,
+                                     RangeWeighting weighting, const std::string& what) {
+    auto backend = make_evaluator(GetParam(), world, {.threads = 2});
+    const auto counts = backend->evaluate(camera, poses, {.volumetric = true, .range_weighting = weighting});
+    std::uint64_t visible = 0, hidden = 0;
+    for (std::size_t p = 0; p < poses.size(); ++p) {
+      if (counts[p].status != PoseStatus::ok) continue;
+      const OracleCounts expected = oracle(world, camera, poses[p], weighting);
+      EXPECT_EQ(counts[p].unknown_voxels, expected.unknown_voxels) << what << ", pose " << p;
+      EXPECT_NEAR(counts[p].weighted_sum, expected.weighted_sum, 1e-9 * std::max(1.0, expected.weighted_sum))
+          << what << ", pose " << p;
+      visible += expected.unknown_voxels;
+      hidden += expected.hidden;
+    }
+    return {visible, hidden};
+  }
+  std::string skip_reason_;
+};
+
+TEST_P(VolumetricOracle, RandomNoisyWorlds) {
+  std::mt19937_64 rng(20261215);
+  Camera camera = centred_camera(40, 30, 30.0);
+  camera.near = 0.05;
+  for (int w = 0; w < 3; ++w) {
+    World world = noisy_world(rng, {26, 22, 14}, 0.1, 0.05 + 0.03 * w);
+    // A weight layer on a third of the voxels, solid ones included, in the last world.
+    if (w == 2) {
+      std::uniform_real_distribution<double> unit(0.0, 1.0);
+      for (int z = 0; z < 14; ++z)
+        for (int y = 0; y < 22; ++y)
+          for (int x = (y + z) % 3; x < 26; x += 3) world.set_weight({x, y, z}, float(unit(rng)));
+    }
+    camera.min_range = w == 1 ? 0.3 : 0.0;
+    camera.max_range = w == 1 ? 1.2 : std::numeric_limits<double>::infinity();
+    const auto weighting = w == 1 ? RangeWeighting::gaussian : RangeWeighting::none;
+    const auto poses = random_free_poses(world, 20, rng);
+    const auto [visible, hidden] = expect_oracle_counts(world, camera, poses, weighting, "noisy world " + std::to_string(w));
+    EXPECT_GT(visible, 50u);
+    EXPECT_GT(hidden, 50u);
+  }
+}
+
+TEST_P(VolumetricOracle, EyesOnVoxelCornersAndBordersOnVoxelCentres) {
+  // Resolution 0.25 m and origin 0: voxel corners and centres are exact in binary, so eyes on corners give
+  // segments through voxel edges and corners exactly, and the camera is chosen so that columns of centres project
+  // exactly onto the image borders u = −½ (inside) and u = W − ½ (outside), and depths fall on near and far.
+  std::mt19937_64 rng(7);
+  World world({0, 0, 0}, 0.25, {16, 16, 16});
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int z = 0; z < 16; ++z)
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x) {
+        const double r = unit(rng);
+        world.set({x, y, z}, r < 0.07 ? Cell::occupied() : r < 0.3 ? Cell::unknown() : Cell::free());
+      }
+  // fx = 4 with cx = 3.5 on an 8-pixel row: u = −½ exactly where x/z = −1 and u = 7½ where x/z = +1, i.e. on
+  // the diagonals through the eye, which pass through voxel centres (eye on a corner: offsets (k + ½)·0.25).
+  Camera camera;
+  camera.width = 8;
+  camera.height = 8;
+  camera.fx = camera.fy = 4.0;
+  camera.cx = camera.cy = 3.5;
+  camera.near = 0.375;  // the depth of the first layer of centres ahead (offset 1.5 voxels)
+  camera.far = 2.375;   // a layer of centres lies exactly on it
+  std::vector<Pose> poses;
+  for (int k = 0; k < 24; ++k) {
+    const Eigen::Vector3i corner(4 + int(unit(rng) * 8), 4 + int(unit(rng) * 8), 2 + int(unit(rng) * 4));
+    const Eigen::Vector3d eye = corner.cast<double>() * 0.25;
+    // The eye belongs to the voxel above its corner (floor): keep that voxel free so the pose can see.
+    world.set(corner, Cell::free());
+    Pose pose = Pose::Identity();  // looking along +z, image x along +x, image y along +y
+    // Every other pose looks along +y (image y along −z): an exact permutation matrix, not a rounded rotation.
+    if (k % 2) pose.linear() << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+    pose.translation() = eye;
+    poses.push_back(pose);
+  }
+  const auto [visible, hidden] = expect_oracle_counts(world, camera, poses, RangeWeighting::none, "corner eyes");
+  EXPECT_GT(visible, 50u);
+  EXPECT_GT(hidden, 50u);
+  // Recognition limits exactly on centres' distances (sums of exact squares, so the engine's norm rounds to the
+  // same double): offsets (½, ½, 1½) and (1½, 1½, 1½) voxels.
+  camera.min_range = std::sqrt(0.125 * 0.125 * 2 + 0.375 * 0.375);
+  camera.max_range = std::sqrt(0.375 * 0.375 * 3);
+  expect_oracle_counts(world, camera, poses, RangeWeighting::gaussian, "corner eyes, range limits");
+}
+
+TEST_P(VolumetricOracle, UniformBricksCrossedInOneJumpKeepTheTieRule) {
+  // Bricks (8³) in a checkerboard: uniform free or unknown ones, which the walk crosses in one jump, between
+  // ragged ones. Eyes on voxel corners (exact at 0.25 m) send segments out of uniform bricks exactly through their
+  // edges and corners, next to the solid voxels of the ragged bricks.
+  std::mt19937_64 rng(11);
+  World world({0, 0, 0}, 0.25, {24, 24, 16});
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int z = 0; z < 16; ++z)
+    for (int y = 0; y < 24; ++y)
+      for (int x = 0; x < 24; ++x) {
+        if ((x / 8 + y / 8 + z / 8) % 2 == 0) {
+          if (z >= 8) world.set({x, y, z}, Cell::unknown());
+          continue;
+        }
+        const double r = unit(rng);
+        world.set({x, y, z}, r < 0.15 ? Cell::occupied() : r < 0.35 ? Cell::unknown() : Cell::free());
+      }
+  Camera camera = centred_camera(24, 24, 12.0);
+  camera.near = 0.05;
+  std::vector<Pose> poses;
+  for (int k = 0; k < 16; ++k) {
+    // A corner inside one of the uniform free bricks of the lowest layer (bricks (0,0), (2,0), (1,1), (0,2), (2,2)).
+    const int brick = int(unit(rng) * 5);
+    const Eigen::Vector2i b = brick == 0 ? Eigen::Vector2i(0, 0) : brick == 1 ? Eigen::Vector2i(2, 0)
+                              : brick == 2 ? Eigen::Vector2i(1, 1) : brick == 3 ? Eigen::Vector2i(0, 2) : Eigen::Vector2i(2, 2);
+    const Eigen::Vector3i corner(b.x() * 8 + 1 + int(unit(rng) * 7), b.y() * 8 + 1 + int(unit(rng) * 7), 1 + int(unit(rng) * 7));
+    Pose pose = Pose::Identity();
+    if (k % 2) pose.linear() << 1, 0, 0, 0, 0, 1, 0, -1, 0;  // along +y instead of +z, exactly
+    pose.translation() = corner.cast<double>() * 0.25;
+    poses.push_back(pose);
+  }
+  const auto [visible, hidden] = expect_oracle_counts(world, camera, poses, RangeWeighting::none, "checkerboard");
+  EXPECT_GT(visible, 50u);
+  EXPECT_GT(hidden, 50u);
+}
+
+TEST_P(VolumetricOracle, AFloorSeenAtGrazingAnglesThroughWidePixels) {
+  // An occupied floor (one merged quad: 32 × 12 voxels, one chunk) seen from 0.3 m above it through pixels a
+  // quarter radian wide: the floor's depth across one pixel runs from about 0.7 m to 1.7 m. Unknown voxels standing
+  // on it are in front of the floor along their own segments (visible) though deeper than the floor's nearest
+  // point in their pixel; the unknown layer under the floor is hidden.
+  std::mt19937_64 rng(5);
+  World world({0, 0, 0}, 0.1, {32, 12, 6});
+  world.fill({0, 0, 0}, {32, 12, 1}, Cell::unknown());
+  world.fill({0, 0, 1}, {32, 12, 2}, Cell::occupied());
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int x = 4; x < 32; ++x)
+    for (int y = 0; y < 12; ++y)
+      if (unit(rng) < 0.3) world.set({x, y, 2}, Cell::unknown());
+  Camera camera = centred_camera(8, 4, 4.0);
+  camera.near = 0.05;
+  std::vector<Pose> poses;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d eye(0.2 + 0.011 * k, 0.6 + 0.013 * k, 0.5 + 0.007 * k);
+    // Looking along +x, tilted down so that the third pixel row looks 0.175 to 0.425 rad below the horizon.
+    const double tilt = 0.175 + 0.004 * k;
+    const Eigen::Vector3d forward(std::cos(tilt), 0.0, -std::sin(tilt)), right(0.0, -1.0, 0.0);
+    Pose pose = Pose::Identity();
+    pose.linear().col(0) = right;
+    pose.linear().col(1) = forward.cross(right);
+    pose.linear().col(2) = forward;
+    pose.translation() = eye;
+    poses.push_back(pose);
+  }
+  const auto [visible, hidden] = expect_oracle_counts(world, camera, poses, RangeWeighting::none, "grazing floor");
+  EXPECT_GT(visible, 50u);
+  EXPECT_GT(hidden, 50u);
+}
+
+TEST_P(VolumetricOracle, ASegmentSlipsThroughACheckerboardSlabAtAnEdge) {
+  // A slab of two voxel layers (x = 3 and 4) in a checkerboard: solid at x = 3 where y + z is even, at x = 4 where
+  // it is odd, so every face on the plane x = 4 hides, with the solid on alternating sides. Unknown space behind.
+  // The segment from E = (3.25, y0 − 0.75, k + 0.25) (voxel units) to the centre of (6, y0 + 2, k), y0 + k even,
+  // crosses x = 4 exactly on the edge y = y0 between two of those faces, passing from the free voxel (3, y0 − 1, k)
+  // into the free voxel (4, y0, k): it touches the solid voxels on either side only along the edge, so the
+  // candidate is visible, though every ray near it is blocked by the slab.
+  World world({0, 0, 0}, 0.1, {12, 16, 8});
+  for (int z = 0; z < 8; ++z)
+    for (int y = 0; y < 16; ++y) {
+      world.set({3, y, z}, (y + z) % 2 == 0 ? Cell::occupied() : Cell::free());
+      world.set({4, y, z}, (y + z) % 2 == 1 ? Cell::occupied() : Cell::free());
+    }
+  world.fill({5, 0, 0}, {12, 16, 8}, Cell::unknown());
+  Camera camera = centred_camera(16, 16, 3.0);
+  camera.near = 0.01;
+  std::vector<Pose> poses;
+  for (const auto& [y0, k] : {std::pair{6, 4}, std::pair{8, 2}, std::pair{7, 3}, std::pair{9, 5}}) {
+    Pose pose = Pose::Identity();
+    pose.linear() << 0, 0, 1, 1, 0, 0, 0, 1, 0;  // camera z along +x, camera x along +y, camera y along +z
+    pose.translation() = Eigen::Vector3d(3.25, y0 - 0.75, k + 0.25) * 0.1;
+    poses.push_back(pose);
+  }
+  const auto [visible, hidden] = expect_oracle_counts(world, camera, poses, RangeWeighting::none, "checkerboard slab");
+  EXPECT_GT(visible, 4u);  // the four slipping segments at least
+  EXPECT_GT(hidden, 50u);
+}
+
+TEST_P(VolumetricOracle, AWeightedWallSeesItsOwnFrontLayerOnly) {
+  // An occupied wall two voxels thick whose front face lies on a brick boundary (x = 8), weighted on its front
+  // layer and on the unknown layer behind it: the front layer's voxels are visible (a solid voxel does not hide
+  // itself), though every ray to them crosses the wall's face half a voxel in front of their centres; what lies
+  // behind is hidden.
+  World world({0, 0, 0}, 0.1, {24, 16, 16});
+  world.fill({8, 0, 0}, {10, 16, 16}, Cell::occupied());
+  world.fill({10, 0, 0}, {24, 16, 16}, Cell::unknown());
+  for (int z = 0; z < 16; ++z)
+    for (int y = 0; y < 16; ++y) {
+      world.set_weight({8, y, z}, 0.5f);
+      world.set_weight({10, y, z}, 0.25f);
+    }
+  Camera camera = centred_camera(32, 32, 20.0);
+  camera.near = 0.01;
+  std::vector<Pose> poses;
+  for (int k = 0; k < 4; ++k) {
+    Pose pose = Pose::Identity();
+    pose.linear() << 0, 0, 1, 1, 0, 0, 0, 1, 0;  // looking along +x
+    pose.translation() = Eigen::Vector3d(3.3 + 0.7 * k, 7.2 + 0.3 * k, 8.1 - 0.2 * k) * 0.1;
+    poses.push_back(pose);
+  }
+  auto backend = make_evaluator(GetParam(), world, {.threads = 2});
+  const auto counts = backend->evaluate(camera, poses, {.volumetric = true});
+  for (std::size_t p = 0; p < poses.size(); ++p) {
+    const OracleCounts expected = oracle(world, camera, poses[p], RangeWeighting::none);
+    EXPECT_GT(expected.weighted_sum, 5.0) << p;  // some front-layer voxels in view
+    EXPECT_EQ(std::fmod(expected.weighted_sum, 0.5), 0.0) << p;  // and nothing of the layer behind
+    EXPECT_NEAR(counts[p].weighted_sum, expected.weighted_sum, 1e-9) << p;
+    EXPECT_EQ(counts[p].unknown_voxels, 0u) << p;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, VolumetricOracle, ::testing::ValuesIn(backend_names()), backend_test_name);
+
+}  // namespace
+}  // namespace vantage
