@@ -213,7 +213,8 @@ OcclusionBounds::Verdict OcclusionBounds::box_verdict(const Eigen::Vector3d& lo,
   return visible ? Verdict::visible : hidden ? Verdict::hidden : Verdict::unsettled;
 }
 
-OcclusionBounds::Verdict OcclusionBounds::verdict(const Eigen::Vector3d& centre) const {
+OcclusionBounds::Verdict OcclusionBounds::verdict(const Eigen::Vector3d& centre, std::uint32_t* free_until) const {
+  if (free_until) *free_until = 0;
   if (!usable_) return Verdict::unsettled;
   const Eigen::Vector3d p = camera_R_world_ * (centre - eye_);
   if (!(p.z() > clip_depth_)) return Verdict::unsettled;
@@ -229,6 +230,9 @@ OcclusionBounds::Verdict OcclusionBounds::verdict(const Eigen::Vector3d& centre)
   // The voxel's points lie within half a diagonal of its centre, so a crossing a diagonal in front of the centre
   // enters a solid voxel that is not the candidate's.
   if (p.z() - std::sqrt(3.0) * world_.resolution() > tile.cover) return Verdict::hidden;
+  // Depth is linear along the segment: up to t = near / depth it touches nothing solid (rounded down).
+  if (free_until && std::isfinite(tile.near))
+    *free_until = std::uint32_t(std::min(1.0, tile.near / p.z()) * double(1u << kFreeUntilBits));
   return Verdict::unsettled;
 }
 

@@ -17,6 +17,7 @@
 
 #include "engine/camera.h"
 #include "engine/face_mesh.h"
+#include "engine/view_counting.h"
 #include "engine/world.h"
 
 #include <Eigen/Geometry>
@@ -35,8 +36,9 @@ class OcclusionBounds {
   OcclusionBounds(const World& world, const FaceMesh& occluders, const Camera& camera, const Pose& pose,
                   const Eigen::AlignedBox3d& region);
 
-  // The verdict for the centre of a voxel that projects into the image.
-  Verdict verdict(const Eigen::Vector3d& centre) const;
+  // The verdict for the centre of a voxel that projects into the image. When unsettled, `free_until` (if given)
+  // receives how much of the segment from the eye is known to touch nothing solid (VolumetricCandidate::free_until).
+  Verdict verdict(const Eigen::Vector3d& centre, std::uint32_t* free_until = nullptr) const;
   // A verdict that holds for every voxel centre in the box [lo, hi] that projects into the image (unsettled when
   // it may differ between them).
   Verdict box_verdict(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const;

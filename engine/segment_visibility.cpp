@@ -13,7 +13,8 @@ Eigen::Matrix<std::int64_t, 3, 1> eye_on_lattice(const World& world, const Eigen
   return lattice;
 }
 
-bool centre_visible(const World& world, const Eigen::Matrix<std::int64_t, 3, 1>& eye, const Eigen::Vector3i& target) {
+bool centre_visible(const World& world, const Eigen::Matrix<std::int64_t, 3, 1>& eye, const Eigen::Vector3i& target,
+                    std::uint32_t free_until) {
   // Along each axis the segment eye + t·d (t from 0 to 1) crosses voxel boundaries, which lie on multiples of
   // kEyeLattice. `distance[a]` is how far (along a) the next boundary is from the eye, so the walk crosses it at
   // t = distance[a] / |d[a]|; two crossings are ordered by comparing distance[a]·|d[b]| with distance[b]·|d[a]|.
@@ -33,9 +34,22 @@ bool centre_visible(const World& world, const Eigen::Matrix<std::int64_t, 3, 1>&
   auto before = [&](int a, int b) {
     return std::uint64_t(distance[a]) * std::uint64_t(length[b]) < std::uint64_t(distance[b]) * std::uint64_t(length[a]);
   };
+  // Makes every crossing at t ≤ numerator / denominator (both positive) at once, as stepping would: along each axis
+  // the k ≥ 0 with (distance + k·lattice)·denominator ≤ numerator·length. Products stay below 2^62.
+  auto cross_until = [&](std::int64_t numerator, std::int64_t denominator) {
+    for (int a = 0; a < 3; ++a) {
+      if (step[a] == 0) continue;
+      const std::int64_t slack = numerator * length[a] - distance[a] * denominator;
+      const std::int64_t crossings = slack < 0 ? 0 : slack / (kEyeLattice * denominator) + 1;
+      voxel[a] += step[a] * crossings;
+      distance[a] += crossings * kEyeLattice;
+    }
+  };
   // Each crossing brings one coordinate one voxel closer to the target's, so the walk ends after at most this many.
   std::int64_t steps_left = 1;
   for (int a = 0; a < 3; ++a) steps_left += std::abs(target[a] - voxel[a]);
+  // Where the caller knows the segment touches nothing solid, the walk starts: no voxel passed before is solid.
+  if (free_until > 0) cross_until(free_until, std::int64_t(1) << kFreeUntilBits);
 
   std::int64_t brick = -1;  // the brick of the last solid test, and what it holds
   const Cell* cells = nullptr;
@@ -65,15 +79,8 @@ bool centre_visible(const World& world, const Eigen::Matrix<std::int64_t, 3, 1>&
         exit[a] = distance[a] + (step[a] > 0 ? lo[a] + kBrickEdge - 1 - voxel[a] : voxel[a] - lo[a]) * kEyeLattice;
         if (exit_axis < 0 || exit[a] * length[exit_axis] < exit[exit_axis] * length[a]) exit_axis = a;
       }
-      // ...then along each axis every crossing up to and including that t = exit / length (ties cross together):
-      // k ≥ 0 with (distance + k·lattice)·length[exit_axis] ≤ exit·length[a]. Products stay below 2^61.
-      for (int a = 0; a < 3; ++a) {
-        if (step[a] == 0) continue;
-        const std::int64_t slack = exit[exit_axis] * length[a] - distance[a] * length[exit_axis];
-        const std::int64_t crossings = slack < 0 ? 0 : slack / (kEyeLattice * length[exit_axis]) + 1;
-        voxel[a] += step[a] * crossings;
-        distance[a] += crossings * kEyeLattice;
-      }
+      // ...then along each axis every crossing up to and including that t = exit / length (ties cross together).
+      cross_until(exit[exit_axis], length[exit_axis]);
       continue;
     }
     // The next crossing, and every axis that crosses at the same t: passing an edge or a corner exactly steps
@@ -95,7 +102,8 @@ bool centre_visible(const World& world, const Eigen::Matrix<std::int64_t, 3, 1>&
 void centre_visibility(const World& world, const Eigen::Vector3d& eye, std::span<const VolumetricCandidate> candidates,
                        std::span<std::uint8_t> visible) {
   const Eigen::Matrix<std::int64_t, 3, 1> lattice = eye_on_lattice(world, eye);
-  for (std::size_t c = 0; c < candidates.size(); ++c) visible[c] = centre_visible(world, lattice, candidates[c].voxel);
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+    visible[c] = centre_visible(world, lattice, candidates[c].voxel, candidates[c].free_until);
 }
 
 }  // namespace vantage

@@ -29,8 +29,10 @@ inline constexpr std::int64_t kEyeLattice = 1024;
 Eigen::Matrix<std::int64_t, 3, 1> eye_on_lattice(const World& world, const Eigen::Vector3d& eye);
 
 // True when the segment from `eye` (lattice units, inside the world) to the centre of `target` passes through the
-// interior of no solid voxel other than `target`.
-bool centre_visible(const World& world, const Eigen::Matrix<std::int64_t, 3, 1>& eye, const Eigen::Vector3i& target);
+// interior of no solid voxel other than `target`. `free_until` (units of 2^−kFreeUntilBits of the segment, from
+// the eye): a part known to touch no solid voxel, which the walk then starts after (VolumetricCandidate).
+bool centre_visible(const World& world, const Eigen::Matrix<std::int64_t, 3, 1>& eye, const Eigen::Vector3i& target,
+                    std::uint32_t free_until = 0);
 
 // centre_visible for each candidate, seen from `eye` (metres, in a free voxel): the CPU form of a VisibilityTest
 // (engine/view_counting.h).

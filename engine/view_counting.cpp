@@ -326,7 +326,8 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
               candidate.unknown = unknown;
               candidate.weight = weight;
               const auto verdict = brick_verdict != OcclusionBounds::Verdict::unsettled ? brick_verdict
-                                   : bounds ? bounds->verdict(candidate.centre) : OcclusionBounds::Verdict::unsettled;
+                                   : bounds ? bounds->verdict(candidate.centre, &candidate.free_until)
+                                            : OcclusionBounds::Verdict::unsettled;
               if (verdict == OcclusionBounds::Verdict::visible) {
                 add(candidate);
               } else if (verdict == OcclusionBounds::Verdict::unsettled) {

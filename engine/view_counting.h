@@ -59,7 +59,11 @@ struct VolumetricCandidate {
   double range;
   bool unknown;
   float weight;  // w(v): the weight layer's value, or 1 for unknown voxels when the world has no weight layer
+  // The segment from the eye to the centre touches no solid voxel for t < free_until · 2^−kFreeUntilBits (t = 0 at
+  // the eye, 1 at the centre), as the occlusion bounds found: a walk may start there. 0 when nothing is known.
+  std::uint32_t free_until = 0;
 };
+inline constexpr int kFreeUntilBits = 20;
 
 // Decides for each candidate whether the segment from the optical centre to its centre crosses a solid voxel
 // other than the candidate itself; writes 1 (visible) or 0 per candidate.

@@ -409,10 +409,42 @@ TEST_P(Conformance, AgreesWithTheReferenceOnRandomWorlds) {
       EXPECT_TRUE(close(expected[p].landmark_px, actual[p].landmark_px)) << w << "/" << p;
       EXPECT_TRUE(close(expected[p].background_px, actual[p].background_px)) << w << "/" << p;
       EXPECT_TRUE(close(expected[p].out_of_range_px, actual[p].out_of_range_px)) << w << "/" << p;
-      EXPECT_TRUE(close(expected[p].unknown_voxels, actual[p].unknown_voxels)) << w << "/" << p;
+      // The volumetric rule is exact (engine/segment_visibility.h): the same voxels in every backend.
+      EXPECT_EQ(expected[p].unknown_voxels, actual[p].unknown_voxels) << w << "/" << p;
+      EXPECT_NEAR(expected[p].weighted_sum, actual[p].weighted_sum, 1e-9 * std::max(1.0, expected[p].weighted_sum))
+          << w << "/" << p;
     }
   }
   EXPECT_GE(double(same) / double(pixels), 0.999) << same << " of " << pixels << " pixels agree";
+}
+
+TEST_P(Conformance, VolumetricCountsEqualTheReferenceOnAStereoMadeOctomap) {
+  // assets/maps/building_stereo.bt (scripts/make_stereo_map.sh): noisy simulated stereo integrated at 5 cm, with
+  // ragged surfaces, speckle and large unobserved regions, where segments graze voxel edges everywhere.
+  if (GetParam() == "reference") GTEST_SKIP() << "the reference is the oracle (tests/volumetric_oracle_test.cpp)";
+  const World world = load_octomap(std::string(VANTAGE_SOURCE_DIR) + "/assets/maps/building_stereo.bt");
+  std::mt19937_64 rng(18);
+  const auto poses = random_free_poses(world, 16, rng);
+  Camera camera = centred_camera(80, 60, 70.0);
+  camera.near = 0.05;
+  auto reference = make_evaluator("reference", world, {.threads = 2});
+  auto backend = evaluator(world);
+  std::uint64_t total = 0;
+  for (const double max_range : {std::numeric_limits<double>::infinity(), 6.0}) {
+    camera.min_range = std::isfinite(max_range) ? 0.3 : 0.0;
+    camera.max_range = max_range;
+    const EvaluateOptions options{
+        .range_weighting = std::isfinite(max_range) ? RangeWeighting::gaussian : RangeWeighting::none,
+        .pixel_counts = false};
+    const auto expected = reference->evaluate(camera, poses, options), actual = backend->evaluate(camera, poses, options);
+    for (std::size_t p = 0; p < poses.size(); ++p) {
+      EXPECT_EQ(expected[p].unknown_voxels, actual[p].unknown_voxels) << max_range << "/" << p;
+      EXPECT_NEAR(expected[p].weighted_sum, actual[p].weighted_sum, 1e-9 * std::max(1.0, expected[p].weighted_sum))
+          << max_range << "/" << p;
+      total += expected[p].unknown_voxels;
+    }
+  }
+  EXPECT_GT(total, 10000u);
 }
 
 TEST_P(Conformance, PicksUpWorldChangesBetweenBatches) {
