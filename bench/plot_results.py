@@ -216,6 +216,8 @@ def main(out_dir, bench_dir):
     sections = [("## MPI scaling (`bench/mpi_scaling.sh`)", os.path.join(results, "mpi_scaling", "table.md"), "mpi_scaling/", ""),
                 ("## Maps from stereo (`bench/stereo_map.sh`)", os.path.join(results, "stereo_map", "table.md"),
                  "stereo_map/", ""),
+                ("## Volumetric counts before and after exact visibility (`bench/volumetric_bench.sh`)",
+                 os.path.join(results, "volumetric", "table.md"), "volumetric/", ""),
                 ("## Exploration with localisation prediction, paper 003's Table 1 (`bench/explore_sweep.sh`)",
                  os.path.join(results, "explore", "table.md"), "explore/",
                  "![coverage and step error against w_loc and H_loc](results/explore/table1.png)"),

@@ -136,7 +136,6 @@ std::vector<FaceQuad> mesh_chunk(const World& world, FaceSet set, const Eigen::V
           quad.axis = axis;
           quad.plane = plane;
           quad.cell = cell_of(key);
-          if (set == FaceSet::occluders) quad.heavy_side = key & kHeavyBelow ? -1 : 1;
           const double u_lo = origin[u_axis] + (lo[u_axis] + u) * res, u_hi = u_lo + width * res;
           const double v_lo = origin[v_axis] + (lo[v_axis] + v) * res, v_hi = v_lo + height * res;
           const double uv[4][2] = {{u_lo, v_lo}, {u_hi, v_lo}, {u_hi, v_hi}, {u_lo, v_hi}};

@@ -42,7 +42,6 @@ struct FaceQuad {
   int axis = 0;   // the axis the rectangle is normal to
   int plane = 0;  // the voxels on either side have index plane − 1 and plane along `axis`
   Cell cell;      // the heavy (non-free, resp. solid) voxel's cell
-  int heavy_side = 0;  // occluders: −1 when the solid voxels lie below the plane (index plane − 1), +1 above
 
   double area() const { return (corners[1] - corners[0]).norm() * (corners[3] - corners[0]).norm(); }
 };

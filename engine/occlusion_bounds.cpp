@@ -9,7 +9,7 @@
 namespace vantage {
 namespace {
 
-constexpr int kTilePixels = 1;          // tile edge; smaller tiles give tighter bounds for more work per quad
+constexpr int kTilePixels = 2;          // tile edge; smaller tiles give tighter bounds for more work per quad
 constexpr double kPixelMargin = 1e-4;   // how far (pixels) a projection may be off, generously
 constexpr double kDepthMargin = 1e-9;   // relative
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -30,17 +30,16 @@ int clip_polygon(const Eigen::Vector3d* in, int count, double clip, Eigen::Vecto
 }  // namespace
 
 OcclusionBounds::OcclusionBounds(const World& world, const FaceMesh& occluders, const Camera& camera,
-                                 const Pose& pose, const Eigen::AlignedBox3d& region)
-    : world_(world), camera_(camera), camera_R_world_(pose.linear().transpose()) {
+                                 const Pose& pose, const Eigen::AlignedBox3d& region, double max_depth)
+    : world_(world), camera_(camera), camera_R_world_(pose.linear().transpose()), max_depth_(max_depth),
+      eye_(eye_on_lattice(world, pose.translation())) {
   // The segments start at the lattice-rounded eye, so the bounds are made from there.
-  const Eigen::Matrix<std::int64_t, 3, 1> lattice = eye_on_lattice(world, pose.translation());
   const double res = world.resolution();
   Eigen::Vector3i eye_voxel;
   double clearance = kInfinity;  // distance from the eye to its voxel's faces
   for (int a = 0; a < 3; ++a) {
-    eye_[a] = world.origin()[a] + double(lattice[a]) / double(kEyeLattice) * res;
-    eye_voxel[a] = int(lattice[a] / kEyeLattice);
-    const std::int64_t inside = lattice[a] % kEyeLattice;
+    eye_voxel[a] = int(eye_[a] / kEyeLattice);
+    const std::int64_t inside = eye_[a] % kEyeLattice;
     clearance = std::min(clearance, double(std::min(inside, kEyeLattice - inside)) / double(kEyeLattice) * res);
   }
   // On a voxel face the eye touches the neighbour, which may be solid: then no bound holds, walk everything.
@@ -68,18 +67,37 @@ OcclusionBounds::OcclusionBounds(const World& world, const FaceMesh& occluders, 
   side_normals_[1] = {-camera.fx, 0, u_hi - camera.cx};
   side_normals_[2] = {0, camera.fy, camera.cy - v_lo};
   side_normals_[3] = {0, -camera.fy, v_hi - camera.cy};
+  // The quads of the chunks in view, nearest first: a quad behind a tile's cover changes nothing there (the near
+  // bound is below the cover), so once the near quads have covered a tile the far ones skip it.
+  std::vector<std::pair<double, const FaceQuad*>> quads_in_view;
   for (int z = first.z(); z <= last.z(); ++z)
     for (int y = first.y(); y <= last.y(); ++y)
       for (int x = first.x(); x <= last.x(); ++x) {
         const std::vector<FaceQuad>& quads = occluders.chunk_quads(chunk_index(world, {x, y, z}));
         if (quads.empty()) continue;
-        const Eigen::Vector3d chunk_lo = world.origin() + Eigen::Vector3d(x, y, z) * (res * kChunkEdge);
         Eigen::Vector3d box[8];
         for (int k = 0; k < 8; ++k)
-          box[k] = camera_R_world_ * (chunk_lo + Eigen::Vector3d(k & 1, (k >> 1) & 1, k >> 2) * (res * kChunkEdge) - eye_);
+          box[k] = from_eye(LatticePoint(x + (k & 1), y + ((k >> 1) & 1), z + (k >> 2)) *
+                            (kChunkEdge * kEyeLattice));
         if (outside_view(box, 8)) continue;
-        for (const FaceQuad& quad : quads) add_quad(quad);
+        for (const FaceQuad& quad : quads) {
+          double depth = kInfinity;
+          for (const Eigen::Vector3d& corner : quad.corners) depth = std::min(depth, (camera_R_world_ * corner).z());
+          quads_in_view.emplace_back(depth, &quad);
+        }
       }
+  std::sort(quads_in_view.begin(), quads_in_view.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [depth, quad] : quads_in_view) add_quad(*quad);
+}
+
+Eigen::Vector3d OcclusionBounds::from_eye(const LatticePoint& lattice_point) const {
+  // The difference in integers, so that a world far from the origin loses no precision.
+  return camera_R_world_ * ((lattice_point - eye_).cast<double>() * (world_.resolution() / double(kEyeLattice)));
+}
+
+Eigen::Vector3d OcclusionBounds::centre_from_eye(const Eigen::Vector3i& voxel) const {
+  return from_eye(voxel.cast<std::int64_t>() * kEyeLattice + LatticePoint::Constant(kEyeLattice / 2));
 }
 
 bool OcclusionBounds::outside_view(const Eigen::Vector3d* points, int count) const {
@@ -99,7 +117,11 @@ int OcclusionBounds::tile_row(double v) const { return int(std::floor((v + 0.5) 
 
 void OcclusionBounds::add_quad(const FaceQuad& quad) {
   Eigen::Vector3d corners[4], polygon[8];
-  for (int k = 0; k < 4; ++k) corners[k] = camera_R_world_ * (quad.corners[k] - eye_);
+  for (int k = 0; k < 4; ++k) {
+    // Quad corners lie on voxel corners: their indices are exact.
+    const Eigen::Vector3d index = ((quad.corners[k] - world_.origin()) / world_.resolution()).array().round();
+    corners[k] = from_eye(index.cast<std::int64_t>() * kEyeLattice);
+  }
   if (outside_view(corners, 4)) return;
   const int count = clip_polygon(corners, 4, clip_depth_, polygon);
   if (count < 3) return;
@@ -114,6 +136,9 @@ void OcclusionBounds::add_quad(const FaceQuad& quad) {
     v_max = std::max(v_max, v[k]);
     z_min = std::min(z_min, polygon[k].z());
   }
+  // Beyond the deepest candidate a quad can neither touch a segment nor hide a centre (a voxel of slack for the
+  // rounded eye, from which depths differ by a thousandth of a voxel).
+  if (z_min > max_depth_ + world_.resolution()) return;
   const int col_first = std::max(0, tile_column(u_min - kPixelMargin));
   const int col_last = std::min(columns_ - 1, tile_column(u_max + kPixelMargin));
   const int row_first = std::max(0, tile_row(v_min - kPixelMargin));
@@ -150,6 +175,7 @@ void OcclusionBounds::add_quad(const FaceQuad& quad) {
   for (int row = row_first; row <= row_last; ++row)
     for (int col = col_first; col <= col_last; ++col) {
       Tile& tile = tiles_[std::size_t(row) * std::size_t(columns_) + std::size_t(col)];
+      if (z_min >= tile.cover) continue;
       const double tile_u[2] = {col * kTilePixels - 0.5 - kPixelMargin,
                                 std::min((col + 1) * kTilePixels, c.width) - 0.5 + kPixelMargin};
       const double tile_v[2] = {row * kTilePixels - 0.5 - kPixelMargin,
@@ -179,14 +205,15 @@ void OcclusionBounds::add_quad(const FaceQuad& quad) {
     }
 }
 
-OcclusionBounds::Verdict OcclusionBounds::box_verdict(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
+OcclusionBounds::Verdict OcclusionBounds::box_verdict(const Eigen::Vector3i& first, const Eigen::Vector3i& last) const {
   if (!usable_) return Verdict::unsettled;
   // The centres' box projects inside the bounding box of its corners' projections, at depths between theirs.
   double u_min = kInfinity, u_max = -kInfinity, v_min = kInfinity, v_max = -kInfinity;
   double z_min = kInfinity, z_max = -kInfinity;
   for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d corner(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
-    const Eigen::Vector3d p = camera_R_world_ * (corner - eye_);
+    const Eigen::Vector3i corner(k & 1 ? last.x() : first.x(), k & 2 ? last.y() : first.y(),
+                                 k & 4 ? last.z() : first.z());
+    const Eigen::Vector3d p = centre_from_eye(corner);
     if (!(p.z() > clip_depth_)) return Verdict::unsettled;
     const double u = camera_.fx * p.x() / p.z() + camera_.cx, v = camera_.fy * p.y() / p.z() + camera_.cy;
     u_min = std::min(u_min, u);
@@ -196,12 +223,11 @@ OcclusionBounds::Verdict OcclusionBounds::box_verdict(const Eigen::Vector3d& lo,
     z_min = std::min(z_min, p.z());
     z_max = std::max(z_max, p.z());
   }
-  // Centres that count project into the image: the tiles outside it do not matter.
-  const int col_first = std::max(0, tile_column(u_min - kPixelMargin));
-  const int col_last = std::min(columns_ - 1, tile_column(u_max + kPixelMargin));
-  const int row_first = std::max(0, tile_row(v_min - kPixelMargin));
-  const int row_last = std::min(rows_ - 1, tile_row(v_max + kPixelMargin));
-  if (col_first > col_last || row_first > row_last) return Verdict::unsettled;
+  // Every ray from the eye to a centre of the box falls in these tiles. Where some fall outside the image (the
+  // frustum rule uses the true eye, the segments the rounded one), no tile speaks for them.
+  const int col_first = tile_column(u_min - kPixelMargin), col_last = tile_column(u_max + kPixelMargin);
+  const int row_first = tile_row(v_min - kPixelMargin), row_last = tile_row(v_max + kPixelMargin);
+  if (col_first < 0 || row_first < 0 || col_last >= columns_ || row_last >= rows_) return Verdict::unsettled;
   bool visible = true, hidden = true;
   const double hidden_depth = z_min - std::sqrt(3.0) * world_.resolution();
   for (int row = row_first; row <= row_last && (visible || hidden); ++row)
@@ -213,10 +239,10 @@ OcclusionBounds::Verdict OcclusionBounds::box_verdict(const Eigen::Vector3d& lo,
   return visible ? Verdict::visible : hidden ? Verdict::hidden : Verdict::unsettled;
 }
 
-OcclusionBounds::Verdict OcclusionBounds::verdict(const Eigen::Vector3d& centre, std::uint32_t* free_until) const {
+OcclusionBounds::Verdict OcclusionBounds::verdict(const Eigen::Vector3i& voxel, std::uint32_t* free_until) const {
   if (free_until) *free_until = 0;
   if (!usable_) return Verdict::unsettled;
-  const Eigen::Vector3d p = camera_R_world_ * (centre - eye_);
+  const Eigen::Vector3d p = centre_from_eye(voxel);
   if (!(p.z() > clip_depth_)) return Verdict::unsettled;
   const int col = tile_column(camera_.fx * p.x() / p.z() + camera_.cx);
   const int row = tile_row(camera_.fy * p.y() / p.z() + camera_.cy);
@@ -230,9 +256,9 @@ OcclusionBounds::Verdict OcclusionBounds::verdict(const Eigen::Vector3d& centre,
   // The voxel's points lie within half a diagonal of its centre, so a crossing a diagonal in front of the centre
   // enters a solid voxel that is not the candidate's.
   if (p.z() - std::sqrt(3.0) * world_.resolution() > tile.cover) return Verdict::hidden;
-  // Depth is linear along the segment: up to t = near / depth it touches nothing solid (rounded down).
-  if (free_until && std::isfinite(tile.near))
-    *free_until = std::uint32_t(std::min(1.0, tile.near / p.z()) * double(1u << kFreeUntilBits));
+  // Depth is linear along the segment: up to t = near / depth it touches nothing solid (rounded down; near is
+  // finite here, or the centre would be visible).
+  if (free_until) *free_until = std::uint32_t(std::min(1.0, tile.near / p.z()) * double(1u << kFreeUntilBits));
   return Verdict::unsettled;
 }
 

@@ -17,6 +17,7 @@
 
 #include "engine/camera.h"
 #include "engine/face_mesh.h"
+#include "engine/segment_visibility.h"
 #include "engine/view_counting.h"
 #include "engine/world.h"
 
@@ -32,18 +33,20 @@ class OcclusionBounds {
   enum class Verdict : std::uint8_t { visible, hidden, unsettled };
 
   // `occluders` must be a FaceSet::occluders mesh up to date with `world`. Only the quads of chunks that meet
-  // `region` (the box around the frustum) are projected; centres outside it must not be asked about.
+  // `region` (the box around the frustum) and come nearer than `max_depth` (the deepest a counted centre can lie)
+  // are projected; centres outside the region or deeper must not be asked about.
   OcclusionBounds(const World& world, const FaceMesh& occluders, const Camera& camera, const Pose& pose,
-                  const Eigen::AlignedBox3d& region);
+                  const Eigen::AlignedBox3d& region, double max_depth);
 
-  // The verdict for the centre of a voxel that projects into the image. When unsettled, `free_until` (if given)
-  // receives how much of the segment from the eye is known to touch nothing solid (VolumetricCandidate::free_until).
-  Verdict verdict(const Eigen::Vector3d& centre, std::uint32_t* free_until = nullptr) const;
-  // A verdict that holds for every voxel centre in the box [lo, hi] that projects into the image (unsettled when
-  // it may differ between them).
-  Verdict box_verdict(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const;
+  // The verdict for the centre of `voxel`. When unsettled, `free_until` (if given) receives how much of the
+  // segment from the eye is known to touch nothing solid (VolumetricCandidate::free_until).
+  Verdict verdict(const Eigen::Vector3i& voxel, std::uint32_t* free_until = nullptr) const;
+  // A verdict that holds for the centres of every voxel in [first, last] (unsettled when it may differ between
+  // them, or some of their segments leave the image).
+  Verdict box_verdict(const Eigen::Vector3i& first, const Eigen::Vector3i& last) const;
 
-  // Whether any bound could be made (false when the eye lies on its voxel's boundary: every test is unsettled).
+  // Whether any bound could be made: false when the rounded eye lies on a voxel boundary or outside a free voxel
+  // (every verdict is then unsettled).
   bool usable() const { return usable_; }
 
  private:
@@ -54,13 +57,17 @@ class OcclusionBounds {
   void add_quad(const FaceQuad& quad);
   // Whether all these camera-frame points lie behind the clip plane or beyond one side of the (widened) image.
   bool outside_view(const Eigen::Vector3d* points, int count) const;
+  // A lattice point (engine/segment_visibility.h), resp. a voxel's centre, in the camera frame at the rounded eye.
+  Eigen::Vector3d from_eye(const LatticePoint& lattice_point) const;
+  Eigen::Vector3d centre_from_eye(const Eigen::Vector3i& voxel) const;
   int tile_column(double u) const;
   int tile_row(double v) const;
 
   const World& world_;
   const Camera& camera_;
   Eigen::Matrix3d camera_R_world_;
-  Eigen::Vector3d eye_;  // the lattice-rounded eye, in metres
+  double max_depth_;
+  LatticePoint eye_;  // the rounded eye, in lattice units
   double clip_depth_ = 0.0;
   Eigen::Vector3d side_normals_[4];
   bool usable_ = false;

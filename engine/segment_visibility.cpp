@@ -6,14 +6,14 @@
 
 namespace vantage {
 
-Eigen::Matrix<std::int64_t, 3, 1> eye_on_lattice(const World& world, const Eigen::Vector3d& eye) {
-  Eigen::Matrix<std::int64_t, 3, 1> lattice;
+LatticePoint eye_on_lattice(const World& world, const Eigen::Vector3d& eye) {
+  LatticePoint lattice;
   for (int axis = 0; axis < 3; ++axis)
     lattice[axis] = std::llround((eye[axis] - world.origin()[axis]) / world.resolution() * double(kEyeLattice));
   return lattice;
 }
 
-bool centre_visible(const World& world, const Eigen::Matrix<std::int64_t, 3, 1>& eye, const Eigen::Vector3i& target,
+bool centre_visible(const World& world, const LatticePoint& eye, const Eigen::Vector3i& target,
                     std::uint32_t free_until) {
   // Along each axis the segment eye + t·d (t from 0 to 1) crosses voxel boundaries, which lie on multiples of
   // kEyeLattice. `distance[a]` is how far (along a) the next boundary is from the eye, so the walk crosses it at
@@ -32,7 +32,8 @@ bool centre_visible(const World& world, const Eigen::Matrix<std::int64_t, 3, 1>&
   }
   // t_a < t_b, exactly (unsigned: both products are below 2^62).
   auto before = [&](int a, int b) {
-    return std::uint64_t(distance[a]) * std::uint64_t(length[b]) < std::uint64_t(distance[b]) * std::uint64_t(length[a]);
+    return std::uint64_t(distance[a]) * std::uint64_t(length[b]) <
+           std::uint64_t(distance[b]) * std::uint64_t(length[a]);
   };
   // Makes every crossing at t ≤ numerator / denominator (both positive) at once, as stepping would: along each axis
   // the k ≥ 0 with (distance + k·lattice)·denominator ≤ numerator·length. Products stay below 2^62.
@@ -101,7 +102,7 @@ bool centre_visible(const World& world, const Eigen::Matrix<std::int64_t, 3, 1>&
 
 void centre_visibility(const World& world, const Eigen::Vector3d& eye, std::span<const VolumetricCandidate> candidates,
                        std::span<std::uint8_t> visible) {
-  const Eigen::Matrix<std::int64_t, 3, 1> lattice = eye_on_lattice(world, eye);
+  const LatticePoint lattice = eye_on_lattice(world, eye);
   for (std::size_t c = 0; c < candidates.size(); ++c)
     visible[c] = centre_visible(world, lattice, candidates[c].voxel, candidates[c].free_until);
 }

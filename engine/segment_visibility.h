@@ -21,17 +21,20 @@
 namespace vantage {
 
 // Subdivisions of a voxel edge on which the eye is placed. With the world's 2^20 voxels per axis at most, every
-// coordinate and segment component is below 2^30 lattice units, and every product the walk compares below 2^62.
+// coordinate and segment component is at most 2^30 lattice units, and every product the walk compares below 2^62.
 inline constexpr std::int64_t kEyeLattice = 1024;
+
+// A point in lattice units of a world: (point − origin) / resolution · kEyeLattice.
+using LatticePoint = Eigen::Matrix<std::int64_t, 3, 1>;
 
 // The eye in lattice units of `world`: round((eye − origin) / resolution · kEyeLattice) per axis. The eye must lie
 // inside the world's bounds.
-Eigen::Matrix<std::int64_t, 3, 1> eye_on_lattice(const World& world, const Eigen::Vector3d& eye);
+LatticePoint eye_on_lattice(const World& world, const Eigen::Vector3d& eye);
 
 // True when the segment from `eye` (lattice units, inside the world) to the centre of `target` passes through the
 // interior of no solid voxel other than `target`. `free_until` (units of 2^−kFreeUntilBits of the segment, from
 // the eye): a part known to touch no solid voxel, which the walk then starts after (VolumetricCandidate).
-bool centre_visible(const World& world, const Eigen::Matrix<std::int64_t, 3, 1>& eye, const Eigen::Vector3i& target,
+bool centre_visible(const World& world, const LatticePoint& eye, const Eigen::Vector3i& target,
                     std::uint32_t free_until = 0);
 
 // centre_visible for each candidate, seen from `eye` (metres, in a free voxel): the CPU form of a VisibilityTest

@@ -233,7 +233,7 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
   // Bounds that settle most candidates without the backend's walk, with the walk's answer.
   std::optional<OcclusionBounds> bounds;
   if (occluders && options.occlusion) {
-    bounds.emplace(world, *occluders, camera, pose, box);
+    bounds.emplace(world, *occluders, camera, pose, box, max_depth);
     if (!bounds->usable()) bounds.reset();
   }
 
@@ -299,7 +299,7 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
         // A brick all behind a surface holds no visible candidate; one all in front of every surface needs no
         // per-voxel verdict.
         const auto brick_verdict =
-            bounds ? bounds->box_verdict(world.centre(first), world.centre(last)) : OcclusionBounds::Verdict::unsettled;
+            bounds ? bounds->box_verdict(first, last) : OcclusionBounds::Verdict::unsettled;
         if (brick_verdict == OcclusionBounds::Verdict::hidden) continue;
         for (int z = first.z(); z <= last.z(); ++z)
           for (int y = first.y(); y <= last.y(); ++y) {
@@ -326,7 +326,7 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
               candidate.unknown = unknown;
               candidate.weight = weight;
               const auto verdict = brick_verdict != OcclusionBounds::Verdict::unsettled ? brick_verdict
-                                   : bounds ? bounds->verdict(candidate.centre, &candidate.free_until)
+                                   : bounds ? bounds->verdict(candidate.voxel, &candidate.free_until)
                                             : OcclusionBounds::Verdict::unsettled;
               if (verdict == OcclusionBounds::Verdict::visible) {
                 add(candidate);

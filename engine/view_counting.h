@@ -65,8 +65,9 @@ struct VolumetricCandidate {
 };
 inline constexpr int kFreeUntilBits = 20;
 
-// Decides for each candidate whether the segment from the optical centre to its centre crosses a solid voxel
-// other than the candidate itself; writes 1 (visible) or 0 per candidate.
+// Decides for each candidate whether the segment from the optical centre to its centre passes through the
+// interior of a solid voxel other than the candidate itself (the rule of engine/segment_visibility.h); writes 1
+// (visible) or 0 per candidate.
 using VisibilityTest = std::function<void(std::span<const VolumetricCandidate>, std::span<std::uint8_t>)>;
 
 // Fills unknown_voxels and weighted_sum of `counts` for a pose whose status is ok. With `occluders` (a

@@ -8,7 +8,9 @@
 // Everything is in integer lattice units (1024 per voxel edge), so the walk is exact: a crossing along axis a
 // comes at t = distance[a] / length[a], and two crossings are ordered by comparing the 64-bit products
 // distance[a]·length[b] and distance[b]·length[a] (umulExtended; both below 2^62 for the world's 2^20 voxels per
-// axis at most).
+// axis at most). Unlike the CPU walk it steps voxel by voxel through uniform bricks (reading the brick table once
+// per brick) and starts at the eye (VolumetricCandidate::free_until is not passed): the jump would need 64-bit
+// division, and the flags are the same either way. From voxel_grid_walk.glsl it uses only the grid accessors.
 
 layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
 

@@ -1,6 +1,6 @@
 // Shared by compute_raycast.glsl and compute_visibility.glsl (pulled in by `#include "voxel_grid_walk.glsl"`,
-// which build_program expands from the embedded shaders): the bricked voxel grid in GPU buffers and the
-// Amanatides–Woo walk over it (engine/voxel_walk.h) with the reference's tie rule (the lowest axis wins equal
+// which build_program expands from the embedded shaders): the bricked voxel grid in GPU buffers (both), and the
+// float Amanatides–Woo walk over it for the pixel rays (compute_raycast.glsl only) (engine/voxel_walk.h) with the reference's tie rule (the lowest axis wins equal
 // crossing parameters). Crossing k along an axis is always computed from scratch as (k + offset) / |d| rather
 // than by accumulating t_delta, so the jump over a uniform brick lands on exactly the state that stepping voxel by
 // voxel would reach, and float error does not grow along the ray.

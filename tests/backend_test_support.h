@@ -80,6 +80,23 @@ inline World random_room(std::mt19937_64& rng, bool plain_every_other_solid = fa
   return world;
 }
 
+// Each voxel free, occupied, unknown or a landmark at random: a ragged world without any large uniform part, where
+// segments to voxel centres graze edges and corners of solid voxels everywhere.
+inline World noisy_world(std::mt19937_64& rng, const Eigen::Vector3i& dims, double resolution,
+                         double solid_fraction) {
+  World world({-0.4, 0.3, -0.2}, resolution, dims);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y)
+      for (int x = 0; x < dims.x(); ++x) {
+        const double r = unit(rng);
+        if (r < solid_fraction * 0.8) world.set({x, y, z}, Cell::occupied());
+        else if (r < solid_fraction) world.set({x, y, z}, Cell::landmark(std::uint16_t(1 + x % 5)));
+        else if (r < solid_fraction + 0.2) world.set({x, y, z}, Cell::unknown());
+      }
+  return world;
+}
+
 // A factory of the named backend, for the simulations' EvaluatorFactory (planners/episode.h).
 inline std::function<std::unique_ptr<Evaluator>(const World&)> backend_factory(const std::string& name) {
   return [name](const World& world) { return make_evaluator(name, world); };

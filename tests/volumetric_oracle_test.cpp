@@ -8,17 +8,16 @@
 // Worlds: random noisy labels on every voxel (ragged like a real scan, so segments graze edges and corners
 // everywhere), and hand-placed eyes on voxel corners whose segments tie exactly at edges, with cameras whose
 // image borders, near and far planes and recognition range fall exactly on voxel centres.
-#include "engine/evaluator.h"
-#include "engine/pose_sampling.h"
-
-#include "tests/backend_test_support.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <string>
 #include <vector>
+
+#include "engine/evaluator.h"
+#include "engine/pose_sampling.h"
+#include "tests/backend_test_support.h"
 
 namespace vantage {
 namespace {
@@ -66,17 +65,38 @@ bool segment_meets_open_box(const std::int64_t e[3], const std::int64_t d[3], co
   return low_open || high_open ? lhs < rhs : lhs <= rhs;
 }
 
-OracleCounts oracle(const World& world, const Camera& camera, const Pose& pose, RangeWeighting weighting) {
-  const Eigen::Isometry3d camera_from_world = pose.inverse();
-  const Eigen::Vector3d eye = pose.translation();
-  std::int64_t e[3];
-  for (int a = 0; a < 3; ++a) e[a] = std::int64_t(std::round((eye[a] - world.origin()[a]) / world.resolution() * 1024.0));
+// The eye on the rule's lattice, by the oracle's own arithmetic.
+void oracle_eye(const World& world, const Eigen::Vector3d& eye, std::int64_t e[3]) {
+  for (int a = 0; a < 3; ++a)
+    e[a] = std::int64_t(std::round((eye[a] - world.origin()[a]) / world.resolution() * 1024.0));
+}
+
+std::vector<Eigen::Vector3i> solid_voxels(const World& world) {
   std::vector<Eigen::Vector3i> solids;
   const Eigen::Vector3i dims = world.dims();
   for (int z = 0; z < dims.z(); ++z)
     for (int y = 0; y < dims.y(); ++y)
       for (int x = 0; x < dims.x(); ++x)
         if (world.at({x, y, z}).is_solid()) solids.emplace_back(x, y, z);
+  return solids;
+}
+
+// The rule by brute force: no solid voxel but v has its open box met by the segment.
+bool oracle_visible(const std::int64_t e[3], const std::vector<Eigen::Vector3i>& solids, const Eigen::Vector3i& v) {
+  std::int64_t d[3];
+  for (int a = 0; a < 3; ++a) d[a] = std::int64_t(v[a]) * 1024 + 512 - e[a];
+  for (const Eigen::Vector3i& s : solids)
+    if (s != v && segment_meets_open_box(e, d, s)) return false;
+  return true;
+}
+
+OracleCounts oracle(const World& world, const Camera& camera, const Pose& pose, RangeWeighting weighting) {
+  const Eigen::Isometry3d camera_from_world = pose.inverse();
+  const Eigen::Vector3d eye = pose.translation();
+  std::int64_t e[3];
+  oracle_eye(world, eye, e);
+  const std::vector<Eigen::Vector3i> solids = solid_voxels(world);
+  const Eigen::Vector3i dims = world.dims();
   OracleCounts counts;
   for (int z = 0; z < dims.z(); ++z)
     for (int y = 0; y < dims.y(); ++y)
@@ -85,22 +105,15 @@ OracleCounts oracle(const World& world, const Camera& camera, const Pose& pose, 
         const bool unknown = world.at(v).label == Label::unknown;
         const double weight = world.has_weights() ? world.weight(v) : (unknown ? 1.0 : 0.0);
         if (!unknown && weight == 0.0) continue;
-        const Eigen::Vector3d centre = world.origin() + world.resolution() * (v.cast<double>() + Eigen::Vector3d::Constant(0.5));
+        const Eigen::Vector3d centre =
+            world.origin() + world.resolution() * (v.cast<double>() + Eigen::Vector3d::Constant(0.5));
         const Eigen::Vector3d p = camera_from_world * centre;
         if (!(p.z() >= camera.near && p.z() <= camera.far)) continue;
         const double u = camera.cx + camera.fx * (p.x() / p.z()), w = camera.cy + camera.fy * (p.y() / p.z());
         if (!(u >= -0.5 && u < camera.width - 0.5 && w >= -0.5 && w < camera.height - 0.5)) continue;
         const double range = (centre - eye).norm();
         if (!(range >= camera.min_range && range <= camera.max_range)) continue;
-        std::int64_t d[3];
-        for (int a = 0; a < 3; ++a) d[a] = std::int64_t(v[a]) * 1024 + 512 - e[a];
-        bool hidden = false;
-        for (const Eigen::Vector3i& s : solids)
-          if (s != v && segment_meets_open_box(e, d, s)) {
-            hidden = true;
-            break;
-          }
-        if (hidden) {
+        if (!oracle_visible(e, solids, v)) {
           ++counts.hidden;
           continue;
         }
@@ -108,28 +121,14 @@ OracleCounts oracle(const World& world, const Camera& camera, const Pose& pose, 
         if (weight != 0.0) {
           double factor = 1.0;
           if (weighting == RangeWeighting::gaussian) {
-            const double mean = (camera.min_range + camera.max_range) / 2, sigma = (camera.max_range - camera.min_range) / 2;
+            const double mean = (camera.min_range + camera.max_range) / 2,
+                         sigma = (camera.max_range - camera.min_range) / 2;
             factor = std::exp(-(range - mean) * (range - mean) / (2 * sigma * sigma));
           }
           counts.weighted_sum += weight * factor;
         }
       }
   return counts;
-}
-
-// Each voxel free, occupied, unknown or a landmark at random: a ragged world without any large uniform part.
-World noisy_world(std::mt19937_64& rng, const Eigen::Vector3i& dims, double resolution, double solid_fraction) {
-  World world({-0.4, 0.3, -0.2}, resolution, dims);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int z = 0; z < dims.z(); ++z)
-    for (int y = 0; y < dims.y(); ++y)
-      for (int x = 0; x < dims.x(); ++x) {
-        const double r = unit(rng);
-        if (r < solid_fraction * 0.8) world.set({x, y, z}, Cell::occupied());
-        else if (r < solid_fraction) world.set({x, y, z}, Cell::landmark(std::uint16_t(1 + x % 5)));
-        else if (r < solid_fraction + 0.2) world.set({x, y, z}, Cell::unknown());
-      }
-  return world;
 }
 
 class VolumetricOracle : public ::testing::TestWithParam<std::string> {
@@ -142,8 +141,9 @@ class VolumetricOracle : public ::testing::TestWithParam<std::string> {
   // The backend's counts of every pose against the oracle's: unknown_voxels to the unit, weighted_sum to the
   // rounding of its summation order. Returns the oracle's totals of visible unknown and of hidden candidates, so
   // that callers can check the cases are not empty.
-  std::pair<std::uint64_t, std::uint64_t> expect_oracle_counts(const World& world, const Camera& camera, const std::vector<Pose>& poses,
-                                     RangeWeighting weighting, const std::string& what) {
+  std::pair<std::uint64_t, std::uint64_t> expect_oracle_counts(const World& world, const Camera& camera,
+                                                               const std::vector<Pose>& poses, RangeWeighting weighting,
+                                                               const std::string& what) {
     auto backend = make_evaluator(GetParam(), world, {.threads = 2});
     const auto counts = backend->evaluate(camera, poses, {.volumetric = true, .range_weighting = weighting});
     std::uint64_t visible = 0, hidden = 0;
@@ -178,7 +178,8 @@ TEST_P(VolumetricOracle, RandomNoisyWorlds) {
     camera.max_range = w == 1 ? 1.2 : std::numeric_limits<double>::infinity();
     const auto weighting = w == 1 ? RangeWeighting::gaussian : RangeWeighting::none;
     const auto poses = random_free_poses(world, 20, rng);
-    const auto [visible, hidden] = expect_oracle_counts(world, camera, poses, weighting, "noisy world " + std::to_string(w));
+    const auto [visible, hidden] =
+        expect_oracle_counts(world, camera, poses, weighting, "noisy world " + std::to_string(w));
     EXPECT_GT(visible, 50u);
     EXPECT_GT(hidden, 50u);
   }
@@ -221,6 +222,11 @@ TEST_P(VolumetricOracle, EyesOnVoxelCornersAndBordersOnVoxelCentres) {
   const auto [visible, hidden] = expect_oracle_counts(world, camera, poses, RangeWeighting::none, "corner eyes");
   EXPECT_GT(visible, 50u);
   EXPECT_GT(hidden, 50u);
+  // The same eyes a few lattice steps off their corners (still exact on the lattice), where the occlusion bounds
+  // are in use (an eye on a voxel boundary disables them) next to the image borders.
+  std::vector<Pose> shifted = poses;
+  for (Pose& pose : shifted) pose.translation() += Eigen::Vector3d(1.0, 2.0, 3.0) * (0.25 / 1024.0);
+  expect_oracle_counts(world, camera, shifted, RangeWeighting::none, "eyes off the corners");
   // Recognition limits exactly on centres' distances (sums of exact squares, so the engine's norm rounds to the
   // same double): offsets (½, ½, 1½) and (1½, 1½, 1½) voxels.
   camera.min_range = std::sqrt(0.125 * 0.125 * 2 + 0.375 * 0.375);
@@ -251,9 +257,13 @@ TEST_P(VolumetricOracle, UniformBricksCrossedInOneJumpKeepTheTieRule) {
   for (int k = 0; k < 16; ++k) {
     // A corner inside one of the uniform free bricks of the lowest layer (bricks (0,0), (2,0), (1,1), (0,2), (2,2)).
     const int brick = int(unit(rng) * 5);
-    const Eigen::Vector2i b = brick == 0 ? Eigen::Vector2i(0, 0) : brick == 1 ? Eigen::Vector2i(2, 0)
-                              : brick == 2 ? Eigen::Vector2i(1, 1) : brick == 3 ? Eigen::Vector2i(0, 2) : Eigen::Vector2i(2, 2);
-    const Eigen::Vector3i corner(b.x() * 8 + 1 + int(unit(rng) * 7), b.y() * 8 + 1 + int(unit(rng) * 7), 1 + int(unit(rng) * 7));
+    const Eigen::Vector2i b = brick == 0   ? Eigen::Vector2i(0, 0)
+                              : brick == 1 ? Eigen::Vector2i(2, 0)
+                              : brick == 2 ? Eigen::Vector2i(1, 1)
+                              : brick == 3 ? Eigen::Vector2i(0, 2)
+                                           : Eigen::Vector2i(2, 2);
+    const Eigen::Vector3i corner(b.x() * 8 + 1 + int(unit(rng) * 7), b.y() * 8 + 1 + int(unit(rng) * 7),
+                                 1 + int(unit(rng) * 7));
     Pose pose = Pose::Identity();
     if (k % 2) pose.linear() << 1, 0, 0, 0, 0, 1, 0, -1, 0;  // along +y instead of +z, exactly
     pose.translation() = corner.cast<double>() * 0.25;
@@ -262,6 +272,10 @@ TEST_P(VolumetricOracle, UniformBricksCrossedInOneJumpKeepTheTieRule) {
   const auto [visible, hidden] = expect_oracle_counts(world, camera, poses, RangeWeighting::none, "checkerboard");
   EXPECT_GT(visible, 50u);
   EXPECT_GT(hidden, 50u);
+  // Off the corners by a few lattice steps, with the occlusion bounds in use (whole bricks settled at once).
+  std::vector<Pose> shifted = poses;
+  for (Pose& pose : shifted) pose.translation() += Eigen::Vector3d(3.0, 1.0, 2.0) * (0.25 / 1024.0);
+  expect_oracle_counts(world, camera, shifted, RangeWeighting::none, "checkerboard, eyes off the corners");
 }
 
 TEST_P(VolumetricOracle, AFloorSeenAtGrazingAnglesThroughWidePixels) {
@@ -321,8 +335,19 @@ TEST_P(VolumetricOracle, ASegmentSlipsThroughACheckerboardSlabAtAnEdge) {
     poses.push_back(pose);
   }
   const auto [visible, hidden] = expect_oracle_counts(world, camera, poses, RangeWeighting::none, "checkerboard slab");
-  EXPECT_GT(visible, 4u);  // the four slipping segments at least
   EXPECT_GT(hidden, 50u);
+  // The constructed segments themselves: visible by the oracle and seen through the slab by the backend.
+  const std::vector<Eigen::Vector3i> solids = solid_voxels(world);
+  const auto counts = make_evaluator(GetParam(), world, {.threads = 2})->evaluate(camera, poses, {});
+  int k = 0;
+  for (const auto& [y0, z0] : {std::pair{6, 4}, std::pair{8, 2}, std::pair{7, 3}, std::pair{9, 5}}) {
+    std::int64_t e[3];
+    oracle_eye(world, poses[std::size_t(k)].translation(), e);
+    EXPECT_TRUE(oracle_visible(e, solids, {6, y0 + 2, z0})) << k;
+    // Unknown voxels beyond the slab are seen only through its edges: this view counts some.
+    EXPECT_GT(counts[std::size_t(k)].unknown_voxels, 0u) << k;
+    ++k;
+  }
 }
 
 TEST_P(VolumetricOracle, AWeightedWallSeesItsOwnFrontLayerOnly) {
@@ -351,7 +376,7 @@ TEST_P(VolumetricOracle, AWeightedWallSeesItsOwnFrontLayerOnly) {
   const auto counts = backend->evaluate(camera, poses, {.volumetric = true});
   for (std::size_t p = 0; p < poses.size(); ++p) {
     const OracleCounts expected = oracle(world, camera, poses[p], RangeWeighting::none);
-    EXPECT_GT(expected.weighted_sum, 5.0) << p;  // some front-layer voxels in view
+    EXPECT_GT(expected.weighted_sum, 5.0) << p;                  // some front-layer voxels in view
     EXPECT_EQ(std::fmod(expected.weighted_sum, 0.5), 0.0) << p;  // and nothing of the layer behind
     EXPECT_NEAR(counts[p].weighted_sum, expected.weighted_sum, 1e-9) << p;
     EXPECT_EQ(counts[p].unknown_voxels, 0u) << p;

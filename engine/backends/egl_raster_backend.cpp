@@ -20,7 +20,8 @@
 // evaluate (or point_visibility, which asks the same test), so purely pixel-counting use never pays for it, and then
 // follows world changes brick by brick. Poses go one after another on the thread that holds the GL context. Where the
 // brick table does not fit the driver's storage block limit, the counts fall back to the CPU form of the same walk
-// (vantage::centre_visibility, engine/segment_visibility.h), in parallel over poses; dense bricks outgrowing that limit throw, as on egl-compute.
+// (vantage::centre_visibility, engine/segment_visibility.h), in parallel over poses; dense bricks outgrowing that
+// limit throw, as on egl-compute.
 #include "engine/backends/backends.h"
 #include "engine/backends/egl_context.h"
 #include "engine/backends/gl_math.h"

@@ -13,8 +13,8 @@
 #include "engine/backends/backends.h"
 #include "engine/error.h"
 #include "engine/face_mesh.h"
-#include "engine/view_counting.h"
 #include "engine/segment_visibility.h"
+#include "engine/view_counting.h"
 
 #include <embree3/rtcore.h>
 #include <oneapi/tbb/blocked_range.h>

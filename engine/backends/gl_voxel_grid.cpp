@@ -191,7 +191,7 @@ void GlSegmentVisibility::ensure_program() {
 // The per-eye state of compute_visibility.glsl: program, world and eye uniforms, world buffers.
 void GlSegmentVisibility::bind(const GlVoxelGrid& grid, const Eigen::Vector3d& eye) const {
   // Rounded here once, as centre_visibility rounds it (below 2^30 lattice units: fits the shader's int).
-  const Eigen::Matrix<std::int64_t, 3, 1> lattice = eye_on_lattice(grid.world(), eye);
+  const LatticePoint lattice = eye_on_lattice(grid.world(), eye);
   const GLuint id = program_.id();
   glUseProgram(id);
   grid.set_walk_uniforms(id);

@@ -95,8 +95,8 @@ class GlVoxelGrid {
 // are the CPU's. One dispatch and one readback of a uint per candidate per batch of up to 4096 candidates.
 class GlSegmentVisibility {
  public:
-  // 1 in `visible` where the segment from `eye` (in a free voxel) to the candidate's centre crosses no solid voxel
-  // other than the candidate, else 0. The grid must be synced; candidates may lie anywhere in the world.
+  // 1 in `visible` where the segment from `eye` (in a free voxel) to the candidate's centre passes through the
+  // interior of no solid voxel other than the candidate (centre_visible's rule), else 0. The grid must be synced; candidates may lie anywhere in the world.
   void test(const GlVoxelGrid& grid, const Eigen::Vector3d& eye, std::span<const VolumetricCandidate> candidates,
             std::span<std::uint8_t> visible);
 
