@@ -230,12 +230,29 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
       if (visible[i]) add(batch[i]);
     batch.clear();
   };
-  // Bounds that settle most candidates without the backend's walk, with the walk's answer.
+  // Bounds that settle most candidates without the backend's walk, with the walk's answer. Making them projects
+  // the view's occluder quads into its tiles, which costs about as much as walking one candidate per 16 pixels:
+  // they are made once a view has that many candidates (measured on the object search's 64x48 rating views and
+  // `vantage bench` at 160x120), and then settle what was batched so far.
+  const std::size_t candidates_before_bounds =
+      std::clamp<std::size_t>(std::size_t(camera.pixel_count()) / 16, 64, kBatch);  // made before the first flush
   std::optional<OcclusionBounds> bounds;
-  if (occluders && options.occlusion) {
+  bool bounds_tried = !(occluders && options.occlusion);
+  auto make_bounds = [&] {
+    bounds_tried = true;
     bounds.emplace(world, *occluders, camera, pose, box, max_depth);
-    if (!bounds->usable()) bounds.reset();
-  }
+    if (!bounds->usable()) {
+      bounds.reset();
+      return;
+    }
+    std::size_t kept = 0;
+    for (VolumetricCandidate& candidate : batch) {
+      const auto verdict = bounds->verdict(candidate.voxel, &candidate.free_until);
+      if (verdict == OcclusionBounds::Verdict::visible) add(candidate);
+      if (verdict == OcclusionBounds::Verdict::unsettled) batch[kept++] = candidate;
+    }
+    batch.resize(kept);
+  };
 
   // Per row of voxels along x (fixed y, z) the camera-frame centre is linear in x, p(t) = a + t·d, so each
   // frustum plane and the far plane bound t by a linear inequality and the recognition range by a quadratic
@@ -332,6 +349,7 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
                 add(candidate);
               } else if (verdict == OcclusionBounds::Verdict::unsettled) {
                 batch.push_back(candidate);
+                if (!bounds_tried && batch.size() == candidates_before_bounds) make_bounds();
                 if (batch.size() == kBatch) flush();
               }
             }
