@@ -69,7 +69,8 @@ OcclusionBounds::OcclusionBounds(const World& world, const FaceMesh& occluders, 
   side_normals_[3] = {0, -camera.fy, v_hi - camera.cy};
   // The quads of the chunks in view, nearest first: a quad behind a tile's cover changes nothing there (the near
   // bound is below the cover), so once the near quads have covered a tile the far ones skip it.
-  std::vector<std::pair<double, const FaceQuad*>> quads_in_view;
+  thread_local std::vector<std::pair<double, const FaceQuad*>> quads_in_view;  // reused: no allocation per view
+  quads_in_view.clear();
   for (int z = first.z(); z <= last.z(); ++z)
     for (int y = first.y(); y <= last.y(); ++y)
       for (int x = first.x(); x <= last.x(); ++x) {

@@ -214,8 +214,11 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
     return farthest >= camera.min_range;
   };
 
-  std::vector<VolumetricCandidate> batch;
-  std::vector<std::uint8_t> visible;
+  // Kept per thread across views: a view's batch is a few hundred kB, and allocating it afresh for every view
+  // cost page faults (a tenth of a 6 m-range view's time in a profile). Nothing here runs re-entrantly.
+  thread_local std::vector<VolumetricCandidate> batch;
+  thread_local std::vector<std::uint8_t> visible;
+  batch.clear();
   constexpr std::size_t kBatch = 4096;
   auto add = [&](const VolumetricCandidate& candidate) {
     if (candidate.unknown) ++counts.unknown_voxels;
@@ -260,7 +263,8 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
   // conservative span: the exact per-voxel test below then sees only voxels near the view instead of every
   // voxel of the brick box, most of which lie outside it (that loop was a third of the object search's time).
   const int row_length = hi.x() - lo.x() + 1, ny = hi.y() - lo.y() + 1;
-  std::vector<std::pair<int, int>> row_spans(std::size_t(ny) * std::size_t(hi.z() - lo.z() + 1));
+  thread_local std::vector<std::pair<int, int>> row_spans;
+  row_spans.resize(std::size_t(ny) * std::size_t(hi.z() - lo.z() + 1));
   const Eigen::Vector3d step_x = camera_R_world.col(0) * res;
   for (int z = lo.z(); z <= hi.z(); ++z)
     for (int y = lo.y(); y <= hi.y(); ++y) {
