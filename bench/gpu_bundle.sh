@@ -62,6 +62,20 @@ if (($#)); then grid=("$@"); fi
 "$here/vantage" info
 "$here/vantage" bench --world "$here/assets/scenes/search_room.yaml" --backends egl-compute,egl,embree \
   "${grid[@]}" "${out_args[@]}"
+# The default scoring (pixel and volumetric counts) on the generated map and the stereo-made OctoMap, with
+# unlimited range and with the default camera's 6 m recognition range, as bench/volumetric_bench.sh measures it.
+for world in generated:1 "$here/assets/maps/building_stereo.bt"; do
+  name=$(basename "${world%%:*}" .bt)
+  for camera in none "$here/assets/cameras/default.yaml"; do
+    camera_args=()
+    range=unlimited
+    if [[ $camera != none ]]; then camera_args=(--camera "$camera"); range=6m; fi
+    volumetric_out=()
+    if [[ -n ${OUT:-} ]]; then volumetric_out=(--out "$OUT/gpu_volumetric_${name}_${range}.json"); fi
+    "$here/vantage" bench --world "$world" "${camera_args[@]}" --backends egl-compute,egl,embree --sizes 160x120 \
+      --batches 16 --volumetric "${volumetric_out[@]}"
+  done
+done
 EOF
 chmod +x "$bundle/run_gpu_bench.sh"
 echo "bundle: $bundle ($(du -sh "$bundle" | cut -f1)), libraries: $(ls "$bundle/lib" | tr '\n' ' ')"
