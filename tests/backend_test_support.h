@@ -11,11 +11,13 @@
 #include <cstdlib>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <random>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace vantage {
 
@@ -95,6 +97,55 @@ inline World noisy_world(std::mt19937_64& rng, const Eigen::Vector3i& dims, doub
         else if (r < solid_fraction + 0.2) world.set({x, y, z}, Cell::unknown());
       }
   return world;
+}
+
+// Looking along +x, tilted down by `tilt` (rad): image x along −y, image y down.
+inline Pose looking_along_x_tilted(const Eigen::Vector3d& eye, double tilt) {
+  const Eigen::Vector3d forward(std::cos(tilt), 0.0, -std::sin(tilt)), right(0.0, -1.0, 0.0);
+  Pose pose = Pose::Identity();
+  pose.linear().col(0) = right;
+  pose.linear().col(1) = forward.cross(right);
+  pose.linear().col(2) = forward;
+  pose.translation() = eye;
+  return pose;
+}
+
+// An occupied floor that is one merged quad (32 × 12 voxels at 0.1 m, one chunk) over a layer of unknown, with
+// unknown voxels standing on it at random; and eight views of it from 0.3 m above through `grazing_camera`,
+// whose 2-pixel tiles are a quarter radian wide, so that the floor's depth across one tile spans a metre.
+inline World grazing_floor_world() {
+  std::mt19937_64 rng(5);
+  World world({0, 0, 0}, 0.1, {32, 12, 6});
+  world.fill({0, 0, 0}, {32, 12, 1}, Cell::unknown());
+  world.fill({0, 0, 1}, {32, 12, 2}, Cell::occupied());
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int x = 4; x < 32; ++x)
+    for (int y = 0; y < 12; ++y)
+      if (unit(rng) < 0.3) world.set({x, y, 2}, Cell::unknown());
+  return world;
+}
+inline Camera grazing_camera() { return centred_camera(16, 8, 8.0); }
+inline std::vector<Pose> grazing_floor_poses() {
+  std::vector<Pose> poses;
+  for (int k = 0; k < 8; ++k)
+    poses.push_back(looking_along_x_tilted({0.2 + 0.011 * k, 0.6 + 0.013 * k, 0.5 + 0.007 * k}, 0.175 + 0.004 * k));
+  return poses;
+}
+
+// An occupied wall two voxels thick whose front face is a brick boundary (x = 8), unknown behind it, and four
+// wide views of it from far enough back that whole bricks of the wall project into the image.
+inline World wall_on_brick_boundary() {
+  World world({0, 0, 0}, 0.1, {24, 16, 16});
+  world.fill({8, 0, 0}, {10, 16, 16}, Cell::occupied());
+  world.fill({10, 0, 0}, {24, 16, 16}, Cell::unknown());
+  return world;
+}
+inline Camera wall_camera() { return centred_camera(32, 32, 8.0); }
+inline std::vector<Pose> wall_poses() {
+  std::vector<Pose> poses;
+  for (int k = 0; k < 4; ++k)
+    poses.push_back(looking_along_x_tilted(Eigen::Vector3d(0.7 + 0.6 * k, 7.6 + 0.3 * k, 8.3 - 0.2 * k) * 0.1, 0.0));
+  return poses;
 }
 
 // A factory of the named backend, for the simulations' EvaluatorFactory (planners/episode.h).

@@ -144,55 +144,22 @@ void check_all(const World& world, const Camera& camera, const std::vector<Pose>
   for (const Pose& pose : poses) check_view(world, occluders, camera, pose, voxels, bricks, tally);
 }
 
-// Looking along +x, tilted down by `tilt`: image x along −y, image y down.
-Pose looking_along_x_tilted(const Eigen::Vector3d& eye, double tilt) {
-  const Eigen::Vector3d forward(std::cos(tilt), 0.0, -std::sin(tilt)), right(0.0, -1.0, 0.0);
-  Pose pose = Pose::Identity();
-  pose.linear().col(0) = right;
-  pose.linear().col(1) = forward.cross(right);
-  pose.linear().col(2) = forward;
-  pose.translation() = eye;
-  return pose;
-}
-
 TEST(OcclusionBounds, SettleOnlyWhatTheWalkDecidesTheSameWayAtAGrazingFloor) {
-  // An occupied floor, one merged quad, seen through tiles a quarter radian wide from 0.3 m above: the floor's
-  // depth across one tile spans a metre, so the cover bound must be the deepest point of the floor in the tile,
-  // not the nearest, or unknown voxels standing on the floor in front of it along their own segments would be
-  // called hidden.
-  std::mt19937_64 rng(5);
-  World world({0, 0, 0}, 0.1, {32, 12, 6});
-  world.fill({0, 0, 0}, {32, 12, 1}, Cell::unknown());
-  world.fill({0, 0, 1}, {32, 12, 2}, Cell::occupied());
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int x = 4; x < 32; ++x)
-    for (int y = 0; y < 12; ++y)
-      if (unit(rng) < 0.3) world.set({x, y, 2}, Cell::unknown());
-  // Pixels an eighth of a radian wide, tiles (2 pixels) a quarter.
-  const Camera camera = centred_camera(16, 8, 8.0);
-  std::vector<Pose> poses;
-  for (int k = 0; k < 8; ++k)
-    poses.push_back(looking_along_x_tilted({0.2 + 0.011 * k, 0.6 + 0.013 * k, 0.5 + 0.007 * k}, 0.175 + 0.004 * k));
+  // The floor's depth across one tile spans a metre, so the cover bound must be the deepest point of the floor in
+  // the tile, not the nearest, or unknown voxels standing on the floor in front of it along their own segments
+  // would be called hidden.
   Tally tally;
-  check_all(world, camera, poses, tally);
+  check_all(grazing_floor_world(), grazing_camera(), grazing_floor_poses(), tally);
   EXPECT_GT(tally.visible, 20u);
   EXPECT_GT(tally.unsettled, 100u);  // the voxels on the floor, which the walk decides
 }
 
 TEST(OcclusionBounds, SettleOnlyWhatTheWalkDecidesTheSameWayAtAWallOnABrickBoundary) {
-  // A wall two voxels thick whose front face is a brick boundary (x = 8): its front layer is visible (a solid voxel
-  // does not hide itself) though every ray to it crosses the face half a voxel before its centre, so a brick that
-  // starts with that layer is not all hidden; what lies behind the wall is.
-  World world({0, 0, 0}, 0.1, {24, 16, 16});
-  world.fill({8, 0, 0}, {10, 16, 16}, Cell::occupied());
-  world.fill({10, 0, 0}, {24, 16, 16}, Cell::unknown());
-  // A wide view from far enough back that whole bricks of the wall project into the image.
-  const Camera camera = centred_camera(32, 32, 8.0);
-  std::vector<Pose> poses;
-  for (int k = 0; k < 4; ++k)
-    poses.push_back(looking_along_x_tilted(Eigen::Vector3d(0.7 + 0.6 * k, 7.6 + 0.3 * k, 8.3 - 0.2 * k) * 0.1, 0.0));
+  // The wall's front layer is visible (a solid voxel does not hide itself) though every ray to it crosses the face
+  // half a voxel before its centre, so a brick that starts with that layer is not all hidden; what lies behind the
+  // wall is.
   Tally tally;
-  check_all(world, camera, poses, tally);
+  check_all(wall_on_brick_boundary(), wall_camera(), wall_poses(), tally);
   EXPECT_GT(tally.visible, 100u);
   EXPECT_GT(tally.hidden, 100u);
   EXPECT_GT(tally.bricks_hidden, 0u);

@@ -279,34 +279,11 @@ TEST_P(VolumetricOracle, UniformBricksCrossedInOneJumpKeepTheTieRule) {
 }
 
 TEST_P(VolumetricOracle, AFloorSeenAtGrazingAnglesThroughWidePixels) {
-  // An occupied floor (one merged quad: 32 × 12 voxels, one chunk) seen from 0.3 m above it through pixels a
-  // quarter radian wide: the floor's depth across one pixel runs from about 0.7 m to 1.7 m. Unknown voxels standing
-  // on it are in front of the floor along their own segments (visible) though deeper than the floor's nearest
-  // point in their pixel; the unknown layer under the floor is hidden.
-  std::mt19937_64 rng(5);
-  World world({0, 0, 0}, 0.1, {32, 12, 6});
-  world.fill({0, 0, 0}, {32, 12, 1}, Cell::unknown());
-  world.fill({0, 0, 1}, {32, 12, 2}, Cell::occupied());
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int x = 4; x < 32; ++x)
-    for (int y = 0; y < 12; ++y)
-      if (unit(rng) < 0.3) world.set({x, y, 2}, Cell::unknown());
-  Camera camera = centred_camera(8, 4, 4.0);
-  camera.near = 0.05;
-  std::vector<Pose> poses;
-  for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d eye(0.2 + 0.011 * k, 0.6 + 0.013 * k, 0.5 + 0.007 * k);
-    // Looking along +x, tilted down so that the third pixel row looks 0.175 to 0.425 rad below the horizon.
-    const double tilt = 0.175 + 0.004 * k;
-    const Eigen::Vector3d forward(std::cos(tilt), 0.0, -std::sin(tilt)), right(0.0, -1.0, 0.0);
-    Pose pose = Pose::Identity();
-    pose.linear().col(0) = right;
-    pose.linear().col(1) = forward.cross(right);
-    pose.linear().col(2) = forward;
-    pose.translation() = eye;
-    poses.push_back(pose);
-  }
-  const auto [visible, hidden] = expect_oracle_counts(world, camera, poses, RangeWeighting::none, "grazing floor");
+  // A floor whose depth across one tile spans a metre (grazing_floor_world): unknown voxels standing on it are in
+  // front of the floor along their own segments (visible) though deeper than the floor's nearest point in their
+  // tile; the unknown layer under the floor is hidden.
+  const auto [visible, hidden] = expect_oracle_counts(grazing_floor_world(), grazing_camera(), grazing_floor_poses(),
+                                                      RangeWeighting::none, "grazing floor");
   EXPECT_GT(visible, 50u);
   EXPECT_GT(hidden, 50u);
 }
@@ -351,27 +328,17 @@ TEST_P(VolumetricOracle, ASegmentSlipsThroughACheckerboardSlabAtAnEdge) {
 }
 
 TEST_P(VolumetricOracle, AWeightedWallSeesItsOwnFrontLayerOnly) {
-  // An occupied wall two voxels thick whose front face lies on a brick boundary (x = 8), weighted on its front
-  // layer and on the unknown layer behind it: the front layer's voxels are visible (a solid voxel does not hide
-  // itself), though every ray to them crosses the wall's face half a voxel in front of their centres; what lies
-  // behind is hidden.
-  World world({0, 0, 0}, 0.1, {24, 16, 16});
-  world.fill({8, 0, 0}, {10, 16, 16}, Cell::occupied());
-  world.fill({10, 0, 0}, {24, 16, 16}, Cell::unknown());
+  // wall_on_brick_boundary, weighted on its front layer and on the unknown layer behind it: the front layer's
+  // voxels are visible (a solid voxel does not hide itself), though every ray to them crosses the wall's face half
+  // a voxel in front of their centres; what lies behind is hidden.
+  World world = wall_on_brick_boundary();
   for (int z = 0; z < 16; ++z)
     for (int y = 0; y < 16; ++y) {
       world.set_weight({8, y, z}, 0.5f);
       world.set_weight({10, y, z}, 0.25f);
     }
-  Camera camera = centred_camera(32, 32, 20.0);
-  camera.near = 0.01;
-  std::vector<Pose> poses;
-  for (int k = 0; k < 4; ++k) {
-    Pose pose = Pose::Identity();
-    pose.linear() << 0, 0, 1, 1, 0, 0, 0, 1, 0;  // looking along +x
-    pose.translation() = Eigen::Vector3d(3.3 + 0.7 * k, 7.2 + 0.3 * k, 8.1 - 0.2 * k) * 0.1;
-    poses.push_back(pose);
-  }
+  const Camera camera = wall_camera();
+  const std::vector<Pose> poses = wall_poses();
   auto backend = make_evaluator(GetParam(), world, {.threads = 2});
   const auto counts = backend->evaluate(camera, poses, {.volumetric = true});
   for (std::size_t p = 0; p < poses.size(); ++p) {
