@@ -17,7 +17,8 @@ bool centre_visible(const World& world, const LatticePoint& eye, const Eigen::Ve
                     std::uint32_t free_until) {
   // Along each axis the segment eye + t·d (t from 0 to 1) crosses voxel boundaries, which lie on multiples of
   // kEyeLattice. `distance[a]` is how far (along a) the next boundary is from the eye, so the walk crosses it at
-  // t = distance[a] / |d[a]|; two crossings are ordered by comparing distance[a]·|d[b]| with distance[b]·|d[a]|.
+  // t = distance[a] / |d[a]|; two crossings are ordered by comparing distance[a]·|d[b]| with distance[b]·|d[a]|
+  // (products below 2^62).
   std::int64_t voxel[3], distance[3], length[3];
   int step[3];
   for (int a = 0; a < 3; ++a) {
@@ -30,11 +31,6 @@ bool centre_visible(const World& world, const LatticePoint& eye, const Eigen::Ve
     if (d < 0 && eye[a] % kEyeLattice == 0) --voxel[a];
     distance[a] = d > 0 ? (voxel[a] + 1) * kEyeLattice - eye[a] : eye[a] - voxel[a] * kEyeLattice;
   }
-  // t_a < t_b, exactly (unsigned: both products are below 2^62).
-  auto before = [&](int a, int b) {
-    return std::uint64_t(distance[a]) * std::uint64_t(length[b]) <
-           std::uint64_t(distance[b]) * std::uint64_t(length[a]);
-  };
   // Makes every crossing at t ≤ numerator / denominator (both positive) at once, as stepping would: along each axis
   // the k ≥ 0 with (distance + k·lattice)·denominator ≤ numerator·length. Products stay below 2^62.
   auto cross_until = [&](std::int64_t numerator, std::int64_t denominator) {
@@ -84,18 +80,44 @@ bool centre_visible(const World& world, const LatticePoint& eye, const Eigen::Ve
       cross_until(exit[exit_axis], length[exit_axis]);
       continue;
     }
-    // The next crossing, and every axis that crosses at the same t: passing an edge or a corner exactly steps
-    // diagonally, past the voxels that only touch the segment there.
-    int first = -1;
-    for (int a = 0; a < 3; ++a)
-      if (step[a] != 0 && (first < 0 || before(a, first))) first = a;
-    bool tied[3];
-    for (int a = 0; a < 3; ++a) tied[a] = step[a] != 0 && (a == first || !before(first, a));
-    for (int a = 0; a < 3; ++a)
-      if (tied[a]) {
-        voxel[a] += step[a];
-        distance[a] += kEyeLattice;
+    // A dense brick: step through it voxel by voxel with its cells at hand. The order of two axes' next crossings
+    // is the sign of e_ab = distance[a]·length[b] − distance[b]·length[a] (negative: a first, zero: together),
+    // kept up to date by additions as the walk steps. An axis the segment runs along has length 0, so it never
+    // comes first. Passing an edge or a corner exactly steps diagonally, past the voxels that only touch the
+    // segment there.
+    const Eigen::Vector3i lo = (v / kBrickEdge) * kBrickEdge;
+    std::int64_t e01 = distance[0] * length[1] - distance[1] * length[0];
+    std::int64_t e02 = distance[0] * length[2] - distance[2] * length[0];
+    std::int64_t e12 = distance[1] * length[2] - distance[2] * length[1];
+    for (;;) {
+      // The first crossing, the lowest axis among equals; the higher axes that cross with it.
+      const int first = e01 <= 0 ? (e02 <= 0 ? 0 : 2) : (e12 <= 0 ? 1 : 2);
+      const bool cross[3] = {first == 0, first == 1 || (first == 0 && step[1] != 0 && e01 == 0),
+                             first == 2 || (step[2] != 0 && (first == 0 ? e02 == 0 : first == 1 && e12 == 0))};
+      if (cross[0]) {
+        voxel[0] += step[0];
+        distance[0] += kEyeLattice;
+        e01 += kEyeLattice * length[1];
+        e02 += kEyeLattice * length[2];
       }
+      if (cross[1]) {
+        voxel[1] += step[1];
+        distance[1] += kEyeLattice;
+        e01 -= kEyeLattice * length[0];
+        e12 += kEyeLattice * length[2];
+      }
+      if (cross[2]) {
+        voxel[2] += step[2];
+        distance[2] += kEyeLattice;
+        e02 -= kEyeLattice * length[0];
+        e12 -= kEyeLattice * length[1];
+      }
+      const Eigen::Vector3i local = Eigen::Vector3i{int(voxel[0]), int(voxel[1]), int(voxel[2])} - lo;
+      if ((local.array() < 0).any() || (local.array() >= kBrickEdge).any()) break;  // on into the next brick
+      if (voxel[0] == target[0] && voxel[1] == target[1] && voxel[2] == target[2]) return true;
+      if (--steps_left < 0) break;  // the check at the top of the walk reports it
+      if (cells[World::brick_offset(local)].is_solid()) return false;
+    }
   }
   return true;
 }
