@@ -61,15 +61,11 @@ OcclusionBounds::OcclusionBounds(const World& world, const FaceMesh& occluders, 
   const Eigen::Vector3d hi = (region.max() - world.origin()) / (res * kChunkEdge);
   const Eigen::Vector3i first = (lo.array().floor().cast<int>() - 1).max(0).matrix();
   const Eigen::Vector3i last = hi.array().floor().cast<int>().min(chunks.array() - 1).matrix();
-  // The four planes through the eye and the image's edges (widened by a pixel), inward normals in the camera frame.
-  const double u_lo = -1.5, u_hi = camera.width + 0.5, v_lo = -1.5, v_hi = camera.height + 0.5;
-  side_normals_[0] = {camera.fx, 0, camera.cx - u_lo};
-  side_normals_[1] = {-camera.fx, 0, u_hi - camera.cx};
-  side_normals_[2] = {0, camera.fy, camera.cy - v_lo};
-  side_normals_[3] = {0, -camera.fy, v_hi - camera.cy};
-  // The quads of the chunks in view, nearest first: a quad behind a tile's cover changes nothing there (the near
-  // bound is below the cover), so once the near quads have covered a tile the far ones skip it.
-  thread_local std::vector<std::pair<double, const FaceQuad*>> quads_in_view;  // reused: no allocation per view
+  side_normals_ = image_side_normals(camera, 1.0);  // widened by a pixel
+  // The quads of the chunks in view, in the camera frame, nearest first: a quad behind a tile's cover changes
+  // nothing there (the near bound is below the cover), so once the near quads have covered a tile the far ones
+  // skip it.
+  thread_local std::vector<ViewQuad> quads_in_view;  // reused: no allocation per view
   quads_in_view.clear();
   for (int z = first.z(); z <= last.z(); ++z)
     for (int y = first.y(); y <= last.y(); ++y)
@@ -82,14 +78,19 @@ OcclusionBounds::OcclusionBounds(const World& world, const FaceMesh& occluders, 
                             (kChunkEdge * kEyeLattice));
         if (outside_view(box, 8)) continue;
         for (const FaceQuad& quad : quads) {
-          double depth = kInfinity;
-          for (const Eigen::Vector3d& corner : quad.corners) depth = std::min(depth, (camera_R_world_ * corner).z());
-          quads_in_view.emplace_back(depth, &quad);
+          ViewQuad view{quad.axis, kInfinity, {}};
+          for (int k = 0; k < 4; ++k) {
+            // Quad corners lie on voxel corners: their indices are exact.
+            const Eigen::Vector3d index = ((quad.corners[k] - world.origin()) / res).array().round();
+            view.corners[k] = from_eye(index.cast<std::int64_t>() * kEyeLattice);
+            view.depth = std::min(view.depth, view.corners[k].z());
+          }
+          if (!outside_view(view.corners, 4)) quads_in_view.push_back(view);
         }
       }
   std::sort(quads_in_view.begin(), quads_in_view.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
-  for (const auto& [depth, quad] : quads_in_view) add_quad(*quad);
+            [](const ViewQuad& a, const ViewQuad& b) { return a.depth < b.depth; });
+  for (const ViewQuad& quad : quads_in_view) add_quad(quad);
 }
 
 Eigen::Vector3d OcclusionBounds::from_eye(const LatticePoint& lattice_point) const {
@@ -116,14 +117,9 @@ bool OcclusionBounds::outside_view(const Eigen::Vector3d* points, int count) con
 int OcclusionBounds::tile_column(double u) const { return int(std::floor((u + 0.5) / kTilePixels)); }
 int OcclusionBounds::tile_row(double v) const { return int(std::floor((v + 0.5) / kTilePixels)); }
 
-void OcclusionBounds::add_quad(const FaceQuad& quad) {
-  Eigen::Vector3d corners[4], polygon[8];
-  for (int k = 0; k < 4; ++k) {
-    // Quad corners lie on voxel corners: their indices are exact.
-    const Eigen::Vector3d index = ((quad.corners[k] - world_.origin()) / world_.resolution()).array().round();
-    corners[k] = from_eye(index.cast<std::int64_t>() * kEyeLattice);
-  }
-  if (outside_view(corners, 4)) return;
+void OcclusionBounds::add_quad(const ViewQuad& quad) {
+  const Eigen::Vector3d* corners = quad.corners;
+  Eigen::Vector3d polygon[8];
   const int count = clip_polygon(corners, 4, clip_depth_, polygon);
   if (count < 3) return;
   const Camera& c = camera_;

@@ -23,6 +23,7 @@
 
 #include <Eigen/Geometry>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -54,7 +55,13 @@ class OcclusionBounds {
     double near;   // lower bound on the depth of the first solid contact of every ray of the tile
     double cover;  // upper bound on the depth at which every ray crosses a quad covering the tile (infinity: none)
   };
-  void add_quad(const FaceQuad& quad);
+  // An occluder quad in the camera frame at the rounded eye.
+  struct ViewQuad {
+    int axis;      // the axis the quad is normal to
+    double depth;  // its nearest corner's depth
+    Eigen::Vector3d corners[4];
+  };
+  void add_quad(const ViewQuad& quad);
   // Whether all these camera-frame points lie behind the clip plane or beyond one side of the (widened) image.
   bool outside_view(const Eigen::Vector3d* points, int count) const;
   // A lattice point (engine/segment_visibility.h), resp. a voxel's centre, in the camera frame at the rounded eye.
@@ -69,7 +76,7 @@ class OcclusionBounds {
   double max_depth_;
   LatticePoint eye_;  // the rounded eye, in lattice units
   double clip_depth_ = 0.0;
-  Eigen::Vector3d side_normals_[4];
+  std::array<Eigen::Vector3d, 4> side_normals_;
   bool usable_ = false;
   int columns_ = 0, rows_ = 0;
   std::vector<Tile> tiles_;

@@ -48,26 +48,20 @@ bool centre_visible(const World& world, const LatticePoint& eye, const Eigen::Ve
   // Where the caller knows the segment touches nothing solid, the walk starts: no voxel passed before is solid.
   if (free_until > 0) cross_until(free_until, std::int64_t(1) << kFreeUntilBits);
 
-  std::int64_t brick = -1;  // the brick of the last solid test, and what it holds
-  const Cell* cells = nullptr;
-  Cell fill;
+  // One pass of this loop per brick the walk enters: each pass leaves its brick (or ends the walk).
   while (voxel[0] != target[0] || voxel[1] != target[1] || voxel[2] != target[2]) {
     if (--steps_left < 0 || !world.contains(Eigen::Vector3i{int(voxel[0]), int(voxel[1]), int(voxel[2])}))
       throw std::logic_error("centre_visible: the walk to voxel (" + std::to_string(target[0]) + ", " +
                              std::to_string(target[1]) + ", " + std::to_string(target[2]) + ") missed it");
     const Eigen::Vector3i v{int(voxel[0]), int(voxel[1]), int(voxel[2])};
-    const std::int64_t here = world.brick_index({v.x() >> 3, v.y() >> 3, v.z() >> 3});
-    if (here != brick) {
-      brick = here;
-      cells = world.brick_cells(brick);
-      fill = world.brick_fill(brick);
-    }
-    if ((cells ? cells[World::brick_offset(v)] : fill).is_solid()) return false;
+    const Eigen::Vector3i lo = (v / kBrickEdge) * kBrickEdge;  // v ≥ 0
+    const std::int64_t brick = world.brick_index(lo / kBrickEdge);
+    const Cell* cells = world.brick_cells(brick);
+    if ((cells ? cells[World::brick_offset(v)] : world.brick_fill(brick)).is_solid()) return false;
     if (!cells) {
       // A uniform non-solid brick holds no solid voxel. If it holds the target, the rest of the segment lies in it
       // (a box is convex): visible. Otherwise jump to where the walk leaves it, crossing for crossing the state
       // that stepping voxel by voxel would reach: first the exit, the earliest of the brick's far faces...
-      const Eigen::Vector3i lo = (v / kBrickEdge) * kBrickEdge;  // v ≥ 0
       if ((target.array() >= lo.array()).all() && (target.array() < lo.array() + kBrickEdge).all()) return true;
       std::int64_t exit[3];
       int exit_axis = -1;
@@ -85,7 +79,6 @@ bool centre_visible(const World& world, const LatticePoint& eye, const Eigen::Ve
     // kept up to date by additions as the walk steps. An axis the segment runs along has length 0, so it never
     // comes first. Passing an edge or a corner exactly steps diagonally, past the voxels that only touch the
     // segment there.
-    const Eigen::Vector3i lo = (v / kBrickEdge) * kBrickEdge;
     std::int64_t e01 = distance[0] * length[1] - distance[1] * length[0];
     std::int64_t e02 = distance[0] * length[2] - distance[2] * length[0];
     std::int64_t e12 = distance[1] * length[2] - distance[2] * length[1];

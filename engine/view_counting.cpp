@@ -167,6 +167,13 @@ inline bool in_frustum(const Camera& camera, const Eigen::Vector3d& p) {
 
 }  // namespace
 
+std::array<Eigen::Vector3d, 4> image_side_normals(const Camera& camera, double margin_px) {
+  const double u_min = -0.5 - margin_px, u_max = camera.width - 0.5 + margin_px;
+  const double v_min = -0.5 - margin_px, v_max = camera.height - 0.5 + margin_px;
+  return {Eigen::Vector3d(camera.fx, 0, camera.cx - u_min), Eigen::Vector3d(-camera.fx, 0, u_max - camera.cx),
+          Eigen::Vector3d(0, camera.fy, camera.cy - v_min), Eigen::Vector3d(0, -camera.fy, v_max - camera.cy)};
+}
+
 void count_volumetric(const World& world, const Camera& camera, const Pose& pose, const EvaluateOptions& options,
                       const VisibilityTest& is_visible, ViewCounts& counts, const FaceMesh* occluders) {
   counts.unknown_voxels = 0;
@@ -184,13 +191,11 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
   const Eigen::Matrix3d camera_R_world = pose.linear().transpose();
   const Eigen::Vector3d eye = pose.translation();
   const bool weighted = world.has_weights();
-  const double u_min = -0.5, u_max = camera.width - 0.5, v_min = -0.5, v_max = camera.height - 0.5;
 
   // The frustum box is several times larger than the frustum: skip bricks whose voxel centres all lie beyond
   // one side of it (the four planes through the optical centre and the image edges, near, far) or all outside
   // the recognition range. Conservative: every candidate still passes the exact per-voxel test below.
-  const Eigen::Vector3d side_normals[4] = {{camera.fx, 0, camera.cx - u_min}, {-camera.fx, 0, u_max - camera.cx},
-                                           {0, camera.fy, camera.cy - v_min}, {0, -camera.fy, v_max - camera.cy}};
+  const std::array<Eigen::Vector3d, 4> side_normals = image_side_normals(camera);
   auto may_hold_candidates = [&](const Eigen::Vector3d& lo_centre, const Eigen::Vector3d& hi_centre) {
     Eigen::Vector3d corners[8];
     for (int c = 0; c < 8; ++c)

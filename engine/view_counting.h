@@ -5,6 +5,7 @@
 
 #include "engine/evaluator.h"
 
+#include <array>
 #include <functional>
 
 namespace vantage {
@@ -69,6 +70,11 @@ inline constexpr int kFreeUntilBits = 20;
 // interior of a solid voxel other than the candidate itself (the rule of engine/segment_visibility.h); writes 1
 // (visible) or 0 per candidate.
 using VisibilityTest = std::function<void(std::span<const VolumetricCandidate>, std::span<std::uint8_t>)>;
+
+// Inward normals, in the camera frame, of the four planes through the optical centre and the edges of the image
+// rectangle [−½ − margin, W − ½ + margin] × [−½ − margin, H − ½ + margin] (pixels): a point p in front of the
+// camera projects into that rectangle exactly when normal · p ≥ 0 for all four.
+std::array<Eigen::Vector3d, 4> image_side_normals(const Camera& camera, double margin_px = 0.0);
 
 // Fills unknown_voxels and weighted_sum of `counts` for a pose whose status is ok. With `occluders` (a
 // FaceSet::occluders mesh up to date with the world), per-view depth bounds (engine/occlusion_bounds.h) settle
