@@ -219,8 +219,8 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
     return farthest >= camera.min_range;
   };
 
-  // Kept per thread across views: a view's batch is a few hundred kB, and allocating it afresh for every view
-  // cost page faults (a tenth of a 6 m-range view's time in a profile). Nothing here runs re-entrantly.
+  // Kept per thread across views: a view's batch grows to a few hundred kB, and allocating it afresh for every
+  // view showed as page faults in profiles of short-range views. Nothing here runs re-entrantly.
   thread_local std::vector<VolumetricCandidate> batch;
   thread_local std::vector<std::uint8_t> visible;
   batch.clear();
