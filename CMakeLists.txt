@@ -35,6 +35,28 @@ endif()
 
 set(VANTAGE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 
+# Sanitized builds (issue 19), set before any target so that every one of ours is instrumented (the Debian
+# libraries are not). VANTAGE_SANITIZE: AddressSanitizer + UndefinedBehaviorSanitizer, any undefined behaviour
+# fatal; the test executable then holds the fast suites below (readers, command line, counting core), since a
+# sanitized build of everything does not fit in CI beside the Release build. VANTAGE_BUILD_FUZZERS (clang, implies
+# VANTAGE_SANITIZE): the fuzz targets of tests/fuzz, with libFuzzer's coverage instrumentation in the readers they
+# drive. scripts/sanitize.sh builds and runs both.
+option(VANTAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (fast test suites only)" OFF)
+option(VANTAGE_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang; implies VANTAGE_SANITIZE)" OFF)
+if(VANTAGE_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "VANTAGE_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  set(VANTAGE_SANITIZE ON)
+endif()
+if(VANTAGE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    add_compile_options(-gline-tables-only)  # file:line in the sanitizers' reports, at little build cost
+  endif()
+endif()
+
 # --- engine: world model, cameras, evaluator interface and backends, I/O ---
 file(GLOB VANTAGE_ENGINE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/engine/*.cpp
@@ -108,20 +130,50 @@ target_link_libraries(vantage PRIVATE vantage::planners vantage::engine CLI11::C
 # Default inputs (the built-in search room) are found in the source tree.
 target_compile_definitions(vantage PRIVATE VANTAGE_ASSETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
 
+# The readers that live outside the engine (robot descriptions, planner parameter files), for the sanitized
+# suites and the fuzz targets, which need them without the rest of robots/ and planners/ (a robot description
+# validates its stereo matching parameters with stereo_matching.cpp).
+if(VANTAGE_SANITIZE)
+  add_library(vantage_readers ${CMAKE_CURRENT_SOURCE_DIR}/robots/robot_description.cpp
+              ${CMAKE_CURRENT_SOURCE_DIR}/robots/stereo_matching.cpp
+              ${CMAKE_CURRENT_SOURCE_DIR}/planners/parameters.cpp
+              ${CMAKE_CURRENT_SOURCE_DIR}/planners/visibility_map/search_parameters.cpp
+              ${CMAKE_CURRENT_SOURCE_DIR}/planners/nbv_modelling/modelling_parameters.cpp
+              ${CMAKE_CURRENT_SOURCE_DIR}/planners/mpc_exploration/exploration_parameters.cpp)
+  target_link_libraries(vantage_readers PUBLIC vantage::engine ${OpenCV_LIBS} nlohmann_json::nlohmann_json
+                        PRIVATE yaml-cpp)
+  target_include_directories(vantage_readers SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+endif()
+
 if(VANTAGE_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   file(GLOB VANTAGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
+  if(VANTAGE_SANITIZE)
+    # The sanitizer job's suites (scripts/sanitize.sh builds only these and the fuzz targets, not the planners
+    # or the command, to fit in CI): every reader and its error paths, the world model, and the counting core on
+    # every backend, against vantage_readers for the readers outside the engine.
+    set(VANTAGE_TEST_SOURCES)
+    foreach(suite io octomap_io scene camera parameters world memory_budget face_mesh backend_conformance volumetric_oracle
+                  occlusion_bounds)
+      list(APPEND VANTAGE_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/tests/${suite}_test.cpp)
+    endforeach()
+  endif()
   add_executable(vantage_tests ${VANTAGE_TEST_SOURCES})
   target_compile_options(vantage_tests PRIVATE ${VANTAGE_WARNINGS})
   target_include_directories(vantage_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-  target_link_libraries(vantage_tests PRIVATE vantage::planners vantage::engine GTest::gtest_main ${OCTOMAP_LIBRARIES}
+  target_link_libraries(vantage_tests PRIVATE vantage::engine GTest::gtest_main ${OCTOMAP_LIBRARIES}
                         OpenGL::OpenGL OpenGL::EGL
                         nlohmann_json::nlohmann_json TBB::tbb)
   target_compile_definitions(vantage_tests PRIVATE
     VANTAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     VANTAGE_CLI_PATH="$<TARGET_FILE:vantage>")
-  add_dependencies(vantage_tests vantage)
+  if(VANTAGE_SANITIZE)
+    target_link_libraries(vantage_tests PRIVATE vantage_readers)
+  else()
+    target_link_libraries(vantage_tests PRIVATE vantage::planners)
+    add_dependencies(vantage_tests vantage)
+  endif()
   include(GoogleTest)
   gtest_discover_tests(vantage_tests DISCOVERY_TIMEOUT 60)
   # bench/aggregate_runs.py (per-configuration statistics over run.json files) has a plain unittest; its plot
@@ -158,7 +210,34 @@ if(VANTAGE_BUILD_BENCH)
     message(STATUS "Open3D not found: vantage_bench_peers (OctoMap and Open3D baselines) is not built")
   endif()
 endif()
+# --- fuzz targets (issue 19): one per reader, each an executable of libFuzzer; bench/fuzz.sh runs them ---
+if(VANTAGE_BUILD_FUZZERS)
+  # Coverage feedback from the readers and what they build (the world), where the fuzzer's mutations matter; the
+  # rest of the engine runs uninstrumented, which keeps the build short enough for CI.
+  set(VANTAGE_READER_SOURCES)
+  foreach(source engine/error engine/input_file engine/yaml_fields engine/octomap_io engine/scene engine/world
+                 engine/world_io engine/camera engine/camera_io engine/pose_io engine/memory_budget
+                 robots/robot_description planners/parameters planners/visibility_map/search_parameters
+                 planners/nbv_modelling/modelling_parameters planners/mpc_exploration/exploration_parameters)
+    list(APPEND VANTAGE_READER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${source}.cpp)
+  endforeach()
+  set_property(SOURCE ${VANTAGE_READER_SOURCES} APPEND PROPERTY COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+  file(GLOB VANTAGE_FUZZ_TARGETS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
+  foreach(source ${VANTAGE_FUZZ_TARGETS})
+    get_filename_component(target ${source} NAME_WE)
+    add_executable(${target} ${source})
+    target_compile_options(${target} PRIVATE ${VANTAGE_WARNINGS})
+    target_link_libraries(${target} PRIVATE vantage_readers vantage::engine)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+    list(APPEND VANTAGE_FUZZ_TARGET_NAMES ${target})
+  endforeach()
+  # Seed inputs no asset provides (small OctoMap files of both formats), written by save_octomap.
+  add_executable(vantage_fuzz_seeds ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/make_seeds.cpp)
+  target_link_libraries(vantage_fuzz_seeds PRIVATE vantage::engine)
+  add_custom_target(vantage_fuzzers DEPENDS ${VANTAGE_FUZZ_TARGET_NAMES} vantage_fuzz_seeds)
+endif()
+
 # The OctoMap peer is checked against the reference backend by the test suite (tests/bench_peers_test.cpp).
-if(VANTAGE_BUILD_TESTS)
+if(VANTAGE_BUILD_TESTS AND NOT VANTAGE_SANITIZE)
   target_sources(vantage_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bench/peers/octomap_peer.cpp)
 endif()

@@ -207,6 +207,7 @@ void add_bench_command(CLI::App& app) {
   bench->add_option("--bounds", options->bounds, "Region of an OctoMap to load: xmin,ymin,zmin,xmax,ymax,zmax");
   bench->add_option("--backends", options->backends, "Backends to measure (default: all)")->delimiter(',');
   add_gl_options(*bench, options->gl);
+  add_memory_option(*bench);
   bench->add_option("--compute-max-views", options->gl.compute_max_views,
                     "egl-compute: views per dispatch at most, for tuning (0 = the backend's own cap)")
       ->capture_default_str();

@@ -3,6 +3,7 @@
 #include "bench/bench_common.h"
 
 #include "engine/error.h"
+#include "engine/memory_budget.h"
 #include "engine/world_io.h"
 
 #include <opencv2/imgcodecs.hpp>
@@ -56,6 +57,14 @@ void add_gl_options(CLI::App& command, BackendOptions& options) {
                    "GL backends: refuse a software renderer such as llvmpipe; default VANTAGE_REQUIRE_GPU (0 or 1)");
 }
 
+void add_memory_option(CLI::App& command) {
+  command.add_option_function<std::string>(
+      "--max-memory",
+      [](const std::string& text) { set_memory_budget({parse_byte_size(text, "--max-memory"), "--max-memory " + text}); },
+      "Refuse a world, image size or batch estimated to need more memory than SIZE (e.g. 8G, 500M; default 3/4 "
+      "of physical memory)");
+}
+
 void add_backend_options(CLI::App& command, BackendChoice& choice, bool with_threads) {
   std::string names;
   for (const std::string& name : backend_names()) names += (names.empty() ? "" : ", ") + name;
@@ -63,6 +72,7 @@ void add_backend_options(CLI::App& command, BackendChoice& choice, bool with_thr
   if (with_threads)
     command.add_option("--threads", choice.options.threads, "Worker threads (0 = all cores)")->capture_default_str();
   add_gl_options(command, choice.options);
+  add_memory_option(command);
 }
 
 namespace {

@@ -32,7 +32,11 @@ struct BackendChoice {
 // its value. A flag given on the command line wins over its variable (`--require-gpu=0` too).
 void add_gl_options(CLI::App& command, BackendOptions& options);
 
-// --backend, --threads (unless with_threads is false) and the GL options above, into `choice`.
+// --max-memory SIZE ("8G", "500M", bytes): the process's memory budget (engine/memory_budget.h), set as the flag is
+// parsed, so that the world read afterwards is held to it. Without the flag the budget is 3/4 of physical memory.
+void add_memory_option(CLI::App& command);
+
+// --backend, --threads (unless with_threads is false), --max-memory and the GL options above, into `choice`.
 void add_backend_options(CLI::App& command, BackendChoice& choice, bool with_threads = true);
 
 // Refuses an output that would overwrite an input or another output (InputError naming the output flag and the

@@ -52,6 +52,9 @@ int main(int argc, char** argv) {
   } catch (const vantage::BackendUnavailable& error) {
     // The --backend named cannot run here: an unusable option, so the same status as bad input.
     return report(error.what(), 2);
+  } catch (const vantage::BackendFailure& error) {
+    // The backend named failed while it ran (its message says which and how): no output was written.
+    return report(error.what(), 1);
   } catch (const std::bad_alloc&) {
     return report("out of memory", 1);
   } catch (const std::exception& error) {

@@ -6,13 +6,13 @@
 namespace vantage {
 
 namespace {
-// Values can come from binary or hostile files: show control and non-ASCII bytes as \xNN so that a message
-// stays one printable line, and cut very long values.
-std::string printable(const std::string& value) {
-  constexpr std::size_t kMaxShown = 80;
+// Every part of a message can come from binary or hostile files (a value, but also a key taken as a field name,
+// or text quoted in what was expected): show control and non-ASCII bytes as \xNN so that a message stays one
+// printable line, and cut very long values and fields.
+std::string printable(const std::string& value, std::size_t max_shown) {
   static const char* kHex = "0123456789abcdef";
   std::string shown;
-  for (std::size_t i = 0; i < value.size() && i < kMaxShown; ++i) {
+  for (std::size_t i = 0; i < value.size() && i < max_shown; ++i) {
     const auto byte = static_cast<unsigned char>(value[i]);
     if (byte >= 0x20 && byte < 0x7f) {
       shown += char(byte);
@@ -22,18 +22,19 @@ std::string printable(const std::string& value) {
       shown += kHex[byte & 15];
     }
   }
-  if (value.size() > kMaxShown) shown += "...";
+  if (value.size() > max_shown) shown += "...";
   return shown;
 }
 
 std::string format_message(const std::string& file, int line, const std::string& field,
                            const std::string& value, const std::string& expected) {
   // Built by append rather than operator+ chains, which trip a false -Wrestrict in GCC 12's libstdc++.
-  std::string message = file.empty() ? std::string("<input>") : file;
+  constexpr std::size_t kMaxShown = 80, kWhole = std::string::npos;
+  std::string message = file.empty() ? std::string("<input>") : printable(file, kWhole);
   if (line > 0) message.append(":").append(std::to_string(line));
   message.append(": ");
-  if (!field.empty()) message.append("field '").append(field).append("' ");
-  message.append("value '").append(printable(value)).append("': expected ").append(expected);
+  if (!field.empty()) message.append("field '").append(printable(field, kMaxShown)).append("' ");
+  message.append("value '").append(printable(value, kMaxShown)).append("': expected ").append(printable(expected, kWhole));
   return message;
 }
 }  // namespace

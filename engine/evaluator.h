@@ -120,6 +120,14 @@ class BackendUnavailable : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A backend that failed while it ran (out of memory, a thread it could not start, an Embree device error, a GL
+// context lost): not a bad input, and not a crash either. make_evaluator's evaluators throw it, naming the backend
+// and the call, for every error other than InputError and BackendUnavailable.
+class BackendFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // How a backend is to run. Each field applies where the backend has a use for it and is ignored elsewhere. The engine
 // reads nothing from the environment: the `vantage` command takes its defaults from VANTAGE_EGL_DEVICE and
 // VANTAGE_REQUIRE_GPU.

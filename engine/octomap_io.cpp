@@ -2,6 +2,7 @@
 
 #include "engine/error.h"
 #include "engine/input_file.h"
+#include "engine/memory_budget.h"
 #include "engine/output_file.h"
 
 #include <octomap/AbstractOcTree.h>
@@ -49,14 +50,6 @@ Format format_from_extension(const std::string& path) {
                    "'.bt' (OcTree binary) or '.ot' (OcTree full)");
 }
 
-// Header values quoted in errors may be binary garbage; keep the message one printable line.
-std::string printable(std::string_view text) {
-  std::string out;
-  for (char c : text.substr(0, 60)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
-  if (text.size() > 60) out += "...";
-  return out;
-}
-
 struct Header {
   std::string id;
   std::uint64_t size = 0;  // node count, root and inner nodes included
@@ -97,14 +90,14 @@ Header parse_header(const std::string& path, const std::string& bytes, Format fo
 
     if (line_number == 1) {
       if (line.compare(0, magic.size(), magic) != 0)
-        throw InputError(path, 1, "header", printable(line), "first line '" + magic + "'");
+        throw InputError(path, 1, "header", std::string(line), "first line '" + magic + "'");
       continue;
     }
     const auto words = split_words(line);
     if (words.empty() || words[0].front() == '#') continue;
     const std::string keyword(words[0]);
     if (keyword == "data") {
-      if (words.size() != 1) throw InputError(path, line_number, "data", printable(line), "'data' alone");
+      if (words.size() != 1) throw InputError(path, line_number, "data", std::string(line), "'data' alone");
       if (!have_id || !have_size || !have_res)
         throw InputError(path, line_number, !have_id ? "id" : !have_size ? "size" : "res", "missing",
                          "'id', 'size' and 'res' lines before 'data'");
@@ -112,33 +105,33 @@ Header parse_header(const std::string& path, const std::string& bytes, Format fo
       return header;
     }
     if (keyword != "id" && keyword != "size" && keyword != "res")
-      throw InputError(path, line_number, keyword, printable(line), "one of 'id', 'size', 'res', 'data' or a # comment");
+      throw InputError(path, line_number, keyword, std::string(line), "one of 'id', 'size', 'res', 'data' or a # comment");
     if (words.size() != 2)
-      throw InputError(path, line_number, keyword, printable(line), "'" + keyword + " <value>'");
+      throw InputError(path, line_number, keyword, std::string(line), "'" + keyword + " <value>'");
     const std::string_view value = words[1];
     bool& seen = keyword == "id" ? have_id : keyword == "size" ? have_size : have_res;
-    if (seen) throw InputError(path, line_number, keyword, printable(value), "one '" + keyword + "' line");
+    if (seen) throw InputError(path, line_number, keyword, std::string(value), "one '" + keyword + "' line");
     seen = true;
 
     if (keyword == "id") {
       header.id = std::string(value);
       if (header.id != "OcTree")
-        throw InputError(path, line_number, "id", printable(value), "'OcTree' (other tree types are not supported)");
+        throw InputError(path, line_number, "id", std::string(value), "'OcTree' (other tree types are not supported)");
     } else if (keyword == "size") {
       std::uint64_t size = 0;
       const auto [ptr, ec] = std::from_chars(value.data(), value.data() + value.size(), size);
       if (ec != std::errc() || ptr != value.data() + value.size() ||
           size > std::numeric_limits<std::uint32_t>::max())
-        throw InputError(path, line_number, "size", printable(value), "a node count from 0 to 4294967295");
+        throw InputError(path, line_number, "size", std::string(value), "a node count from 0 to 4294967295");
       header.size = size;
       header.size_line = line_number;
     } else {
       double res = 0;
       const auto [ptr, ec] = std::from_chars(value.data(), value.data() + value.size(), res);
       if (ec != std::errc() || ptr != value.data() + value.size() || !std::isfinite(res) || !(res > 0))
-        throw InputError(path, line_number, "res", printable(value), "a finite resolution > 0 in metres");
+        throw InputError(path, line_number, "res", std::string(value), "a finite resolution > 0 in metres");
       if (!(res >= kMinResolution && res <= kMaxResolution))
-        throw InputError(path, line_number, "res", printable(value), kResolutionRange);
+        throw InputError(path, line_number, "res", std::string(value), kResolutionRange);
       header.resolution = res;
     }
   }
@@ -269,15 +262,21 @@ void check_brick_budget(const std::string& path, const Eigen::Array3d& dims) {
                      "at most " + std::to_string(kMaxBricks) + " bricks of 8^3 voxels (give smaller bounds)");
 }
 
-// World's own checks throw without a file name; the user needs to know which load failed.
-template <typename MakeWorld>
-World make_world(const std::string& path, MakeWorld make) {
+// World's own checks (its arguments, its memory budget) throw without a file name; the user needs to know which
+// load failed.
+template <typename Build>
+auto naming_file(const std::string& path, Build build) {
   try {
-    return make();
+    return build();
   } catch (const InputError& error) {
+    if (!error.file().empty()) throw;
     throw InputError(path, 0, error.field(), error.value(), error.expected());
   }
 }
+
+// What liboctomap's tree of `nodes` nodes takes besides the file's bytes: a node is a 4-byte value and a pointer
+// to its children's array of 8 pointers, which every inner node has (so at most 16 + 64 bytes a node).
+constexpr std::uint64_t kOctreeBytesPerNode = 80;
 
 // Lets the writer place a uniform 8³ block as one node instead of 512 voxels, which liboctomap's public API
 // (setNodeValue/updateNode reach depth 16 only) cannot do.
@@ -320,6 +319,8 @@ World load_octomap(const std::string& path, const std::optional<Eigen::AlignedBo
     if (nodes != header.size)
       throw InputError(path, header.size_line, "size", std::to_string(header.size),
                        "the " + std::to_string(nodes) + " nodes the body holds");
+    check_memory_estimate(path, "memory", bytes.size() + nodes * kOctreeBytesPerNode,
+                          "the file and the tree of " + std::to_string(nodes) + " nodes liboctomap builds from it");
   }
   const auto tree = read_validated_tree(path, std::move(bytes), format, header);
   const double resolution = tree->getResolution();
@@ -335,7 +336,7 @@ World load_octomap(const std::string& path, const std::optional<Eigen::AlignedBo
                                               ", " + quote_number(box.max().z()) + ")",
                        "finite bounds with min < max on every axis");
     check_brick_budget(path, (box.max() / resolution).array().ceil() - (box.min() / resolution).array().floor());
-    world = make_world(path, [&] { return World::covering(box, resolution, Cell::unknown()); });
+    world = naming_file(path, [&] { return World::covering(box, resolution, Cell::unknown()); });
     const Eigen::Vector3d origin_in_voxels = world->origin() / resolution;
     // Beyond ±2^40 voxels the world cannot overlap the tree's ±2^15; the leaves below then all miss it.
     world_key = (origin_in_voxels.array().abs() < std::ldexp(1.0, 40)).all()
@@ -358,7 +359,7 @@ World load_octomap(const std::string& path, const std::optional<Eigen::AlignedBo
     }
     const Eigen::Matrix<std::int64_t, 3, 1> dims = key_max - key_min;
     check_brick_budget(path, dims.cast<double>().array());
-    world = make_world(path, [&] {
+    world = naming_file(path, [&] {
       return World((key_min.array() - kKeyOffset).cast<double>() * resolution, resolution, dims.cast<int>(),
                    Cell::unknown());
     });
@@ -366,25 +367,27 @@ World load_octomap(const std::string& path, const std::optional<Eigen::AlignedBo
   }
 
   const Eigen::Matrix<std::int64_t, 3, 1> dims = world->dims().cast<std::int64_t>();
-  for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
-    const octomap::OcTreeKey key = it.getIndexKey();
-    const std::int64_t edge = std::int64_t(1) << (kTreeDepth - int(it.getDepth()));
-    Eigen::Vector3i lo, hi;
-    bool inside = true;
-    for (int axis = 0; axis < 3; ++axis) {
-      const std::int64_t first = key[axis] - world_key[axis];
-      const std::int64_t last = std::min(first + edge, dims[axis]);
-      if (last <= 0 || first >= dims[axis]) inside = false;
-      lo[axis] = int(std::clamp<std::int64_t>(first, 0, dims[axis]));
-      hi[axis] = int(std::max<std::int64_t>(last, 0));
+  naming_file(path, [&] {
+    for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
+      const octomap::OcTreeKey key = it.getIndexKey();
+      const std::int64_t edge = std::int64_t(1) << (kTreeDepth - int(it.getDepth()));
+      Eigen::Vector3i lo, hi;
+      bool inside = true;
+      for (int axis = 0; axis < 3; ++axis) {
+        const std::int64_t first = key[axis] - world_key[axis];
+        const std::int64_t last = std::min(first + edge, dims[axis]);
+        if (last <= 0 || first >= dims[axis]) inside = false;
+        lo[axis] = int(std::clamp<std::int64_t>(first, 0, dims[axis]));
+        hi[axis] = int(std::max<std::int64_t>(last, 0));
+      }
+      if (!inside) continue;
+      const Cell cell = tree->isNodeOccupied(*it) ? Cell::occupied() : Cell::free();
+      if (edge == 1)
+        world->set(lo, cell);
+      else
+        world->fill(lo, hi, cell);
     }
-    if (!inside) continue;
-    const Cell cell = tree->isNodeOccupied(*it) ? Cell::occupied() : Cell::free();
-    if (edge == 1)
-      world->set(lo, cell);
-    else
-      world->fill(lo, hi, cell);
-  }
+  });
   return std::move(*world);
 }
 

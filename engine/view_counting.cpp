@@ -1,6 +1,7 @@
 #include "engine/view_counting.h"
 
 #include "engine/error.h"
+#include "engine/memory_budget.h"
 #include "engine/occlusion_bounds.h"
 
 #include <algorithm>
@@ -89,6 +90,9 @@ LabelImage background_image(const World& world, const Camera& camera, const Pose
   image.width = camera.width;
   image.height = camera.height;
   const std::size_t n = std::size_t(camera.pixel_count());
+  check_memory_estimate("", "memory", n * (sizeof(PixelClass) + sizeof(std::uint16_t) + 2 * sizeof(float)),
+                        "a label image of " + std::to_string(camera.width) + " x " + std::to_string(camera.height) +
+                            " pixels");
   constexpr float kInfinity = std::numeric_limits<float>::infinity();
   image.classes.assign(n, PixelClass::background);
   image.landmark_ids.assign(n, 0);

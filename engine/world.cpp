@@ -1,6 +1,7 @@
 #include "engine/world.h"
 
 #include "engine/error.h"
+#include "engine/memory_budget.h"
 
 #include <algorithm>
 #include <cmath>
@@ -29,6 +30,9 @@ World::World(const Eigen::Vector3d& origin, double resolution, const Eigen::Vect
     if (dims[axis] <= 0 || dims[axis] > (1 << 20))
       throw InputError("", 0, "dims", std::to_string(dims[axis]), "1 to 1048576 voxels per axis");
   brick_dims_ = (dims + Eigen::Vector3i::Constant(kBrickEdge - 1)) / kBrickEdge;
+  check_memory_estimate("", "memory", std::uint64_t(brick_count()) * sizeof(Brick),
+                        "the brick table of a world of " + std::to_string(dims.x()) + " x " + std::to_string(dims.y()) +
+                            " x " + std::to_string(dims.z()) + " voxels");
   bricks_.resize(std::size_t(brick_count()));
   for (Brick& brick : bricks_) brick.uniform = fill;
 }
@@ -67,6 +71,7 @@ void World::set(const Eigen::Vector3i& voxel, Cell cell) {
   Brick& brick = bricks_[std::size_t(brick_of(voxel))];
   if (!brick.dense) {
     if (brick.uniform == cell) return;
+    account_blocks(sizeof(*brick.dense));
     brick.dense = std::make_unique<std::array<Cell, kBrickVoxels>>();
     brick.dense->fill(brick.uniform);
   }
@@ -104,6 +109,7 @@ void World::fill(const Eigen::Vector3i& lo_in, const Eigen::Vector3i& hi_in, Cel
     if (whole) {
       Brick& brick = bricks_[std::size_t(brick_index(brick_at))];
       if (!brick.dense && brick.uniform == cell) return;
+      if (brick.dense) account_blocks(-std::int64_t(sizeof(*brick.dense)));
       brick.dense.reset();
       brick.uniform = cell;
       brick.stamp = ++version_;
@@ -128,6 +134,7 @@ void World::set_weight(const Eigen::Vector3i& voxel, float weight) {
   auto& layer = weights_[std::size_t(brick_of(voxel))];
   if (!layer) {
     if (weight == 0.0f) return;
+    account_blocks(sizeof(*layer));
     layer = std::make_unique<std::array<float, kBrickVoxels>>();
     layer->fill(0.0f);
   }
@@ -150,6 +157,7 @@ void World::set_texture(const Eigen::Vector3i& voxel, Texture texture) {
   auto& bits = plain_[std::size_t(brick_of(voxel))];
   if (!bits) {
     if (!plain) return;
+    account_blocks(sizeof(*bits));
     bits = std::make_unique<std::bitset<kBrickVoxels>>();
   }
   bits->set(std::size_t(offset_in_brick(voxel)), plain);
@@ -164,13 +172,19 @@ void World::fill_texture(const Eigen::Vector3i& lo_in, const Eigen::Vector3i& hi
                                                   const Eigen::Vector3i& to, bool whole) {
     auto& bits = plain_[std::size_t(brick_index(brick_at))];
     if (whole) {
-      if (!plain) bits.reset();
-      else if (!bits) bits = std::make_unique<std::bitset<kBrickVoxels>>();
+      if (!plain && bits) {
+        account_blocks(-std::int64_t(sizeof(*bits)));
+        bits.reset();
+      } else if (plain && !bits) {
+        account_blocks(sizeof(*bits));
+        bits = std::make_unique<std::bitset<kBrickVoxels>>();
+      }
       if (plain) bits->set();
       return;
     }
     if (!bits) {
       if (!plain) return;
+      account_blocks(sizeof(*bits));
       bits = std::make_unique<std::bitset<kBrickVoxels>>();
     }
     for (int z = from.z(); z < to.z(); ++z)
@@ -201,6 +215,19 @@ std::optional<Cell> World::uniform_cell(std::int64_t brick) const {
 
 bool World::brick_has_weights(std::int64_t brick) const {
   return !weights_.empty() && weights_[std::size_t(brick)] != nullptr;
+}
+
+void World::account_blocks(std::int64_t bytes) {
+  if (bytes > 0) {
+    const std::uint64_t total = sizeof(*this) + bricks_.capacity() * sizeof(Brick) +
+                                (weights_.capacity() + plain_.capacity()) * sizeof(void*) + block_bytes_ + bytes;
+    if (total > memory_limit_bytes())
+      check_memory_estimate("", "memory", total,
+                            "a world of " + std::to_string(dims_.x()) + " x " + std::to_string(dims_.y()) + " x " +
+                                std::to_string(dims_.z()) + " voxels with " + std::to_string(dense_brick_count()) +
+                                " mixed bricks so far");
+  }
+  block_bytes_ += std::uint64_t(bytes);
 }
 
 std::int64_t World::dense_brick_count() const {

@@ -133,6 +133,9 @@ class World {
   static int brick_offset(const Eigen::Vector3i& voxel) { return offset_in_brick(voxel); }
   std::int64_t dense_brick_count() const;
   std::size_t memory_bytes() const;
+  // Every allocation of the world (its brick table when built, each dense brick, weight or texture block when
+  // made) is first checked against the process's memory budget (engine/memory_budget.h): an InputError with no
+  // file, field "memory", the world's size so far and the limit, which the readers restate with their file.
 
   // --- change tracking ---
   std::uint64_t version() const { return version_; }
@@ -151,6 +154,9 @@ class World {
   std::int64_t brick_of(const Eigen::Vector3i& voxel) const {
     return brick_index({voxel.x() >> 3, voxel.y() >> 3, voxel.z() >> 3});
   }
+  // Counts `bytes` more of blocks (dense bricks, weights, texture) after checking the total against the budget;
+  // called before each allocation, and with a negative count after each release.
+  void account_blocks(std::int64_t bytes);
 
   Eigen::Vector3d origin_;
   double resolution_;
@@ -161,6 +167,7 @@ class World {
   // Bit brick_offset(voxel) set = plain; empty = no texture layer, a null brick = all noise.
   std::vector<std::unique_ptr<std::bitset<kBrickVoxels>>> plain_;
   std::uint64_t version_ = 0;
+  std::uint64_t block_bytes_ = 0;  // the blocks allocated so far (memory_bytes() without the tables)
 };
 
 }  // namespace vantage

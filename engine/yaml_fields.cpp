@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 namespace vantage {
 
@@ -150,27 +151,38 @@ YamlValue YamlMap::required(std::string_view key, const std::string& expected) c
 
 namespace {
 
-// The nodes of a document with its aliases expanded, counted up to `budget`: yaml-cpp shares an aliased node, but
-// everything that walks the tree (the readers, the error messages that quote a value) sees every copy, so 9
-// levels of 8 aliases each (546 bytes) are 8⁹ = 134 million nodes. Counting stops at the budget.
-std::size_t expanded_nodes(const YAML::Node& node, std::size_t budget) {
-  std::size_t count = 1;
-  if (node.IsSequence() || node.IsMap())
-    for (const auto& child : node) {
-      if (count > budget) break;
-      if (node.IsMap()) {
-        count += expanded_nodes(child.first, budget - count);
-        if (count > budget) break;
-        count += expanded_nodes(child.second, budget - count);
-      } else {
-        count += expanded_nodes(child, budget - count);
+// The size and depth of a document with its aliases expanded, counted up to `budget` nodes: yaml-cpp shares an
+// aliased node, but everything that walks the tree (the readers, the error messages that quote a value) sees
+// every copy, so 9 levels of 8 aliases each (546 bytes) are 8⁹ = 134 million nodes. The walk keeps its own stack:
+// an alias may nest the document thousands deep (or inside itself), which overflowed the call stack of a
+// recursive walk (found by fuzzing).
+struct DocumentShape {
+  std::size_t nodes = 0, depth = 0;
+};
+
+DocumentShape document_shape(const YAML::Node& root, std::size_t budget) {
+  DocumentShape shape;
+  std::vector<std::pair<YAML::Node, std::size_t>> pending{{root, 1}};
+  while (!pending.empty() && shape.nodes <= budget) {
+    const auto [node, depth] = pending.back();
+    pending.pop_back();
+    ++shape.nodes;
+    shape.depth = std::max(shape.depth, depth);
+    if (node.IsSequence()) {
+      for (const auto& child : node) pending.emplace_back(child, depth + 1);
+    } else if (node.IsMap()) {
+      for (const auto& child : node) {
+        pending.emplace_back(child.first, depth + 1);
+        pending.emplace_back(child.second, depth + 1);
       }
     }
-  return count;
+  }
+  return shape;
 }
 
-// No Vantage file comes near this: the largest shipped scene has a few hundred nodes.
+// No Vantage file comes near these: the largest shipped scene has a few hundred nodes, nested 5 deep.
 constexpr std::size_t kMaxExpandedNodes = 1'000'000;
+constexpr std::size_t kMaxDepth = 64;
 
 }  // namespace
 
@@ -184,10 +196,14 @@ YamlValue load_yaml_file(const std::string& path, const std::string& what) {
   }
   if (!root || root.IsNull())
     throw InputError(path, 0, "document", "", "a " + what + " with content (this one is empty)");
-  if (expanded_nodes(root, kMaxExpandedNodes) > kMaxExpandedNodes)
+  const DocumentShape shape = document_shape(root, kMaxExpandedNodes);
+  if (shape.nodes > kMaxExpandedNodes)
     throw InputError(path, 0, "document", "aliases expanding beyond " + std::to_string(kMaxExpandedNodes) + " nodes",
                      "a " + what + " of at most " + std::to_string(kMaxExpandedNodes) +
                          " nodes with its aliases expanded");
+  if (shape.depth > kMaxDepth)
+    throw InputError(path, 0, "document", "nested " + std::to_string(shape.depth) + " levels deep",
+                     "a " + what + " nested at most " + std::to_string(kMaxDepth) + " levels deep, aliases expanded");
   return YamlValue(root, "", std::make_shared<const std::string>(path));
 }
 

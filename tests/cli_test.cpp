@@ -310,6 +310,75 @@ TEST(Cli, AnOutputThatIsAnInputOrAnotherOutputIsRefusedAndTheInputKept) {
   EXPECT_FALSE(fs::exists(png));
 }
 
+// Issue 19: a world or camera too big for the memory budget is refused with the estimate and the limit (exit 2,
+// no output), on every command that loads one; a malformed --max-memory is refused like any other option.
+TEST(Cli, AWorldOrCameraOverMaxMemoryIsRefusedWithTheEstimateAndTheLimit) {
+  CliFolder folder;
+  // 1024^3 voxels at 1 cm: a 48 MiB brick table (2^21 bricks of 24 bytes), over a 16 MiB limit.
+  const std::string scene = folder.write("big.yaml", "resolution: 0.01\nbounds: {min: [0, 0, 0], max: [10.24, 10.24, 10.24]}\n"
+                                                      "objects: []\n");
+  const std::string out = folder.file("counts.csv");
+  const CliRun score = folder.run({"score", "--world", scene, "--camera", kCamera, "--poses", kPosesCsv, "--out", out,
+                                   "--max-memory", "16M"});
+  // The scene reader puts the blame on its bounds (line 2).
+  expect_one_line_error(score, {scene + ":2", "field 'bounds'", "48.0 MiB", "at most 16.0 MiB", "--max-memory 16M"});
+  EXPECT_FALSE(fs::exists(out));
+  expect_one_line_error(folder.run({"render", "--world", scene, "--camera", kCamera, "--pose", "1,2,1.3,0,0", "--out",
+                                    folder.file("v.png"), "--max-memory", "16M"}),
+                        {scene + ":2", "at most 16.0 MiB"});
+  // 16384 x 16384 pixels: embree's rays take 16 bytes a pixel, 4 GiB.
+  const std::string camera = folder.write("huge.yaml", "image_width: 16384\nimage_height: 16384\n"
+                                                       "camera_matrix: {rows: 3, cols: 3, data: [8000, 0, 8192, 0, 8000, "
+                                                       "8192, 0, 0, 1]}\n");
+  expect_one_line_error(folder.run({"score", "--world", kRoom, "--camera", camera, "--poses", kPosesCsv, "--out", out,
+                                    "--backend", "embree", "--max-memory", "1G"}),
+                        {"field 'memory'", "4.00 GiB", "16384 x 16384"});
+  EXPECT_FALSE(fs::exists(out));
+  expect_one_line_error(folder.run({"score", "--world", kRoom, "--camera", kCamera, "--poses", kPosesCsv,
+                                    "--max-memory", "lots"}),
+                        {"--max-memory", "'lots'"});
+}
+
+// Issue 19, backends under faults: with the address space cut to amounts from "the libraries barely load" to
+// "enough", the run either scores or ends in one line that says what failed (out of memory, or the backend named
+// with what it was doing: an Embree device it could not create, a thread it could not start), exit status 1, and no
+// output; never a signal. The GL backends are left out: Mesa's llvmpipe itself crashes inside eglCreateContext
+// when its allocations fail (seen at 600 MB here), which no caller can catch.
+TEST(Cli, ABackendThatRunsOutOfMemoryEndsInOneLineNamingItNeverASignal) {
+  CliFolder folder;
+  // Below some limit the shared libraries cannot even be loaded (a loader error, or a library's static
+  // initialiser that dies of bad_alloc before main): start from the least limit at which `vantage --version` runs.
+  long least_kb = 200000;
+  while (least_kb < 2000000 && folder.run({"--version"}, {}, least_kb).status != 0) least_kb += 25000;
+  ASSERT_LT(least_kb, 2000000) << "vantage --version never ran";
+  for (const std::string backend : {"embree", "reference"}) {
+    int failed = 0, scored = 0;
+    for (long kb = least_kb; kb <= least_kb + 400000; kb += 25000) {
+      const std::string out = folder.file("counts.csv");
+      const CliRun run = folder.run({"score", "--world", "generated:1", "--camera", kCamera, "--poses", kPosesCsv,
+                                     "--backend", backend, "--threads", "2", "--out", out},
+                                    {}, kb);
+      ASSERT_TRUE(run.status == 0 || run.status == 1) << backend << " at " << kb << " KB: " << run.status << run.err;
+      if (run.status == 0) {
+        ++scored;
+        EXPECT_TRUE(fs::exists(out));
+        fs::remove(out);
+        continue;
+      }
+      ++failed;
+      const auto lines = run.err_lines();
+      ASSERT_EQ(lines.size(), 1u) << run.err;
+      const bool says_what = lines[0].find("out of memory") != std::string::npos ||
+                             lines[0].find("backend '" + backend + "' failed while") != std::string::npos;
+      EXPECT_TRUE(says_what) << backend << " at " << kb << " KB: " << lines[0];
+      EXPECT_EQ(lines[0].find("internal:"), std::string::npos) << lines[0];
+      EXPECT_FALSE(fs::exists(out)) << "no output after a failure";
+    }
+    EXPECT_GT(failed, 0) << backend << ": the limits should provoke failures";
+    EXPECT_GT(scored, 0) << backend << ": the largest limit should be enough";
+  }
+}
+
 TEST(Cli, InfoListsBackends) {
   CliFolder folder;
   const auto run = folder.run({"info"});

@@ -532,6 +532,31 @@ TEST(YamlFields, FilesThatCannotBeReadAreNamed) {
 
 // Issue 19: a 546-byte alias bomb under `resolution:` hung the scene reader (8 copies per level, 9 levels: 134 M
 // nodes, and the error message walked them). Documents are refused once their aliases expand past 1 M nodes.
+// Issue 19, found by fuzzing (tests/fuzz/regressions/yaml_alias_cycle_*.yaml): an alias inside its own anchor
+// (`&a1 [*a0, *a1]`) makes yaml-cpp's tree a cycle, and the recursive count of expanded nodes overflowed the stack.
+// The count now keeps its own stack and stops at the node budget; a document nested deeper than 64 is refused too.
+TEST(YamlFields, AnAliasInsideItsOwnAnchorOrADeepChainOfAliasesIsRefused) {
+  IoFolder folder;
+  const std::string cycle = folder.write("cycle.yaml", "resolution:\n  - &a0 [x, x]\n  - &a1 [*a0, *a1, *a0]\n");
+  const InputError cyclic = expect_input_error([&] { load_yaml_file(cycle, "scene file"); });
+  EXPECT_EQ(cyclic.file(), cycle);
+  EXPECT_EQ(cyclic.field(), "document");
+  // 100 anchors each holding the one before: the root mapping (level 1), its sequence (2), a99 (3) down to a0
+  // (102) and the x in a0: 103 levels.
+  std::string chain = "resolution:\n  - &a0 [x]\n";
+  for (int level = 1; level < 100; ++level)
+    chain += "  - &a" + std::to_string(level) + " [*a" + std::to_string(level - 1) + "]\n";
+  const std::string deep = folder.write("deep.yaml", chain);
+  const InputError nested = expect_input_error([&] { load_yaml_file(deep, "scene file"); });
+  EXPECT_EQ(nested.field(), "document");
+  EXPECT_NE(nested.value().find("nested 103 levels deep"), std::string::npos) << nested.what();
+  // 58 anchors are 61 levels: fine.
+  chain = "resolution:\n  - &a0 [x]\n";
+  for (int level = 1; level < 58; ++level)
+    chain += "  - &a" + std::to_string(level) + " [*a" + std::to_string(level - 1) + "]\n";
+  EXPECT_NO_THROW(load_yaml_file(folder.write("fine.yaml", chain), "scene file"));
+}
+
 TEST(YamlFields, AnAliasBombIsRefusedAtOnce) {
   IoFolder folder;
   std::string bomb = "resolution:\n  - &a0 [x, x, x, x, x, x, x, x]\n";

@@ -63,10 +63,12 @@ class TestFolder {
 
   // `vantage ARGUMENTS` with stdout and stderr captured (through stdout.txt and stderr.txt here, removed again).
   // `environment`: NAME=value settings for this run only, over an environment without the GL variables.
-  CliRun run(const std::vector<std::string>& arguments, const std::vector<std::string>& environment = {}) const {
-    std::string command;
+  // `address_space_kb` > 0: the run's virtual memory is limited to that (ulimit -v), to provoke allocation failures.
+  CliRun run(const std::vector<std::string>& arguments, const std::vector<std::string>& environment = {},
+             long address_space_kb = 0) const {
+    std::string command = address_space_kb > 0 ? "ulimit -v " + std::to_string(address_space_kb) + "; " : "";
     if (!environment.empty()) {
-      command = "env -u VANTAGE_EGL_DEVICE -u VANTAGE_REQUIRE_GPU";
+      command += "env -u VANTAGE_EGL_DEVICE -u VANTAGE_REQUIRE_GPU";
       for (const auto& setting : environment) command += " '" + setting + "'";
       command += " ";
     }

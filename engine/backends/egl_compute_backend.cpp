@@ -298,7 +298,9 @@ std::unique_ptr<Evaluator> make_egl_compute_evaluator(const World& world, const 
 
 std::vector<std::uint8_t> gpu_centre_visibility(Evaluator& egl_compute, const Eigen::Vector3d& eye,
                                                 std::span<const VolumetricCandidate> candidates) {
-  auto* backend = dynamic_cast<EglComputeEvaluator*>(&egl_compute);
+  Evaluator* inner = &egl_compute;
+  if (auto* guarded = dynamic_cast<GuardedEvaluator*>(inner)) inner = &guarded->backend();
+  auto* backend = dynamic_cast<EglComputeEvaluator*>(inner);
   if (!backend)
     throw std::invalid_argument("gpu_centre_visibility: needs an egl-compute evaluator, got " + egl_compute.name());
   std::vector<std::uint8_t> visible(candidates.size(), 0);

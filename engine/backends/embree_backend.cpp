@@ -13,6 +13,7 @@
 #include "engine/backends/backends.h"
 #include "engine/error.h"
 #include "engine/face_mesh.h"
+#include "engine/memory_budget.h"
 #include "engine/segment_visibility.h"
 #include "engine/view_counting.h"
 
@@ -61,10 +62,24 @@ class FlushDenormals {
   unsigned saved_;
 };
 
+// Embree's error codes by name (rtcore_device.h), for messages a user can act on.
+std::string embree_error_name(RTCError error) {
+  switch (error) {
+    case RTC_ERROR_NONE: return "RTC_ERROR_NONE";
+    case RTC_ERROR_UNKNOWN: return "RTC_ERROR_UNKNOWN";
+    case RTC_ERROR_INVALID_ARGUMENT: return "RTC_ERROR_INVALID_ARGUMENT";
+    case RTC_ERROR_INVALID_OPERATION: return "RTC_ERROR_INVALID_OPERATION";
+    case RTC_ERROR_OUT_OF_MEMORY: return "RTC_ERROR_OUT_OF_MEMORY (out of memory)";
+    case RTC_ERROR_UNSUPPORTED_CPU: return "RTC_ERROR_UNSUPPORTED_CPU (this CPU lacks SSE2)";
+    case RTC_ERROR_CANCELLED: return "RTC_ERROR_CANCELLED";
+  }
+  return "error code " + std::to_string(int(error));
+}
+
 void check_device(RTCDevice device, const char* what) {
   const RTCError error = rtcGetDeviceError(device);
   if (error != RTC_ERROR_NONE)
-    throw std::runtime_error(std::string("Embree failed in ") + what + ": error code " + std::to_string(int(error)));
+    throw std::runtime_error(std::string("Embree failed in ") + what + ": " + embree_error_name(error));
 }
 
 // What a ray needs to know about the face it hit, beyond Embree's single-precision t.
@@ -188,8 +203,7 @@ class EmbreeEvaluator final : public Evaluator {
     // BVH builds run inside it too (rtcCommitScene is called in arena_.execute).
     device_ = rtcNewDevice(nullptr);
     if (!device_)
-      throw std::runtime_error("Embree could not create a device (rtcNewDevice error " +
-                               std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+      throw std::runtime_error("Embree could not create a device: " + embree_error_name(rtcGetDeviceError(nullptr)));
     visible_.emplace(device_, FaceSet::visible);
   }
   ~EmbreeEvaluator() override {
@@ -434,6 +448,9 @@ class EmbreeEvaluator final : public Evaluator {
     for (const auto& [known, rays] : pixel_rays_)
       if (known == camera) return *rays;
     if (pixel_rays_.size() == 4) pixel_rays_.erase(pixel_rays_.begin());
+    check_memory_estimate("", "memory", std::uint64_t(camera.pixel_count()) * (sizeof(double) + 2 * sizeof(float)),
+                          "embree's per-pixel rays of a " + std::to_string(camera.width) + " x " +
+                              std::to_string(camera.height) + " camera");
     pixel_rays_.emplace_back(camera, std::make_unique<const PixelRays>(camera));
     return *pixel_rays_.back().second;
   }

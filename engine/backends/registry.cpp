@@ -30,6 +30,28 @@ void validate(const BackendOptions& options) {
 
 }  // namespace
 
+GuardedEvaluator::GuardedEvaluator(std::unique_ptr<Evaluator> backend) : backend_(std::move(backend)) {}
+
+std::string GuardedEvaluator::description() const {
+  return guard_backend_call(name(), "describing itself", [&] { return backend_->description(); });
+}
+
+std::vector<ViewCounts> GuardedEvaluator::evaluate(const Camera& camera, std::span<const Pose> poses,
+                                                   const EvaluateOptions& options) {
+  return guard_backend_call(name(), "evaluating " + std::to_string(poses.size()) + " poses",
+                            [&] { return backend_->evaluate(camera, poses, options); });
+}
+
+LabelImage GuardedEvaluator::render(const Camera& camera, const Pose& pose) {
+  return guard_backend_call(name(), "rendering a view", [&] { return backend_->render(camera, pose); });
+}
+
+std::vector<PointVisibility> GuardedEvaluator::point_visibility(const Camera& camera, std::span<const Pose> poses,
+                                                                std::span<const Eigen::Vector3d> points) {
+  return guard_backend_call(name(), "testing the visibility of " + std::to_string(points.size()) + " points",
+                            [&] { return backend_->point_visibility(camera, poses, points); });
+}
+
 std::vector<std::string> backend_names() {
   std::vector<std::string> names;
   for (const Backend& backend : kBackends) names.emplace_back(backend.name);
@@ -40,7 +62,8 @@ std::unique_ptr<Evaluator> make_evaluator(std::string_view name, const World& wo
   for (const Backend& backend : kBackends)
     if (backend.name == name) {
       validate(options);
-      return backend.factory(world, options);
+      return std::make_unique<GuardedEvaluator>(guard_backend_call(
+          std::string(backend.name), "starting", [&] { return backend.factory(world, options); }));
     }
   std::string names;
   for (const Backend& backend : kBackends) names.append(names.empty() ? "" : ", ").append(backend.name);

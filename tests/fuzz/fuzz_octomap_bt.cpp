@@ -1,0 +1,10 @@
+// libFuzzer target: the OctoMap reader on .bt files (occupancy bits) (see tests/fuzz/fuzz_input.h for what counts as a finding).
+#include "tests/fuzz/fuzz_input.h"
+
+#include "engine/octomap_io.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string path = vantage::fuzz::write_input(data, size, "input.bt");
+  vantage::fuzz::expect_answer_or_input_error(path, [&] { vantage::load_octomap(path); });
+  return 0;
+}
