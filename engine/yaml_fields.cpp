@@ -161,27 +161,33 @@ struct DocumentShape {
 };
 
 DocumentShape document_shape(const YAML::Node& root, std::size_t budget) {
-  DocumentShape shape;
+  // Nodes are counted as they are found, so that the walk stops after `budget` of them (a node with a million
+  // aliased children is not expanded first).
+  DocumentShape shape{1, 1};
   std::vector<std::pair<YAML::Node, std::size_t>> pending{{root, 1}};
+  const auto found = [&](const YAML::Node& child, std::size_t depth) {
+    ++shape.nodes;
+    shape.depth = std::max(shape.depth, depth);
+    pending.emplace_back(child, depth);
+  };
   while (!pending.empty() && shape.nodes <= budget) {
     const auto [node, depth] = pending.back();
     pending.pop_back();
-    ++shape.nodes;
-    shape.depth = std::max(shape.depth, depth);
     if (node.IsSequence()) {
-      for (const auto& child : node) pending.emplace_back(child, depth + 1);
+      for (auto child = node.begin(); child != node.end() && shape.nodes <= budget; ++child) found(*child, depth + 1);
     } else if (node.IsMap()) {
-      for (const auto& child : node) {
-        pending.emplace_back(child.first, depth + 1);
-        pending.emplace_back(child.second, depth + 1);
+      for (auto child = node.begin(); child != node.end() && shape.nodes <= budget; ++child) {
+        found(child->first, depth + 1);
+        found(child->second, depth + 1);
       }
     }
   }
   return shape;
 }
 
-// No Vantage file comes near these: the largest shipped scene has a few hundred nodes, nested 5 deep.
-constexpr std::size_t kMaxExpandedNodes = 1'000'000;
+// No Vantage file comes near these: the largest shipped scene has a few hundred nodes, nested 5 deep. (A budget
+// of a million nodes took seconds to count through yaml-cpp's shared nodes; found by fuzzing.)
+constexpr std::size_t kMaxExpandedNodes = 100'000;
 constexpr std::size_t kMaxDepth = 64;
 
 }  // namespace

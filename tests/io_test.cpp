@@ -531,7 +531,7 @@ TEST(YamlFields, FilesThatCannotBeReadAreNamed) {
 }
 
 // Issue 19: a 546-byte alias bomb under `resolution:` hung the scene reader (8 copies per level, 9 levels: 134 M
-// nodes, and the error message walked them). Documents are refused once their aliases expand past 1 M nodes.
+// nodes, and the error message walked them). Documents are refused once their aliases expand past 100,000 nodes.
 // Issue 19, found by fuzzing (tests/fuzz/regressions/yaml_alias_cycle_*.yaml): an alias inside its own anchor
 // (`&a1 [*a0, *a1]`) makes yaml-cpp's tree a cycle, and the recursive count of expanded nodes overflowed the stack.
 // The count now keeps its own stack and stops at the node budget; a document nested deeper than 64 is refused too.
@@ -555,6 +555,20 @@ TEST(YamlFields, AnAliasInsideItsOwnAnchorOrADeepChainOfAliasesIsRefused) {
   for (int level = 1; level < 58; ++level)
     chain += "  - &a" + std::to_string(level) + " [*a" + std::to_string(level - 1) + "]\n";
   EXPECT_NO_THROW(load_yaml_file(folder.write("fine.yaml", chain), "scene file"));
+}
+
+// The alias documents the fuzz targets found (tests/fuzz/regressions: cycles that overflowed the stack, and
+// documents whose count through a million shared nodes took seconds) are each refused by the document check.
+TEST(YamlFields, TheAliasDocumentsFoundByFuzzingAreRefusedAsDocuments) {
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(std::string(VANTAGE_SOURCE_DIR) + "/tests/fuzz/regressions")) {
+    const std::string name = entry.path().filename().string();
+    if (!name.starts_with("yaml_alias_") && !name.starts_with("yaml_slow_aliases_")) continue;
+    const InputError error = expect_input_error([&] { load_yaml_file(entry.path().string(), "YAML file"); });
+    EXPECT_EQ(error.field(), "document") << name << ": " << error.what();
+    ++checked;
+  }
+  EXPECT_GE(checked, 8);
 }
 
 TEST(YamlFields, AnAliasBombIsRefusedAtOnce) {
