@@ -64,18 +64,21 @@ for target in "${targets[@]}"; do
   log=$out/logs/$target.log
   mkdir -p "$out/logs"
   status=0
+  started=$(date +%s)
   marker=$(mktemp)  # findings of earlier runs stay in $findings; only those newer than this count for this one
   # The scratch file of each execution goes to /dev/shm (tests/fuzz/fuzz_input.h); a run that ends in a finding
   # leaves the input in $findings. -max_len 65536: the seeds are a few KB, the readers' limits far above.
   (cd "$findings" && "$binary" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
       -print_final_stats=1 -artifact_prefix="$findings/" "$corpus" > "$log" 2>&1) || status=$?
   executions=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  # libFuzzer's own count of seconds, or the wall time where a finding cut the run short (no "Done" line).
   elapsed=$(sed -n 's/^Done [0-9]* runs in \([0-9]*\) second.*/\1/p' "$log" | tail -1)
+  [ -n "$elapsed" ] || elapsed=$(($(date +%s) - started))
   files=$(find "$corpus" -type f | wc -l)
   artefacts=$(find "$findings" -type f -newer "$marker" | wc -l)
   rm -f "$marker"
-  rate=$(awk -v n="${executions:-0}" -v s="${elapsed:-$seconds}" 'BEGIN { printf "%.0f", (s > 0 ? n / s : 0) }')
-  line="$(date -u +%FT%TZ),$target,${elapsed:-$seconds},${executions:-0},$rate,$files,$artefacts"
+  rate=$(awk -v n="${executions:-0}" -v s="$elapsed" 'BEGIN { printf "%.0f", (s > 0 ? n / s : 0) }')
+  line="$(date -u +%FT%TZ),$target,$elapsed,${executions:-0},$rate,$files,$artefacts"
   echo "$line" >> "$out/runs.csv"
   echo "$line"
   if [ "$status" -ne 0 ] || [ "$artefacts" -gt 0 ]; then

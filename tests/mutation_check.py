@@ -5,8 +5,8 @@ tests. Covers the OctoMap reader's guards, pixel classification, pose parsing an
 
     tests/mutation_check.py [--work DIR] [--only NAME ...] [--list]
 
---work: where the copy and its build live (default /tmp/vantage_mutation); reused between runs, so only the first
-build is a full one. Prints one line per mutation (killed by which test, or SURVIVED) and exits 1 if any survived.
+--work: where the copy and its build live (default build-mutation/ in the checkout); reused between runs, so only
+the first build is a full one. Prints one line per mutation (killed by which test, or SURVIVED) and exits 1 if any survived.
 Takes about a minute per mutation on two cores after the first build.
 """
 import argparse
@@ -73,7 +73,7 @@ def run(command, cwd, **kwargs):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--work", default="/tmp/vantage_mutation")
+    parser.add_argument("--work", default=None)
     parser.add_argument("--only", nargs="*", help="mutations whose name contains one of these")
     parser.add_argument("--list", action="store_true")
     args = parser.parse_args()
@@ -83,7 +83,11 @@ def main():
             print(f"{path}: {name}")
         return 0
     top = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    source, build = os.path.join(args.work, "src"), os.path.join(args.work, "build")
+    args.work = args.work or os.path.join(top, "build-mutation")  # git-ignored, like every build*/
+    # The build sits inside the copy as build/ does in a checkout, so that ccache (paths taken relative to
+    # CCACHE_BASEDIR) finds the objects of an earlier build of either and the first build here is short.
+    source = os.path.join(args.work, "src")
+    build = os.path.join(source, "build")
     # The copy: the tracked and the new files of the working tree, as they are now (mutations never touch it).
     files = run(["git", "ls-files", "--cached", "--others", "--exclude-standard"], top, check=True).stdout.split()
     for relative in files:
@@ -97,6 +101,7 @@ def main():
             print(f"mutation '{name}': its text occurs {count} times in {path} (want 1); fix the list", file=sys.stderr)
             return 2
     launcher = ["-DCMAKE_CXX_COMPILER_LAUNCHER=ccache"] if shutil.which("ccache") else []
+    os.environ.setdefault("CCACHE_BASEDIR", os.path.commonpath([top, os.path.abspath(args.work)]))
     run(["cmake", "-S", source, "-B", build, "-DCMAKE_BUILD_TYPE=Release", "-DVANTAGE_BUILD_BENCH=OFF"] + launcher,
         top, check=True)
     jobs = str(os.cpu_count() or 2)
