@@ -11,10 +11,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -343,8 +345,13 @@ TEST(OctomapIoBadInput, SizeDisagreesWithBody) {
     const std::string real = read_bytes(write_reference_file(extension));
     const int size_line = line_of(real, "size ");
     const std::string path = scratch_path("size_mismatch" + extension);
-    write_bytes(path, replace_line(real, "size ", "size " + std::to_string(tree->size() + 1)));
-    expect_input_error([&] { load_octomap(path); }, {path + ":" + std::to_string(size_line), "'size'"});
+    // One node more than the body holds, and one fewer (a check for only the first survived the mutation check).
+    for (const std::size_t size : {tree->size() + 1, tree->size() - 1}) {
+      write_bytes(path, replace_line(real, "size ", "size " + std::to_string(size)));
+      expect_input_error([&] { load_octomap(path); },
+                         {path + ":" + std::to_string(size_line), "'size'",
+                          "the " + std::to_string(tree->size()) + " nodes the body holds"});
+    }
   }
 }
 
@@ -378,6 +385,34 @@ TEST(OctomapIoBadInput, TruncatedBodyAtSeveralOffsets) {
   }
 }
 
+// Every cut that leaves part of a record names that record: records follow one another from the body's start
+// (2 bytes in .bt, 5 in .ot), so a cut c bytes into the body is inside record c / size, which starts at
+// body + size * (c / size). A guard that asked for fewer bytes than a record (1 of the 2 of .bt) survived the
+// test above, which only looks for "byte offset" (tests/mutation_check.py).
+TEST(OctomapIoBadInput, ACutInsideARecordNamesThatRecord) {
+  for (const auto& [extension, record] : {std::pair<std::string, std::size_t>{".bt", 2}, {".ot", 5}}) {
+    const std::string real = read_bytes(write_reference_file(extension));
+    const std::size_t body = body_offset(real);
+    const std::string path = scratch_path("cut" + extension);
+    int partial_cuts = 0;
+    for (std::size_t into = 1; body + into < real.size() && into < 40; ++into) {
+      if (into % record == 0) continue;  // a cut between records: the next record is missing, not partial
+      write_bytes(path, real.substr(0, body + into));
+      try {
+        load_octomap(path);
+        ADD_FAILURE() << extension << " cut " << into << " bytes into the body was accepted";
+      } catch (const InputError& error) {
+        const std::size_t start = body + record * (into / record);
+        EXPECT_EQ(error.expected(), "a " + std::to_string(record) + "-byte node record starting at byte offset " +
+                                        std::to_string(start))
+            << extension << " cut " << into << ": " << error.what();
+      }
+      ++partial_cuts;
+    }
+    EXPECT_GT(partial_cuts, 5) << extension;
+  }
+}
+
 TEST(OctomapIoBadInput, HostileBodyOfInfiniteNesting) {
   const std::string header_bt = "# Octomap OcTree binary file\nid OcTree\nsize 100000\nres 0.1\ndata\n";
   const std::string path_bt = scratch_path("hostile.bt");
@@ -392,6 +427,74 @@ TEST(OctomapIoBadInput, HostileBodyOfInfiniteNesting) {
   for (int i = 0; i < 4000; ++i) nesting += std::string(4, '\0') + '\xff';
   write_bytes(path_ot, header_ot + nesting);
   expect_input_error([&] { load_octomap(path_ot); }, {path_ot, "byte offset"});
+}
+
+// A chain of single children reaches the leaf level (depth 16, one voxel) after 16 inner records; a 17th inner
+// record would put children below the leaves. The depth guard must allow the first and refuse the second at the
+// 17th record's offset (a guard off by one level survived every other test: tests/mutation_check.py).
+TEST(OctomapIoBadInput, AChainOfChildrenMayReachTheLeafLevelButNotGoBelowIt) {
+  const auto chain = [](int inner_records) {
+    const std::string header = "# Octomap OcTree file\nid OcTree\nsize " + std::to_string(inner_records + 1) +
+                               "\nres 0.1\ndata\n";
+    std::string body;
+    for (int k = 0; k < inner_records; ++k) body += std::string(4, '\0') + '\x01';  // log-odds 0, child 0 only
+    body += std::string(4, '\0') + '\0';                                          // the leaf
+    return std::pair(header, body);
+  };
+  const std::string path = scratch_path("chain.ot");
+  const auto [header16, body16] = chain(16);
+  write_bytes(path, header16 + body16);
+  const World leaf = load_octomap(path);
+  EXPECT_EQ(leaf.voxel_count(), 1);
+  const auto [header17, body17] = chain(17);
+  write_bytes(path, header17 + body17);
+  expect_input_error([&] { load_octomap(path); },
+                     {path, "node deeper than the tree at byte offset " + std::to_string(header17.size() + 16 * 5)});
+}
+
+// The .bt form of the chain below: a record at depth d lists the children at depth d + 1 (2 bits each; 3 = has a
+// record of its own). Records at depths 0..14 with child 0 inner and one at depth 15 with a leaf reach the leaf
+// level; an inner child at depth 16 is refused at the 16th record.
+TEST(OctomapIoBadInput, ABinaryChainMayReachTheLeafLevelButNotGoBelowIt) {
+  const auto chain = [](int inner_records) {
+    std::string body;
+    for (int k = 0; k < inner_records; ++k) body += std::string("\x03\x00", 2);  // child 0 has a record
+    body += std::string("\x02\x00", 2);                                          // child 0 an occupied leaf
+    const std::string header = "# Octomap OcTree binary file\nid OcTree\nsize " +
+                               std::to_string(inner_records + 2) + "\nres 0.1\ndata\n";
+    return std::pair(header, body);
+  };
+  const std::string path = scratch_path("chain.bt");
+  const auto [header15, body15] = chain(15);
+  write_bytes(path, header15 + body15);
+  EXPECT_EQ(load_octomap(path).voxel_count(), 1);
+  const auto [header16, body16] = chain(16);
+  write_bytes(path, header16 + body16);
+  expect_input_error([&] { load_octomap(path); },
+                     {path, "node deeper than the tree at byte offset " + std::to_string(header16.size() + 15 * 2)});
+}
+
+// A record whose log-odds is NaN or infinite, in a chain that is otherwise a valid one-voxel tree (see below): only
+// the finiteness check can refuse it (the all-0xff body above is refused by the depth guard as well).
+TEST(OctomapIoBadInput, ANonFiniteLogOddsIsRefusedWhereNothingElseIsWrong) {
+  const std::string header = "# Octomap OcTree file\nid OcTree\nsize 17\nres 0.1\ndata\n";
+  std::string body;
+  for (int k = 0; k < 16; ++k) body += std::string(4, '\0') + '\x01';
+  body += std::string(5, '\0');
+  const std::string path = scratch_path("nan.ot");
+  for (const float log_odds : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    std::string bad = body;
+    std::memcpy(bad.data() + 16 * 5, &log_odds, sizeof log_odds);  // the leaf's value
+    write_bytes(path, header + bad);
+    try {
+      load_octomap(path);
+      ADD_FAILURE() << "a non-finite log-odds was accepted";
+    } catch (const InputError& error) {
+      EXPECT_EQ(error.expected(), "finite log-odds") << error.what();
+      EXPECT_NE(error.value().find("byte offset " + std::to_string(header.size() + 16 * 5)), std::string::npos)
+          << error.what();
+    }
+  }
 }
 
 TEST(OctomapIoBadInput, InnerNodeWithoutChildren) {
