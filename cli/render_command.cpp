@@ -45,8 +45,7 @@ void run_render(const RenderOptions& options) {
     image = evaluator->render(camera, pose);
   } catch (const InputError& error) {
     // The backend cannot know the pose came from --pose.
-    if (!error.file().empty()) throw;
-    throw InputError("--pose", 0, error.field(), error.value(), error.expected());
+    throw in_file(error, "--pose");
   }
 
   // All images are encoded before any is written, and written together, so a failure leaves none behind.

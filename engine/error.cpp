@@ -47,6 +47,11 @@ InputError::InputError(std::string file, int line, std::string field, std::strin
       expected_(std::move(expected)),
       line_(line) {}
 
+InputError in_file(const InputError& error, const std::string& file) {
+  if (!error.file().empty()) return error;
+  return InputError(file, error.line(), error.field(), error.value(), error.expected());
+}
+
 std::string quote_number(double value) {
   if (std::isnan(value)) return "nan";
   if (std::isinf(value)) return value > 0 ? "inf" : "-inf";

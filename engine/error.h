@@ -25,6 +25,11 @@ class InputError : public std::runtime_error {
   int line_;
 };
 
+// `error` restated as one about `file`, for errors raised where the file was not known (World's own checks and
+// its memory budget inside a reader, a backend's pose check under a flag); an error that names a file already is
+// returned unchanged.
+InputError in_file(const InputError& error, const std::string& file);
+
 // Formats a double the way error messages quote values (shortest round-trip form, "nan", "inf").
 std::string quote_number(double value);
 

@@ -269,8 +269,7 @@ auto naming_file(const std::string& path, Build build) {
   try {
     return build();
   } catch (const InputError& error) {
-    if (!error.file().empty()) throw;
-    throw InputError(path, 0, error.field(), error.value(), error.expected());
+    throw in_file(error, path);
   }
 }
 

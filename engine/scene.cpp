@@ -389,8 +389,7 @@ class SceneReader {
     } catch (const YAML::Exception& e) {  // a yaml-cpp contract this reader missed; still bad input
       throw InputError(path_, e.mark.line + 1, "yaml", e.msg, "a well-formed scene");
     } catch (const InputError& e) {  // the world's own checks (its memory budget) know no file
-      if (!e.file().empty()) throw;
-      throw InputError(path_, 0, e.field(), e.value(), e.expected());
+      throw in_file(e, path_);
     }
   }
 

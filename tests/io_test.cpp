@@ -39,17 +39,6 @@ class IoFolder : public TestFolder {
   }
 };
 
-// Runs `load` and returns the InputError it must throw.
-InputError expect_input_error(const std::function<void()>& load) {
-  try {
-    load();
-  } catch (const InputError& error) {
-    return error;
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return InputError("", 0, "", "", "");
-}
-
 const double kHalfSqrt2 = std::sqrt(0.5);
 
 // ----------------------------------------------------------------------------------------------------------

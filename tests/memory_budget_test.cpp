@@ -10,20 +10,9 @@
 
 #include <gtest/gtest.h>
 
-#include <functional>
 
 namespace vantage {
 namespace {
-
-InputError expect_input_error(const std::function<void()>& run) {
-  try {
-    run();
-  } catch (const InputError& error) {
-    return error;
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return InputError("", 0, "", "", "");
-}
 
 // Sets a budget for one test and puts the previous one back.
 class Budget {

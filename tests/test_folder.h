@@ -1,11 +1,14 @@
 // What the suites that work with files share: a fresh folder per test, removed afterwards, the `vantage` command
-// run in it with its streams captured, and reading a file whole.
+// run in it with its streams captured, reading a file whole, and catching the InputError a bad file must give.
 #pragma once
+
+#include "engine/error.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -14,6 +17,17 @@
 #include <vector>
 
 namespace vantage {
+
+// Runs `action` and returns the InputError it must throw (a test failure, and an empty error, when it throws none).
+inline InputError expect_input_error(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const InputError& error) {
+    return error;
+  }
+  ADD_FAILURE() << "expected an InputError";
+  return InputError("", 0, "", "", "");
+}
 
 inline std::string read_text(const std::filesystem::path& path) {
   std::ifstream stream(path, std::ios::binary);
