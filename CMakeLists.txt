@@ -40,7 +40,8 @@ set(VANTAGE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 # fatal; the test executable then holds the fast suites below (readers, command line, counting core), since a
 # sanitized build of everything does not fit in CI beside the Release build. VANTAGE_BUILD_FUZZERS (clang, implies
 # VANTAGE_SANITIZE): the fuzz targets of tests/fuzz, with libFuzzer's coverage instrumentation in the readers they
-# drive. scripts/sanitize.sh builds and runs both.
+# drive. scripts/sanitize.sh builds and runs both. VANTAGE_SANITIZERS narrows the list, e.g. to `undefined` for the
+# long fuzz campaigns of bench/fuzz.sh, where AddressSanitizer's allocator made the YAML readers 3 to 10 times slower.
 option(VANTAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (fast test suites only)" OFF)
 option(VANTAGE_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang; implies VANTAGE_SANITIZE)" OFF)
 if(VANTAGE_BUILD_FUZZERS)
@@ -49,9 +50,10 @@ if(VANTAGE_BUILD_FUZZERS)
   endif()
   set(VANTAGE_SANITIZE ON)
 endif()
+set(VANTAGE_SANITIZERS "address,undefined" CACHE STRING "The -fsanitize= list of VANTAGE_SANITIZE")
 if(VANTAGE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=${VANTAGE_SANITIZERS} -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${VANTAGE_SANITIZERS})
   if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     add_compile_options(-gline-tables-only)  # file:line in the sanitizers' reports, at little build cost
   endif()

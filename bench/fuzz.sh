@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer targets of tests/fuzz (one per reader) for a given time each, from seed corpora made of the
 # assets, the regression cases of tests/fuzz/regressions and small OctoMap files, and reports the executions:
-#   bench/fuzz.sh [--build DIR] [--seconds N] [--out DIR] [TARGET ...]
+#   bench/fuzz.sh [--build DIR] [--seconds N] [--runs N] [--out DIR] [TARGET ...]
 #     --build    a build folder configured with -DVANTAGE_BUILD_FUZZERS=ON (default build-sanitize; see
-#                scripts/sanitize.sh, which makes it)
+#                scripts/sanitize.sh, which makes it; for long campaigns a build with -DVANTAGE_SANITIZERS=undefined
+#                runs the YAML readers 3 to 10 times faster than AddressSanitizer's)
 #     --seconds  time per target (default 60)
+#     --runs     stop a target after this many executions instead, if sooner (default: no limit)
 #     --out      where the corpora grow and the findings land (default out/fuzz); kept between runs
 #     TARGET     octomap_bt octomap_ot scene camera robot poses_csv poses_json trajectory_tum parameters
 #                (default: all)
@@ -15,20 +17,23 @@ set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 build=$top/build-sanitize
 seconds=60
+runs=-1
 out=$top/out/fuzz
 targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$(cd "$2" && pwd); shift 2 ;;
     --seconds) seconds=$2; shift 2 ;;
+    --runs) runs=$2; shift 2 ;;
     --out) mkdir -p "$2"; out=$(cd "$2" && pwd); shift 2 ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
     -*) echo "bench/fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
   esac
 done
 [ ${#targets[@]} -gt 0 ] || targets=(octomap_bt octomap_ot scene camera robot poses_csv poses_json trajectory_tum parameters)
 case "$seconds" in ''|*[!0-9]*) echo "bench/fuzz.sh: --seconds wants a whole number, not '$seconds'" >&2; exit 2 ;; esac
+case "$runs" in -1) ;; ''|*[!0-9]*) echo "bench/fuzz.sh: --runs wants a whole number, not '$runs'" >&2; exit 2 ;; esac
 
 # Seeds per target: the files of that kind the project ships, and the regression cases of issue 19.
 regressions=$top/tests/fuzz/regressions
@@ -36,7 +41,7 @@ seeds_for() {
   case "$1" in
     octomap_bt) echo "$out/made_seeds/octomap_bt/"*.bt "$regressions"/*.bt ;;
     octomap_ot) echo "$out/made_seeds/octomap_ot/"*.ot ;;
-    scene) echo "$top"/assets/scenes/*.yaml "$regressions"/scene_*.yaml "$regressions"/yaml_*.yaml ;;
+    scene) echo "$out/made_seeds/scene/"*.yaml "$regressions"/scene_*.yaml "$regressions"/yaml_*.yaml ;;
     camera) echo "$top"/assets/cameras/*.yaml "$regressions"/camera_*.yaml "$regressions"/yaml_*.yaml ;;
     robot) echo "$top"/robots/*.yaml "$regressions"/yaml_*.yaml ;;
     poses_csv) echo "$top"/assets/poses/*.csv "$regressions"/*.csv ;;
@@ -47,7 +52,12 @@ seeds_for() {
   esac
 }
 
-mkdir -p "$out/made_seeds"
+mkdir -p "$out/made_seeds/scene"
+# The scenes at 25 cm rather than their 1 to 5 cm: the same structure for the reader, 100 to 10,000 times fewer
+# voxels to fill (at 5 cm each execution voxelised a whole room, some 600 a second without AddressSanitizer).
+for scene in "$top"/assets/scenes/*.yaml; do
+  sed -E 's/^resolution: .*/resolution: 0.25/' "$scene" > "$out/made_seeds/scene/$(basename "$scene")"
+done
 "$build/vantage_fuzz_seeds" "$out/made_seeds" > /dev/null 2>&1  # liboctomap reports each write on stdout
 [ -f "$out/runs.csv" ] || echo "date,target,seconds,executions,executions_per_s,corpus_files,findings" > "$out/runs.csv"
 # Leaks are findings; hangs over 10 s and allocations over 2 GiB are too (libFuzzer's -timeout, -rss_limit_mb).
@@ -67,8 +77,10 @@ for target in "${targets[@]}"; do
   started=$(date +%s)
   marker=$(mktemp)  # findings of earlier runs stay in $findings; only those newer than this count for this one
   # The scratch file of each execution goes to /dev/shm (tests/fuzz/fuzz_input.h); a run that ends in a finding
-  # leaves the input in $findings. -max_len 65536: the seeds are a few KB, the readers' limits far above.
-  (cd "$findings" && "$binary" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+  # leaves the input in $findings. -max_len: the text seeds are at most 14 KB, the OctoMap ones some 40 KB (the
+  # readers' limits are far above; longer texts only slow the YAML parser).
+  case "$target" in octomap_*) max_len=65536 ;; *) max_len=16384 ;; esac
+  (cd "$findings" && "$binary" -max_total_time="$seconds" -runs="$runs" -timeout=10 -rss_limit_mb=2048 -max_len="$max_len" \
       -print_final_stats=1 -artifact_prefix="$findings/" "$corpus" > "$log" 2>&1) || status=$?
   executions=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   # libFuzzer's own count of seconds, or the wall time where a finding cut the run short (no "Done" line).

@@ -2,11 +2,17 @@
 
 #include "engine/input_file.h"
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <unordered_map>
 #include <vector>
 
 namespace vantage {
@@ -151,39 +157,71 @@ YamlValue YamlMap::required(std::string_view key, const std::string& expected) c
 
 namespace {
 
-// The size and depth of a document with its aliases expanded, counted up to `budget` nodes: yaml-cpp shares an
-// aliased node, but everything that walks the tree (the readers, the error messages that quote a value) sees
-// every copy, so 9 levels of 8 aliases each (546 bytes) are 8⁹ = 134 million nodes. The walk keeps its own stack:
-// an alias may nest the document thousands deep (or inside itself), which overflowed the call stack of a
-// recursive walk (found by fuzzing).
-struct DocumentShape {
-  std::size_t nodes = 0, depth = 0;
-};
-
-DocumentShape document_shape(const YAML::Node& root, std::size_t budget) {
-  // Nodes are counted as they are found, so that the walk stops after `budget` of them (a node with a million
-  // aliased children is not expanded first).
-  DocumentShape shape{1, 1};
-  std::vector<std::pair<YAML::Node, std::size_t>> pending{{root, 1}};
-  const auto found = [&](const YAML::Node& child, std::size_t depth) {
-    ++shape.nodes;
-    shape.depth = std::max(shape.depth, depth);
-    pending.emplace_back(child, depth);
+// The size and depth of a document with its aliases expanded, from yaml-cpp's parse events: yaml-cpp shares an
+// aliased node, but everything that walks the tree (the readers, the error messages that quote a value) sees every
+// copy, so 9 levels of 8 aliases each (546 bytes) are 8⁹ = 134 million nodes. Each anchored node's expanded shape
+// is worked out once, when it ends, and an alias adds it: the count costs the length of the text, however far the
+// aliases expand (walking the expanded tree, even up to a budget, made every alias bomb cost milliseconds). An
+// alias to a node that has not ended is one inside itself, a cycle (fuzzing found those overflowing a recursive
+// walk).
+class DocumentShape : public YAML::EventHandler {
+ public:
+  struct Shape {
+    std::uint64_t nodes = 0, depth = 0;  // depth: levels, the node itself being one
   };
-  while (!pending.empty() && shape.nodes <= budget) {
-    const auto [node, depth] = pending.back();
-    pending.pop_back();
-    if (node.IsSequence()) {
-      for (auto child = node.begin(); child != node.end() && shape.nodes <= budget; ++child) found(*child, depth + 1);
-    } else if (node.IsMap()) {
-      for (auto child = node.begin(); child != node.end() && shape.nodes <= budget; ++child) {
-        found(child->first, depth + 1);
-        found(child->second, depth + 1);
-      }
+  Shape document;
+  bool alias_inside_itself = false;
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t anchor) override { leaf(anchor); }
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, const std::string&) override {
+    leaf(anchor);
+  }
+  void OnAlias(const YAML::Mark&, YAML::anchor_t anchor) override {
+    const auto named = ended_anchors_.find(anchor);
+    if (named == ended_anchors_.end()) {
+      alias_inside_itself = true;
+      add({1, 1});
+    } else {
+      add(named->second);
     }
   }
-  return shape;
-}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    open_.push_back({anchor, {1, 1}});
+  }
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    open_.push_back({anchor, {1, 1}});
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Open {
+    YAML::anchor_t anchor;
+    Shape shape;
+  };
+  std::vector<Open> open_;  // the collections begun and not yet ended, outermost first
+  std::unordered_map<YAML::anchor_t, Shape> ended_anchors_;
+
+  void leaf(YAML::anchor_t anchor) {
+    if (anchor != YAML::NullAnchor) ended_anchors_[anchor] = {1, 1};
+    add({1, 1});
+  }
+  void add(const Shape& child) {
+    // Saturating: 20 levels of 8 aliases pass 2⁶⁴.
+    constexpr std::uint64_t kMost = std::uint64_t(1) << 62;
+    Shape& parent = open_.empty() ? document : open_.back().shape;
+    parent.nodes = std::min(kMost, parent.nodes + std::min(kMost, child.nodes));
+    parent.depth = std::max(parent.depth, std::min(kMost, child.depth + (open_.empty() ? 0 : 1)));
+  }
+  void close() {
+    const Open ended = open_.back();
+    open_.pop_back();
+    if (ended.anchor != YAML::NullAnchor) ended_anchors_[ended.anchor] = ended.shape;
+    add(ended.shape);
+  }
+};
 
 // No Vantage file comes near these: the largest shipped scene has a few hundred nodes, nested 5 deep. (A budget
 // of a million nodes took seconds to count through yaml-cpp's shared nodes; found by fuzzing.)
@@ -202,7 +240,15 @@ YamlValue load_yaml_file(const std::string& path, const std::string& what) {
   }
   if (!root || root.IsNull())
     throw InputError(path, 0, "document", "", "a " + what + " with content (this one is empty)");
-  const DocumentShape shape = document_shape(root, kMaxExpandedNodes);
+  DocumentShape events;
+  {
+    std::istringstream stream(text);
+    YAML::Parser(stream).HandleNextDocument(events);  // the document YAML::Load read, so no parse error here
+  }
+  if (events.alias_inside_itself)
+    throw InputError(path, 0, "document", "an alias inside the node it names",
+                     "a " + what + " without cycles (an alias names a node that has ended)");
+  const DocumentShape::Shape shape = events.document;
   if (shape.nodes > kMaxExpandedNodes)
     throw InputError(path, 0, "document", "aliases expanding beyond " + std::to_string(kMaxExpandedNodes) + " nodes",
                      "a " + what + " of at most " + std::to_string(kMaxExpandedNodes) +

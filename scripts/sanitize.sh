@@ -13,7 +13,7 @@ cd "$top"
 echo "== sanitized build in $build" >&2
 # -O1: the sanitizers' usual level (readable reports, tolerable speed); asserts stay on (no NDEBUG).
 cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O1 -DCMAKE_CXX_COMPILER=clang++ \
-  -DVANTAGE_BUILD_FUZZERS=ON -DVANTAGE_BUILD_BENCH=OFF >&2
+  -DVANTAGE_BUILD_FUZZERS=ON -DVANTAGE_SANITIZERS=address,undefined -DVANTAGE_BUILD_BENCH=OFF >&2
 cmake --build "$build" -j"$(nproc)" --target vantage_tests vantage_fuzzers >&2
 
 echo "== fast suites under ASan + UBSan" >&2

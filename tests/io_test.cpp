@@ -14,7 +14,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -523,13 +522,15 @@ TEST(YamlFields, FilesThatCannotBeReadAreNamed) {
 // nodes, and the error message walked them). Documents are refused once their aliases expand past 100,000 nodes.
 // Issue 19, found by fuzzing (tests/fuzz/regressions/yaml_alias_cycle_*.yaml): an alias inside its own anchor
 // (`&a1 [*a0, *a1]`) makes yaml-cpp's tree a cycle, and the recursive count of expanded nodes overflowed the stack.
-// The count now keeps its own stack and stops at the node budget; a document nested deeper than 64 is refused too.
+// The count now comes from the parse events (no walk of the tree at all) and names a cycle as one; a document
+// nested deeper than 64 is refused too.
 TEST(YamlFields, AnAliasInsideItsOwnAnchorOrADeepChainOfAliasesIsRefused) {
   IoFolder folder;
   const std::string cycle = folder.write("cycle.yaml", "resolution:\n  - &a0 [x, x]\n  - &a1 [*a0, *a1, *a0]\n");
   const InputError cyclic = expect_input_error([&] { load_yaml_file(cycle, "scene file"); });
   EXPECT_EQ(cyclic.file(), cycle);
   EXPECT_EQ(cyclic.field(), "document");
+  EXPECT_EQ(cyclic.value(), "an alias inside the node it names");
   // 100 anchors each holding the one before: the root mapping (level 1), its sequence (2), a99 (3) down to a0
   // (102) and the x in a0: 103 levels.
   std::string chain = "resolution:\n  - &a0 [x]\n";
@@ -560,6 +561,36 @@ TEST(YamlFields, TheAliasDocumentsFoundByFuzzingAreRefusedAsDocuments) {
   EXPECT_GE(checked, 8);
 }
 
+// The nodes a walk of the document meets, aliases expanded: a plain recursive count through yaml-cpp's tree.
+std::size_t expanded_nodes(const YAML::Node& node) {
+  std::size_t nodes = 1;
+  if (node.IsSequence())
+    for (const YAML::Node& child : node) nodes += expanded_nodes(child);
+  if (node.IsMap())
+    for (const auto& entry : node) nodes += expanded_nodes(entry.first) + expanded_nodes(entry.second);
+  return nodes;
+}
+
+TEST(YamlFields, AliasesCountAsTheNodesTheyExpandToUpToTheLimitOf100000) {
+  IoFolder folder;
+  // A base of 10 nodes, 9,998 aliases of it and a padding list: 16 + 99,980 + p nodes in all.
+  const auto document = [](int padding) {
+    std::string text = "base: &b [0, 0, 0, 0, 0, 0, 0, 0, 0]\ncopies: [*b";
+    for (int k = 1; k < 9998; ++k) text += ", *b";
+    text += "]\npad: [";
+    for (int k = 0; k < padding; ++k) text += k ? ", 0" : "0";
+    return text + "]\n";
+  };
+  EXPECT_EQ(expanded_nodes(YAML::Load(document(4))), 100'000u);
+  const std::string at_limit = folder.write("at_limit.yaml", document(4));
+  EXPECT_EQ(load_yaml_file(at_limit, "test file").mapping({"base", "copies", "pad"}).required("copies").list().size(),
+            9998u);
+  const std::string over = folder.write("over.yaml", document(5));
+  const InputError error = expect_input_error([&] { load_yaml_file(over, "test file"); });
+  EXPECT_EQ(error.field(), "document");
+  EXPECT_NE(error.expected().find("at most 100000 nodes"), std::string::npos) << error.what();
+}
+
 TEST(YamlFields, AnAliasBombIsRefusedAtOnce) {
   IoFolder folder;
   std::string bomb = "resolution:\n  - &a0 [x, x, x, x, x, x, x, x]\n";
@@ -570,9 +601,8 @@ TEST(YamlFields, AnAliasBombIsRefusedAtOnce) {
   }
   bomb += "bounds: {min: [0, 0, 0], max: [1, 1, 1]}\n";
   const std::string path = folder.write("bomb.yaml", bomb);
-  const auto started = std::chrono::steady_clock::now();
+  // Refused by the count of nodes found, before anything expands the aliases (a hang would meet ctest's timeout).
   const InputError error = expect_input_error([&] { load_yaml_file(path, "scene file"); });
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(), 5.0);
   EXPECT_EQ(error.field(), "document");
   EXPECT_NE(error.expected().find("aliases expanded"), std::string::npos) << error.what();
   // A few aliases, as people use them for repeated blocks, are fine.
