@@ -8,6 +8,7 @@
 #include "engine/octomap_io.h"
 #include "engine/output_file.h"
 #include "engine/pose_io.h"
+#include "engine/view_counting.h"
 #include "engine/world_io.h"
 #include "robots/map_update.h"
 #include "robots/rendered_stereo.h"
@@ -237,7 +238,17 @@ void run_map(const MapOptions& options) {
     truth_renderer = make_backend(options.backend, *truth);
     std::vector<Pose> poses;
     if (trajectory)
-      for (const StampedPose& stamped : *trajectory) poses.push_back(stamped.pose);
+      for (const StampedPose& stamped : *trajectory) {
+        // Checked here, where the file and line are known, rather than when the frame is rendered.
+        if (const PoseStatus status = classify_pose(*truth, stamped.pose); status != PoseStatus::ok) {
+          const Eigen::Vector3d p = stamped.pose.translation();
+          throw InputError(options.trajectory, stamped.line, "pose",
+                           quote_number(p.x()) + " " + quote_number(p.y()) + " " + quote_number(p.z()) + " (" +
+                               to_string(status) + ")",
+                           "a camera position in a free voxel of the scene " + source.rest);
+        }
+        poses.push_back(stamped.pose);
+      }
     else
       poses = turn_on_the_spot(*truth, head, robot.camera_heights.front());
     // The poses as a TUM file carries them (a quaternion, 17 digits), so that --record replays the very same bits.

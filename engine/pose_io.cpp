@@ -258,7 +258,8 @@ std::vector<StampedPose> parse_tum_trajectory(std::string_view text, const std::
       throw InputError(source, line_number, "timestamp", std::string(cells[0]),
                        "a timestamp above the previous line's " + quote_number(trajectory.back().stamp));
     trajectory.push_back({values[0], pose_from_quaternion({values[1], values[2], values[3]}, values[7], values[4],
-                                                          values[5], values[6], source, line_number, "qw,qx,qy,qz")});
+                                                          values[5], values[6], source, line_number, "qw,qx,qy,qz"),
+                          line_number});
   });
   if (trajectory.empty())
     throw InputError(source, 0, "rows", "none", "at least one line `timestamp tx ty tz qx qy qz qw`");

@@ -46,6 +46,7 @@ Pose pose_from_quaternion(const Eigen::Vector3d& position, double qw, double qx,
 struct StampedPose {
   double stamp = 0;  // s
   Pose pose = Pose::Identity();
+  int line = 0;  // the line of the file it was read from, for errors about it later (0: a pose made in code)
 };
 // Throws InputError (file, line, field, value, expected) for a missing or empty file, a line without 8 numbers,
 // a non-finite value, a non-unit quaternion, and a timestamp not above the previous one.

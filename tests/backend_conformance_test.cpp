@@ -194,6 +194,11 @@ TEST_P(Conformance, LandmarksAreCountedPerIdWithTheMinimumPixelRule) {
   const std::vector<std::pair<std::uint16_t, std::uint64_t>> expected{{7, id7}, {9, id9}};
   EXPECT_EQ(counts.landmark_px_by_id, expected);
   EXPECT_EQ(counts.distinct_landmarks, 1u);
+  // The rule is "at least landmark_min_px": id 7 with exactly that many pixels counts, one more and it does not.
+  options.landmark_min_px = std::uint32_t(id7);
+  EXPECT_EQ(evaluate_one(world, camera, pose, options).distinct_landmarks, 1u);
+  options.landmark_min_px = std::uint32_t(id7 + 1);
+  EXPECT_EQ(evaluate_one(world, camera, pose, options).distinct_landmarks, 0u);
 }
 
 TEST_P(Conformance, RecognitionRangeAndFarSplitAWallByDistance) {
@@ -222,6 +227,28 @@ TEST_P(Conformance, RecognitionRangeAndFarSplitAWallByDistance) {
   camera.far = 1.9;  // the wall lies beyond far: background
   EXPECT_EQ(evaluate_one(world, camera, pose, {.volumetric = false}).background_px,
             std::uint64_t(camera.pixel_count()));
+}
+
+TEST_P(Conformance, TheRecognitionRangeIncludesBothEnds) {
+  // Binary fractions throughout, so that every backend's float arithmetic meets the limits exactly: an eye at a
+  // voxel centre 1.875 m in front of a wall face, and an odd image whose centre pixel's ray is the optical axis.
+  World world({0, 0, 0}, 0.25, {16, 16, 16});
+  fill_metres(world, {3.0, 0, 0}, {3.25, 4, 4}, Cell::unknown());
+  Camera camera = centred_camera(65, 49, 40.0);
+  ASSERT_EQ(camera.cx, 32.0);
+  ASSERT_EQ(camera.cy, 24.0);
+  const Pose pose = looking_along_x({1.125, 2.125, 2.125});
+  const double axis_range = 3.0 - 1.125;  // every other pixel's ray is slanted, so its range is longer
+  const std::uint64_t all = std::uint64_t(camera.pixel_count());
+  camera.max_range = axis_range;  // only the centre pixel, whose range equals max_range, is in range
+  ViewCounts counts = evaluate_one(world, camera, pose, {.volumetric = false});
+  EXPECT_EQ(counts.unknown_px, 1u);
+  EXPECT_EQ(counts.out_of_range_px, all - 1);
+  camera.max_range = std::numeric_limits<double>::infinity();
+  camera.min_range = axis_range;  // every pixel, the centre one at exactly min_range
+  counts = evaluate_one(world, camera, pose, {.volumetric = false});
+  EXPECT_EQ(counts.unknown_px, all);
+  EXPECT_EQ(counts.out_of_range_px, 0u);
 }
 
 TEST_P(Conformance, NearPlaneInsideAWallSeesItsBackFace) {

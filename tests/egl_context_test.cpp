@@ -43,6 +43,30 @@ TEST(EglContext, GivesAnOpenGl45CoreContextThatNamesItsRenderer) {
   EXPECT_TRUE(moved);
 }
 
+// A GL error ends the call with the error's name and what was being done (the backends' check_gl calls), and the
+// context asks to be told of a GPU reset (GL_LOSE_CONTEXT_ON_RESET), so a lost context is reported the same way.
+TEST(EglContext, AGlErrorIsReportedByNameAndAResetWouldBeToo) {
+  std::string why;
+  auto context = try_context(why);
+  if (!context) VANTAGE_SKIP_UNAVAILABLE() << why;
+  context->make_current();
+  EXPECT_NO_THROW(check_gl("a fresh context"));
+  glBindBuffer(GL_ARRAY_BUFFER + 12345, 0);  // no such target: GL_INVALID_ENUM
+  try {
+    check_gl("binding a made-up target");
+    FAIL() << "no error reported";
+  } catch (const std::runtime_error& error) {
+    EXPECT_EQ(std::string(error.what()), "OpenGL error GL_INVALID_ENUM in binding a made-up target");
+  }
+  EXPECT_NO_THROW(check_gl("after the error was read"));
+  GLint strategy = 0;
+  glGetIntegerv(GL_RESET_NOTIFICATION_STRATEGY, &strategy);
+  EXPECT_EQ(strategy, GL_LOSE_CONTEXT_ON_RESET) << "the driver gave a context without reset notification";
+  EXPECT_EQ(glGetGraphicsResetStatus(), GLenum(GL_NO_ERROR));
+  EXPECT_EQ(gl_error_name(GL_CONTEXT_LOST), "GL_CONTEXT_LOST");
+  EXPECT_EQ(gl_error_name(GL_OUT_OF_MEMORY), "GL_OUT_OF_MEMORY");
+}
+
 TEST(EglContext, ANonexistentDeviceIsUnavailableAndSaysWhatWasTried) {
   EglContextOptions options;
   options.device = 99;

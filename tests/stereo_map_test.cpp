@@ -217,6 +217,8 @@ TEST(MapCommand, BadInputIsOneLineAndExitTwo) {
   fs::create_directories(folder.file("empty/left"));
   fs::create_directories(folder.file("empty/right"));
   ASSERT_EQ(::mkfifo(folder.file("stalled.mkv").c_str(), 0600), 0);
+  // Its second pose (the file's third line) is outside the room: named by file and line before any frame renders.
+  std::ofstream(folder.file("astray.tum")) << "# t tx ty tz qx qy qz qw\n0 1 1 1 0 0 0 1\n1 1 100 1 0 0 0 1\n";
   const std::pair<std::vector<std::string>, std::string> cases[] = {
       {{"--source", "recorded:" + folder.file("missing"), "--bounds", "0,0,0,1,1,1"}, "missing"},
       {{"--source", "recorded:" + folder.file("empty"), "--bounds", "0,0,0,1,1,1"}, "at least one image"},
@@ -226,6 +228,8 @@ TEST(MapCommand, BadInputIsOneLineAndExitTwo) {
       {{"--source", "sim:" + kRoom, "--record", folder.file("empty")}, "does not exist yet"},
       {{"--source", "sim:" + kRoom, "--bounds", "4,0,0,6,4,1.5"}, "a camera inside the map"},
       {{"--source", "sim:" + kRoom, "--bounds", "0,0,0,6000,4000,1.5"}, "400 million voxels"},
+      {{"--source", "sim:" + kRoom, "--trajectory", folder.file("astray.tum")},
+       "astray.tum:3: field 'pose' value '1 100 1 (outside_world)'"},
       // A pipe nobody writes: the device stalls, and is named after the timeout.
       {{"--source", "live:" + folder.file("stalled.mkv"), "--bounds", "0,0,0,1,1,1"}, "stalled"},
   };

@@ -57,10 +57,17 @@ EGLContext create_context(EGLDisplay display, std::string& why) {
     why = "eglBindAPI(OpenGL) failed (" + egl_error_name(eglGetError()) + ")";
     return EGL_NO_CONTEXT;
   }
-  const EGLint context_attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
-                                       EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                                       EGL_NONE};
-  EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attributes);
+  // Lose the context on a GPU reset (EGL 1.5, EGL_EXT_create_context_robustness), so that GL calls then report
+  // GL_CONTEXT_LOST and check_gl ends the run with that, rather than the context going on undefined; a driver
+  // without it gets the plain context.
+  const EGLint lose_on_reset[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
+                                  EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                  EGL_CONTEXT_OPENGL_RESET_NOTIFICATION_STRATEGY, EGL_LOSE_CONTEXT_ON_RESET,
+                                  EGL_NONE};
+  const EGLint plain[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
+                          EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+  EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, lose_on_reset);
+  if (context == EGL_NO_CONTEXT) context = eglCreateContext(display, config, EGL_NO_CONTEXT, plain);
   if (context == EGL_NO_CONTEXT) {
     why = "no OpenGL 4.5 core context (" + egl_error_name(eglGetError()) + ")";
     return EGL_NO_CONTEXT;

@@ -117,9 +117,29 @@ GlProgram build_program(std::initializer_list<ShaderStage> stages) {
   return program;
 }
 
+std::string gl_error_name(GLenum error) {
+  switch (error) {
+    case GL_NO_ERROR: return "GL_NO_ERROR";
+    case GL_INVALID_ENUM: return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE: return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION: return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION: return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY: return "GL_OUT_OF_MEMORY";
+    case GL_STACK_UNDERFLOW: return "GL_STACK_UNDERFLOW";
+    case GL_STACK_OVERFLOW: return "GL_STACK_OVERFLOW";
+    case GL_CONTEXT_LOST: return "GL_CONTEXT_LOST";
+  }
+  return "GL error " + std::to_string(error);
+}
+
 void check_gl(const char* what) {
   const GLenum error = glGetError();
-  if (error != GL_NO_ERROR) throw std::runtime_error(std::string("OpenGL error ") + std::to_string(error) + " in " + what);
+  if (error == GL_NO_ERROR) return;
+  std::string message = "OpenGL error " + gl_error_name(error) + " in " + what;
+  if (error == GL_OUT_OF_MEMORY) message += " (the GPU or its driver ran out of memory)";
+  if (error == GL_CONTEXT_LOST)
+    message += " (the context was lost to a GPU reset; nothing it held can be used, so the run stops here)";
+  throw std::runtime_error(message);
 }
 
 }  // namespace vantage

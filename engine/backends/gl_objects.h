@@ -78,12 +78,14 @@ struct ShaderStage {
   std::string defines = "";  // "#define ..." lines inserted after the #version line
 };
 
-// Compiles and links the stages; a line `#include "file.glsl"` pulls in another embedded shader (one level).
-// Compiles and links the stages. A compile or link error throws std::runtime_error naming the shader (or the
-// program's stages) with the driver's log.
+// Compiles and links the stages; a line `#include "file.glsl"` pulls in another embedded shader (one level). A
+// compile or link error throws std::runtime_error naming the shader (or the program's stages) with the driver's log.
 GlProgram build_program(std::initializer_list<ShaderStage> stages);
 
-// Throws std::runtime_error naming `what` when glGetError reports an error.
+// GL_OUT_OF_MEMORY and the like, for messages.
+std::string gl_error_name(GLenum error);
+// Throws std::runtime_error naming `what` and the error when glGetError reports one (GL_CONTEXT_LOST included: the
+// contexts are made to lose themselves on a GPU reset, so a reset is reported rather than rendering garbage).
 void check_gl(const char* what);
 
 }  // namespace vantage
