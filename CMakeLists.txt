@@ -177,7 +177,8 @@ if(VANTAGE_BUILD_TESTS)
     add_dependencies(vantage_tests vantage)
   endif()
   include(GoogleTest)
-  gtest_discover_tests(vantage_tests DISCOVERY_TIMEOUT 60)
+  # A test that hangs fails after 10 minutes (the longest takes some 20 s here).
+  gtest_discover_tests(vantage_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   # bench/aggregate_runs.py (per-configuration statistics over run.json files) has a plain unittest; its plot
   # check skips itself when this interpreter has no matplotlib.
   find_package(Python3 COMPONENTS Interpreter)

@@ -60,7 +60,8 @@ for scene in "$top"/assets/scenes/*.yaml; do
 done
 "$build/vantage_fuzz_seeds" "$out/made_seeds" > /dev/null 2>&1  # liboctomap reports each write on stdout
 [ -f "$out/runs.csv" ] || echo "date,target,seconds,executions,executions_per_s,corpus_files,findings" > "$out/runs.csv"
-# Leaks are findings; hangs over 10 s and allocations over 2 GiB are too (libFuzzer's -timeout, -rss_limit_mb).
+# Leaks are findings (in an AddressSanitizer build); hangs over 10 s and allocations over 2 GiB are too (libFuzzer's
+# -timeout, -rss_limit_mb).
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 found=0

@@ -239,14 +239,18 @@ void run_map(const MapOptions& options) {
     std::vector<Pose> poses;
     if (trajectory)
       for (const StampedPose& stamped : *trajectory) {
-        // Checked here, where the file and line are known, rather than when the frame is rendered.
-        if (const PoseStatus status = classify_pose(*truth, stamped.pose); status != PoseStatus::ok) {
-          const Eigen::Vector3d p = stamped.pose.translation();
-          throw InputError(options.trajectory, stamped.line, "pose",
-                           quote_number(p.x()) + " " + quote_number(p.y()) + " " + quote_number(p.z()) + " (" +
-                               to_string(status) + ")",
-                           "a camera position in a free voxel of the scene " + source.rest);
-        }
+        // Both cameras (the right one is a baseline along the left's x, as robots/rendered_stereo renders it),
+        // checked here where the file and line are known rather than when the frame is rendered.
+        const std::pair<const char*, Pose> cameras[] = {
+            {"left", stamped.pose}, {"right", stamped.pose * Eigen::Translation3d(head.baseline, 0, 0)}};
+        for (const auto& [side, pose] : cameras)
+          if (const PoseStatus status = classify_pose(*truth, pose); status != PoseStatus::ok) {
+            const Eigen::Vector3d p = pose.translation();
+            throw InputError(options.trajectory, stamped.line, "pose",
+                             quote_number(p.x()) + " " + quote_number(p.y()) + " " + quote_number(p.z()) + " (" +
+                                 side + " camera " + to_string(status) + ")",
+                             "both cameras in free voxels of the scene " + source.rest);
+          }
         poses.push_back(stamped.pose);
       }
     else

@@ -170,7 +170,7 @@ class DocumentShape : public YAML::EventHandler {
     std::uint64_t nodes = 0, depth = 0;  // depth: levels, the node itself being one
   };
   Shape document;
-  bool alias_inside_itself = false;
+  int cycle_line = 0;  // the line (from 1) of the first alias inside the node it names; 0: no cycle
 
   void OnDocumentStart(const YAML::Mark&) override {}
   void OnDocumentEnd() override {}
@@ -178,10 +178,10 @@ class DocumentShape : public YAML::EventHandler {
   void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, const std::string&) override {
     leaf(anchor);
   }
-  void OnAlias(const YAML::Mark&, YAML::anchor_t anchor) override {
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
     const auto named = ended_anchors_.find(anchor);
     if (named == ended_anchors_.end()) {
-      alias_inside_itself = true;
+      if (cycle_line == 0) cycle_line = mark.line >= 0 ? mark.line + 1 : 1;
       add({1, 1});
     } else {
       add(named->second);
@@ -209,7 +209,7 @@ class DocumentShape : public YAML::EventHandler {
     add({1, 1});
   }
   void add(const Shape& child) {
-    // Saturating: 20 levels of 8 aliases pass 2⁶⁴.
+    // Saturating: 21 levels of 8 aliases of a 9-node list pass 2⁶⁴.
     constexpr std::uint64_t kMost = std::uint64_t(1) << 62;
     Shape& parent = open_.empty() ? document : open_.back().shape;
     parent.nodes = std::min(kMost, parent.nodes + std::min(kMost, child.nodes));
@@ -245,9 +245,9 @@ YamlValue load_yaml_file(const std::string& path, const std::string& what) {
     std::istringstream stream(text);
     YAML::Parser(stream).HandleNextDocument(events);  // the document YAML::Load read, so no parse error here
   }
-  if (events.alias_inside_itself)
-    throw InputError(path, 0, "document", "an alias inside the node it names",
-                     "a " + what + " without cycles (an alias names a node that has ended)");
+  if (events.cycle_line != 0)
+    throw InputError(path, events.cycle_line, "document", "an alias inside the node it names",
+                     "a " + what + " without cycles (each alias naming a node that has already ended)");
   const DocumentShape::Shape shape = events.document;
   if (shape.nodes > kMaxExpandedNodes)
     throw InputError(path, 0, "document", "aliases expanding beyond " + std::to_string(kMaxExpandedNodes) + " nodes",

@@ -531,6 +531,7 @@ TEST(YamlFields, AnAliasInsideItsOwnAnchorOrADeepChainOfAliasesIsRefused) {
   EXPECT_EQ(cyclic.file(), cycle);
   EXPECT_EQ(cyclic.field(), "document");
   EXPECT_EQ(cyclic.value(), "an alias inside the node it names");
+  EXPECT_EQ(cyclic.line(), 3);  // the alias *a1, inside &a1
   // 100 anchors each holding the one before: the root mapping (level 1), its sequence (2), a99 (3) down to a0
   // (102) and the x in a0: 103 levels.
   std::string chain = "resolution:\n  - &a0 [x]\n";
@@ -601,7 +602,7 @@ TEST(YamlFields, AnAliasBombIsRefusedAtOnce) {
   }
   bomb += "bounds: {min: [0, 0, 0], max: [1, 1, 1]}\n";
   const std::string path = folder.write("bomb.yaml", bomb);
-  // Refused by the count of nodes found, before anything expands the aliases (a hang would meet ctest's timeout).
+  // Refused from the parse events, before anything expands the aliases (a hang would meet the tests' timeout).
   const InputError error = expect_input_error([&] { load_yaml_file(path, "scene file"); });
   EXPECT_EQ(error.field(), "document");
   EXPECT_NE(error.expected().find("aliases expanded"), std::string::npos) << error.what();

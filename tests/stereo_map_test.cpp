@@ -219,6 +219,8 @@ TEST(MapCommand, BadInputIsOneLineAndExitTwo) {
   ASSERT_EQ(::mkfifo(folder.file("stalled.mkv").c_str(), 0600), 0);
   // Its second pose (the file's third line) is outside the room: named by file and line before any frame renders.
   std::ofstream(folder.file("astray.tum")) << "# t tx ty tz qx qy qz qw\n0 1 1 1 0 0 0 1\n1 1 100 1 0 0 0 1\n";
+  // The left camera 10 cm west of the east wall, the right one (14.4 cm to its +x) inside it.
+  std::ofstream(folder.file("astray_right.tum")) << "0 5.8 2 1 0 0 0 1\n";
   const std::pair<std::vector<std::string>, std::string> cases[] = {
       {{"--source", "recorded:" + folder.file("missing"), "--bounds", "0,0,0,1,1,1"}, "missing"},
       {{"--source", "recorded:" + folder.file("empty"), "--bounds", "0,0,0,1,1,1"}, "at least one image"},
@@ -229,7 +231,9 @@ TEST(MapCommand, BadInputIsOneLineAndExitTwo) {
       {{"--source", "sim:" + kRoom, "--bounds", "4,0,0,6,4,1.5"}, "a camera inside the map"},
       {{"--source", "sim:" + kRoom, "--bounds", "0,0,0,6000,4000,1.5"}, "400 million voxels"},
       {{"--source", "sim:" + kRoom, "--trajectory", folder.file("astray.tum")},
-       "astray.tum:3: field 'pose' value '1 100 1 (outside_world)'"},
+       "astray.tum:3: field 'pose' value '1 100 1 (left camera outside_world)'"},
+      {{"--source", "sim:" + kRoom, "--trajectory", folder.file("astray_right.tum")},
+       "(right camera inside_occupied)': expected both cameras in free voxels"},
       // A pipe nobody writes: the device stalls, and is named after the timeout.
       {{"--source", "live:" + folder.file("stalled.mkv"), "--bounds", "0,0,0,1,1,1"}, "stalled"},
   };

@@ -23,6 +23,11 @@ std::string egl_error_name(EGLint code) {
     case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
     case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
     case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
+    case EGL_BAD_SURFACE: return "EGL_BAD_SURFACE";
+    case EGL_BAD_CURRENT_SURFACE: return "EGL_BAD_CURRENT_SURFACE";
+    case EGL_BAD_NATIVE_PIXMAP: return "EGL_BAD_NATIVE_PIXMAP";
+    case EGL_BAD_NATIVE_WINDOW: return "EGL_BAD_NATIVE_WINDOW";
+    case EGL_CONTEXT_LOST: return "EGL_CONTEXT_LOST";
     default: return "EGL error " + std::to_string(code);
   }
 }
@@ -57,9 +62,9 @@ EGLContext create_context(EGLDisplay display, std::string& why) {
     why = "eglBindAPI(OpenGL) failed (" + egl_error_name(eglGetError()) + ")";
     return EGL_NO_CONTEXT;
   }
-  // Lose the context on a GPU reset (EGL 1.5, EGL_EXT_create_context_robustness), so that GL calls then report
-  // GL_CONTEXT_LOST and check_gl ends the run with that, rather than the context going on undefined; a driver
-  // without it gets the plain context.
+  // Lose the context on a GPU reset (EGL 1.5's attribute, also EGL_KHR_create_context's), so that GL calls then
+  // report GL_CONTEXT_LOST and check_gl ends the run with that, rather than the context going on undefined; a
+  // driver that refuses the attribute gets the plain context.
   const EGLint lose_on_reset[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
                                   EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
                                   EGL_CONTEXT_OPENGL_RESET_NOTIFICATION_STRATEGY, EGL_LOSE_CONTEXT_ON_RESET,
