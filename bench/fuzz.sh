@@ -41,7 +41,7 @@ seeds_for() {
   case "$1" in
     octomap_bt) echo "$out/made_seeds/octomap_bt/"*.bt "$regressions"/*.bt ;;
     octomap_ot) echo "$out/made_seeds/octomap_ot/"*.ot ;;
-    scene) echo "$out/made_seeds/scene/"*.yaml "$regressions"/scene_*.yaml "$regressions"/yaml_*.yaml ;;
+    scene) echo "$top"/assets/scenes/*.yaml "$regressions"/scene_*.yaml "$regressions"/yaml_*.yaml ;;
     camera) echo "$top"/assets/cameras/*.yaml "$regressions"/camera_*.yaml "$regressions"/yaml_*.yaml ;;
     robot) echo "$top"/robots/*.yaml "$regressions"/yaml_*.yaml ;;
     poses_csv) echo "$top"/assets/poses/*.csv "$regressions"/*.csv ;;
@@ -52,12 +52,7 @@ seeds_for() {
   esac
 }
 
-mkdir -p "$out/made_seeds/scene"
-# The scenes at 25 cm rather than their 1 to 5 cm: the same structure for the reader, 100 to 10,000 times fewer
-# voxels to fill (at 5 cm each execution voxelised a whole room, some 600 a second without AddressSanitizer).
-for scene in "$top"/assets/scenes/*.yaml; do
-  sed -E 's/^resolution: .*/resolution: 0.25/' "$scene" > "$out/made_seeds/scene/$(basename "$scene")"
-done
+mkdir -p "$out/made_seeds"
 "$build/vantage_fuzz_seeds" "$out/made_seeds" > /dev/null 2>&1  # liboctomap reports each write on stdout
 [ -f "$out/runs.csv" ] || echo "date,target,seconds,executions,executions_per_s,corpus_files,findings" > "$out/runs.csv"
 # Leaks are findings (in an AddressSanitizer build); hangs over 10 s and allocations over 2 GiB are too (libFuzzer's

@@ -230,6 +230,7 @@ def main(out_dir, bench_dir):
                 ("## Planner runs: object modelling by strategy (`bench/planner_sweep.sh`)",
                  os.path.join(results, "planner_sweep", "model.md"), "planner_sweep/",
                  "![views per strategy](results/planner_sweep/model_views.png)"),
+                ("## Fuzzing (`bench/fuzz.sh`, issue 19)", os.path.join(results, "fuzz", "table.md"), "fuzz/", ""),
                 ("", os.path.join(results, "planners_2026-12-12.md"), "", "")]
     for title, path, images, plot in sections:
         if not os.path.exists(path):

@@ -36,11 +36,13 @@ inline std::string write_input(const std::uint8_t* data, std::size_t size, const
   return path;
 }
 
-// A budget of 256 MiB for every world and image the readers build: a mutated header that asks for the largest
-// world the readers allow is then refused at once (an InputError, as the command's --max-memory would give)
-// instead of spending seconds allocating, and the refusal path is fuzzed too.
+// A budget of 8 MiB for every world and image the readers build: a mutated header that asks for the largest
+// world the readers allow is then refused at once (an InputError, as the command's --max-memory would give), and
+// the refusal path is fuzzed too. (At 256 MiB, worlds of millions of bricks were still built and filled brick by
+// brick: the OctoMap and scene targets fell to about a thousand executions a second as their corpora grew; at 8 MiB
+// the .ot target ran 17 times faster on the same corpus. Every shipped scene at 25 cm and every seed fits.)
 inline const bool kBudgetSet = [] {
-  set_memory_budget({std::uint64_t(256) << 20, "the fuzz targets' limit"});
+  set_memory_budget({std::uint64_t(8) << 20, "the fuzz targets' limit"});
   return true;
 }();
 
