@@ -5,6 +5,7 @@
 
 #include "engine/error.h"
 #include "engine/image_io.h"
+#include "engine/input_file.h"
 #include "engine/octomap_io.h"
 #include "engine/output_file.h"
 #include "engine/pose_io.h"
@@ -167,7 +168,7 @@ void run_map(const MapOptions& options) {
       throw InputError("--video", 0, "video", options.video, "LEFT.mkv,RIGHT.mkv");
     videos = {options.video.substr(0, comma), options.video.substr(comma + 1)};
   }
-  if (!options.record.empty() && fs::exists(options.record))
+  if (!options.record.empty() && input_path_exists(options.record))
     throw InputError("--record", 0, "record", options.record, "a folder that does not exist yet (a new recording)");
   std::vector<std::pair<std::string, std::string>> inputs = {{"--robot", options.robot},
                                                              {"--trajectory", options.trajectory}};
@@ -205,7 +206,7 @@ void run_map(const MapOptions& options) {
     // Raw pairs: a recording carries its calibration (stereo.yaml), else the robot's camera file may be one; the
     // head then is the rectified one it describes.
     const fs::path recorded_calibration = fs::path(source.rest) / "stereo.yaml";
-    calibration_path = source.kind == "recorded" && fs::exists(recorded_calibration) ? recorded_calibration.string()
+    calibration_path = source.kind == "recorded" && input_path_exists(recorded_calibration.string()) ? recorded_calibration.string()
                                                                                        : head.calibration_file;
     if (!calibration_path.empty()) {
       const robots::StereoCalibration calibration = robots::load_stereo_calibration(calibration_path);
@@ -225,9 +226,9 @@ void run_map(const MapOptions& options) {
     // Its poses size the map when --bounds is not given.
     const fs::path recorded_trajectory = fs::path(source.rest) / "trajectory.tum";
     const fs::path recorded_poses = fs::path(source.rest) / "trajectory.csv";
-    if (fs::exists(recorded_trajectory)) {
+    if (input_path_exists(recorded_trajectory.string())) {
       trajectory = load_tum_trajectory(recorded_trajectory.string());
-    } else if (fs::exists(recorded_poses)) {
+    } else if (input_path_exists(recorded_poses.string())) {
       trajectory.emplace();
       for (const Pose& pose : load_poses(recorded_poses.string())) trajectory->push_back({0, pose});
     }

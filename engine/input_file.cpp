@@ -8,6 +8,16 @@
 
 namespace vantage {
 
+bool is_regular_input_file(const std::string& path) {
+  std::error_code error;
+  return std::filesystem::is_regular_file(path, error) && !error;
+}
+
+bool input_path_exists(const std::string& path) {
+  std::error_code error;
+  return std::filesystem::exists(path, error) && !error;
+}
+
 void check_input_file(const std::string& path, const std::string& what, std::uintmax_t max_bytes) {
   const std::string expected = "an existing, readable " + what;
   std::error_code error;

@@ -2,6 +2,7 @@
 
 #include "engine/camera_io.h"
 #include "engine/error.h"
+#include "engine/input_file.h"
 #include "engine/yaml_fields.h"
 #include "robots/stereo_matching.h"
 
@@ -46,7 +47,7 @@ class RobotReader {
         if (const auto duplicate = stereo.optional(inline_key))
           duplicate->fail("no " + std::string(inline_key) + " beside stereo.camera (the camera file gives it)");
       const fs::path camera_path = fs::path(path_).parent_path() / camera_file->string();
-      if (!fs::is_regular_file(camera_path)) camera_file->fail("a camera file (relative to the robot file)");
+      if (!is_regular_input_file(camera_path.string())) camera_file->fail("a camera file (relative to the robot file)");
       camera = load_camera(camera_path.string());
       if (const auto record = load_stereo_calibration_record_if_stereo(camera_path.string())) {
         const std::array<double, 12>& p = *record->right.projection_matrix;
@@ -125,7 +126,7 @@ class RobotReader {
       DepthSensor sensor;
       const YamlValue camera_file = block.required("camera");
       const fs::path camera_path = fs::path(path_).parent_path() / camera_file.string();
-      if (!fs::is_regular_file(camera_path)) camera_file.fail("a camera file (relative to the robot file)");
+      if (!is_regular_input_file(camera_path.string())) camera_file.fail("a camera file (relative to the robot file)");
       sensor.camera = load_camera(camera_path.string());
       sensor.max_range = block.required("max_range").positive();
       sensor.camera.far = std::min(sensor.camera.far, sensor.max_range);

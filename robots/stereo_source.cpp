@@ -1,6 +1,7 @@
 #include "robots/stereo_source.h"
 
 #include "engine/error.h"
+#include "engine/input_file.h"
 #include "engine/output_file.h"
 
 #include <opencv2/imgcodecs.hpp>
@@ -117,7 +118,7 @@ class RecordedSource : public StereoSource {
     }
 
     const fs::path trajectory_path = root / "trajectory.tum";
-    if (fs::exists(trajectory_path)) {
+    if (input_path_exists(trajectory_path.string())) {
       const std::vector<StampedPose> trajectory = load_tum_trajectory(trajectory_path.string());
       if (!stamped && trajectory.size() != pairs_.size())
         throw InputError(trajectory_path.string(), 0, "rows", std::to_string(trajectory.size()),
@@ -132,8 +133,8 @@ class RecordedSource : public StereoSource {
     }
     // Or the poses in Vantage's pose CSV (engine/pose_io.h), one row per pair in the order they play.
     const fs::path csv_path = root / "trajectory.csv";
-    if (fs::exists(csv_path)) {
-      if (fs::exists(trajectory_path))
+    if (input_path_exists(csv_path.string())) {
+      if (input_path_exists(trajectory_path.string()))
         throw InputError(csv_path.string(), 0, "file", csv_path.string(),
                          "one trajectory per recording (there is a trajectory.tum too)");
       const std::vector<Pose> poses = load_poses(csv_path.string());

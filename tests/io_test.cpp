@@ -743,6 +743,18 @@ TEST(YamlFields, RepeatedAndUnknownKeysInARobotFileAreRefused) {
                "one of radius | height");
 }
 
+// Issue 19, found by fuzzing (tests/fuzz/regressions/robot_camera_path_too_long.yaml): a camera path longer than
+// the system takes made std::filesystem throw from the check that names the field; now it is that field's error.
+TEST(YamlFields, ACameraPathTooLongForTheSystemIsTheFieldsError) {
+  IoFolder folder;
+  const std::string found = std::string(VANTAGE_SOURCE_DIR) + "/tests/fuzz/regressions/robot_camera_path_too_long.yaml";
+  const InputError fuzzed = expect_input_error([&] { robots::load_robot(found); });
+  EXPECT_EQ(fuzzed.field(), "stereo.camera") << fuzzed.what();
+  const std::string long_path = folder.write("long.yaml", "name: r\nstereo:\n  camera: /" + std::string(5000, 'a') + "\n");
+  expect_error(expect_input_error([&] { robots::load_robot(long_path); }), 3, "stereo.camera", "/" + std::string(5000, 'a'),
+               "a camera file (relative to the robot file)");
+}
+
 // ----------------------------------------------------------------------------------------------------------
 // Images
 
