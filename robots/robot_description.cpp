@@ -90,6 +90,12 @@ class RobotReader {
     camera.validate(path_);
     // The matcher must reach the nearest depth the head claims: z = f·b/d, so d up to f·b/min_depth.
     const double nearest_disparity = camera.fx * robot.stereo.baseline / robot.stereo.min_depth;
+    // A point nearer than fx·b/W is in one image only; this also keeps the disparity range within int (fuzzing
+    // found a 37-digit baseline overflowing the conversion below).
+    if (!(nearest_disparity < camera.width))
+      stereo.required("min_depth")
+          .fail("a depth at which fx * baseline / min_depth (" + quote_number(nearest_disparity) +
+                " px) is below the image width (" + std::to_string(camera.width) + " px): nearer points are in one image only");
     StereoMatching& m = robot.stereo.matching;
     const auto matching_block = stereo.optional("matching");
     if (!matching_block || !matching_block->mapping(kMatchingKeys).optional("num_disparities"))

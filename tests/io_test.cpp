@@ -755,6 +755,28 @@ TEST(YamlFields, ACameraPathTooLongForTheSystemIsTheFieldsError) {
                "a camera file (relative to the robot file)");
 }
 
+// Issue 19, found by fuzzing (tests/fuzz/regressions/robot_disparity_overflow.yaml): a baseline of 37 digits made
+// the nearest disparity fx·b/min_depth overflow int (undefined behaviour). A head whose min_depth puts that
+// disparity at or beyond the image width is refused: nearer points are in one image only.
+TEST(YamlFields, AMinDepthWhoseDisparityPassesTheImageWidthIsRefused) {
+  IoFolder folder;
+  const std::string found = std::string(VANTAGE_SOURCE_DIR) + "/tests/fuzz/regressions/robot_disparity_overflow.yaml";
+  EXPECT_EQ(expect_input_error([&] { robots::load_robot(found); }).field(), "stereo.min_depth");
+  // 540 · 0.144 / min_depth against 320 px: 0.2 m gives 388.8 px (refused), 0.25 m gives 311 px (read).
+  std::string text = robot_text();
+  const std::string original = "  min_depth: 0.3\n";
+  ASSERT_NE(text.find(original), std::string::npos);
+  const std::string refused = folder.write("near.yaml", std::string(text).replace(text.find(original), original.size(),
+                                                                                  "  min_depth: 0.2\n"));
+  const InputError error = expect_input_error([&] { robots::load_robot(refused); });
+  EXPECT_EQ(error.line(), 10) << error.what();
+  EXPECT_EQ(error.field(), "stereo.min_depth") << error.what();
+  EXPECT_NE(error.expected().find("below the image width (320 px)"), std::string::npos) << error.what();
+  const std::string read = folder.write("far.yaml", std::string(text).replace(text.find(original), original.size(),
+                                                                              "  min_depth: 0.25\n"));
+  EXPECT_EQ(robots::load_robot(read).stereo.min_depth, 0.25);
+}
+
 // ----------------------------------------------------------------------------------------------------------
 // Images
 
