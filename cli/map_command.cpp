@@ -206,8 +206,9 @@ void run_map(const MapOptions& options) {
     // Raw pairs: a recording carries its calibration (stereo.yaml), else the robot's camera file may be one; the
     // head then is the rectified one it describes.
     const fs::path recorded_calibration = fs::path(source.rest) / "stereo.yaml";
-    calibration_path = source.kind == "recorded" && input_path_exists(recorded_calibration.string()) ? recorded_calibration.string()
-                                                                                       : head.calibration_file;
+    calibration_path = source.kind == "recorded" && input_path_exists(recorded_calibration.string())
+                           ? recorded_calibration.string()
+                           : head.calibration_file;
     if (!calibration_path.empty()) {
       const robots::StereoCalibration calibration = robots::load_stereo_calibration(calibration_path);
       head.camera = robots::rectified_camera(calibration);
@@ -240,10 +241,9 @@ void run_map(const MapOptions& options) {
     std::vector<Pose> poses;
     if (trajectory)
       for (const StampedPose& stamped : *trajectory) {
-        // Both cameras (the right one is a baseline along the left's x, as robots/rendered_stereo renders it),
-        // checked here where the file and line are known rather than when the frame is rendered.
-        const std::pair<const char*, Pose> cameras[] = {
-            {"left", stamped.pose}, {"right", stamped.pose * Eigen::Translation3d(head.baseline, 0, 0)}};
+        // Both cameras, checked here where the file and line are known rather than when the frame is rendered.
+        const std::pair<const char*, Pose> cameras[] = {{"left", stamped.pose},
+                                                        {"right", robots::right_camera_of(head, stamped.pose)}};
         for (const auto& [side, pose] : cameras)
           if (const PoseStatus status = classify_pose(*truth, pose); status != PoseStatus::ok) {
             const Eigen::Vector3d p = pose.translation();

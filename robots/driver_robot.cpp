@@ -344,7 +344,7 @@ MotionResult DriverRobot::execute(const Motion& motion) {
 
 StereoFrame DriverRobot::capture() {
   const Pose left = camera_ ? *camera_ : left_camera_pose(robot_, head_);
-  const Pose right = camera_ ? *camera_ * Eigen::Translation3d(robot_.stereo.baseline, 0, 0) : right_camera_pose(robot_, head_);
+  const Pose right = camera_ ? right_camera_of(robot_.stereo, *camera_) : right_camera_pose(robot_, head_);
   process_->send({{"op", "capture"}, {"left_camera", pose_json(left)}, {"right_camera", pose_json(right)}});
   const Reply reply = process_->receive("capture");
   const nlohmann::json* found = member(reply.json, "frame");

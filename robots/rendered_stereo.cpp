@@ -45,8 +45,7 @@ std::optional<StereoImages> RenderedStereoStream::next() {
   if (next_ == poses_.size()) return std::nullopt;
   const std::size_t k = next_++;
   const Pose& left_pose = poses_[k];
-  StereoImages images = render_stereo_pair(renderer_, truth_, head_, left_pose,
-                                           left_pose * Eigen::Translation3d(head_.baseline, 0, 0));
+  StereoImages images = render_stereo_pair(renderer_, truth_, head_, left_pose, right_camera_of(head_, left_pose));
   images.stamp = double(k) / fps_;
   images.name = std::to_string(k);
   return images;

@@ -95,7 +95,8 @@ class RobotReader {
     if (!(nearest_disparity < camera.width))
       stereo.required("min_depth")
           .fail("a depth at which fx * baseline / min_depth (" + quote_number(nearest_disparity) +
-                " px) is below the image width (" + std::to_string(camera.width) + " px): nearer points are in one image only");
+                " px) is below the image width (" + std::to_string(camera.width) +
+                " px): nearer points are in one image only");
     StereoMatching& m = robot.stereo.matching;
     const auto matching_block = stereo.optional("matching");
     if (!matching_block || !matching_block->mapping(kMatchingKeys).optional("num_disparities"))
@@ -210,6 +211,10 @@ Pose left_camera_pose(const RobotDescription& robot, const HeadConfiguration& c)
 
 Pose right_camera_pose(const RobotDescription& robot, const HeadConfiguration& c) {
   return head_pose(c) * Eigen::Translation3d(robot.stereo.baseline / 2, 0, 0);
+}
+
+Pose right_camera_of(const StereoHead& head, const Pose& left) {
+  return left * Eigen::Translation3d(head.baseline, 0, 0);
 }
 
 std::string limit_violation(const RobotDescription& robot, const HeadConfiguration& c) {

@@ -92,6 +92,8 @@ double wrap_angle(double angle);
 Pose head_pose(const HeadConfiguration& configuration);
 Pose left_camera_pose(const RobotDescription& robot, const HeadConfiguration& configuration);
 Pose right_camera_pose(const RobotDescription& robot, const HeadConfiguration& configuration);
+// The right camera of a head whose left camera is at `left`: one baseline along the left camera's x.
+Pose right_camera_of(const StereoHead& head, const Pose& left);
 
 // Empty when the configuration respects the joint limits; otherwise which joint and by how much.
 std::string limit_violation(const RobotDescription& robot, const HeadConfiguration& configuration);

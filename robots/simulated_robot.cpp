@@ -61,7 +61,7 @@ MotionResult SimulatedRobot::execute(const Motion& motion) {
 }
 
 StereoFrame SimulatedRobot::capture() {
-  if (camera_) return stereo_.capture(*camera_, *camera_ * Eigen::Translation3d(robot_.stereo.baseline, 0, 0));
+  if (camera_) return stereo_.capture(*camera_, right_camera_of(robot_.stereo, *camera_));
   return stereo_.capture(left_camera_pose(robot_, head_), right_camera_pose(robot_, head_));
 }
 

@@ -750,8 +750,9 @@ TEST(YamlFields, ACameraPathTooLongForTheSystemIsTheFieldsError) {
   const std::string found = std::string(VANTAGE_SOURCE_DIR) + "/tests/fuzz/regressions/robot_camera_path_too_long.yaml";
   const InputError fuzzed = expect_input_error([&] { robots::load_robot(found); });
   EXPECT_EQ(fuzzed.field(), "stereo.camera") << fuzzed.what();
-  const std::string long_path = folder.write("long.yaml", "name: r\nstereo:\n  camera: /" + std::string(5000, 'a') + "\n");
-  expect_error(expect_input_error([&] { robots::load_robot(long_path); }), 3, "stereo.camera", "/" + std::string(5000, 'a'),
+  const std::string long_name = "/" + std::string(5000, 'a');
+  const std::string long_path = folder.write("long.yaml", "name: r\nstereo:\n  camera: " + long_name + "\n");
+  expect_error(expect_input_error([&] { robots::load_robot(long_path); }), 3, "stereo.camera", long_name,
                "a camera file (relative to the robot file)");
 }
 
