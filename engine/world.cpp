@@ -69,14 +69,18 @@ Cell World::at(const Eigen::Vector3i& voxel) const {
 
 void World::set(const Eigen::Vector3i& voxel, Cell cell) {
   Brick& brick = bricks_[std::size_t(brick_of(voxel))];
+  if (!brick.dense && brick.uniform == cell) return;
+  make_dense(brick)[std::size_t(offset_in_brick(voxel))] = cell;
+  brick.stamp = ++version_;
+}
+
+std::array<Cell, kBrickVoxels>& World::make_dense(Brick& brick) {
   if (!brick.dense) {
-    if (brick.uniform == cell) return;
     account_blocks(sizeof(*brick.dense));
     brick.dense = std::make_unique<std::array<Cell, kBrickVoxels>>();
     brick.dense->fill(brick.uniform);
   }
-  (*brick.dense)[std::size_t(offset_in_brick(voxel))] = cell;
-  brick.stamp = ++version_;
+  return *brick.dense;
 }
 
 namespace {
@@ -115,9 +119,14 @@ void World::fill(const Eigen::Vector3i& lo_in, const Eigen::Vector3i& hi_in, Cel
       brick.stamp = ++version_;
       return;
     }
+    // Part of a brick: made dense once, then filled run by run along x (the fastest index within a brick).
+    Brick& brick = bricks_[std::size_t(brick_index(brick_at))];
+    if (!brick.dense && brick.uniform == cell) return;
+    auto& cells = make_dense(brick);
+    const int run = to.x() - from.x();
     for (int z = from.z(); z < to.z(); ++z)
-      for (int y = from.y(); y < to.y(); ++y)
-        for (int x = from.x(); x < to.x(); ++x) set({x, y, z}, cell);
+      for (int y = from.y(); y < to.y(); ++y) std::fill_n(cells.begin() + offset_in_brick({from.x(), y, z}), run, cell);
+    brick.stamp = ++version_;
   });
 }
 

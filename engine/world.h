@@ -154,6 +154,8 @@ class World {
   std::int64_t brick_of(const Eigen::Vector3i& voxel) const {
     return brick_index({voxel.x() >> 3, voxel.y() >> 3, voxel.z() >> 3});
   }
+  // The brick's per-voxel cells, allocated (filled with its uniform value) if it has none yet.
+  std::array<Cell, kBrickVoxels>& make_dense(Brick& brick);
   // Counts `bytes` more of blocks (dense bricks, weights, texture) after checking the total against the budget;
   // called before each allocation, and with a negative count after each release.
   void account_blocks(std::int64_t bytes);

@@ -62,7 +62,9 @@ TEST(EglContext, AGlErrorIsReportedByNameAndAResetWouldBeToo) {
   // Mesa takes the attribute (a driver that refuses it gets a plain context, so only Mesa's answer is known here).
   GLint strategy = 0;
   glGetIntegerv(GL_RESET_NOTIFICATION_STRATEGY, &strategy);
-  if (context->is_software()) EXPECT_EQ(strategy, GL_LOSE_CONTEXT_ON_RESET) << context->summary();
+  if (context->is_software()) {
+    EXPECT_EQ(strategy, GL_LOSE_CONTEXT_ON_RESET) << context->summary();
+  }
   EXPECT_EQ(glGetGraphicsResetStatus(), GLenum(GL_NO_ERROR));
   EXPECT_EQ(gl_error_name(GL_CONTEXT_LOST), "GL_CONTEXT_LOST");
   EXPECT_EQ(gl_error_name(GL_OUT_OF_MEMORY), "GL_OUT_OF_MEMORY");

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <random>
 #include <type_traits>
 
 namespace vantage {
@@ -49,6 +51,33 @@ TEST(World, CellsReadBackAsWrittenAndOnlyMixedBricksAllocate) {
   // The partial last brick is uniform as far as it lies inside the world.
   world.fill({16, 16, 16}, {20, 20, 20}, Cell::occupied());
   EXPECT_EQ(world.uniform_cell(world.brick_index({2, 2, 2})), Cell::occupied());
+}
+
+TEST(World, AFillOfBoxesAcrossBricksEqualsSettingTheirVoxelsOneByOne) {
+  // Boxes that cut bricks at every offset, overlap each other and stick out of the world; the fill writes the
+  // parts of bricks run by run, the second world voxel by voxel.
+  const Eigen::Vector3i dims(21, 18, 13);
+  World filled({0, 0, 0}, 0.1, dims, Cell::unknown()), set_one_by_one({0, 0, 0}, 0.1, dims, Cell::unknown());
+  std::mt19937 random(19);
+  std::uniform_int_distribution<int> corner(-3, 23), label(0, 3);
+  for (int box = 0; box < 60; ++box) {
+    Eigen::Vector3i lo, hi;
+    for (int axis = 0; axis < 3; ++axis) {
+      const int a = corner(random), b = corner(random);
+      lo[axis] = std::min(a, b);
+      hi[axis] = std::max(a, b);
+    }
+    const Cell cell = std::array{Cell::free(), Cell::occupied(), Cell::unknown(), Cell::landmark(7)}[label(random)];
+    filled.fill(lo, hi, cell);
+    for (int z = std::max(lo.z(), 0); z < std::min(hi.z(), dims.z()); ++z)
+      for (int y = std::max(lo.y(), 0); y < std::min(hi.y(), dims.y()); ++y)
+        for (int x = std::max(lo.x(), 0); x < std::min(hi.x(), dims.x()); ++x)
+          set_one_by_one.set({x, y, z}, cell);
+  }
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y)
+      for (int x = 0; x < dims.x(); ++x)
+        ASSERT_EQ(filled.at({x, y, z}), set_one_by_one.at({x, y, z})) << x << " " << y << " " << z;
 }
 
 TEST(World, LargeUniformWorldCostsABrickTableNotVoxels) {
