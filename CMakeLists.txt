@@ -10,6 +10,12 @@ endif()
 
 option(VANTAGE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(VANTAGE_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+# The libraries (engine, robots, planners) are shared unless -DBUILD_SHARED_LIBS=OFF: what `cmake --install` puts
+# under lib/ for other projects (find_package(Vantage), see the install section at the end).
+option(BUILD_SHARED_LIBS "Build the vantage libraries as shared libraries" ON)
+include(GNUInstallDirs)
+# Installed programs and libraries find the libraries beside them (lib/ of the same prefix), wherever it is moved.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(embree 3 REQUIRED)
@@ -64,8 +70,12 @@ file(GLOB VANTAGE_ENGINE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/engine/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/engine/backends/*.cpp)
 add_library(vantage_engine ${VANTAGE_ENGINE_SOURCES})
-add_library(vantage::engine ALIAS vantage_engine)
-target_include_directories(vantage_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+add_library(Vantage::engine ALIAS vantage_engine)
+# Headers are included as "engine/world.h", "robots/...", "planners/...": from the source root here, from
+# include/vantage/ once installed (include/ for the umbrella <vantage/vantage.h>).
+target_include_directories(vantage_engine PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/vantage> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(vantage_engine PRIVATE ${VANTAGE_WARNINGS})
 # The grey render's noise texture must be identical on every machine: no fused multiply-add may change a rounding.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engine/surface_texture.cpp PROPERTIES
@@ -76,7 +86,10 @@ target_include_directories(vantage_engine SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS}
 target_link_libraries(vantage_engine
   PUBLIC Eigen3::Eigen
   PRIVATE embree ${OCTOMAP_LIBRARIES} assimp::assimp yaml-cpp nlohmann_json::nlohmann_json
-          TBB::tbb PNG::PNG Threads::Threads)
+          TBB::tbb PNG::PNG Threads::Threads ${CMAKE_DL_LIBS})
+# The shipped data (assets/: scenes, cameras, poses, parameter defaults) is found beside the library at run time
+# (engine/assets.h): share/vantage/assets once installed, this link in the build tree.
+file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/assets ${CMAKE_CURRENT_BINARY_DIR}/assets SYMBOLIC)
 
 # --- EGL/OpenGL backends (issue 3): GL libraries and shaders embedded at build time ---
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
@@ -99,18 +112,17 @@ target_link_libraries(vantage_engine PRIVATE OpenGL::OpenGL OpenGL::EGL glm::glm
 # --- robots: robot and stereo-head descriptions, head kinematics, stereo sources, map updates ---
 file(GLOB VANTAGE_ROBOTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/robots/*.cpp)
 add_library(vantage_robots ${VANTAGE_ROBOTS_SOURCES})
-add_library(vantage::robots ALIAS vantage_robots)
+add_library(Vantage::robots ALIAS vantage_robots)
 target_compile_options(vantage_robots PRIVATE ${VANTAGE_WARNINGS})
-target_link_libraries(vantage_robots PUBLIC vantage::engine ${OpenCV_LIBS} PRIVATE yaml-cpp TBB::tbb nlohmann_json::nlohmann_json)
-target_include_directories(vantage_robots SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(vantage_robots PUBLIC Vantage::engine ${OpenCV_LIBS} PRIVATE yaml-cpp TBB::tbb nlohmann_json::nlohmann_json)
 
 # --- planners: one folder each (visibility_map, nbv_modelling, mpc_exploration, active_classification) ---
 file(GLOB VANTAGE_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/planners/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/planners/*/*.cpp)
 add_library(vantage_planners ${VANTAGE_PLANNER_SOURCES})
-add_library(vantage::planners ALIAS vantage_planners)
+add_library(Vantage::planners ALIAS vantage_planners)
 target_compile_options(vantage_planners PRIVATE ${VANTAGE_WARNINGS})
-target_link_libraries(vantage_planners PUBLIC vantage::robots nlohmann_json::nlohmann_json
+target_link_libraries(vantage_planners PUBLIC Vantage::robots nlohmann_json::nlohmann_json
                       PRIVATE yaml-cpp TBB::tbb PNG::PNG ${VANTAGE_NLOPT})
 # run.json records the revision the binary was built from, when the source is a git checkout.
 execute_process(COMMAND git -C ${CMAKE_CURRENT_SOURCE_DIR} rev-parse --short HEAD OUTPUT_VARIABLE VANTAGE_GIT_REVISION
@@ -127,10 +139,8 @@ target_compile_options(vantage PRIVATE ${VANTAGE_WARNINGS})
 # Only MPI's C API is used (from C++); the deprecated C++ bindings are not needed.
 set(MPI_CXX_SKIP_MPICXX ON)
 find_package(MPI REQUIRED COMPONENTS CXX)
-target_link_libraries(vantage PRIVATE vantage::planners vantage::engine CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb
+target_link_libraries(vantage PRIVATE Vantage::planners Vantage::engine CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb
                       MPI::MPI_CXX)
-# Default inputs (the built-in search room) are found in the source tree.
-target_compile_definitions(vantage PRIVATE VANTAGE_ASSETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
 
 # The readers that live outside the engine (robot descriptions, planner parameter files), for the sanitized
 # suites and the fuzz targets, which need them without the rest of robots/ and planners/ (a robot description
@@ -142,7 +152,7 @@ if(VANTAGE_SANITIZE)
               ${CMAKE_CURRENT_SOURCE_DIR}/planners/visibility_map/search_parameters.cpp
               ${CMAKE_CURRENT_SOURCE_DIR}/planners/nbv_modelling/modelling_parameters.cpp
               ${CMAKE_CURRENT_SOURCE_DIR}/planners/mpc_exploration/exploration_parameters.cpp)
-  target_link_libraries(vantage_readers PUBLIC vantage::engine ${OpenCV_LIBS} nlohmann_json::nlohmann_json
+  target_link_libraries(vantage_readers PUBLIC Vantage::engine ${OpenCV_LIBS} nlohmann_json::nlohmann_json
                         PRIVATE yaml-cpp)
   target_include_directories(vantage_readers SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 endif()
@@ -164,16 +174,16 @@ if(VANTAGE_BUILD_TESTS)
   add_executable(vantage_tests ${VANTAGE_TEST_SOURCES})
   target_compile_options(vantage_tests PRIVATE ${VANTAGE_WARNINGS})
   target_include_directories(vantage_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-  target_link_libraries(vantage_tests PRIVATE vantage::engine GTest::gtest_main ${OCTOMAP_LIBRARIES}
+  target_link_libraries(vantage_tests PRIVATE Vantage::engine GTest::gtest_main ${OCTOMAP_LIBRARIES}
                         OpenGL::OpenGL OpenGL::EGL
-                        nlohmann_json::nlohmann_json TBB::tbb)
+                        nlohmann_json::nlohmann_json TBB::tbb yaml-cpp PNG::PNG)
   target_compile_definitions(vantage_tests PRIVATE
     VANTAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     VANTAGE_CLI_PATH="$<TARGET_FILE:vantage>")
   if(VANTAGE_SANITIZE)
     target_link_libraries(vantage_tests PRIVATE vantage_readers)
   else()
-    target_link_libraries(vantage_tests PRIVATE vantage::planners)
+    target_link_libraries(vantage_tests PRIVATE Vantage::planners)
     add_dependencies(vantage_tests vantage)
   endif()
   include(GoogleTest)
@@ -186,6 +196,11 @@ if(VANTAGE_BUILD_TESTS)
     add_test(NAME aggregate_runs
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/aggregate_runs_test.py)
   endif()
+  # `cmake --install` into a scratch prefix, examples/consumer built against it, the prefix moved (issue 16).
+  if(NOT VANTAGE_SANITIZE)
+    add_test(NAME install_and_consume
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  endif()
 endif()
 
 # --- benchmarks (issue 4): micro-benchmarks and peer baselines; keep bench edits inside this section ---
@@ -194,7 +209,7 @@ if(VANTAGE_BUILD_BENCH)
   file(GLOB VANTAGE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
   if(VANTAGE_BENCH_SOURCES)
     add_executable(vantage_microbench ${VANTAGE_BENCH_SOURCES})
-    target_link_libraries(vantage_microbench PRIVATE vantage::engine benchmark::benchmark)
+    target_link_libraries(vantage_microbench PRIVATE Vantage::engine benchmark::benchmark)
     target_compile_definitions(vantage_microbench PRIVATE VANTAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endif()
   # Peer baselines (OctoMap castRay, Open3D RaycastingScene) in their own executable, so that neither `vantage`
@@ -206,9 +221,8 @@ if(VANTAGE_BUILD_BENCH)
                    ${CMAKE_CURRENT_SOURCE_DIR}/bench/peers/open3d_peer.cpp)
     target_compile_options(vantage_bench_peers PRIVATE ${VANTAGE_WARNINGS})
     target_include_directories(vantage_bench_peers SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-    target_link_libraries(vantage_bench_peers PRIVATE vantage::engine Open3D::Open3D ${OCTOMAP_LIBRARIES}
+    target_link_libraries(vantage_bench_peers PRIVATE Vantage::engine Open3D::Open3D ${OCTOMAP_LIBRARIES}
                           CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
-    target_compile_definitions(vantage_bench_peers PRIVATE VANTAGE_ASSETS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
   else()
     message(STATUS "Open3D not found: vantage_bench_peers (OctoMap and Open3D baselines) is not built")
   endif()
@@ -230,13 +244,13 @@ if(VANTAGE_BUILD_FUZZERS)
     get_filename_component(target ${source} NAME_WE)
     add_executable(${target} ${source})
     target_compile_options(${target} PRIVATE ${VANTAGE_WARNINGS})
-    target_link_libraries(${target} PRIVATE vantage_readers vantage::engine)
+    target_link_libraries(${target} PRIVATE vantage_readers Vantage::engine)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
     list(APPEND VANTAGE_FUZZ_TARGET_NAMES ${target})
   endforeach()
   # Seed inputs no asset provides (small OctoMap files of both formats), written by save_octomap.
   add_executable(vantage_fuzz_seeds ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/make_seeds.cpp)
-  target_link_libraries(vantage_fuzz_seeds PRIVATE vantage::engine)
+  target_link_libraries(vantage_fuzz_seeds PRIVATE Vantage::engine)
   add_custom_target(vantage_fuzzers DEPENDS ${VANTAGE_FUZZ_TARGET_NAMES} vantage_fuzz_seeds)
 endif()
 
@@ -244,3 +258,35 @@ endif()
 if(VANTAGE_BUILD_TESTS AND NOT VANTAGE_SANITIZE)
   target_sources(vantage_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bench/peers/octomap_peer.cpp)
 endif()
+
+# --- install (issue 16): libraries, public headers, the command, the shipped data, and a CMake package ---
+# find_package(Vantage CONFIG REQUIRED) then gives Vantage::engine, Vantage::robots and Vantage::planners, their
+# dependencies found by VantageConfig.cmake. Private headers stay out: the backends' internals and the YAML
+# helpers (which would need yaml-cpp's headers); no public header includes them.
+set_target_properties(vantage_engine PROPERTIES EXPORT_NAME engine VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+set_target_properties(vantage_robots PROPERTIES EXPORT_NAME robots VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+set_target_properties(vantage_planners PROPERTIES EXPORT_NAME planners VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+install(TARGETS vantage_engine vantage_robots vantage_planners EXPORT VantageTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS vantage RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES include/vantage/vantage.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vantage)
+install(DIRECTORY engine/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vantage/engine
+        FILES_MATCHING PATTERN "*.h" PATTERN "yaml_fields.h" EXCLUDE PATTERN "backends" EXCLUDE)
+install(DIRECTORY robots/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vantage/robots FILES_MATCHING PATTERN "*.h")
+install(DIRECTORY planners/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vantage/planners FILES_MATCHING PATTERN "*.h")
+install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vantage/assets)
+install(FILES robots/hrp2.yaml robots/pr2.yaml robots/rover.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/vantage/robots)
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/vantage)
+set(VANTAGE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/Vantage)
+install(EXPORT VantageTargets NAMESPACE Vantage:: DESTINATION ${VANTAGE_CMAKE_DIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/VantageConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/VantageConfig.cmake
+                              INSTALL_DESTINATION ${VANTAGE_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/VantageConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/VantageConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/VantageConfigVersion.cmake
+        DESTINATION ${VANTAGE_CMAKE_DIR})

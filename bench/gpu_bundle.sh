@@ -48,6 +48,7 @@ cat > "$bundle/run_gpu_bench.sh" <<'EOF'
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 export LD_LIBRARY_PATH="$here/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+export VANTAGE_ASSETS="$here/assets"  # the libraries sit in lib/, not beside share/vantage/assets
 nvidia_json=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
 if [[ -f $nvidia_json ]]; then export __EGL_VENDOR_LIBRARY_FILENAMES=$nvidia_json; fi
 export VANTAGE_REQUIRE_GPU=${VANTAGE_REQUIRE_GPU:-1}

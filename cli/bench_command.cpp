@@ -10,8 +10,9 @@
 #include "cli/common.h"
 
 #include "bench/bench_common.h"
-#include "engine/library_versions.h"
+#include "engine/assets.h"
 #include "engine/camera_io.h"
+#include "engine/library_versions.h"
 #include "engine/error.h"
 #include "engine/output_file.h"
 #include "engine/pose_sampling.h"
@@ -30,7 +31,7 @@ namespace vantage::cli {
 namespace {
 
 struct BenchOptions {
-  std::string world = VANTAGE_ASSETS_DIR "/scenes/search_room.yaml";
+  std::string world;  // empty: the built-in search room
   std::string camera, bounds, out, csv;
   std::vector<std::string> backends;
   std::vector<std::string> sizes{"160x120"};
@@ -201,8 +202,8 @@ void add_bench_command(CLI::App& app) {
   auto options = std::make_shared<BenchOptions>();
   CLI::App* bench = app.add_subcommand("bench", "Views/s of each backend on one world, same seeded poses for all");
   bench->add_option("--world", options->world,
-                    "World: OctoMap (.bt, .ot), scene (.yaml), or generated[:SEED] (40x30x3 m map at 5 cm)")
-      ->capture_default_str();
+                    "World: OctoMap (.bt, .ot), scene (.yaml), or generated[:SEED] (40x30x3 m map at 5 cm); default "
+                    "the built-in search room, scenes/search_room.yaml of the assets");
   bench->add_option("--camera", options->camera, "Camera calibration; default 160x120, fx = fy = 140");
   bench->add_option("--bounds", options->bounds, "Region of an OctoMap to load: xmin,ymin,zmin,xmax,ymax,zmax");
   bench->add_option("--backends", options->backends, "Backends to measure (default: all)")->delimiter(',');
@@ -227,7 +228,10 @@ void add_bench_command(CLI::App& app) {
   bench->add_flag("--volumetric", options->volumetric, "Also compute unknown_voxels and weighted_sum");
   bench->add_option("--out", options->out, "Write the results as JSON to this file");
   bench->add_option("--csv", options->csv, "Write the results as CSV to this file");
-  bench->callback([options] { run_bench(*options); });
+  bench->callback([options] {
+    if (options->world.empty()) options->world = asset_path("scenes/search_room.yaml").string();
+    run_bench(*options);
+  });
 }
 
 }  // namespace vantage::cli

@@ -232,7 +232,7 @@ void add_explore_command(CLI::App& app) {
   cmd->add_option("--robot", o->robot, "Robot description (robots/rover.yaml)")->required();
   cmd->add_option("--out", o->out, "Output folder")->required();
   add_backend_options(*cmd, o->backend);
-  o->flags = std::make_unique<ParameterFlags>(*cmd, o->declared, std::string(VANTAGE_ASSETS_DIR) + "/exploration/default.yaml");
+  o->flags = std::make_unique<ParameterFlags>(*cmd, o->declared, "exploration/default.yaml");
   cmd->callback([o] { run_explore(*o); });
 }
 

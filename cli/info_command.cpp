@@ -1,7 +1,8 @@
-// `vantage info`: version, backends, threads, library versions.
+// `vantage info`: version, where the shipped assets are, backends, threads, library versions.
 #include "cli/commands.h"
 #include "cli/common.h"
 
+#include "engine/assets.h"
 #include "engine/evaluator.h"
 #include "engine/library_versions.h"
 
@@ -17,6 +18,11 @@ namespace {
 
 void run_info(const BackendOptions& gl) {
   std::cout << "vantage " << VANTAGE_VERSION << "\n";
+  try {
+    std::cout << "assets: " << assets_directory().string() << "\n";
+  } catch (const std::exception& error) {
+    std::cout << "assets: not found (" << error.what() << ")\n";
+  }
   std::cout << "threads: " << std::thread::hardware_concurrency() << " (hardware concurrency)\n";
   std::cout << "backends:\n";
   // A backend describes itself once it is built, so build each on a tiny empty world, with the GL options given.

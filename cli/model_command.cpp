@@ -193,7 +193,7 @@ void add_model_command(CLI::App& app) {
                   "Drive a real robot: COMMAND (run by /bin/sh) speaks JSON lines on stdin/stdout (README: Driving a "
                   "real robot); the scene then only judges the outcome");
   add_backend_options(*cmd, o->backend);
-  o->flags = std::make_unique<ParameterFlags>(*cmd, o->declared, std::string(VANTAGE_ASSETS_DIR) + "/modelling/default.yaml");
+  o->flags = std::make_unique<ParameterFlags>(*cmd, o->declared, "modelling/default.yaml");
   cmd->callback([o] { run_model(*o); });
 }
 

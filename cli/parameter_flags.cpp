@@ -1,5 +1,7 @@
 #include "cli/parameter_flags.h"
 
+#include "engine/assets.h"
+
 #include <algorithm>
 
 namespace vantage::cli {
@@ -10,10 +12,10 @@ std::string flag_of(const std::string& parameter) {
   return flag;
 }
 
-ParameterFlags::ParameterFlags(CLI::App& command, planners::ParameterSet& declared, std::string default_file)
-    : declared_(declared), default_file_(std::move(default_file)) {
+ParameterFlags::ParameterFlags(CLI::App& command, planners::ParameterSet& declared, std::string default_asset)
+    : declared_(declared), default_asset_(std::move(default_asset)) {
   command.add_option("--parameters", file_, "Parameter file (.yaml; keys as the flags below, without --, nested at the dots)")
-      ->default_str(default_file_);
+      ->default_str(default_asset_.empty() ? "" : default_asset_ + " of the assets");
   for (const planners::ParameterSet::Parameter& p : declared_.parameters()) {
     Given given{p.name, flag_of(p.name), nullptr, std::make_unique<std::string>()};
     // The rule carries the unit ("a number >= 0 (m)"); add it where the rule does not.
@@ -25,6 +27,11 @@ ParameterFlags::ParameterFlags(CLI::App& command, planners::ParameterSet& declar
     if (!p.is_flag) given.option->type_name("VALUE");
     flags_.push_back(std::move(given));
   }
+}
+
+std::string ParameterFlags::file() const {
+  if (!file_.empty() || default_asset_.empty()) return file_;
+  return asset_path(default_asset_).string();
 }
 
 void ParameterFlags::apply() {

@@ -16,18 +16,20 @@ namespace vantage::cli {
 
 class ParameterFlags {
  public:
-  // `declared` must outlive this; `default_file`, when not empty, is read when --parameters is not given.
-  ParameterFlags(CLI::App& command, planners::ParameterSet& declared, std::string default_file = "");
+  // `declared` must outlive this; `default_asset`, when not empty, is the file of the shipped assets
+  // (engine/assets.h, e.g. "modelling/default.yaml") read when --parameters is not given.
+  ParameterFlags(CLI::App& command, planners::ParameterSet& declared, std::string default_asset = "");
   ParameterFlags(const ParameterFlags&) = delete;  // CLI11 holds references to the members
   ParameterFlags& operator=(const ParameterFlags&) = delete;
   // After parsing: the parameter file, then the flags given (each naming itself in its errors), then the rules
   // between parameters. Throws InputError.
   void apply();
-  std::string file() const { return file_.empty() ? default_file_ : file_; }
+  // The parameter file read: --parameters, else the default asset (empty when there is neither).
+  std::string file() const;
 
  private:
   planners::ParameterSet& declared_;
-  std::string file_, default_file_;
+  std::string file_, default_asset_;
   struct Given {
     std::string name, flag;
     CLI::Option* option = nullptr;

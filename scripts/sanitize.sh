@@ -11,9 +11,10 @@ fuzz_seconds=${1:-10}
 cd "$top"
 
 echo "== sanitized build in $build" >&2
-# -O1: the sanitizers' usual level (readable reports, tolerable speed); asserts stay on (no NDEBUG).
+# -O1: the sanitizers' usual level (readable reports, tolerable speed); asserts stay on (no NDEBUG). Static
+# libraries: each fuzz target is then one self-contained program, to copy and replay a finding with.
 cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O1 -DCMAKE_CXX_COMPILER=clang++ \
-  -DVANTAGE_BUILD_FUZZERS=ON -DVANTAGE_SANITIZERS=address,undefined -DVANTAGE_BUILD_BENCH=OFF >&2
+  -DVANTAGE_BUILD_FUZZERS=ON -DVANTAGE_SANITIZERS=address,undefined -DVANTAGE_BUILD_BENCH=OFF -DBUILD_SHARED_LIBS=OFF >&2
 cmake --build "$build" -j"$(nproc)" --target vantage_tests vantage_fuzzers >&2
 
 echo "== fast suites under ASan + UBSan" >&2

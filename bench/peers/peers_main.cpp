@@ -7,6 +7,7 @@
 // Usage: vantage_bench_peers --world W [--sizes 64x48,160x120] [--threads 1,0] [--poses 64] [--budget-s 4]
 //        [--backend embree] [--seed 1] [--out F.json] [--csv F.csv]
 #include "bench/bench_common.h"
+#include "engine/assets.h"
 #include "engine/library_versions.h"
 #include "bench/peers/octomap_peer.h"
 #include "bench/peers/open3d_peer.h"
@@ -36,7 +37,7 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 struct Options {
-  std::string world = VANTAGE_ASSETS_DIR "/scenes/search_room.yaml", bounds, out, csv, backend = "embree";
+  std::string world, bounds, out, csv, backend = "embree";  // world empty: the built-in search room
   std::vector<std::string> sizes{"64x48", "160x120"};
   std::vector<int> threads{1, 0};
   int poses = 64;
@@ -202,7 +203,7 @@ int run(const Options& options) {
 int main(int argc, char** argv) {
   vantage::Options options;
   CLI::App app("Vantage beside OctoMap castRay and Open3D RaycastingScene: same world, poses and camera");
-  app.add_option("--world", options.world, "OctoMap, scene (.yaml) or generated[:SEED]")->capture_default_str();
+  app.add_option("--world", options.world, "OctoMap, scene (.yaml) or generated[:SEED]; default the built-in search room");
   app.add_option("--bounds", options.bounds, "Region of an OctoMap to load");
   app.add_option("--backend", options.backend, "The Vantage backend to compare")->capture_default_str();
   app.add_option("--sizes", options.sizes, "Image sizes, WIDTHxHEIGHT")->delimiter(',')->capture_default_str();
@@ -215,6 +216,7 @@ int main(int argc, char** argv) {
   app.add_option("--csv", options.csv, "CSV results");
   try {
     app.parse(argc, argv);
+    if (options.world.empty()) options.world = vantage::asset_path("scenes/search_room.yaml").string();
     return vantage::run(options);
   } catch (const CLI::ParseError& error) {
     return app.exit(error);

@@ -39,7 +39,7 @@ World unknown_like(const World& truth) {
 SimulatedExploration::SimulatedExploration(const World& truth, const robots::RobotDescription& robot,
                                            const std::string& robot_file, const ExplorationParameters& parameters,
                                            const EvaluatorFactory& make_backend)
-    : truth_(truth), robot_(robot), p_(parameters) {
+    : p_(parameters) {
   if (robot.stereo.simulation != robots::StereoSimulation::rendered_images)
     throw InputError(robot_file, 0, "stereo.simulation", "truth_depth",
                      "rendered_images: visual odometry tracks features in the stereo images");

@@ -57,8 +57,6 @@ class SimulatedExploration {
   class Scorer;
   void record_step();
 
-  const World& truth_;
-  const robots::RobotDescription& robot_;
   ExplorationParameters p_;
   robots::HeadConfiguration start_;
   std::unique_ptr<robots::BeliefMap> map_;

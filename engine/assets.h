@@ -1,0 +1,23 @@
+// Where the data Vantage ships is found at run time: the scenes, cameras, poses and planner defaults of assets/
+// (the built-in search room the commands default to, among them).
+//
+// Looked up beside the binary that holds the engine (the shared library, or the program it is linked into), so
+// that an installed tree can be moved and a build tree works without installing; never through the path of the
+// machine that built it:
+//   1. $VANTAGE_ASSETS, when set (it must name a directory);
+//   2. <that binary's folder>/../share/vantage/assets  (installed: lib/ or bin/ beside share/);
+//   3. <that binary's folder>/assets                   (the build tree's link to the source's assets/).
+#pragma once
+
+#include <filesystem>
+
+namespace vantage {
+
+// The first of the places above that is a directory. Throws InputError for a $VANTAGE_ASSETS that is not a
+// directory, std::runtime_error naming the places tried when none is.
+std::filesystem::path assets_directory();
+
+// assets_directory() / relative, e.g. asset_path("scenes/search_room.yaml").
+std::filesystem::path asset_path(const std::filesystem::path& relative);
+
+}  // namespace vantage
