@@ -89,7 +89,9 @@ target_link_libraries(vantage_engine
           TBB::tbb PNG::PNG Threads::Threads ${CMAKE_DL_LIBS})
 # The shipped data (assets/: scenes, cameras, poses, parameter defaults) is found beside the library at run time
 # (engine/assets.h): share/vantage/assets once installed, this link in the build tree.
-file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/assets ${CMAKE_CURRENT_BINARY_DIR}/assets SYMBOLIC)
+if(NOT CMAKE_CURRENT_BINARY_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)  # in the source tree, assets/ is beside it
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/assets ${CMAKE_CURRENT_BINARY_DIR}/assets SYMBOLIC)
+endif()
 
 # --- EGL/OpenGL backends (issue 3): GL libraries and shaders embedded at build time ---
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
