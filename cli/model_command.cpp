@@ -129,7 +129,7 @@ void run_model(ModelCommand& o) {
       optimisation_evaluations += v.evaluations;
     }
     std::fprintf(stderr, "model: view %d at (%.2f, %.2f, %.2f) f_e %.4g, N_up %.3f, N_l %d, %d evaluations in %.3f s, "
-                 "unknown surface %.1f %%\n", v.view, v.vector[0], v.vector[1], v.vector[2], v.terms.f_e, v.terms.n_up,
+                 "unknown surface %.1f %% of its start\n", v.view, v.vector[0], v.vector[1], v.vector[2], v.terms.f_e, v.terms.n_up,
                  v.terms.n_l, v.evaluations, v.optimisation_s, 100 * v.unknown_surface_fraction);
     if (o.bench && !v.minima.empty()) {
       std::vector<double> s;
@@ -166,12 +166,15 @@ void run_model(ModelCommand& o) {
     files.emplace_back((dir / "landscape.png").string(), modelling->encode_landscape_png(map->world(), landscape));
   write_files_atomically(files);
   save_octomap(map->world(), (dir / "final_map.bt").string());
-  std::printf("model: %s after %zu views (%s, seed %llu): %s; unknown surface %lld of %lld voxels (%.1f %%), "
+  // The unknown surface can grow past its start (a view uncovers surface no earlier view reached), so it is
+  // reported as a ratio to the start, not as a share of it.
+  std::printf("model: %s after %zu views (%s, seed %llu): %s; unknown surface %lld voxels, %.1f %% of the %lld at "
+              "the start; "
               "%lld evaluations in %.2f s of optimisation (%.0f evaluations/s)",
               modelling->modelled() ? "modelled" : "not modelled", result.steps.size(), strategy.c_str(),
               static_cast<unsigned long long>(p.seed), stop_reason(result.end, p, last.unknown_surface_fraction).c_str(),
-              static_cast<long long>(last.unknown_surface), static_cast<long long>(modelling->initial_unknown_surface()),
-              100 * last.unknown_surface_fraction, optimisation_evaluations, optimisation_s,
+              static_cast<long long>(last.unknown_surface), 100 * last.unknown_surface_fraction,
+              static_cast<long long>(modelling->initial_unknown_surface()), optimisation_evaluations, optimisation_s,
               optimisation_s > 0 ? optimisation_evaluations / optimisation_s : 0.0);
   if (!minimum_seconds.empty())
     std::printf(", %zu NEWUOA minima: median %.4f s, %d evaluations", minimum_seconds.size(), median(minimum_seconds),

@@ -130,11 +130,16 @@ void run_search(SearchCommand& o) {
   save_octomap(map->world(), (dir / "final_map.bt").string());
   if (search->found())
     std::printf("search: found after %zu views, distance %.2f m, time %.1f s, max target prob %.3f at (%.3f, %.3f, %.3f)%s\n",
-                result.steps.size(), last.distance, elapsed, last.target_mass, last.estimate.x(), last.estimate.y(),
-                last.estimate.z(), at_truth ? ", within one voxel of the truth" : ", NOT at the truth");
+                result.steps.size(), last.distance, elapsed, last.target_mass, last.estimate->x(), last.estimate->y(),
+                last.estimate->z(), at_truth ? ", within one voxel of the truth" : ", NOT at the truth");
+  else if (last.estimate)
+    std::printf("search: not found after %zu views (%s), distance %.2f m, time %.1f s; most probable place (%.3f, "
+                "%.3f, %.3f), target prob %.3f within one voxel of it\n",
+                result.steps.size(), planners::to_string(result.end).c_str(), last.distance, elapsed, last.estimate->x(),
+                last.estimate->y(), last.estimate->z(), last.target_mass);
   else
-    std::printf("search: not found after %zu views (%s), distance %.2f m, time %.1f s, max target prob %.3f\n",
-                result.steps.size(), planners::to_string(result.end).c_str(), last.distance, elapsed, last.target_mass);
+    std::printf("search: not found after %zu views (%s), distance %.2f m, time %.1f s; no place more probable than "
+                "the rest\n", result.steps.size(), planners::to_string(result.end).c_str(), last.distance, elapsed);
 }
 
 }  // namespace

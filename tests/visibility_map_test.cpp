@@ -269,6 +269,31 @@ TEST(ProbabilityMap, FloorLayerPriorAndSystematicSampling) {
   EXPECT_EQ(two[1].first, Eigen::Vector3i(1, 0, 2));
 }
 
+TEST(ProbabilityMap, TheMostProbablePlaceIsOneOnlyWhereTheLargestPIsNotSharedFarApart) {
+  World world(Eigen::Vector3d::Zero(), 0.05, {6, 6, 6}, Cell::free());
+  EXPECT_FALSE(ProbabilityMap(world).most_probable());  // no mass at all
+  world.set({1, 1, 1}, Cell::unknown());
+  world.set({4, 4, 4}, Cell::unknown());
+  ProbabilityMap p(world);
+  // Uniform prior: (1,1,1) and (4,4,4) share the largest p three voxels apart, so neither is "the" place (the
+  // first in index order would have been reported, near the grid's corner).
+  EXPECT_FALSE(p.most_probable());
+  // Imaged at the detector's best range without a detection: (1,1,1) loses mass, (4,4,4) is the place.
+  DetectorModel model;
+  model.min_range = 1.0;
+  model.max_range = 3.0;
+  robots::MapUpdate seen;
+  seen.hit_voxels = {{1, 1, 1}};
+  seen.hit_ranges = {2.0};
+  p.update(world, seen, Eigen::Vector3d::Zero(), {}, model);
+  EXPECT_EQ(p.most_probable(), std::optional(Eigen::Vector3i(4, 4, 4)));
+  // A neighbour sharing the largest p is still the same place: the first of the two in index order.
+  world.set({4, 4, 5}, Cell::unknown());
+  ProbabilityMap neighbours(world);
+  neighbours.update(world, seen, Eigen::Vector3d::Zero(), {}, model);
+  EXPECT_EQ(neighbours.most_probable(), std::optional(Eigen::Vector3i(4, 4, 4)));
+}
+
 TEST(ProbabilityMap, AVoxelFreedAndOccupiedAgainGetsItsWeightBack) {
   World world(Eigen::Vector3d::Zero(), 0.05, {4, 4, 4}, Cell::free());
   world.set({1, 1, 1}, Cell::unknown());

@@ -115,9 +115,9 @@ void ObjectSearch::observe(robots::BeliefMap& map, const robots::RobotState& rob
   }
   record.distance = robot.walked;
   record.unknown_fraction = double(unknown_voxels(belief)) / double(belief.voxel_count());
-  const Eigen::Vector3i best = probability_.most_probable();
-  record.target_mass = probability_.mass_near(best, 1);
-  record.estimate = belief.centre(best);
+  const std::optional<Eigen::Vector3i> best = probability_.most_probable();
+  record.target_mass = best ? probability_.mass_near(*best, 1) : 0.0;
+  record.estimate = best ? std::optional(belief.centre(*best)) : std::nullopt;
   found_ = record.target_mass >= parameters_.found_threshold;
   record.found = found_;
   record_ = record;
@@ -272,12 +272,13 @@ std::optional<SearchPlan> ObjectSearch::choose(World& belief, const robots::Head
 }
 
 nlohmann::json ObjectSearch::outcome() const {
-  const Eigen::Vector3i best = probability_.most_probable();
-  return {{"found", found_},
-          {"views", views_},
-          {"target_mass", record_.target_mass},
-          {"estimate", {record_.estimate.x(), record_.estimate.y(), record_.estimate.z()}},
-          {"estimate_voxel", {best.x(), best.y(), best.z()}}};
+  // No estimate (null) while no one place is most probable.
+  const std::optional<Eigen::Vector3i> best = probability_.most_probable();
+  nlohmann::json outcome = {{"found", found_}, {"views", views_}, {"target_mass", record_.target_mass},
+                            {"estimate", nullptr}, {"estimate_voxel", nullptr}};
+  if (record_.estimate) outcome["estimate"] = {record_.estimate->x(), record_.estimate->y(), record_.estimate->z()};
+  if (best) outcome["estimate_voxel"] = {best->x(), best->y(), best->z()};
+  return outcome;
 }
 
 }  // namespace vantage::planners::visibility_map

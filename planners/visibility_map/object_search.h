@@ -61,8 +61,9 @@ struct ViewRecord {
   PlanningTimes times;
   double distance = 0;          // walked so far (m)
   double unknown_fraction = 0;  // of the belief's voxels
-  double target_mass = 0;       // p mass within one voxel of the most probable voxel
-  Eigen::Vector3d estimate{0, 0, 0};
+  double target_mass = 0;       // p mass within one voxel of the most probable voxel (0 when there is none)
+  std::optional<Eigen::Vector3d> estimate;  // the most probable voxel's centre, if there is one place
+
   bool found = false;
 };
 

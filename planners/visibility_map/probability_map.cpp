@@ -89,12 +89,19 @@ void ProbabilityMap::update(const World& belief, const robots::MapUpdate& seen, 
   }
 }
 
-Eigen::Vector3i ProbabilityMap::most_probable() const {
+std::optional<Eigen::Vector3i> ProbabilityMap::most_probable() const {
+  if (weights_.empty() || !(total_ > 0)) return std::nullopt;
   std::size_t best = 0;
   for (std::size_t k = 1; k < weights_.size(); ++k)
     if (weights_[k] > weights_[best]) best = k;
-  return {int(best % std::size_t(dims_.x())), int((best / std::size_t(dims_.x())) % std::size_t(dims_.y())),
-          int(best / (std::size_t(dims_.x()) * dims_.y()))};
+  const auto voxel_of = [&](std::size_t k) {
+    return Eigen::Vector3i{int(k % std::size_t(dims_.x())), int((k / std::size_t(dims_.x())) % std::size_t(dims_.y())),
+                           int(k / (std::size_t(dims_.x()) * dims_.y()))};
+  };
+  const Eigen::Vector3i first = voxel_of(best);
+  for (std::size_t k = best + 1; k < weights_.size(); ++k)
+    if (weights_[k] == weights_[best] && (voxel_of(k) - first).cwiseAbs().maxCoeff() > 1) return std::nullopt;
+  return first;
 }
 
 std::vector<std::pair<Eigen::Vector3i, double>> ProbabilityMap::systematic_sample(std::size_t count, double u) const {

@@ -16,6 +16,7 @@
 #include "planners/visibility_map/detector.h"
 #include "robots/map_update.h"
 
+#include <optional>
 #include <random>
 #include <utility>
 #include <vector>
@@ -43,7 +44,10 @@ class ProbabilityMap {
               const std::vector<Detection>& detections, const DetectorModel& model);
   double probability(const Eigen::Vector3i& voxel) const { return weights_[key(voxel)] / total_; }
   double total_weight() const { return total_; }
-  Eigen::Vector3i most_probable() const;
+  // The voxel of the largest p (the first in index order among equals); none when there is no mass or when voxels
+  // more than one voxel apart share the largest p (a uniform prior, a region no view has reached yet): there is
+  // then no one most probable place, and the first in index order would be a corner of the grid.
+  std::optional<Eigen::Vector3i> most_probable() const;
   // `count` draws from p by systematic sampling (one uniform offset `u` in [0, 1), then evenly spaced steps of
   // 1/count along the cumulative distribution in voxel index order), merged per voxel: each pair is a voxel
   // and the probability its draws stand for (a multiple of 1/count). Unbiased for any Σ_v p(v)·f(v), with far

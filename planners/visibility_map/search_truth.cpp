@@ -29,6 +29,8 @@ SearchScorer::SearchScorer(const World& truth, int target_id) : truth_(truth), t
 
 nlohmann::json SearchScorer::score(const nlohmann::json& outcome, const robots::BeliefMap&) const {
   const auto& e = outcome.at("estimate_voxel");
+  if (e.is_null())  // no one most probable place: nothing to be near the truth
+    return {{"found_at_truth", false}, {"estimate_error_m", nullptr}, {"target_voxels", targets_.size()}};
   const Eigen::Vector3i best(e.at(0).get<int>(), e.at(1).get<int>(), e.at(2).get<int>());
   bool near = false;
   double error = std::numeric_limits<double>::infinity();
