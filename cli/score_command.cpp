@@ -6,6 +6,7 @@
 #include "cli/mpi_scoring.h"
 
 #include "engine/camera_io.h"
+#include "engine/image_io.h"
 #include "engine/error.h"
 #include "engine/world_io.h"
 #include "engine/output_file.h"
@@ -13,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +23,7 @@
 #include <sstream>
 #include <iostream>
 #include <memory>
+#include <numbers>
 #include <unistd.h>
 
 namespace vantage::cli {
@@ -28,7 +31,7 @@ namespace vantage::cli {
 namespace {
 
 struct ScoreOptions {
-  std::string world, camera, poses, out, bounds, range_weighting = "none", format;
+  std::string world, camera, poses, out, bounds, range_weighting = "none", format, rank, render_best;
   BackendChoice backend;
   std::uint32_t landmark_min_px = 1;
   bool no_volumetric = false, mpi = false, resume = false;
@@ -72,9 +75,39 @@ const char* kCsvHeader =
     "index,status,unknown_px,occupied_px,landmark_px,background_px,out_of_range_px,distinct_landmarks,"
     "unknown_voxels,weighted_sum";
 
-std::string format_csv(const std::vector<ViewCounts>& results) {
+// The count columns --rank and --render-best order poses by.
+const std::vector<std::string> kRankColumns{"unknown_px",      "occupied_px",        "landmark_px",
+                                            "background_px",   "out_of_range_px",    "distinct_landmarks",
+                                            "unknown_voxels",  "weighted_sum"};
+
+double column_value(const ViewCounts& c, const std::string& column) {
+  if (column == "unknown_px") return double(c.unknown_px);
+  if (column == "occupied_px") return double(c.occupied_px);
+  if (column == "landmark_px") return double(c.landmark_px);
+  if (column == "background_px") return double(c.background_px);
+  if (column == "out_of_range_px") return double(c.out_of_range_px);
+  if (column == "distinct_landmarks") return double(c.distinct_landmarks);
+  if (column == "unknown_voxels") return double(c.unknown_voxels);
+  return c.weighted_sum;
+}
+
+// Row order: the input order, or with a column most first (poses that could not be scored last, ties in input
+// order); the index column keeps each row's place in the pose file.
+std::vector<std::size_t> row_order(const std::vector<ViewCounts>& results, const std::string& column) {
+  std::vector<std::size_t> order(results.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  if (column.empty()) return order;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const bool a_ok = results[a].status == PoseStatus::ok, b_ok = results[b].status == PoseStatus::ok;
+    if (a_ok != b_ok) return a_ok;
+    return column_value(results[a], column) > column_value(results[b], column);
+  });
+  return order;
+}
+
+std::string format_csv(const std::vector<ViewCounts>& results, const std::vector<std::size_t>& order) {
   std::string text = std::string(kCsvHeader) + "\n";
-  for (std::size_t index = 0; index < results.size(); ++index) {
+  for (const std::size_t index : order) {
     const ViewCounts& c = results[index];
     text += std::to_string(index) + "," + to_string(c.status) + "," + std::to_string(c.unknown_px) + "," +
             std::to_string(c.occupied_px) + "," + std::to_string(c.landmark_px) + "," +
@@ -86,8 +119,8 @@ std::string format_csv(const std::vector<ViewCounts>& results) {
 }
 
 // The CSV columns, aligned for a person at a terminal.
-std::string format_table(const std::vector<ViewCounts>& results) {
-  const std::string csv = format_csv(results);
+std::string format_table(const std::vector<ViewCounts>& results, const std::vector<std::size_t>& order) {
+  const std::string csv = format_csv(results, order);
   std::vector<std::vector<std::string>> rows;
   for (std::size_t start = 0; start < csv.size();) {
     const std::size_t end = csv.find('\n', start);
@@ -116,10 +149,10 @@ std::string format_table(const std::vector<ViewCounts>& results) {
   return text;
 }
 
-std::string format_json(const std::vector<ViewCounts>& results, const std::string& backend_name,
-                        const std::string& backend_description) {
+std::string format_json(const std::vector<ViewCounts>& results, const std::vector<std::size_t>& order,
+                        const std::string& backend_name, const std::string& backend_description) {
   nlohmann::json poses = nlohmann::json::array();
-  for (std::size_t index = 0; index < results.size(); ++index) {
+  for (const std::size_t index : order) {
     const ViewCounts& c = results[index];
     nlohmann::json landmarks = nlohmann::json::object();
     for (const auto& [id, px] : c.landmark_px_by_id) landmarks[std::to_string(id)] = px;
@@ -196,7 +229,25 @@ void run_score(const ScoreOptions& options) {
   } else if (out_format != ".csv" && out_format != ".json") {
     throw InputError("--out", 0, "out", options.out, "an output file ending in .csv or .json");
   }
-  refuse_clobbering({{"--out", options.out}, {"--out", options.out.empty() ? "" : options.out + ".partial"}},
+  if (!options.rank.empty() && std::find(kRankColumns.begin(), kRankColumns.end(), options.rank) == kRankColumns.end()) {
+    std::string columns;
+    for (const std::string& column : kRankColumns) columns += (columns.empty() ? "" : ", ") + column;
+    throw InputError("--rank", 0, "rank", options.rank, "a count column: " + columns);
+  }
+  // The column the best view is chosen by: --rank's, else the unknown space it sees.
+  const std::string best_by =
+      !options.rank.empty() ? options.rank : options.no_volumetric ? "unknown_px" : "unknown_voxels";
+  if (options.no_volumetric && (best_by == "unknown_voxels" || best_by == "weighted_sum"))
+    throw InputError("--rank", 0, "rank", best_by, "a pixel count: --no-volumetric leaves " + best_by + " out");
+  if (!options.render_best.empty()) {
+    if (lower_case_extension(options.render_best) != ".png")
+      throw InputError("--render-best", 0, "render-best", options.render_best, "a file name ending in .png");
+    if (options.mpi)
+      throw InputError("--render-best", 0, "render-best", options.render_best,
+                       "a run without --mpi (rank 0 holds no evaluator of its own to render with)");
+  }
+  refuse_clobbering({{"--out", options.out}, {"--out", options.out.empty() ? "" : options.out + ".partial"},
+                     {"--render-best", options.render_best}},
                     {{"--poses", options.poses}, {"--camera", options.camera}, {"--world", options.world}});
   if (options.resume && options.out.empty())
     throw InputError("--resume", 0, "resume", "true", "an --out file (the partial results are kept beside it)");
@@ -223,6 +274,8 @@ void run_score(const ScoreOptions& options) {
   std::vector<ViewCounts> results;
   std::string backend_description;
   std::unique_ptr<ChunkLog> log;
+  RankScorer scorer;  // without --mpi
+  std::vector<Pose> poses;
   if (options.mpi) {
     MpiTraffic traffic;
     std::optional<std::vector<ViewCounts>> scored = score_across_ranks(
@@ -243,21 +296,44 @@ void run_score(const ScoreOptions& options) {
                                              : double(traffic.bytes_to_ranks + traffic.bytes_from_ranks) /
                                                    double(traffic.poses_to_ranks));
   } else {
-    const RankScorer scorer = load_scorer();
-    const std::vector<Pose> poses = load_poses(options.poses);
+    scorer = load_scorer();
+    poses = load_poses(options.poses);
     log = open_chunk_log(options, evaluate_options, poses.size());
     results = score_here(scorer, poses, log.get());
     backend_description = scorer.evaluator->description();
   }
   const std::string& backend_name = options.backend.name;
-  const std::string text = out_format == ".json"    ? format_json(results, backend_name, backend_description)
-                           : out_format == ".table" ? format_table(results)
-                                                    : format_csv(results);
-  if (options.out.empty()) {
-    std::cout << text << std::flush;
-  } else {
-    write_file_atomically(options.out, text);
+  const std::vector<std::size_t> order = row_order(results, options.rank);
+  const std::string text = out_format == ".json"    ? format_json(results, order, backend_name, backend_description)
+                           : out_format == ".table" ? format_table(results, order)
+                                                    : format_csv(results, order);
+  std::vector<std::pair<std::string, std::string>> files;
+  std::string best_line;
+  if (!options.render_best.empty()) {
+    const std::vector<std::size_t> best_first = row_order(results, best_by);
+    if (best_first.empty() || results[best_first.front()].status != PoseStatus::ok)
+      throw InputError(options.poses, 0, "poses", std::to_string(results.size()) + " poses, none ok",
+                       "at least one pose the backend can score, for --render-best");
+    const std::size_t best = best_first.front();
+    const ViewCounts& c = results[best];
+    const Eigen::Vector3d at = poses[best].translation(), axis = poses[best].linear() * Eigen::Vector3d::UnitZ();
+    const double deg = 180.0 / std::numbers::pi;
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "best of %zu poses by %s: pose %zu at (%.3f, %.3f, %.3f), pan %.1f deg, tilt %.1f deg: %s %s "
+                  "(%llu unknown px, %llu occupied px, %llu landmark px); label render in %s",
+                  results.size(), best_by.c_str(), best, at.x(), at.y(), at.z(), std::atan2(axis.y(), axis.x()) * deg,
+                  -std::asin(std::clamp(axis.z(), -1.0, 1.0)) * deg, quote_number(column_value(c, best_by)).c_str(),
+                  best_by.c_str(), static_cast<unsigned long long>(c.unknown_px),
+                  static_cast<unsigned long long>(c.occupied_px), static_cast<unsigned long long>(c.landmark_px),
+                  options.render_best.c_str());
+    best_line = line;
+    files.emplace_back(options.render_best, encode_label_png(scorer.evaluator->render(scorer.camera, poses[best])));
   }
+  if (!options.out.empty()) files.emplace_back(options.out, text);
+  write_files_atomically(files);
+  if (options.out.empty()) std::cout << text << std::flush;
+  if (!best_line.empty()) std::cout << best_line << "\n" << std::flush;
   if (log) log->remove();
 }
 
@@ -286,6 +362,12 @@ void add_score_command(CLI::App& app) {
                   "from the same paths, rank 0 reads the poses and writes the output");
   score->add_option("--range-weighting", options->range_weighting, "Range weighting: none or gaussian")
       ->capture_default_str();
+  score->add_option("--rank", options->rank,
+                    "Rows ordered by this count column, most first (unknown_voxels, unknown_px, ...; the index column "
+                    "keeps each pose's place in the file); default the poses' order");
+  score->add_option("--render-best", options->render_best,
+                    "Label render (.png) of the pose with the most --rank (default unknown_voxels, or unknown_px with "
+                    "--no-volumetric), and a line naming it");
   score->callback([options] { run_score(*options); });
 }
 

@@ -25,8 +25,12 @@ cmake --build "$build" -j"$(nproc)" >&2
 
 case "$job" in
   run)
-    "$build/vantage" score --world assets/scenes/search_room.yaml --camera assets/cameras/default.yaml \
-      --poses assets/poses/search_room_poses.csv --format table
+    # The main job: candidate views from where a search starts, in the room as the robot knows it then (floor,
+    # walls and the free space around it; the rest unknown), ranked by the unknown voxels each would see.
+    mkdir -p out
+    "$build/vantage" score --world assets/scenes/search_room_unknown.yaml --camera assets/cameras/default.yaml \
+      --poses assets/poses/search_room_start_candidates.csv --rank unknown_voxels --format table \
+      --render-best out/best_view.png
     ;;
   test)
     # Mesa's EGL and llvmpipe were installed above: a GL test that cannot run is a failure here, not a skip.

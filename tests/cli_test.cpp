@@ -152,6 +152,51 @@ TEST(Cli, PoseThatCannotBeScoredIsNotAnError) {
   for (int column = 2; column < 10; ++column) EXPECT_EQ(std::stod(rows[1][std::size_t(column)]), 0.0);
 }
 
+TEST(Cli, RankOrdersTheRowsByAColumnAndRenderBestDrawsTheFirst) {
+  CliFolder folder;
+  const std::string world = kSource + "/assets/scenes/search_room_unknown.yaml";
+  const std::string candidates = kSource + "/assets/poses/search_room_start_candidates.csv";
+  const auto plain = folder.run({"score", "--world", world, "--camera", kCamera, "--poses", candidates});
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  const auto ranked_csv = folder.file("ranked.csv"), best_png = folder.file("best.png");
+  const auto ranked = folder.run({"score", "--world", world, "--camera", kCamera, "--poses", candidates, "--rank",
+                                  "unknown_voxels", "--out", ranked_csv, "--render-best", best_png});
+  ASSERT_EQ(ranked.status, 0) << ranked.err;
+  const auto in_file_order = parse_csv(plain.out), by_rank = parse_csv(read_text(ranked_csv));
+  ASSERT_EQ(by_rank.size(), in_file_order.size());
+  // The same rows, each under its index in the pose file, in the order of a sort done here: ok rows first, then
+  // unknown_voxels descending, ties by index.
+  std::vector<std::vector<std::string>> expected(in_file_order.begin() + 1, in_file_order.end());
+  std::stable_sort(expected.begin(), expected.end(), [](const auto& a, const auto& b) {
+    if ((a[1] == "ok") != (b[1] == "ok")) return a[1] == "ok";
+    return std::stoull(a[8]) > std::stoull(b[8]);
+  });
+  for (std::size_t k = 0; k < expected.size(); ++k) EXPECT_EQ(by_rank[k + 1], expected[k]) << "rank " << k;
+  // The line names the first pose, and the PNG is what `vantage render` draws of it.
+  const std::size_t best = std::stoul(expected.front()[0]);
+  EXPECT_NE(ranked.out.find("best of " + std::to_string(expected.size()) + " poses by unknown_voxels: pose " +
+                            std::to_string(best) + " at "),
+            std::string::npos)
+      << ranked.out;
+  const auto pose_row = parse_csv(read_text(candidates))[best + 1];
+  std::string pose_text;
+  for (const auto& cell : pose_row) pose_text += (pose_text.empty() ? "" : ",") + cell;
+  const auto rendered = folder.file("rendered.png");
+  const auto render = folder.run({"render", "--world", world, "--camera", kCamera, "--pose", pose_text, "--out", rendered});
+  ASSERT_EQ(render.status, 0) << render.err;
+  EXPECT_EQ(read_text(best_png), read_text(rendered));
+
+  expect_one_line_error(folder.run({"score", "--world", world, "--camera", kCamera, "--poses", candidates, "--rank",
+                                    "unknown"}),
+                        {"--rank", "unknown", "unknown_voxels"});
+  expect_one_line_error(folder.run({"score", "--world", world, "--camera", kCamera, "--poses", candidates,
+                                    "--no-volumetric", "--rank", "weighted_sum"}),
+                        {"--rank", "weighted_sum", "--no-volumetric"});
+  expect_one_line_error(folder.run({"score", "--world", world, "--camera", kCamera, "--poses", candidates,
+                                    "--render-best", folder.file("best.jpg")}),
+                        {"--render-best", "best.jpg", ".png"});
+}
+
 TEST(Cli, RenderWritesThePngs) {
   CliFolder folder;
   const auto view = folder.file("view.png"), depth = folder.file("depth.png"), labels = folder.file("labels.png");
