@@ -34,7 +34,7 @@ struct ScoreOptions {
   std::string world, camera, poses, out, bounds, range_weighting = "none", format, rank, render_best;
   BackendChoice backend;
   std::uint32_t landmark_min_px = 1;
-  bool no_volumetric = false, mpi = false, resume = false;
+  bool no_volumetric = false, mpi = false, resume = false, with_poses = false;
 };
 
 // Progress goes to a terminal only, and only for batches long enough that silence would look like a hang.
@@ -51,9 +51,10 @@ std::string file_bytes(const std::string& path) {
 // What names one scoring job for --resume: every input file's bytes (a generated world by its name) and every
 // option that changes a count. Threads and the output format do not change a count. (A scene's meshes are read
 // through the scene; a changed mesh with an unchanged scene file is not noticed.)
-std::uint64_t job_fingerprint(const ScoreOptions& o, const EvaluateOptions& e) {
+std::uint64_t job_fingerprint(const ScoreOptions& o, const EvaluateOptions& e, const std::string& pose_text) {
   std::uint64_t h = fnv1a("vantage score/1");
-  for (const std::string& path : {o.poses, o.camera}) h = fnv1a(file_bytes(path), fnv1a(path, h));
+  h = fnv1a(pose_text, fnv1a(o.poses, h));
+  h = fnv1a(file_bytes(o.camera), fnv1a(o.camera, h));
   h = fnv1a(std::filesystem::is_regular_file(o.world) ? file_bytes(o.world) : o.world, h);
   const std::string options = o.bounds + "|" + o.backend.name + "|" + std::to_string(int(e.range_weighting)) + "|" +
                               std::to_string(e.landmark_min_px) + "|" + std::to_string(e.volumetric) + "|" +
@@ -62,9 +63,10 @@ std::uint64_t job_fingerprint(const ScoreOptions& o, const EvaluateOptions& e) {
 }
 
 // The resumable log of a batch written to a file and longer than one chunk (a shorter one is redone whole).
-std::unique_ptr<ChunkLog> open_chunk_log(const ScoreOptions& o, const EvaluateOptions& e, std::size_t poses) {
+std::unique_ptr<ChunkLog> open_chunk_log(const ScoreOptions& o, const EvaluateOptions& e, const std::string& pose_text,
+                                         std::size_t poses) {
   if (o.out.empty() || poses <= kScoreChunkPoses) return nullptr;
-  auto log = std::make_unique<ChunkLog>(o.out + ".partial", job_fingerprint(o, e), o.resume);
+  auto log = std::make_unique<ChunkLog>(o.out + ".partial", job_fingerprint(o, e, pose_text), o.resume);
   if (log->discarded())
     std::fprintf(stderr, "vantage: note: discarded the partial results of an earlier run in %s (--resume keeps those of "
                  "the same job)\n", log->path().c_str());
@@ -105,22 +107,63 @@ std::vector<std::size_t> row_order(const std::vector<ViewCounts>& results, const
   return order;
 }
 
-std::string format_csv(const std::vector<ViewCounts>& results, const std::vector<std::size_t>& order) {
-  std::string text = std::string(kCsvHeader) + "\n";
+// What a row carries beside the counts: the pose itself (--with-poses) and the pose file's other columns.
+struct RowExtras {
+  const std::vector<Pose>* poses = nullptr;  // null: no pose columns
+  const PoseTable* table = nullptr;          // its extra columns
+};
+
+const std::vector<std::string> kPoseColumns{"x", "y", "z", "qw", "qx", "qy", "qz"};
+
+// x, y, z, qw, qx, qy, qz of a pose (qw >= 0), each as the shortest text that reads back as the same double.
+std::vector<std::string> pose_cells(const Pose& pose) {
+  Eigen::Quaterniond q(pose.linear());
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  const Eigen::Vector3d t = pose.translation();
+  return {quote_number(t.x()), quote_number(t.y()), quote_number(t.z()), quote_number(q.w()),
+          quote_number(q.x()),  quote_number(q.y()), quote_number(q.z())};
+}
+
+// Refuses extra columns that share a name with an output column (they would be two columns of one name).
+void check_extra_columns(const PoseTable& table, bool with_poses, const std::string& source) {
+  std::vector<std::string> taken{"index", "status"};
+  taken.insert(taken.end(), kRankColumns.begin(), kRankColumns.end());
+  if (with_poses) taken.insert(taken.end(), kPoseColumns.begin(), kPoseColumns.end());
+  for (const std::string& name : table.extra_columns)
+    if (std::find(taken.begin(), taken.end(), name) != taken.end())
+      throw InputError(source, 1, "header", name,
+                       "column names other than the output's own (index, status, the counts" +
+                           std::string(with_poses ? ", and the pose columns of --with-poses" : "") + ")");
+}
+
+std::string format_csv(const std::vector<ViewCounts>& results, const std::vector<std::size_t>& order,
+                       const RowExtras& extras) {
+  std::string text = kCsvHeader;
+  if (extras.poses)
+    for (const std::string& name : kPoseColumns) text += "," + name;
+  if (extras.table)
+    for (const std::string& name : extras.table->extra_columns) text += "," + name;
+  text += "\n";
   for (const std::size_t index : order) {
     const ViewCounts& c = results[index];
     text += std::to_string(index) + "," + to_string(c.status) + "," + std::to_string(c.unknown_px) + "," +
             std::to_string(c.occupied_px) + "," + std::to_string(c.landmark_px) + "," +
             std::to_string(c.background_px) + "," + std::to_string(c.out_of_range_px) + "," +
             std::to_string(c.distinct_landmarks) + "," + std::to_string(c.unknown_voxels) + "," +
-            quote_number(c.weighted_sum) + "\n";
+            quote_number(c.weighted_sum);
+    if (extras.poses)
+      for (const std::string& cell : pose_cells((*extras.poses)[index])) text += "," + cell;
+    if (extras.table)
+      for (const std::string& cell : extras.table->extra_values[index]) text += "," + cell;
+    text += "\n";
   }
   return text;
 }
 
 // The CSV columns, aligned for a person at a terminal.
-std::string format_table(const std::vector<ViewCounts>& results, const std::vector<std::size_t>& order) {
-  const std::string csv = format_csv(results, order);
+std::string format_table(const std::vector<ViewCounts>& results, const std::vector<std::size_t>& order,
+                         const RowExtras& extras) {
+  const std::string csv = format_csv(results, order, extras);
   std::vector<std::vector<std::string>> rows;
   for (std::size_t start = 0; start < csv.size();) {
     const std::size_t end = csv.find('\n', start);
@@ -150,7 +193,8 @@ std::string format_table(const std::vector<ViewCounts>& results, const std::vect
 }
 
 std::string format_json(const std::vector<ViewCounts>& results, const std::vector<std::size_t>& order,
-                        const std::string& backend_name, const std::string& backend_description) {
+                        const RowExtras& extras, const std::string& backend_name,
+                        const std::string& backend_description) {
   nlohmann::json poses = nlohmann::json::array();
   for (const std::size_t index : order) {
     const ViewCounts& c = results[index];
@@ -167,6 +211,13 @@ std::string format_json(const std::vector<ViewCounts>& results, const std::vecto
                      {"unknown_voxels", c.unknown_voxels},
                      {"weighted_sum", c.weighted_sum},
                      {"landmarks", landmarks}});
+    if (extras.poses) {
+      const std::vector<std::string> cells = pose_cells((*extras.poses)[index]);
+      for (std::size_t k = 0; k < cells.size(); ++k) poses.back()[kPoseColumns[k]] = std::stod(cells[k]);
+    }
+    if (extras.table)
+      for (std::size_t k = 0; k < extras.table->extra_columns.size(); ++k)
+        poses.back()[extras.table->extra_columns[k]] = extras.table->extra_values[index][k];
   }
   nlohmann::json document = {{"backend", {{"name", backend_name}, {"description", backend_description}}},
                              {"poses", poses}};
@@ -275,12 +326,21 @@ void run_score(const ScoreOptions& options) {
   std::string backend_description;
   std::unique_ptr<ChunkLog> log;
   RankScorer scorer;  // without --mpi
-  std::vector<Pose> poses;
+  PoseTable table;   // on rank 0 with --mpi
+  std::string pose_text;
+  const auto load_table = [&] {
+    PoseText input = read_pose_text(options.poses);
+    table = parse_pose_table(input);
+    check_extra_columns(table, options.with_poses, input.source);
+    pose_text = std::move(input.text);
+    return table.poses;
+  };
+  const std::vector<Pose>& poses = table.poses;
   if (options.mpi) {
     MpiTraffic traffic;
     std::optional<std::vector<ViewCounts>> scored = score_across_ranks(
-        load_scorer, [&] { return load_poses(options.poses); },
-        [&](std::size_t count) { return open_chunk_log(options, evaluate_options, count); }, log, &traffic);
+        load_scorer, load_table,
+        [&](std::size_t count) { return open_chunk_log(options, evaluate_options, pose_text, count); }, log, &traffic);
     if (!scored) return;  // not rank 0: rank 0 writes the output
     results = std::move(*scored);
     backend_description = traffic.backend_description;
@@ -297,16 +357,17 @@ void run_score(const ScoreOptions& options) {
                                                    double(traffic.poses_to_ranks));
   } else {
     scorer = load_scorer();
-    poses = load_poses(options.poses);
-    log = open_chunk_log(options, evaluate_options, poses.size());
+    load_table();
+    log = open_chunk_log(options, evaluate_options, pose_text, poses.size());
     results = score_here(scorer, poses, log.get());
     backend_description = scorer.evaluator->description();
   }
   const std::string& backend_name = options.backend.name;
   const std::vector<std::size_t> order = row_order(results, options.rank);
-  const std::string text = out_format == ".json"    ? format_json(results, order, backend_name, backend_description)
-                           : out_format == ".table" ? format_table(results, order)
-                                                    : format_csv(results, order);
+  const RowExtras extras{options.with_poses ? &poses : nullptr, table.extra_columns.empty() ? nullptr : &table};
+  const std::string text = out_format == ".json"    ? format_json(results, order, extras, backend_name, backend_description)
+                           : out_format == ".table" ? format_table(results, order, extras)
+                                                    : format_csv(results, order, extras);
   std::vector<std::pair<std::string, std::string>> files;
   std::string best_line;
   if (!options.render_best.empty()) {
@@ -344,7 +405,10 @@ void add_score_command(CLI::App& app) {
   CLI::App* score = app.add_subcommand("score", "Score camera poses: pixel and volumetric counts per pose");
   score->add_option("--world", options->world, "World: OctoMap (.bt, .ot), scene (.yaml) or generated[:SEED] (40x30x3 m map at 5 cm)")->required();
   score->add_option("--camera", options->camera, "Camera calibration (ROS camera_info YAML)")->required();
-  score->add_option("--poses", options->poses, "Poses (.csv or .json)")->required();
+  score->add_option("--poses", options->poses,
+                    "Poses: CSV (named columns in any order; other columns are carried to the output), JSON, a TUM "
+                    "trajectory (.txt, .tum), or - for standard input")
+      ->required();
   add_backend_options(*score, options->backend);
   score->add_option("--out", options->out, "Output file (.csv or .json); default CSV on stdout");
   score->add_option("--bounds", options->bounds, "Region of an OctoMap to load: xmin,ymin,zmin,xmax,ymax,zmax");
@@ -354,6 +418,7 @@ void add_score_command(CLI::App& app) {
   score->add_option("--format", options->format,
                     "Output format: csv, json or table (aligned columns); default from --out, else csv");
   score->add_flag("--no-volumetric", options->no_volumetric, "Skip unknown_voxels and weighted_sum");
+  score->add_flag("--with-poses", options->with_poses, "Add each pose's x,y,z,qw,qx,qy,qz to its row");
   score->add_flag("--resume", options->resume,
                   "Keep the finished chunks of an interrupted run of this same job (OUT.partial) and score the rest; "
                   "the output is the file an uninterrupted run writes");

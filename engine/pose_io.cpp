@@ -29,7 +29,8 @@ const std::vector<std::string> kPanTiltFields = {"x", "y", "z", "pan_deg", "tilt
 const std::vector<std::string> kPanTiltRollFields = {"x", "y", "z", "pan_deg", "tilt_deg", "roll_deg"};
 
 const char* kHeaderChoices =
-    "a header of exactly 'x,y,z,qw,qx,qy,qz', 'x,y,z,pan_deg,tilt_deg' or 'x,y,z,pan_deg,tilt_deg,roll_deg'";
+    "a header naming x,y,z and either qw,qx,qy,qz or pan_deg,tilt_deg[,roll_deg], in any order (other columns are "
+    "carried through)";
 
 std::string_view trim(std::string_view text) {
   const auto is_blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
@@ -124,33 +125,65 @@ Pose pose_from_quaternion(const Eigen::Vector3d& position, double qw, double qx,
   return pose;
 }
 
-std::vector<Pose> parse_pose_csv(std::string_view text, const std::string& source) {
-  std::vector<std::string> fields;
+PoseTable parse_pose_csv_table(std::string_view text, const std::string& source) {
+  std::vector<std::string> names;
+  std::vector<std::string> fields;              // the pose's field set, in the order pose_from_fields takes
+  std::vector<std::size_t> field_columns;       // where each of them is in a row
+  std::vector<std::size_t> extra_columns;       // the other columns
   int header_line = 0;
-  std::vector<Pose> poses;
+  PoseTable table;
   for_each_line(text, [&](int line_number, std::string_view line) {
     // Blank lines carry nothing (a trailing newline, a spacer); they are not rows with zero fields.
     if (line.empty()) return;
     const auto cells = split_commas(line);
     if (header_line == 0) {
       header_line = line_number;
-      fields.assign(cells.begin(), cells.end());
-      if (fields != kQuaternionFields && fields != kPanTiltFields && fields != kPanTiltRollFields)
-        throw InputError(source, line_number, "header", std::string(line), kHeaderChoices);
+      names.assign(cells.begin(), cells.end());
+      for (std::size_t k = 0; k < names.size(); ++k) {
+        if (names[k].empty())
+          throw InputError(source, line_number, "header", std::string(line), "a name for every column (column " +
+                                                                                 std::to_string(k + 1) + " has none)");
+        if (std::find(names.begin(), names.begin() + std::ptrdiff_t(k), names[k]) != names.begin() + std::ptrdiff_t(k))
+          throw InputError(source, line_number, "header", std::string(line), "each column once ('" + names[k] +
+                                                                                 "' is there twice)");
+      }
+      const auto has = [&](const std::string& name) { return std::find(names.begin(), names.end(), name) != names.end(); };
+      const bool quaternion = has("qw") || has("qx") || has("qy") || has("qz");
+      const bool pan_tilt = has("pan_deg") || has("tilt_deg") || has("roll_deg");
+      if (quaternion && pan_tilt)
+        throw InputError(source, line_number, "header", std::string(line),
+                         std::string(kHeaderChoices) + ", not both orientations");
+      fields = quaternion ? kQuaternionFields : has("roll_deg") ? kPanTiltRollFields : kPanTiltFields;
+      for (const std::string& field : fields) {
+        if (!has(field)) throw InputError(source, line_number, "header", std::string(line), kHeaderChoices);
+        field_columns.push_back(std::size_t(std::find(names.begin(), names.end(), field) - names.begin()));
+      }
+      for (std::size_t k = 0; k < names.size(); ++k)
+        if (std::find(fields.begin(), fields.end(), names[k]) == fields.end()) {
+          extra_columns.push_back(k);
+          table.extra_columns.push_back(names[k]);
+        }
       return;
     }
-    if (cells.size() != fields.size())
+    if (cells.size() != names.size())
       throw InputError(source, line_number, "row", std::string(line),
-                       std::to_string(fields.size()) + " comma-separated values (" + join(fields) + "), found " +
+                       std::to_string(names.size()) + " comma-separated values (" + join(names) + "), found " +
                            std::to_string(cells.size()));
     std::vector<double> values;
-    for (std::size_t k = 0; k < cells.size(); ++k)
-      values.push_back(parse_finite_number(cells[k], source, line_number, fields[k]));
-    poses.push_back(pose_from_fields(fields, values, source, line_number, ""));
+    for (std::size_t k = 0; k < fields.size(); ++k)
+      values.push_back(parse_finite_number(cells[field_columns[k]], source, line_number, fields[k]));
+    table.poses.push_back(pose_from_fields(fields, values, source, line_number, ""));
+    std::vector<std::string> extra;
+    for (const std::size_t k : extra_columns) extra.emplace_back(cells[k]);
+    table.extra_values.push_back(std::move(extra));
   });
   if (header_line == 0) throw InputError(source, 0, "header", "", std::string(kHeaderChoices) + " (the file is empty)");
-  if (poses.empty()) throw InputError(source, header_line, "rows", "none", "at least one pose after the header");
-  return poses;
+  if (table.poses.empty()) throw InputError(source, header_line, "rows", "none", "at least one pose after the header");
+  return table;
+}
+
+std::vector<Pose> parse_pose_csv(std::string_view text, const std::string& source) {
+  return parse_pose_csv_table(text, source).poses;
 }
 
 std::vector<Pose> parse_pose_json(std::string_view text, const std::string& source) {
@@ -217,11 +250,61 @@ std::vector<Pose> parse_pose_json(std::string_view text, const std::string& sour
   return poses;
 }
 
-std::vector<Pose> load_poses(const std::string& path) {
-  if (ends_with(path, ".csv")) return parse_pose_csv(read_whole_file(path), path);
-  if (ends_with(path, ".json")) return parse_pose_json(read_whole_file(path), path);
-  throw InputError(path, 0, "extension", path, "a pose file ending in .csv or .json");
+PoseText read_pose_text(const std::string& path) {
+  if (path != "-") {
+    PoseFormat format = PoseFormat::csv;
+    if (ends_with(path, ".json")) format = PoseFormat::json;
+    else if (ends_with(path, ".txt") || ends_with(path, ".tum")) format = PoseFormat::tum;
+    else if (!ends_with(path, ".csv"))
+      throw InputError(path, 0, "extension", path,
+                       "a pose file ending in .csv, .json, or .txt or .tum (a TUM trajectory); - for standard input");
+    return {path, read_whole_file(path), format};
+  }
+  // Standard input, to its end (bounded like a file); the format is told by the text.
+  PoseText input{"stdin", "", PoseFormat::csv};
+  char buffer[1 << 16];
+  for (std::size_t got; (got = std::fread(buffer, 1, sizeof buffer, stdin)) > 0;) {
+    input.text.append(buffer, got);
+    if (input.text.size() > kMaxTextInputBytes)
+      throw InputError("stdin", 0, "size", "more than " + std::to_string(kMaxTextInputBytes) + " bytes",
+                       "pose text of at most " + std::to_string(kMaxTextInputBytes) + " bytes");
+  }
+  // JSON opens with '['; a TUM trajectory's first line that is not a comment opens with its timestamp; a CSV
+  // file with its header.
+  const std::size_t first = input.text.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && input.text[first] == '[') {
+    input.format = PoseFormat::json;
+    return input;
+  }
+  bool decided = false;
+  for_each_line(input.text, [&](int, std::string_view line) {
+    if (decided || line.empty() || line.front() == '#') return;
+    decided = true;
+    const std::string_view cell = line.substr(0, line.find_first_of(" \t,"));
+    double number = 0;
+    const auto [end, error] = std::from_chars(cell.data(), cell.data() + cell.size(), number);
+    if (error == std::errc() && end == cell.data() + cell.size()) input.format = PoseFormat::tum;
+  });
+  return input;
 }
+
+PoseTable parse_pose_table(const PoseText& input) {
+  switch (input.format) {
+    case PoseFormat::csv: return parse_pose_csv_table(input.text, input.source);
+    case PoseFormat::json: return {parse_pose_json(input.text, input.source), {}, {}};
+    case PoseFormat::tum: break;
+  }
+  // The timestamps are carried through as a column.
+  PoseTable table;
+  table.extra_columns = {"timestamp"};
+  for (const StampedPose& stamped : parse_tum_trajectory(input.text, input.source)) {
+    table.poses.push_back(stamped.pose);
+    table.extra_values.push_back({quote_number(stamped.stamp)});
+  }
+  return table;
+}
+
+std::vector<Pose> load_poses(const std::string& path) { return parse_pose_table(read_pose_text(path)).poses; }
 
 Pose parse_pose(std::string_view text, const std::string& source) {
   const auto cells = split_commas(text);

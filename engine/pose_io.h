@@ -1,10 +1,11 @@
 // Pose files and poses given on the command line.
 //
-// CSV: a header that is exactly one of
+// CSV: a header naming the columns of one of
 //   x,y,z,qw,qx,qy,qz                 (world_T_camera rotation as a unit quaternion)
 //   x,y,z,pan_deg,tilt_deg            (see pose_from_pan_tilt; angles in degrees)
 //   x,y,z,pan_deg,tilt_deg,roll_deg
-// then one pose per row. JSON: an array of objects, each with exactly one of those key sets.
+// in any order, with any other columns beside them (carried through as text: PoseTable), then one pose per row.
+// JSON: an array of objects, each with exactly one of those key sets. TUM trajectories: see load_tum_trajectory.
 // Positions are metres in the world frame. Every value must be a finite number; a quaternion must be unit
 // length within kUnitQuaternionTolerance (it is normalised only within that tolerance, never rescued).
 #pragma once
@@ -18,10 +19,31 @@
 
 namespace vantage {
 
-// The extension picks the format (.csv or .json). Throws InputError (file, line, field, value, expected) for a
-// missing or empty file, an unknown header or key set, a row with the wrong number of fields, a value that is not
-// a finite number, and a zero or non-unit quaternion.
+// The poses of a pose file (see read_pose_text for the formats). Throws InputError (file, line, field, value,
+// expected) for a missing or empty file, a header without a pose's columns or key set, a row with the wrong number
+// of fields, a value that is not a finite number, and a zero or non-unit quaternion.
 std::vector<Pose> load_poses(const std::string& path);
+
+// A pose file's poses with the columns it holds beyond them (a CSV file's other columns, e.g. id; a TUM
+// trajectory's timestamp), for outputs that carry them through row by row.
+struct PoseTable {
+  std::vector<Pose> poses;
+  std::vector<std::string> extra_columns;              // names, in file order
+  std::vector<std::vector<std::string>> extra_values;  // per pose, one text per extra column
+};
+enum class PoseFormat { csv, json, tum };
+struct PoseText {
+  std::string source;  // the path, or "stdin"
+  std::string text;
+  PoseFormat format = PoseFormat::csv;
+};
+// The text of a pose file and its format: by extension (.csv, .json, .txt or .tum for a TUM trajectory), or for
+// `-` the whole of standard input, told by its text (JSON opens with '[', a TUM trajectory's first line that is
+// not a comment with a number, CSV with its header). Throws InputError for an unknown extension, a file that
+// cannot be read and input over kMaxTextInputBytes.
+PoseText read_pose_text(const std::string& path);
+PoseTable parse_pose_table(const PoseText& input);
+PoseTable parse_pose_csv_table(std::string_view text, const std::string& source);
 
 // Same rules, for text already in memory; `source` names it in errors.
 std::vector<Pose> parse_pose_csv(std::string_view text, const std::string& source);

@@ -197,6 +197,70 @@ TEST(Cli, RankOrdersTheRowsByAColumnAndRenderBestDrawsTheFirst) {
                         {"--render-best", "best.jpg", ".png"});
 }
 
+// The counts columns of a score CSV (index to weighted_sum), without what a row carries beside them.
+std::vector<std::vector<std::string>> count_columns(const std::string& csv) {
+  auto rows = parse_csv(csv);
+  for (auto& row : rows) row.resize(std::min<std::size_t>(row.size(), 10));
+  return rows;
+}
+
+TEST(Cli, PosesFromStdinTumAndReorderedColumnsGiveTheCanonicalCounts) {
+  CliFolder folder;
+  const std::vector<std::string> scene{"score", "--world", kRoom, "--camera", kCamera, "--poses"};
+  const auto with = [&](std::vector<std::string> arguments, std::initializer_list<std::string> more) {
+    arguments.insert(arguments.end(), more);
+    return arguments;
+  };
+  const auto canonical = folder.run(with(scene, {kPosesCsv}));
+  ASSERT_EQ(canonical.status, 0) << canonical.err;
+  // The same rows rewritten here: columns reversed with an id and a note beside them; a TUM trajectory
+  // (timestamp tx ty tz qx qy qz qw, blank-separated, a comment line) of the same quaternions.
+  const auto rows = parse_csv(read_text(kPosesCsv));  // x,y,z,qw,qx,qy,qz
+  ASSERT_EQ(rows[0], (std::vector<std::string>{"x", "y", "z", "qw", "qx", "qy", "qz"}));
+  std::string reordered = "id,qz,qy,qx,note,qw,z,y,x\n", tum = "# timestamp tx ty tz qx qy qz qw\n";
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const auto& r = rows[k];
+    reordered += "view" + std::to_string(k) + "," + r[6] + "," + r[5] + "," + r[4] + ",n" + std::to_string(k) + "," +
+                 r[3] + "," + r[2] + "," + r[1] + "," + r[0] + "\n";
+    tum += std::to_string(10 + k) + ".5 " + r[0] + " " + r[1] + " " + r[2] + " " + r[4] + " " + r[5] + " " + r[6] +
+           " " + r[3] + "\n";
+  }
+  const auto reordered_file = folder.write("reordered.csv", reordered), tum_file = folder.write("poses.txt", tum);
+  const auto from_reordered = folder.run(with(scene, {reordered_file}));
+  ASSERT_EQ(from_reordered.status, 0) << from_reordered.err;
+  EXPECT_EQ(count_columns(from_reordered.out), count_columns(canonical.out));
+  const auto reordered_rows = parse_csv(from_reordered.out);
+  EXPECT_EQ(reordered_rows[0].back(), "note");
+  EXPECT_EQ(reordered_rows[1][10], "view1");
+  EXPECT_EQ(reordered_rows[1][11], "n1");
+  const auto from_tum = folder.run(with(scene, {tum_file}));
+  ASSERT_EQ(from_tum.status, 0) << from_tum.err;
+  EXPECT_EQ(count_columns(from_tum.out), count_columns(canonical.out));
+  EXPECT_EQ(parse_csv(from_tum.out)[2].back(), "12.5");  // the timestamp, carried through
+  // Standard input, in each of the three formats, told apart by the text.
+  for (const std::string& file : {kPosesCsv, kPosesJson, tum_file}) {
+    const auto from_stdin = folder.run(with(scene, {"-"}), {}, 0, file);
+    ASSERT_EQ(from_stdin.status, 0) << file << ": " << from_stdin.err;
+    EXPECT_EQ(count_columns(from_stdin.out), count_columns(canonical.out)) << file;
+  }
+  // --with-poses: the pose columns read back as the poses scored (the quaternion up to sign, qw >= 0 here).
+  const auto with_poses = folder.run(with(scene, {kPosesCsv, "--with-poses"}));
+  ASSERT_EQ(with_poses.status, 0) << with_poses.err;
+  const auto posed = parse_csv(with_poses.out);
+  ASSERT_EQ(posed[0].size(), 17u);
+  EXPECT_EQ(posed[0][10], "x");
+  EXPECT_EQ(posed[0][16], "qz");
+  for (std::size_t k = 1; k < rows.size(); ++k)
+    for (std::size_t c = 0; c < 7; ++c) EXPECT_NEAR(std::stod(posed[k][10 + c]), std::stod(rows[k][c]), 1e-8) << k;
+  // A carried column may not take an output column's name, and a header needs a whole pose.
+  expect_one_line_error(folder.run(with(scene, {folder.write("clash.csv", "x,y,z,pan_deg,tilt_deg,status\n1,2,1.3,0,0,a\n")})),
+                        {"clash.csv", "header", "status"});
+  expect_one_line_error(folder.run(with(scene, {folder.write("half.csv", "x,y,z,qw,pan_deg,tilt_deg\n1,2,1.3,1,0,0\n")})),
+                        {"half.csv", "header", "not both orientations"});
+  expect_one_line_error(folder.run(with(scene, {folder.write("twice.csv", "x,y,z,pan_deg,tilt_deg,x\n1,2,1.3,0,0,1\n")})),
+                        {"twice.csv", "header", "'x' is there twice"});
+}
+
 TEST(Cli, RenderWritesThePngs) {
   CliFolder folder;
   const auto view = folder.file("view.png"), depth = folder.file("depth.png"), labels = folder.file("labels.png");

@@ -78,8 +78,9 @@ class TestFolder {
   // `vantage ARGUMENTS` with stdout and stderr captured (through stdout.txt and stderr.txt here, removed again).
   // `environment`: NAME=value settings for this run only, over an environment without the GL variables.
   // `address_space_kb` > 0: the run's virtual memory is limited to that (ulimit -v), to provoke allocation failures.
+  // `stdin_file`: what the run reads on standard input (default: this process's).
   CliRun run(const std::vector<std::string>& arguments, const std::vector<std::string>& environment = {},
-             long address_space_kb = 0) const {
+             long address_space_kb = 0, const std::string& stdin_file = "") const {
     std::string command = address_space_kb > 0 ? "ulimit -v " + std::to_string(address_space_kb) + "; " : "";
     if (!environment.empty()) {
       command += "env -u VANTAGE_EGL_DEVICE -u VANTAGE_REQUIRE_GPU";
@@ -90,6 +91,7 @@ class TestFolder {
     for (const auto& argument : arguments) command += " '" + argument + "'";
     const auto out = path_ / "stdout.txt", err = path_ / "stderr.txt";
     command += " > '" + out.string() + "' 2> '" + err.string() + "'";
+    if (!stdin_file.empty()) command += " < '" + stdin_file + "'";
     CliRun result;
     const int raw = std::system(command.c_str());
     result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
