@@ -2,6 +2,7 @@
 // disparity matching into an occupancy map, written as an OctoMap file.
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "cli/progress.h"
 
 #include "engine/error.h"
 #include "engine/image_io.h"
@@ -305,11 +306,10 @@ void run_map(const MapOptions& options) {
 
   g_interrupted = false;
   const auto previous_handler = std::signal(SIGINT, on_interrupt);
-  const bool show_progress = options.progress || ::isatty(::fileno(stderr));
+  ProgressLine progress("map", "frames", stream->size(), options.progress);
   const auto start = std::chrono::steady_clock::now();
   std::size_t frames = 0, points = 0;
   double matching_s = 0, integration_s = 0;
-  const std::optional<std::size_t> total = stream->size();
   while (!g_interrupted && (options.max_frames == 0 || frames < options.max_frames)) {
     std::optional<StereoImages> images = stream->next();
     if (!images) break;
@@ -346,15 +346,10 @@ void run_map(const MapOptions& options) {
       write_label_png(belief_renderer->render(head.camera, *images->left_pose), stem + "_map.png");
     }
     ++frames;
-    if (show_progress) {
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::fprintf(stderr, "\rmap: frame %zu%s, %.1f frames/s, %zu points", frames,
-                   total ? (" of " + std::to_string(*total)).c_str() : "", double(frames) / elapsed, points);
-      std::fflush(stderr);
-    }
+    progress.update(frames, std::to_string(points) + " points");
   }
   std::signal(SIGINT, previous_handler);
-  if (show_progress && frames > 0) std::fputc('\n', stderr);
+  progress.finish();
   if (recorder) {
     recorder->finish();
     if (!calibration_path.empty()) fs::copy_file(calibration_path, fs::path(record_folder) / "stereo.yaml");
@@ -417,7 +412,7 @@ void add_map_command(CLI::App& app) {
   map->add_option("--record", options->record, "Also write the pairs as a recording (for recorded:DIR)");
   map->add_option("--video", options->video, "Also write the pairs as lossless videos LEFT.mkv,RIGHT.mkv (for live:)");
   map->add_option("--report", options->report, "Frames, points, timings and voxel counts as JSON");
-  map->add_flag("--progress", options->progress, "A progress line even when stderr is not a terminal");
+  add_progress_flag(*map, options->progress);
   add_backend_options(*map, options->backend);
   map->callback([options] { run_map(*options); });
 }

@@ -4,6 +4,7 @@
 #include "cli/chunk_log.h"
 #include "cli/count_wire.h"
 #include "cli/mpi_scoring.h"
+#include "cli/progress.h"
 
 #include "engine/camera_io.h"
 #include "engine/image_io.h"
@@ -34,12 +35,10 @@ struct ScoreOptions {
   std::string world, camera, poses, out, bounds, range_weighting = "none", format, rank, render_best;
   BackendChoice backend;
   std::uint32_t landmark_min_px = 1;
-  bool no_volumetric = false, mpi = false, resume = false, with_poses = false;
+  bool no_volumetric = false, mpi = false, resume = false, with_poses = false, progress = false;
 };
 
-// Progress goes to a terminal only, and only for batches long enough that silence would look like a hang.
 constexpr std::size_t kChunkPoses = kScoreChunkPoses;
-constexpr std::size_t kPosesWorthProgress = 2048;
 
 std::string file_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -224,13 +223,13 @@ std::string format_json(const std::vector<ViewCounts>& results, const std::vecto
   return document.dump(2) + "\n";
 }
 
-// Scores the batch in chunks, with a progress line on a terminal for long batches.
-std::vector<ViewCounts> score_here(const RankScorer& scorer, const std::vector<Pose>& poses, ChunkLog* log) {
+// Scores the batch in chunks, with a progress line (cli/progress.h).
+std::vector<ViewCounts> score_here(const RankScorer& scorer, const std::vector<Pose>& poses, ChunkLog* log,
+                                   bool forced_progress) {
   Evaluator* evaluator = scorer.evaluator.get();
   const Camera& camera = scorer.camera;
   const EvaluateOptions& evaluate_options = scorer.options;
-  const bool show_progress = poses.size() >= kPosesWorthProgress && ::isatty(::fileno(stderr));
-  const auto start = std::chrono::steady_clock::now();
+  ProgressLine progress("vantage score", "poses", poses.size(), forced_progress);
   std::vector<ViewCounts> results;
   results.reserve(poses.size());
   bool scored_here = false;
@@ -256,14 +255,9 @@ std::vector<ViewCounts> score_here(const RankScorer& scorer, const std::vector<P
       results.push_back(std::move(counts));
     }
     if (log) log->append(first / kChunkPoses, std::vector<ViewCounts>(results.end() - std::ptrdiff_t(count), results.end()));
-    if (show_progress) {
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::fprintf(stderr, "\rvantage: scored %zu / %zu poses, %.0f views/s ", results.size(), poses.size(),
-                   seconds > 0 ? double(results.size()) / seconds : 0.0);
-      std::fflush(stderr);
-    }
+    progress.update(results.size());
   }
-  if (show_progress) std::fputc('\n', stderr);
+  progress.finish();
   // A backend describes what it has built (the JSON output names it): score one chunk when the log held them all.
   if (!scored_here && !poses.empty())
     evaluator->evaluate(camera, std::span<const Pose>(poses).subspan(0, std::min(kChunkPoses, poses.size())), evaluate_options);
@@ -359,7 +353,7 @@ void run_score(const ScoreOptions& options) {
     scorer = load_scorer();
     load_table();
     log = open_chunk_log(options, evaluate_options, pose_text, poses.size());
-    results = score_here(scorer, poses, log.get());
+    results = score_here(scorer, poses, log.get(), options.progress);
     backend_description = scorer.evaluator->description();
   }
   const std::string& backend_name = options.backend.name;
@@ -419,6 +413,7 @@ void add_score_command(CLI::App& app) {
                     "Output format: csv, json or table (aligned columns); default from --out, else csv");
   score->add_flag("--no-volumetric", options->no_volumetric, "Skip unknown_voxels and weighted_sum");
   score->add_flag("--with-poses", options->with_poses, "Add each pose's x,y,z,qw,qx,qy,qz to its row");
+  add_progress_flag(*score, options->progress);
   score->add_flag("--resume", options->resume,
                   "Keep the finished chunks of an interrupted run of this same job (OUT.partial) and score the rest; "
                   "the output is the file an uninterrupted run writes");

@@ -3,6 +3,7 @@
 #include "cli/commands.h"
 
 #include "cli/common.h"
+#include "cli/progress.h"
 #include "cli/parameter_flags.h"
 #include "cli/planner_run.h"
 #include "engine/error.h"
@@ -35,7 +36,7 @@ struct SearchCommand {
   SearchCommand& operator=(const SearchCommand&) = delete;
   std::string scene, robot, out;
   std::string robot_driver;  // empty: the simulated robot
-  bool bench = false;
+  bool bench = false, progress = false;
   BackendChoice backend;
   vm::SearchParameters parameters;
   planners::ParameterSet declared = vm::declare_parameters(parameters);
@@ -75,6 +76,7 @@ void run_search(SearchCommand& o) {
   std::vector<std::pair<std::string, std::string>> files;
   nlohmann::json views = nlohmann::json::array();
   const double deg = 180 / std::numbers::pi;
+  ProgressLine progress("search", "views", std::size_t(p.max_views), o.progress);
   const planners::EpisodeResult result = simulation->run([&](const planners::EpisodeStep& step, const robots::StereoFrame& frame) {
     const vm::ViewRecord& r = search->record();
     // Simulation bookkeeping the planner never reads: did the detector see the target, and how many false alarms.
@@ -108,7 +110,11 @@ void run_search(SearchCommand& o) {
                   "path %.3f s, total %.3f s\n",
                   r.view, r.candidates, r.rated, r.rated_exactly, r.times.visibility_map_s, r.times.candidates_s, r.times.rating_s,
                   r.times.path_s, r.times.total());
+    char detail[64];
+    std::snprintf(detail, sizeof detail, "target prob %.3f", r.target_mass);
+    progress.update(std::size_t(r.view), detail);
   });
+  progress.finish();
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const vm::ViewRecord& last = search->record();
   const bool at_truth = result.truth.at("found_at_truth").get<bool>();
@@ -151,6 +157,7 @@ void add_search_command(CLI::App& app) {
   cmd->add_option("--robot", o->robot, "Robot description (robots/hrp2.yaml)")->required();
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_flag("--bench", o->bench, "Print the planning time split of every view");
+  add_progress_flag(*cmd, o->progress);
   cmd->add_option("--robot-driver", o->robot_driver,
                   "Drive a real robot: COMMAND (run by /bin/sh) speaks JSON lines on stdin/stdout (README: Driving a "
                   "real robot); the scene then only judges the outcome");

@@ -261,6 +261,24 @@ TEST(Cli, PosesFromStdinTumAndReorderedColumnsGiveTheCanonicalCounts) {
                         {"twice.csv", "header", "'x' is there twice"});
 }
 
+TEST(Cli, ProgressLinesGoToALogOnlyWhenAskedAndCountTheWholeBatch) {
+  CliFolder folder;
+  const std::vector<std::string> score{"score", "--world", kRoom, "--camera", kCamera, "--poses", kPosesCsv};
+  const auto quiet = folder.run(score);  // stderr is a file here, not a terminal
+  ASSERT_EQ(quiet.status, 0) << quiet.err;
+  EXPECT_EQ(quiet.err, "");
+  std::vector<std::string> asked = score;
+  asked.push_back("--progress");
+  const auto logged = folder.run(asked);
+  ASSERT_EQ(logged.status, 0) << logged.err;
+  EXPECT_EQ(logged.out, quiet.out);  // the results do not change
+  const auto lines = logged.err_lines();
+  ASSERT_FALSE(lines.empty());
+  const std::string total = std::to_string(pose_rows_in(kPosesCsv));
+  EXPECT_EQ(lines.back().rfind("vantage score: " + total + " / " + total + " poses, ", 0), 0u) << lines.back();
+  for (const auto& line : lines) EXPECT_EQ(line.find('\r'), std::string::npos) << "a log gets whole lines: " << line;
+}
+
 TEST(Cli, RenderWritesThePngs) {
   CliFolder folder;
   const auto view = folder.file("view.png"), depth = folder.file("depth.png"), labels = folder.file("labels.png");
