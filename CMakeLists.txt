@@ -81,14 +81,20 @@ target_compile_options(vantage_engine PRIVATE ${VANTAGE_WARNINGS})
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engine/surface_texture.cpp PROPERTIES
                             COMPILE_OPTIONS -ffp-contract=off)
 target_compile_definitions(vantage_engine PUBLIC VANTAGE_VERSION="${PROJECT_VERSION}")
-# liboctomap's CMake config exports plain variables, not targets.
+# liboctomap's imported targets carry no include directories.
 target_include_directories(vantage_engine SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(vantage_engine
   PUBLIC Eigen3::Eigen
-  PRIVATE embree ${OCTOMAP_LIBRARIES} assimp::assimp yaml-cpp nlohmann_json::nlohmann_json
+  PRIVATE embree octomap octomath assimp::assimp yaml-cpp nlohmann_json::nlohmann_json
           TBB::tbb PNG::PNG Threads::Threads ${CMAKE_DL_LIBS})
 # The shipped data (assets/: scenes, cameras, poses, parameter defaults) is found beside the library at run time
 # (engine/assets.h): share/vantage/assets once installed, this link in the build tree.
+# Installed, the assets are this far from the libraries and from the programs (lib/x86_64-linux-gnu/ under /usr, for
+# one), wherever the prefix is then moved.
+file(RELATIVE_PATH VANTAGE_LIB_TO_ASSETS ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_FULL_DATADIR}/vantage/assets)
+file(RELATIVE_PATH VANTAGE_BIN_TO_ASSETS ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/vantage/assets)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engine/assets.cpp PROPERTIES COMPILE_DEFINITIONS
+  "VANTAGE_LIB_TO_ASSETS=\"${VANTAGE_LIB_TO_ASSETS}\";VANTAGE_BIN_TO_ASSETS=\"${VANTAGE_BIN_TO_ASSETS}\"")
 if(NOT CMAKE_CURRENT_BINARY_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)  # in the source tree, assets/ is beside it
   file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/assets ${CMAKE_CURRENT_BINARY_DIR}/assets SYMBOLIC)
 endif()

@@ -25,6 +25,7 @@
 #include <iostream>
 #include <memory>
 #include <numbers>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace vantage::cli {
@@ -123,16 +124,25 @@ std::vector<std::string> pose_cells(const Pose& pose) {
           quote_number(q.x()),  quote_number(q.y()), quote_number(q.z())};
 }
 
-// Refuses extra columns that share a name with an output column (they would be two columns of one name).
-void check_extra_columns(const PoseTable& table, bool with_poses, const std::string& source) {
-  std::vector<std::string> taken{"index", "status"};
+// Refuses extra columns that share a name with an output column or key (there would be two of one name), and
+// carried text JSON cannot hold (it must be UTF-8), before any pose is scored.
+void check_extra_columns(const PoseTable& table, bool with_poses, bool json, const std::string& source) {
+  std::vector<std::string> taken{"index", "status", "landmarks"};
   taken.insert(taken.end(), kRankColumns.begin(), kRankColumns.end());
   if (with_poses) taken.insert(taken.end(), kPoseColumns.begin(), kPoseColumns.end());
   for (const std::string& name : table.extra_columns)
     if (std::find(taken.begin(), taken.end(), name) != taken.end())
-      throw InputError(source, 1, "header", name,
-                       "column names other than the output's own (index, status, the counts" +
+      throw InputError(source, table.header_line, "header", name,
+                       "column names other than the output's own (index, status, the counts, landmarks" +
                            std::string(with_poses ? ", and the pose columns of --with-poses" : "") + ")");
+  if (!json) return;
+  for (std::size_t row = 0; row < table.extra_values.size(); ++row)
+    for (std::size_t k = 0; k < table.extra_columns.size(); ++k) try {
+        (void)nlohmann::json(table.extra_values[row][k]).dump();
+      } catch (const nlohmann::json::exception&) {
+        throw InputError(source, 0, table.extra_columns[k], "row " + std::to_string(row + 1) + " of the poses",
+                         "UTF-8 text, which JSON output can carry");
+      }
 }
 
 std::string format_csv(const std::vector<ViewCounts>& results, const std::vector<std::size_t>& order,
@@ -211,8 +221,12 @@ std::string format_json(const std::vector<ViewCounts>& results, const std::vecto
                      {"weighted_sum", c.weighted_sum},
                      {"landmarks", landmarks}});
     if (extras.poses) {
-      const std::vector<std::string> cells = pose_cells((*extras.poses)[index]);
-      for (std::size_t k = 0; k < cells.size(); ++k) poses.back()[kPoseColumns[k]] = std::stod(cells[k]);
+      const Pose& pose = (*extras.poses)[index];
+      Eigen::Quaterniond q(pose.linear());
+      if (q.w() < 0) q.coeffs() = -q.coeffs();
+      const double values[] = {pose.translation().x(), pose.translation().y(), pose.translation().z(),
+                               q.w(), q.x(), q.y(), q.z()};
+      for (std::size_t k = 0; k < kPoseColumns.size(); ++k) poses.back()[kPoseColumns[k]] = values[k];
     }
     if (extras.table)
       for (std::size_t k = 0; k < extras.table->extra_columns.size(); ++k)
@@ -289,8 +303,19 @@ void run_score(const ScoreOptions& options) {
       throw InputError("--render-best", 0, "render-best", options.render_best, "a file name ending in .png");
     if (options.mpi)
       throw InputError("--render-best", 0, "render-best", options.render_best,
-                       "a run without --mpi (rank 0 holds no evaluator of its own to render with)");
+                       "a run without --mpi (not supported with --mpi yet)");
   }
+  // Standard input that is one of the outputs would be overwritten by the results (refuse_clobbering compares
+  // paths, and - has none).
+  struct stat input_stat {};
+  if (options.poses == "-" && ::fstat(STDIN_FILENO, &input_stat) == 0 && S_ISREG(input_stat.st_mode))
+    for (const auto& [flag, path] : {std::pair{"--out", options.out}, std::pair{"--render-best", options.render_best}}) {
+      struct stat output_stat {};
+      if (!path.empty() && ::stat(path.c_str(), &output_stat) == 0 && output_stat.st_dev == input_stat.st_dev &&
+          output_stat.st_ino == input_stat.st_ino)
+        throw InputError(flag, 0, std::string(flag).substr(2), path,
+                         "an output other than the standard input the poses are read from");
+    }
   refuse_clobbering({{"--out", options.out}, {"--out", options.out.empty() ? "" : options.out + ".partial"},
                      {"--render-best", options.render_best}},
                     {{"--poses", options.poses}, {"--camera", options.camera}, {"--world", options.world}});
@@ -321,11 +346,12 @@ void run_score(const ScoreOptions& options) {
   std::unique_ptr<ChunkLog> log;
   RankScorer scorer;  // without --mpi
   PoseTable table;   // on rank 0 with --mpi
-  std::string pose_text;
+  std::string pose_text, pose_source;
   const auto load_table = [&] {
     PoseText input = read_pose_text(options.poses);
     table = parse_pose_table(input);
-    check_extra_columns(table, options.with_poses, input.source);
+    check_extra_columns(table, options.with_poses, out_format == ".json", input.source);
+    pose_source = input.source;
     pose_text = std::move(input.text);
     return table.poses;
   };
@@ -367,7 +393,7 @@ void run_score(const ScoreOptions& options) {
   if (!options.render_best.empty()) {
     const std::vector<std::size_t> best_first = row_order(results, best_by);
     if (best_first.empty() || results[best_first.front()].status != PoseStatus::ok)
-      throw InputError(options.poses, 0, "poses", std::to_string(results.size()) + " poses, none ok",
+      throw InputError(pose_source, 0, "poses", std::to_string(results.size()) + " poses, none ok",
                        "at least one pose the backend can score, for --render-best");
     const std::size_t best = best_first.front();
     const ViewCounts& c = results[best];
@@ -388,7 +414,8 @@ void run_score(const ScoreOptions& options) {
   if (!options.out.empty()) files.emplace_back(options.out, text);
   write_files_atomically(files);
   if (options.out.empty()) std::cout << text << std::flush;
-  if (!best_line.empty()) std::cout << best_line << "\n" << std::flush;
+  // Beside a table or after writing --out on stdout; on stderr where stdout carries CSV or JSON, which it would break.
+  if (!best_line.empty()) (options.out.empty() && out_format != ".table" ? std::cerr : std::cout) << best_line << "\n";
   if (log) log->remove();
 }
 

@@ -5,7 +5,6 @@
 #include <dlfcn.h>
 
 #include <cstdlib>
-#include <stdexcept>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -37,14 +36,18 @@ std::filesystem::path assets_directory() {
       throw InputError("environment", 0, "VANTAGE_ASSETS", chosen, "a directory holding Vantage's assets");
     return chosen;
   }
-  const std::filesystem::path folder = binary_holding_the_engine().parent_path();
-  const std::vector<std::filesystem::path> places{folder / ".." / "share" / "vantage" / "assets", folder / "assets"};
+  const std::filesystem::path binary = binary_holding_the_engine(), folder = binary.parent_path();
+  // The build tree's link first (a build folder inside an install prefix must not take the installed copy), then
+  // the installed layout as seen from a library and from a program (a static engine lives in the program).
+  const std::vector<std::filesystem::path> places{folder / "assets", folder / VANTAGE_LIB_TO_ASSETS,
+                                                  folder / VANTAGE_BIN_TO_ASSETS};
   for (const auto& place : places)
     if (is_a_directory(place)) return place.lexically_normal();
   std::string tried;
   for (const auto& place : places) tried += (tried.empty() ? "" : ", ") + place.lexically_normal().string();
-  throw std::runtime_error("Vantage's assets are not installed beside " + binary_holding_the_engine().string() +
-                           " (tried " + tried + "); set VANTAGE_ASSETS to their directory");
+  throw InputError("environment", 0, "VANTAGE_ASSETS", "(not set)",
+                   "Vantage's assets beside " + binary.string() + " (tried " + tried +
+                       "), or VANTAGE_ASSETS naming their directory");
 }
 
 std::filesystem::path asset_path(const std::filesystem::path& relative) { return assets_directory() / relative; }

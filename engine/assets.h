@@ -5,8 +5,10 @@
 // that an installed tree can be moved and a build tree works without installing; never through the path of the
 // machine that built it:
 //   1. $VANTAGE_ASSETS, when set (it must name a directory);
-//   2. <that binary's folder>/../share/vantage/assets  (installed: lib/ or bin/ beside share/);
-//   3. <that binary's folder>/assets                   (the build tree's link to the source's assets/).
+//   2. <that binary's folder>/assets   (the build tree's link to the source's assets/);
+//   3. share/vantage/assets of the prefix, as far from that folder as the install put it from lib/ (a shared
+//      engine) or from bin/ (a program the engine is linked into statically).
+// A program elsewhere that links a static engine (e.g. a consumer's build tree) sets VANTAGE_ASSETS.
 #pragma once
 
 #include <filesystem>
@@ -14,7 +16,7 @@
 namespace vantage {
 
 // The first of the places above that is a directory. Throws InputError for a $VANTAGE_ASSETS that is not a
-// directory, std::runtime_error naming the places tried when none is.
+// directory, and naming the places tried when none is.
 std::filesystem::path assets_directory();
 
 // assets_directory() / relative, e.g. asset_path("scenes/search_room.yaml").

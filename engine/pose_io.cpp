@@ -138,6 +138,7 @@ PoseTable parse_pose_csv_table(std::string_view text, const std::string& source)
     const auto cells = split_commas(line);
     if (header_line == 0) {
       header_line = line_number;
+      table.header_line = line_number;
       names.assign(cells.begin(), cells.end());
       for (std::size_t k = 0; k < names.size(); ++k) {
         if (names[k].empty())
@@ -269,6 +270,7 @@ PoseText read_pose_text(const std::string& path) {
       throw InputError("stdin", 0, "size", "more than " + std::to_string(kMaxTextInputBytes) + " bytes",
                        "pose text of at most " + std::to_string(kMaxTextInputBytes) + " bytes");
   }
+  if (std::ferror(stdin)) throw InputError("stdin", 0, "input", "a read error", "standard input that can be read");
   // JSON opens with '['; a TUM trajectory's first line that is not a comment opens with its timestamp; a CSV
   // file with its header.
   const std::size_t first = input.text.find_first_not_of(" \t\r\n");
@@ -294,12 +296,15 @@ PoseTable parse_pose_table(const PoseText& input) {
     case PoseFormat::json: return {parse_pose_json(input.text, input.source), {}, {}};
     case PoseFormat::tum: break;
   }
-  // The timestamps are carried through as a column.
+  // The timestamps are carried through as a column, as written (first token of the pose's line).
+  std::vector<std::string_view> lines;
+  for_each_line(input.text, [&](int, std::string_view line) { lines.push_back(line); });
   PoseTable table;
   table.extra_columns = {"timestamp"};
   for (const StampedPose& stamped : parse_tum_trajectory(input.text, input.source)) {
     table.poses.push_back(stamped.pose);
-    table.extra_values.push_back({quote_number(stamped.stamp)});
+    const std::string_view line = lines[std::size_t(stamped.line - 1)];
+    table.extra_values.push_back({std::string(line.substr(0, line.find_first_of(" \t,")))});
   }
   return table;
 }

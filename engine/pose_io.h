@@ -30,6 +30,7 @@ struct PoseTable {
   std::vector<Pose> poses;
   std::vector<std::string> extra_columns;              // names, in file order
   std::vector<std::vector<std::string>> extra_values;  // per pose, one text per extra column
+  int header_line = 0;                                 // a CSV file's header line (0: none)
 };
 enum class PoseFormat { csv, json, tum };
 struct PoseText {

@@ -34,8 +34,10 @@ TEST(Assets, TheBuildTreeFindsTheSourceAssetsThroughTheLinkBesideTheLibrary) {
   const std::filesystem::path found = asset_path("scenes/search_room.yaml");
   const std::filesystem::path source = std::filesystem::path(VANTAGE_SOURCE_DIR) / "assets/scenes/search_room.yaml";
   EXPECT_TRUE(std::filesystem::equivalent(found, source)) << found;
-  // Found beside the binary, not by the source path compiled into it.
-  EXPECT_EQ(found.string().find(std::string(VANTAGE_SOURCE_DIR) + "/assets/"), std::string::npos) << found;
+  // Found beside the binary, not by the source path compiled into it (in an in-source build the two coincide).
+  if (!std::filesystem::equivalent(std::filesystem::canonical("/proc/self/exe").parent_path(), VANTAGE_SOURCE_DIR)) {
+    EXPECT_EQ(found.string().find(std::string(VANTAGE_SOURCE_DIR) + "/assets/"), std::string::npos) << found;
+  }
 }
 
 TEST(Assets, TheVariableChoosesTheDirectoryAndMustNameOne) {

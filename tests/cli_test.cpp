@@ -174,6 +174,12 @@ TEST(Cli, RankOrdersTheRowsByAColumnAndRenderBestDrawsTheFirst) {
   for (std::size_t k = 0; k < expected.size(); ++k) EXPECT_EQ(by_rank[k + 1], expected[k]) << "rank " << k;
   // The line names the first pose, and the PNG is what `vantage render` draws of it.
   const std::size_t best = std::stoul(expected.front()[0]);
+  // With the results on stdout as CSV, the line goes to stderr (it would break the CSV).
+  const auto on_stdout = folder.run({"score", "--world", world, "--camera", kCamera, "--poses", candidates, "--rank",
+                                     "unknown_voxels", "--render-best", folder.file("best2.png")});
+  ASSERT_EQ(on_stdout.status, 0) << on_stdout.err;
+  EXPECT_EQ(parse_csv(on_stdout.out), by_rank);
+  EXPECT_NE(on_stdout.err.find("best of "), std::string::npos) << on_stdout.err;
   EXPECT_NE(ranked.out.find("best of " + std::to_string(expected.size()) + " poses by unknown_voxels: pose " +
                             std::to_string(best) + " at "),
             std::string::npos)
@@ -222,7 +228,7 @@ TEST(Cli, PosesFromStdinTumAndReorderedColumnsGiveTheCanonicalCounts) {
     const auto& r = rows[k];
     reordered += "view" + std::to_string(k) + "," + r[6] + "," + r[5] + "," + r[4] + ",n" + std::to_string(k) + "," +
                  r[3] + "," + r[2] + "," + r[1] + "," + r[0] + "\n";
-    tum += std::to_string(10 + k) + ".5 " + r[0] + " " + r[1] + " " + r[2] + " " + r[4] + " " + r[5] + " " + r[6] +
+    tum += std::to_string(10 + k) + ".50 " + r[0] + " " + r[1] + " " + r[2] + " " + r[4] + " " + r[5] + " " + r[6] +
            " " + r[3] + "\n";
   }
   const auto reordered_file = folder.write("reordered.csv", reordered), tum_file = folder.write("poses.txt", tum);
@@ -236,7 +242,7 @@ TEST(Cli, PosesFromStdinTumAndReorderedColumnsGiveTheCanonicalCounts) {
   const auto from_tum = folder.run(with(scene, {tum_file}));
   ASSERT_EQ(from_tum.status, 0) << from_tum.err;
   EXPECT_EQ(count_columns(from_tum.out), count_columns(canonical.out));
-  EXPECT_EQ(parse_csv(from_tum.out)[2].back(), "12.5");  // the timestamp, carried through
+  EXPECT_EQ(parse_csv(from_tum.out)[2].back(), "12.50");  // the timestamp, carried through as written
   // Standard input, in each of the three formats, told apart by the text.
   for (const std::string& file : {kPosesCsv, kPosesJson, tum_file}) {
     const auto from_stdin = folder.run(with(scene, {"-"}), {}, 0, file);
@@ -259,6 +265,16 @@ TEST(Cli, PosesFromStdinTumAndReorderedColumnsGiveTheCanonicalCounts) {
                         {"half.csv", "header", "not both orientations"});
   expect_one_line_error(folder.run(with(scene, {folder.write("twice.csv", "x,y,z,pan_deg,tilt_deg,x\n1,2,1.3,0,0,1\n")})),
                         {"twice.csv", "header", "'x' is there twice"});
+  expect_one_line_error(folder.run(with(scene, {folder.write("keys.csv", "x,y,z,pan_deg,tilt_deg,landmarks\n1,2,1.3,0,0,a\n")})),
+                        {"keys.csv", "header", "landmarks"});
+  // Text JSON cannot carry (Latin-1, not UTF-8) is refused before scoring when the output is JSON; CSV carries it.
+  const auto latin1 = folder.write("latin1.csv", "x,y,z,pan_deg,tilt_deg,id\n1,2,1.3,0,0,caf\xe9\n");
+  expect_one_line_error(folder.run(with(scene, {latin1, "--format", "json"})), {"latin1.csv", "id", "UTF-8"});
+  EXPECT_EQ(folder.run(with(scene, {latin1})).status, 0);
+  // Standard input that is the --out file would be overwritten: refused, the file kept.
+  const auto own = folder.write("own.csv", read_text(kPosesCsv));
+  expect_one_line_error(folder.run(with(scene, {"-", "--out", own}), {}, 0, own), {"--out", "standard input"});
+  EXPECT_EQ(read_text(own), read_text(kPosesCsv));
 }
 
 TEST(Cli, ProgressLinesGoToALogOnlyWhenAskedAndCountTheWholeBatch) {
