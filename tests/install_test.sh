@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The installed tree, as another project sees it (run by ctest as install_and_consume):
 #   tests/install_test.sh BUILD_DIR SOURCE_DIR
-# installs BUILD_DIR into a scratch prefix; checks that the public headers include only installed headers and that
+# installs BUILD_DIR (shared or static libraries) into a scratch prefix; checks that the public headers include only installed headers and that
 # the private ones stay out; builds examples/consumer against it with nothing but -DCMAKE_PREFIX_PATH and runs it;
 # then moves the prefix elsewhere and runs the installed `vantage` from there (it must find its assets beside
 # itself, not in the source tree, and its libraries through its RPATH).
@@ -32,8 +32,13 @@ done < <(find "$include" -name '*.h')
 cmake -S "$source/examples/consumer" -B "$scratch/consumer" -DCMAKE_PREFIX_PATH="$prefix" \
   -DCMAKE_BUILD_TYPE=Release > "$scratch/consumer_configure.log" || { cat "$scratch/consumer_configure.log" >&2; exit 1; }
 cmake --build "$scratch/consumer" > "$scratch/consumer_build.log" 2>&1 || { cat "$scratch/consumer_build.log" >&2; exit 1; }
-"$scratch/consumer/score_views" | tail -n 1
-"$scratch/consumer/score_views" | grep -q "; 0 disagreements;" || { echo "the backends disagree" >&2; exit 1; }
+# A consumer linking the static libraries holds the engine in its own binary, in its build tree: it names the
+# installed assets (engine/assets.h); a shared engine finds them beside itself.
+consumer_env=()
+[ -f "$prefix/lib/libvantage_engine.a" ] && consumer_env=(env "VANTAGE_ASSETS=$prefix/share/vantage/assets")
+"${consumer_env[@]}" "$scratch/consumer/score_views" > "$scratch/consumer.out"
+tail -n 1 "$scratch/consumer.out"
+grep -q "; 0 disagreements;" "$scratch/consumer.out" || { echo "the backends disagree" >&2; exit 1; }
 
 # Moved: the command still finds its libraries and assets, and says where the assets are.
 mv "$prefix" "$scratch/moved"
