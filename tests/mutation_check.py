@@ -71,6 +71,10 @@ MUTATIONS = [
      "      brick.dense.reset();\n      brick.uniform = cell;", "      brick.uniform = cell;"),
     ("memory budget: a dense brick not counted", "engine/world.cpp",
      "    account_blocks(sizeof(*brick.dense));\n", ""),
+    ("world: a partial brick's runs start at an even x", "engine/world.cpp",
+     "offset_in_brick({from.x(), y, z}), run, cell)", "offset_in_brick({from.x() & ~1, y, z}), run, cell)"),
+    ("pose CSV: a pose's columns read in header order, not by name", "engine/pose_io.cpp",
+     "cells[field_columns[k]]", "cells[k]"),
 ]
 
 # The fast suites (ctest names): readers, world model, counting core on every backend, the command's error paths.
