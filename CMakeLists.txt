@@ -150,6 +150,26 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 target_link_libraries(vantage PRIVATE Vantage::planners Vantage::engine CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb
                       MPI::MPI_CXX)
 
+# --- Python (issue 16): the module `vantage` (pybind11 + numpy), built into build/python/ ---
+# Debian's numpy and pytest are installed for the system interpreter: prefer it to another python3 on the PATH.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+option(VANTAGE_BUILD_PYTHON "Build the Python module vantage (pybind11)" ON)
+if(VANTAGE_BUILD_PYTHON AND NOT VANTAGE_SANITIZE)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(vantage_python ${CMAKE_CURRENT_SOURCE_DIR}/python/vantage_module.cpp)
+  set_target_properties(vantage_python PROPERTIES OUTPUT_NAME vantage
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python)
+  target_compile_options(vantage_python PRIVATE ${VANTAGE_WARNINGS})
+  target_link_libraries(vantage_python PRIVATE Vantage::engine)
+  # Installed beside the libraries, in lib/python3/dist-packages/ (PYTHONPATH), finding them two folders up.
+  set_target_properties(vantage_python PROPERTIES INSTALL_RPATH "$ORIGIN/../..")
+  install(TARGETS vantage_python LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
+endif()
+
 # The readers that live outside the engine (robot descriptions, planner parameter files), for the sanitized
 # suites and the fuzz targets, which need them without the rest of robots/ and planners/ (a robot description
 # validates its stereo matching parameters with stereo_matching.cpp).
@@ -203,6 +223,12 @@ if(VANTAGE_BUILD_TESTS)
   if(Python3_Interpreter_FOUND)
     add_test(NAME aggregate_runs
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/aggregate_runs_test.py)
+  endif()
+  # The Python module's pytest suite, against the module of this build.
+  if(TARGET vantage_python)
+    add_test(NAME python_module COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/tests/python)
+    set_tests_properties(python_module PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}/python;VANTAGE_CLI=$<TARGET_FILE:vantage>;VANTAGE_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}")
   endif()
   # `cmake --install` into a scratch prefix, examples/consumer built against it, the prefix moved (issue 16).
   if(NOT VANTAGE_SANITIZE)
