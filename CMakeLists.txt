@@ -151,12 +151,17 @@ target_link_libraries(vantage PRIVATE Vantage::planners Vantage::engine CLI11::C
                       MPI::MPI_CXX)
 
 # --- Python (issue 16): the module `vantage` (pybind11 + numpy), built into build/python/ ---
-# Debian's numpy and pytest are installed for the system interpreter: prefer it to another python3 on the PATH.
-if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python3_EXECUTABLE /usr/bin/python3)
+# Over the shared engine (a static one would need position-independent objects, and would look for the assets
+# from the module's folder); -DVANTAGE_BUILD_PYTHON=OFF builds without pybind11.
+option(VANTAGE_BUILD_PYTHON "Build the Python module vantage (pybind11; needs BUILD_SHARED_LIBS)" ON)
+if(VANTAGE_BUILD_PYTHON AND NOT BUILD_SHARED_LIBS)
+  message(STATUS "BUILD_SHARED_LIBS is OFF: the Python module is not built")
 endif()
-option(VANTAGE_BUILD_PYTHON "Build the Python module vantage (pybind11)" ON)
-if(VANTAGE_BUILD_PYTHON AND NOT VANTAGE_SANITIZE)
+if(VANTAGE_BUILD_PYTHON AND BUILD_SHARED_LIBS AND NOT VANTAGE_SANITIZE)
+  # Debian's numpy and pytest are installed for the system interpreter: prefer it to another python3 on the PATH.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
   set(PYBIND11_FINDPYTHON ON)
   find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
@@ -165,9 +170,10 @@ if(VANTAGE_BUILD_PYTHON AND NOT VANTAGE_SANITIZE)
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python)
   target_compile_options(vantage_python PRIVATE ${VANTAGE_WARNINGS})
   target_link_libraries(vantage_python PRIVATE Vantage::engine)
-  # Installed beside the libraries, in lib/python3/dist-packages/ (PYTHONPATH), finding them two folders up.
-  set_target_properties(vantage_python PROPERTIES INSTALL_RPATH "$ORIGIN/../..")
-  install(TARGETS vantage_python LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
+  # Installed in lib/python3/dist-packages/ of the prefix (PYTHONPATH), finding the libraries from there.
+  file(RELATIVE_PATH VANTAGE_MODULE_TO_LIBS ${CMAKE_INSTALL_PREFIX}/lib/python3/dist-packages ${CMAKE_INSTALL_FULL_LIBDIR})
+  set_target_properties(vantage_python PROPERTIES INSTALL_RPATH "$ORIGIN/${VANTAGE_MODULE_TO_LIBS}")
+  install(TARGETS vantage_python LIBRARY DESTINATION lib/python3/dist-packages)
 endif()
 
 # The readers that live outside the engine (robot descriptions, planner parameter files), for the sanitized
@@ -226,9 +232,11 @@ if(VANTAGE_BUILD_TESTS)
   endif()
   # The Python module's pytest suite, against the module of this build.
   if(TARGET vantage_python)
-    add_test(NAME python_module COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/tests/python)
+    # No cache or bytecode written into the source tree.
+    add_test(NAME python_module COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                                        ${CMAKE_CURRENT_SOURCE_DIR}/tests/python)
     set_tests_properties(python_module PROPERTIES ENVIRONMENT
-      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}/python;VANTAGE_CLI=$<TARGET_FILE:vantage>;VANTAGE_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}")
+      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;VANTAGE_CLI=$<TARGET_FILE:vantage>;VANTAGE_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}")
   endif()
   # `cmake --install` into a scratch prefix, examples/consumer built against it, the prefix moved (issue 16).
   if(NOT VANTAGE_SANITIZE)

@@ -1,6 +1,7 @@
 // The Python module `vantage` (pybind11 + numpy): worlds from files or label arrays, cameras, evaluators that
 // score a whole (N, 7) or (N, 4, 4) array of poses in one call (no Python loop per pose, the GIL released while
 // the backend works) and return one numpy array per count, and renders as class / id / depth arrays.
+#include "engine/assets.h"
 #include "engine/camera_io.h"
 #include "engine/error.h"
 #include "engine/evaluator.h"
@@ -15,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -69,10 +71,12 @@ py::array_t<T> column(const std::vector<ViewCounts>& counts, T (*get)(const View
   return out;
 }
 
-// An evaluator with the world it refers to kept alive.
+// An evaluator with the world it refers to kept alive. One caller at a time (engine/evaluator.h): with the GIL
+// released, two Python threads could otherwise enter the same evaluator.
 struct PyEvaluator {
   std::shared_ptr<World> world;
   std::unique_ptr<Evaluator> evaluator;
+  std::unique_ptr<std::mutex> busy = std::make_unique<std::mutex>();
 
   py::dict evaluate(const Camera& camera, const py::array_t<double, py::array::c_style | py::array::forcecast>& poses_array,
                     bool volumetric, std::uint32_t landmark_min_px) {
@@ -83,6 +87,7 @@ struct PyEvaluator {
     std::vector<ViewCounts> counts;
     {
       py::gil_scoped_release release;
+      const std::lock_guard<std::mutex> one_caller(*busy);
       counts = evaluator->evaluate(camera, poses, options);
     }
     py::dict out;
@@ -107,6 +112,7 @@ struct PyEvaluator {
     const std::vector<Pose> poses = poses_from_array(poses_array);
     std::vector<double> seconds;
     py::gil_scoped_release release;
+    const std::lock_guard<std::mutex> one_caller(*busy);
     for (int k = 0; k < std::max(repeats, 1); ++k) {
       const auto start = std::chrono::steady_clock::now();
       const std::vector<ViewCounts> counts = evaluator->evaluate(camera, poses);
@@ -126,6 +132,7 @@ struct PyEvaluator {
     LabelImage image;
     {
       py::gil_scoped_release release;
+      const std::lock_guard<std::mutex> one_caller(*busy);
       image = evaluator->render(camera, poses.front());
     }
     const std::vector<py::ssize_t> shape{image.height, image.width};
@@ -158,6 +165,10 @@ std::shared_ptr<World> world_from_labels(const py::array_t<std::uint8_t, py::arr
   if (ids && (ids->ndim() != 3 || ids->shape(0) != labels.shape(0) || ids->shape(1) != labels.shape(1) ||
               ids->shape(2) != labels.shape(2)))
     throw InputError("ids", 0, "shape", "not the labels' shape", "an array of the labels' shape");
+  for (int axis = 0; axis < 3; ++axis)
+    if (labels.shape(axis) > (py::ssize_t(1) << 30))
+      throw InputError("labels", 0, "shape", std::to_string(labels.shape(axis)) + " voxels along an axis",
+                       "at most 2^30 voxels along each axis");
   const Eigen::Vector3i dims(int(labels.shape(0)), int(labels.shape(1)), int(labels.shape(2)));
   auto world = std::make_shared<World>(Eigen::Vector3d(origin[0], origin[1], origin[2]), resolution, dims);
   const auto l = labels.unchecked<3>();
@@ -180,6 +191,13 @@ std::shared_ptr<World> world_from_labels(const py::array_t<std::uint8_t, py::arr
   return world;
 }
 
+Cell cell_at(const World& world, int x, int y, int z) {
+  if (!world.contains({x, y, z}))
+    throw py::index_error("voxel (" + std::to_string(x) + ", " + std::to_string(y) + ", " + std::to_string(z) +
+                          ") is outside the world's dims");
+  return world.at({x, y, z});
+}
+
 }  // namespace
 
 PYBIND11_MODULE(vantage, m) {
@@ -188,6 +206,8 @@ PYBIND11_MODULE(vantage, m) {
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
   py::register_exception<BackendUnavailable>(m, "BackendUnavailable", PyExc_RuntimeError);
   m.attr("STATUS") = py::make_tuple("ok", "inside_occupied", "inside_unknown", "outside_world", "invalid_pose");
+  // The codes of render()'s class array (not the world's labels below).
+  m.attr("PIXEL_CLASS") = py::make_tuple("background", "unknown", "occupied", "landmark", "out_of_range");
   m.attr("FREE") = 0;
   m.attr("OCCUPIED") = 1;
   m.attr("UNKNOWN") = 2;
@@ -197,8 +217,10 @@ PYBIND11_MODULE(vantage, m) {
       .def_property_readonly("dims", [](const World& w) { return std::array<int, 3>{w.dims().x(), w.dims().y(), w.dims().z()}; })
       .def_property_readonly("resolution", &World::resolution)
       .def_property_readonly("origin", [](const World& w) { return std::array<double, 3>{w.origin().x(), w.origin().y(), w.origin().z()}; })
-      .def("label", [](const World& w, int x, int y, int z) { return int(w.at({x, y, z}).label); })
-      .def("landmark_id", [](const World& w, int x, int y, int z) { return w.at({x, y, z}).landmark_id; });
+      .def("label", [](const World& w, int x, int y, int z) { return int(cell_at(w, x, y, z).label); })
+      .def("landmark_id", [](const World& w, int x, int y, int z) { return cell_at(w, x, y, z).landmark_id; });
+  m.def("asset_path", [](const std::string& relative) { return asset_path(relative).string(); }, py::arg("relative"),
+        "A file of the shipped assets, e.g. asset_path('scenes/search_room.yaml')");
   m.def("load_world", [](const std::string& path) { return std::make_shared<World>(load_world(path)); },
         py::arg("path"), "A world from an OctoMap file (.bt, .ot) or a scene (.yaml)");
   m.def("world_from_labels", &world_from_labels, py::arg("labels"), py::arg("resolution"),
@@ -232,7 +254,8 @@ PYBIND11_MODULE(vantage, m) {
       .def("_time_cpp_evaluate", &PyEvaluator::time_cpp_evaluate, py::arg("camera"), py::arg("poses"),
            py::arg("repeats") = 5, "Median seconds of the C++ API's evaluate on the same poses (for benchmarks)")
       .def("render", &PyEvaluator::render, py::arg("camera"), py::arg("pose"),
-           "One view: a dict of (H, W) arrays class (uint8), id (uint16), depth and range (float32, inf = none)");
+           "One view: a dict of (H, W) arrays class (uint8, codes of PIXEL_CLASS), id (uint16), depth and range "
+           "(float32, inf = none)");
   m.def(
       "make_evaluator",
       [](const std::string& name, std::shared_ptr<World> world, int threads) {

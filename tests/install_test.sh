@@ -45,10 +45,19 @@ mv "$prefix" "$scratch/moved"
 info=$("$scratch/moved/bin/vantage" info)
 echo "$info" | grep -Fx "assets: $scratch/moved/share/vantage/assets" > /dev/null ||
   { echo "the moved vantage does not use its own assets:" >&2; echo "$info" | head -n 3 >&2; exit 1; }
-# The Python module, where a shared build installs it, imports from the moved prefix and finds its assets.
-module_dir=$(find "$scratch/moved" -path '*/python3/dist-packages' -type d | head -n 1)
-if [ -n "$module_dir" ] && [ -x /usr/bin/python3 ]; then
-  PYTHONPATH=$module_dir /usr/bin/python3 -c "import vantage; w = vantage.load_world('$scratch/moved/share/vantage/assets/scenes/search_room.yaml'); print('python module: ok', w.dims)"
+# The Python module (a shared build installs it) imports from the moved prefix, loads the libraries there and
+# finds the assets beside them.
+module=$(find "$scratch/moved/lib/python3/dist-packages" -name 'vantage*.so' 2> /dev/null | head -n 1)
+if [ -n "$module" ] && [ -x /usr/bin/python3 ]; then
+  if ldd "$module" | grep -e "$build" -e "not found" >&2; then
+    echo "the moved Python module loads libraries from the build tree or misses some (above)" >&2
+    exit 1
+  fi
+  PYTHONPATH=$(dirname "$module") /usr/bin/python3 -c "
+import vantage
+path = vantage.asset_path('scenes/search_room.yaml')
+assert path.startswith('$scratch/moved/share/vantage/assets/'), path
+print('python module: ok,', vantage.load_world(path).dims)"
 fi
 if ldd "$scratch/moved/bin/vantage" | grep -e "$build" -e "not found" >&2; then
   echo "the moved vantage loads libraries from the build tree or misses some (above)" >&2

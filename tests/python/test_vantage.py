@@ -96,7 +96,8 @@ def test_a_world_from_labels_counts_what_the_geometry_says(backend):
     assert counts["distinct_landmarks"][0] == 1 and counts["unknown_voxels"][0] == 0
     image = evaluator.render(camera, LOOK_ALONG_X)
     assert image["class"].shape == (20, 20)
-    landmark = image["class"] == vantage.LANDMARK  # PixelClass: 3 = landmark
+    landmark = image["class"] == vantage.PIXEL_CLASS.index("landmark")
+    assert (image["class"][~landmark] == vantage.PIXEL_CLASS.index("occupied")).all()
     assert landmark.sum() == 16 and landmark[8:12, 8:12].all()
     assert (image["id"][landmark] == 7).all() and (image["id"][~landmark] == 0).all()
     np.testing.assert_allclose(image["depth"], 0.95, atol=1e-5)
@@ -120,3 +121,7 @@ def test_bad_input_is_a_value_error_that_names_it():
         vantage.make_evaluator("nonsense", world)
     with pytest.raises(ValueError, match="fx"):
         vantage.Camera(20, 20, -1, 10, 9.5, 9.5)
+    with pytest.raises(IndexError):
+        world.label(20, 0, 0)
+    with pytest.raises(IndexError):
+        world.landmark_id(0, -1, 0)
