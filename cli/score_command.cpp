@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -77,32 +78,38 @@ const char* kCsvHeader =
     "index,status,unknown_px,occupied_px,landmark_px,background_px,out_of_range_px,distinct_landmarks,"
     "unknown_voxels,weighted_sum";
 
-// The count columns --rank and --render-best order poses by.
-const std::vector<std::string> kRankColumns{"unknown_px",      "occupied_px",        "landmark_px",
-                                            "background_px",   "out_of_range_px",    "distinct_landmarks",
-                                            "unknown_voxels",  "weighted_sum"};
+// The count columns --rank and --render-best order poses by, each with its value.
+struct CountColumn {
+  std::string name;
+  double (*value)(const ViewCounts&);
+};
+const std::vector<CountColumn> kCountColumns{
+    {"unknown_px", [](const ViewCounts& c) { return double(c.unknown_px); }},
+    {"occupied_px", [](const ViewCounts& c) { return double(c.occupied_px); }},
+    {"landmark_px", [](const ViewCounts& c) { return double(c.landmark_px); }},
+    {"background_px", [](const ViewCounts& c) { return double(c.background_px); }},
+    {"out_of_range_px", [](const ViewCounts& c) { return double(c.out_of_range_px); }},
+    {"distinct_landmarks", [](const ViewCounts& c) { return double(c.distinct_landmarks); }},
+    {"unknown_voxels", [](const ViewCounts& c) { return double(c.unknown_voxels); }},
+    {"weighted_sum", [](const ViewCounts& c) { return c.weighted_sum; }}};
 
-double column_value(const ViewCounts& c, const std::string& column) {
-  if (column == "unknown_px") return double(c.unknown_px);
-  if (column == "occupied_px") return double(c.occupied_px);
-  if (column == "landmark_px") return double(c.landmark_px);
-  if (column == "background_px") return double(c.background_px);
-  if (column == "out_of_range_px") return double(c.out_of_range_px);
-  if (column == "distinct_landmarks") return double(c.distinct_landmarks);
-  if (column == "unknown_voxels") return double(c.unknown_voxels);
-  return c.weighted_sum;
+// The count column of that name, or nullptr.
+const CountColumn* count_column(const std::string& name) {
+  for (const CountColumn& column : kCountColumns)
+    if (column.name == name) return &column;
+  return nullptr;
 }
 
 // Row order: the input order, or with a column most first (poses that could not be scored last, ties in input
 // order); the index column keeps each row's place in the pose file.
-std::vector<std::size_t> row_order(const std::vector<ViewCounts>& results, const std::string& column) {
+std::vector<std::size_t> row_order(const std::vector<ViewCounts>& results, const CountColumn* column) {
   std::vector<std::size_t> order(results.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  if (column.empty()) return order;
+  if (!column) return order;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     const bool a_ok = results[a].status == PoseStatus::ok, b_ok = results[b].status == PoseStatus::ok;
     if (a_ok != b_ok) return a_ok;
-    return column_value(results[a], column) > column_value(results[b], column);
+    return column->value(results[a]) > column->value(results[b]);
   });
   return order;
 }
@@ -115,20 +122,19 @@ struct RowExtras {
 
 const std::vector<std::string> kPoseColumns{"x", "y", "z", "qw", "qx", "qy", "qz"};
 
-// x, y, z, qw, qx, qy, qz of a pose (qw >= 0), each as the shortest text that reads back as the same double.
-std::vector<std::string> pose_cells(const Pose& pose) {
+// x, y, z, qw, qx, qy, qz of a pose (qw >= 0), in the order of kPoseColumns.
+std::array<double, 7> pose_values(const Pose& pose) {
   Eigen::Quaterniond q(pose.linear());
   if (q.w() < 0) q.coeffs() = -q.coeffs();
   const Eigen::Vector3d t = pose.translation();
-  return {quote_number(t.x()), quote_number(t.y()), quote_number(t.z()), quote_number(q.w()),
-          quote_number(q.x()),  quote_number(q.y()), quote_number(q.z())};
+  return {t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z()};
 }
 
 // Refuses extra columns that share a name with an output column or key (there would be two of one name), and
 // carried text JSON cannot hold (it must be UTF-8), before any pose is scored.
 void check_extra_columns(const PoseTable& table, bool with_poses, bool json, const std::string& source) {
   std::vector<std::string> taken{"index", "status", "landmarks"};
-  taken.insert(taken.end(), kRankColumns.begin(), kRankColumns.end());
+  for (const CountColumn& column : kCountColumns) taken.push_back(column.name);
   if (with_poses) taken.insert(taken.end(), kPoseColumns.begin(), kPoseColumns.end());
   for (const std::string& name : table.extra_columns)
     if (std::find(taken.begin(), taken.end(), name) != taken.end())
@@ -161,7 +167,7 @@ std::string format_csv(const std::vector<ViewCounts>& results, const std::vector
             std::to_string(c.distinct_landmarks) + "," + std::to_string(c.unknown_voxels) + "," +
             quote_number(c.weighted_sum);
     if (extras.poses)
-      for (const std::string& cell : pose_cells((*extras.poses)[index])) text += "," + cell;
+      for (const double value : pose_values((*extras.poses)[index])) text += "," + quote_number(value);
     if (extras.table)
       for (const std::string& cell : extras.table->extra_values[index]) text += "," + cell;
     text += "\n";
@@ -221,11 +227,7 @@ std::string format_json(const std::vector<ViewCounts>& results, const std::vecto
                      {"weighted_sum", c.weighted_sum},
                      {"landmarks", landmarks}});
     if (extras.poses) {
-      const Pose& pose = (*extras.poses)[index];
-      Eigen::Quaterniond q(pose.linear());
-      if (q.w() < 0) q.coeffs() = -q.coeffs();
-      const double values[] = {pose.translation().x(), pose.translation().y(), pose.translation().z(),
-                               q.w(), q.x(), q.y(), q.z()};
+      const std::array<double, 7> values = pose_values((*extras.poses)[index]);
       for (std::size_t k = 0; k < kPoseColumns.size(); ++k) poses.back()[kPoseColumns[k]] = values[k];
     }
     if (extras.table)
@@ -288,14 +290,16 @@ void run_score(const ScoreOptions& options) {
   } else if (out_format != ".csv" && out_format != ".json") {
     throw InputError("--out", 0, "out", options.out, "an output file ending in .csv or .json");
   }
-  if (!options.rank.empty() && std::find(kRankColumns.begin(), kRankColumns.end(), options.rank) == kRankColumns.end()) {
+  const CountColumn* rank_by = options.rank.empty() ? nullptr : count_column(options.rank);
+  if (!options.rank.empty() && !rank_by) {
     std::string columns;
-    for (const std::string& column : kRankColumns) columns += (columns.empty() ? "" : ", ") + column;
+    for (const CountColumn& column : kCountColumns) columns += (columns.empty() ? "" : ", ") + column.name;
     throw InputError("--rank", 0, "rank", options.rank, "a count column: " + columns);
   }
   // The column the best view is chosen by: --rank's, else the unknown space it sees.
-  const std::string best_by =
-      !options.rank.empty() ? options.rank : options.no_volumetric ? "unknown_px" : "unknown_voxels";
+  const CountColumn* best_column =
+      rank_by ? rank_by : count_column(options.no_volumetric ? "unknown_px" : "unknown_voxels");
+  const std::string& best_by = best_column->name;
   if (options.no_volumetric && (best_by == "unknown_voxels" || best_by == "weighted_sum"))
     throw InputError("--rank", 0, "rank", best_by, "a pixel count: --no-volumetric leaves " + best_by + " out");
   if (!options.render_best.empty()) {
@@ -383,7 +387,7 @@ void run_score(const ScoreOptions& options) {
     backend_description = scorer.evaluator->description();
   }
   const std::string& backend_name = options.backend.name;
-  const std::vector<std::size_t> order = row_order(results, options.rank);
+  const std::vector<std::size_t> order = row_order(results, rank_by);
   const RowExtras extras{options.with_poses ? &poses : nullptr, table.extra_columns.empty() ? nullptr : &table};
   const std::string text = out_format == ".json"    ? format_json(results, order, extras, backend_name, backend_description)
                            : out_format == ".table" ? format_table(results, order, extras)
@@ -391,7 +395,7 @@ void run_score(const ScoreOptions& options) {
   std::vector<std::pair<std::string, std::string>> files;
   std::string best_line;
   if (!options.render_best.empty()) {
-    const std::vector<std::size_t> best_first = row_order(results, best_by);
+    const std::vector<std::size_t> best_first = row_order(results, best_column);
     if (best_first.empty() || results[best_first.front()].status != PoseStatus::ok)
       throw InputError(pose_source, 0, "poses", std::to_string(results.size()) + " poses, none ok",
                        "at least one pose the backend can score, for --render-best");
@@ -404,7 +408,7 @@ void run_score(const ScoreOptions& options) {
                   "best of %zu poses by %s: pose %zu at (%.3f, %.3f, %.3f), pan %.1f deg, tilt %.1f deg: %s %s "
                   "(%llu unknown px, %llu occupied px, %llu landmark px); label render in %s",
                   results.size(), best_by.c_str(), best, at.x(), at.y(), at.z(), std::atan2(axis.y(), axis.x()) * deg,
-                  -std::asin(std::clamp(axis.z(), -1.0, 1.0)) * deg, quote_number(column_value(c, best_by)).c_str(),
+                  -std::asin(std::clamp(axis.z(), -1.0, 1.0)) * deg, quote_number(best_column->value(c)).c_str(),
                   best_by.c_str(), static_cast<unsigned long long>(c.unknown_px),
                   static_cast<unsigned long long>(c.occupied_px), static_cast<unsigned long long>(c.landmark_px),
                   options.render_best.c_str());

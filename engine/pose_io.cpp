@@ -88,6 +88,14 @@ void for_each_line(std::string_view text, Visit&& visit) {
   }
 }
 
+// A TUM line's values are separated by blanks or commas.
+bool is_tum_separator(char c) { return c == ' ' || c == '\t' || c == ','; }
+
+// The first value of a TUM line without surrounding blanks (its timestamp).
+std::string_view first_tum_value(std::string_view line) {
+  return line.substr(0, std::size_t(std::find_if(line.begin(), line.end(), is_tum_separator) - line.begin()));
+}
+
 int line_of_byte(std::string_view text, std::size_t byte) {
   byte = std::min(byte, text.size());
   return 1 + int(std::count(text.begin(), text.begin() + std::ptrdiff_t(byte), '\n'));
@@ -282,7 +290,7 @@ PoseText read_pose_text(const std::string& path) {
   for_each_line(input.text, [&](int, std::string_view line) {
     if (decided || line.empty() || line.front() == '#') return;
     decided = true;
-    const std::string_view cell = line.substr(0, line.find_first_of(" \t,"));
+    const std::string_view cell = first_tum_value(line);
     double number = 0;
     const auto [end, error] = std::from_chars(cell.data(), cell.data() + cell.size(), number);
     if (error == std::errc() && end == cell.data() + cell.size()) input.format = PoseFormat::tum;
@@ -303,8 +311,7 @@ PoseTable parse_pose_table(const PoseText& input) {
   table.extra_columns = {"timestamp"};
   for (const StampedPose& stamped : parse_tum_trajectory(input.text, input.source)) {
     table.poses.push_back(stamped.pose);
-    const std::string_view line = lines[std::size_t(stamped.line - 1)];
-    table.extra_values.push_back({std::string(line.substr(0, line.find_first_of(" \t,")))});
+    table.extra_values.push_back({std::string(first_tum_value(lines[std::size_t(stamped.line - 1)]))});
   }
   return table;
 }
@@ -332,9 +339,9 @@ std::vector<StampedPose> parse_tum_trajectory(std::string_view text, const std::
     if (line.empty() || line.front() == '#') return;
     std::vector<std::string_view> cells;
     for (std::size_t k = 0; k < line.size();) {
-      while (k < line.size() && (line[k] == ' ' || line[k] == '\t' || line[k] == ',')) ++k;
+      while (k < line.size() && is_tum_separator(line[k])) ++k;
       const std::size_t begin = k;
-      while (k < line.size() && line[k] != ' ' && line[k] != '\t' && line[k] != ',') ++k;
+      while (k < line.size() && !is_tum_separator(line[k])) ++k;
       if (k > begin) cells.push_back(line.substr(begin, k - begin));
     }
     if (cells.size() != 8)
