@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -198,9 +199,15 @@ TEST(MapCommand, CtrlCStopsAfterTheCurrentFrameWithACompleteMap) {
     ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  // Interrupt once the progress line shows a few frames done.
-  for (int k = 0; k < 600 && read_text(folder.file("err.txt")).find("frame 3") == std::string::npos; ++k)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // Interrupt once a progress line ("map: N / 400 frames, ...", cli/progress.h) shows a few frames done.
+  const auto frames_done = [&] {
+    const std::string err = read_text(folder.file("err.txt"));
+    std::size_t most = 0;
+    for (std::size_t at = err.find("map: "); at != std::string::npos; at = err.find("map: ", at + 1))
+      most = std::max<std::size_t>(most, std::strtoul(err.c_str() + at + 5, nullptr, 10));
+    return most;
+  };
+  for (int k = 0; k < 600 && frames_done() < 3; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ::kill(child, SIGINT);
   int status = 0;
   ::waitpid(child, &status, 0);
