@@ -65,9 +65,11 @@ void run_bench(const BenchOptions& options) {
   for (const auto& size : options.sizes) cameras.push_back(bench::camera_of_size(base, size));
   const std::vector<std::string> known = backend_names();
   const std::vector<std::string> backends = options.backends.empty() ? known : options.backends;
-  for (const auto& name : backends)
+  for (const auto& name : backends) {
     if (std::find(known.begin(), known.end(), name) == known.end())
       make_backend({name, {}}, World({0, 0, 0}, 1.0, {1, 1, 1}));  // throws the registry's error naming the choices
+    require_backend_for_camera(name, base, options.camera);  // a distorted camera: only the ray casters (--backends)
+  }
 
   const double rss_before_world = bench::peak_rss_mib();
   const auto load_start = Clock::now();

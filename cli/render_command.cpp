@@ -38,6 +38,7 @@ void run_render(const RenderOptions& options) {
                     {{"--world", options.world}, {"--camera", options.camera}});
   const Pose pose = parse_pose(options.pose, "--pose");
   const Camera camera = load_camera(options.camera);
+  require_backend_for_camera(options.backend.name, camera, options.camera);
   const World world = load_world_option(options.world, options.bounds);
   const auto evaluator = make_backend(options.backend, world);
   LabelImage image;

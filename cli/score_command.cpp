@@ -342,6 +342,7 @@ void run_score(const ScoreOptions& options) {
                        "a finite recognition range, which --range-weighting gaussian needs for its mean and width");
     scorer.options = evaluate_options;
     scorer.world = std::make_unique<World>(load_world_option(options.world, options.bounds));
+    require_backend_for_camera(options.backend.name, scorer.camera, options.camera);
     scorer.evaluator = make_backend(options.backend, *scorer.world);
     return scorer;
   };

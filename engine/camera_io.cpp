@@ -23,6 +23,10 @@ const std::vector<std::string_view> kCameraInfoKeys = {
     "image_width",  "image_height", "camera_name", "camera_matrix", "distortion_model", "distortion_coefficients",
     "rectification_matrix", "projection_matrix"};
 
+// The keys of a ROS 2 sensor_msgs/msg/CameraInfo as `ros2 topic echo` prints it (lower-case k, d, r, p).
+const std::vector<std::string_view> kRos2CameraInfoKeys = {"header", "height", "width", "distortion_model", "d",
+                                                          "k", "r", "p", "binning_x", "binning_y", "roi"};
+
 // A matrix block {rows, cols, data}: its values and, for errors about one of them, its elements.
 struct MatrixBlock {
   std::vector<double> values;
@@ -50,6 +54,20 @@ MatrixBlock read_matrix(const YamlValue& value, int expected_rows, int expected_
   return block;
 }
 
+// A ROS 2 matrix: a flat list of `count` numbers (count = 0: any length).
+MatrixBlock read_flat_matrix(const YamlValue& value, std::size_t count) {
+  MatrixBlock block;
+  block.elements = value.list("a list of numbers");
+  if (count > 0 && block.elements.size() != count)
+    value.fail(std::to_string(block.elements.size()) + " elements", std::to_string(count) + " elements");
+  for (const YamlValue& element : block.elements) block.values.push_back(element.number());
+  return block;
+}
+
+bool all_zero(const MatrixBlock& block) {
+  return std::all_of(block.values.begin(), block.values.end(), [](double value) { return value == 0.0; });
+}
+
 template <std::size_t N>
 std::array<double, N> as_array(const MatrixBlock& block) {
   std::array<double, N> values{};
@@ -68,34 +86,23 @@ struct CameraInfoBlock {
   YamlValue width, height;
   MatrixBlock camera_matrix;
   std::optional<MatrixBlock> distortion, rectification, projection;
+  std::optional<YamlValue> distortion_model, distortion_list;
 };
 
-CameraInfoBlock read_camera_info(const YamlMap& root) {
+// The checks and the record of a camera_info block once its matrices are read, whichever layout they came in.
+void check_and_record(CameraInfoBlock& block) {
   // The domain (1 to 16384 pixels a side) is Camera::validate's to rule on; this only makes sure the value is a
   // whole number that survives the conversion to int.
-  CameraInfoBlock block{{}, root.required("image_width"), root.required("image_height"), {}, {}, {}, {}};
   block.record.width = int(block.width.integer(-1'000'000'000, 1'000'000'000, kImageSide));
   block.record.height = int(block.height.integer(-1'000'000'000, 1'000'000'000, kImageSide));
-  if (const auto name = root.optional("camera_name")) block.record.camera_name = name->string();
-
-  block.camera_matrix = read_matrix(root.required("camera_matrix"), 3, 3);
   // The renderer's ray model is ((i − cx)/fx, (j − cy)/fy, 1): anything else in K would be ignored.
   const std::string pinhole = "Vantage renders pinholes without skew: K = [fx 0 cx; 0 fy cy; 0 0 1]";
   for (const auto& [index, expected] : std::map<std::size_t, double>{{1, 0.0}, {3, 0.0}, {6, 0.0}, {7, 0.0}, {8, 1.0}})
     require_element(block.camera_matrix, index, expected, pinhole);
   block.record.camera_matrix = as_array<9>(block.camera_matrix);
-
-  if (const auto model = root.optional("distortion_model")) block.record.distortion_model = model->string();
-  if (const auto distortion = root.optional("distortion_coefficients")) {
-    block.distortion = read_matrix(*distortion, 0, 0);
-    block.record.distortion_coefficients = block.distortion->values;
-  }
-  if (const auto rectification = root.optional("rectification_matrix")) {
-    block.rectification = read_matrix(*rectification, 3, 3);
-    block.record.rectification_matrix = as_array<9>(*block.rectification);
-  }
-  if (const auto projection = root.optional("projection_matrix")) {
-    block.projection = read_matrix(*projection, 3, 4);
+  if (block.distortion) block.record.distortion_coefficients = block.distortion->values;
+  if (block.rectification) block.record.rectification_matrix = as_array<9>(*block.rectification);
+  if (block.projection) {
     // [fx' 0 cx' Tx; 0 fy' cy' Ty; 0 0 1 0]: the same ray model, seen from wherever the camera's pose puts it.
     const std::string rectified = "Vantage renders pinholes without skew: P = [fx 0 cx Tx; 0 fy cy Ty; 0 0 1 0]";
     for (const auto& [index, expected] :
@@ -103,8 +110,73 @@ CameraInfoBlock read_camera_info(const YamlMap& root) {
       require_element(*block.projection, index, expected, rectified);
     block.record.projection_matrix = as_array<12>(*block.projection);
   }
+}
+
+// ROS 1's layout (camera_calibration_parsers, and ROS 2's file writer): image_width, camera_matrix, ...
+CameraInfoBlock read_camera_info(const YamlMap& root) {
+  CameraInfoBlock block{{}, root.required("image_width"), root.required("image_height"), {}, {}, {}, {}, {}, {}};
+  if (const auto name = root.optional("camera_name")) block.record.camera_name = name->string();
+  block.camera_matrix = read_matrix(root.required("camera_matrix"), 3, 3);
+  block.distortion_model = root.optional("distortion_model");
+  if (block.distortion_model) block.record.distortion_model = block.distortion_model->string();
+  if ((block.distortion_list = root.optional("distortion_coefficients")))
+    block.distortion = read_matrix(*block.distortion_list, 0, 0);
+  if (const auto rectification = root.optional("rectification_matrix"))
+    block.rectification = read_matrix(*rectification, 3, 3);
+  if (const auto projection = root.optional("projection_matrix")) block.projection = read_matrix(*projection, 3, 4);
+  check_and_record(block);
   return block;
 }
+
+// ROS 2's message layout (`ros2 topic echo --once /camera_info > camera.yaml`): width, height, k, d, r, p as flat
+// lists. A message's all-zero r or p (an uncalibrated driver's) means none. Binning and a region of interest
+// change which pixels the image has; Vantage renders the full sensor, so they must be off (0 or 1; an empty or
+// full-image roi).
+CameraInfoBlock read_ros2_camera_info(const YamlMap& root) {
+  CameraInfoBlock block{{}, root.required("width"), root.required("height"), {}, {}, {}, {}, {}, {}};
+  if (const auto header = root.optional("header")) {
+    const YamlMap fields = header->mapping({"stamp", "frame_id", "seq"});
+    if (const auto frame = fields.optional("frame_id")) block.record.camera_name = frame->string();
+  }
+  block.camera_matrix = read_flat_matrix(root.required("k"), 9);
+  block.distortion_model = root.optional("distortion_model");
+  if (block.distortion_model) block.record.distortion_model = block.distortion_model->string();
+  if ((block.distortion_list = root.optional("d"))) block.distortion = read_flat_matrix(*block.distortion_list, 0);
+  if (const auto rectification = root.optional("r")) {
+    MatrixBlock r = read_flat_matrix(*rectification, 9);
+    if (!all_zero(r)) block.rectification = std::move(r);
+  }
+  if (const auto projection = root.optional("p")) {
+    MatrixBlock p = read_flat_matrix(*projection, 12);
+    if (!all_zero(p)) block.projection = std::move(p);
+  }
+  for (const char* key : {"binning_x", "binning_y"})
+    if (const auto binning = root.optional(key))
+      binning->integer(0, 1, "0 or 1 (Vantage renders the full sensor, without binning)");
+  if (const auto roi = root.optional("roi")) {
+    const YamlMap fields = roi->mapping({"x_offset", "y_offset", "height", "width", "do_rectify"});
+    const long long width = block.width.integer(-1'000'000'000, 1'000'000'000, kImageSide);
+    const long long height = block.height.integer(-1'000'000'000, 1'000'000'000, kImageSide);
+    for (const char* key : {"x_offset", "y_offset"})
+      if (const auto offset = fields.optional(key))
+        offset->integer(0, 0, "0 (Vantage renders the full sensor, not a region of interest)");
+    for (const auto& [key, full] : {std::pair{"width", width}, std::pair{"height", height}})
+      if (const auto side = fields.optional(key))
+        if (const long long value = side->integer(0, 1'000'000'000, kImageSide); value != 0 && value != full)
+          side->fail("0 or " + std::to_string(full) + " (Vantage renders the full sensor, not a region of interest)");
+    if (const auto rectify = fields.optional("do_rectify")) rectify->boolean();
+  }
+  check_and_record(block);
+  return block;
+}
+
+// A ROS 2 message names its image size `width` and `height`; ROS 1's file `image_width`.
+bool is_ros2_layout(const YamlValue& document) {
+  return document.node().IsMap() && document.node()["k"].IsDefined();
+}
+
+// Which image of a camera_info the vantage block asks for (`image: raw | rectified`).
+enum class RenderedImage { as_file_says, raw, rectified };
 
 bool is_identity(const std::array<double, 9>& matrix) {
   for (std::size_t index = 0; index < 9; ++index)
@@ -112,42 +184,79 @@ bool is_identity(const std::array<double, 9>& matrix) {
   return true;
 }
 
-// The pinhole that a camera_info block makes Vantage render (see camera_io.h) and, so that Camera::validate's
+// The camera that a camera_info block makes Vantage render (see camera_io.h) and, so that Camera::validate's
 // verdict on one of its fields names the file's line and field, where each field came from.
-class PinholeReading {
+class CameraReading {
  public:
-  explicit PinholeReading(const CameraInfoBlock& block) {
+  CameraReading(const CameraInfoBlock& block, RenderedImage image, const std::optional<YamlValue>& image_node) {
     camera_.width = block.record.width;
     camera_.height = block.record.height;
     remember("width", block.width);
     remember("height", block.height);
-    const bool distorted = block.distortion && std::any_of(block.distortion->values.begin(),
-                                                           block.distortion->values.end(),
-                                                           [](double value) { return value != 0.0; });
-    if (block.projection) {
-      const MatrixBlock& p = *block.projection;
-      if (!distorted && (!block.rectification || is_identity(block.record.rectification_matrix.value())))
-        // Nothing between the raw and the rectified image, so the two matrices describe the same pinhole.
-        for (const auto& [p_index, k_index] : std::map<std::size_t, std::size_t>{{0, 0}, {2, 2}, {5, 4}, {6, 5}}) {
-          const double k_value = block.camera_matrix.values[k_index];
-          if (std::abs(p.values[p_index] - k_value) > 1e-6 * std::max(1.0, std::abs(k_value)))
-            p.elements[p_index].fail(quote_number(k_value) + ", as camera_matrix.data[" + std::to_string(k_index) +
-                                     "] (with zero distortion and no rectification, P's left 3x3 is K)");
-        }
-      take_intrinsics(p, 0, 2, 5, 6);
-    } else {
-      if (block.distortion)
-        for (std::size_t index = 0; index < block.distortion->values.size(); ++index)
-          if (block.distortion->values[index] != 0.0)
-            block.distortion->elements[index].fail(
-                "0 (Vantage renders ideal pinholes, without distortion; a projection_matrix would say what the "
-                "undistorted image is)");
+    if (image == RenderedImage::rectified && !block.projection)
+      image_node->fail("raw (the rectified image needs a projection_matrix, which this file does not have)");
+    if (image == RenderedImage::raw || !block.projection) {
       take_intrinsics(block.camera_matrix, 0, 2, 4, 5);
+      read_lens(block);
+    } else {
+      read_rectified(block);
     }
   }
 
+ private:
+  // The raw image: K and its lens.
+  void read_lens(const CameraInfoBlock& block) {
+    if (!block.distortion || all_zero(*block.distortion)) return;  // a pinhole, whatever the model says
+    const MatrixBlock& d = *block.distortion;
+    if (!block.distortion_model)
+      throw InputError(block.distortion_list->file(), block.distortion_list->line(), "distortion_model", "missing",
+                       "plumb_bob or equidistant, the model of the non-zero distortion coefficients");
+    const std::string& name = block.record.distortion_model;
+    DistortionModel model;
+    std::size_t most = 0;
+    if (name == "plumb_bob") {
+      model = DistortionModel::plumb_bob, most = 5;  // k1 k2 p1 p2 [k3]
+      if (d.values.size() < 4) block.distortion_list->fail(std::to_string(d.values.size()) + " coefficients",
+                                                           "4 or 5 coefficients (k1 k2 p1 p2 [k3]) for plumb_bob");
+    } else if (name == "equidistant") {
+      model = DistortionModel::equidistant, most = 4;  // k1 k2 k3 k4
+      if (d.values.size() != 4) block.distortion_list->fail(std::to_string(d.values.size()) + " coefficients",
+                                                            "4 coefficients (k1 k2 k3 k4) for equidistant");
+    } else {
+      block.distortion_model->fail(
+          "plumb_bob or equidistant (the lens models whose pixel rays Vantage traces), or zero distortion");
+    }
+    std::array<double, 5> coefficients{};
+    for (std::size_t k = 0; k < d.values.size(); ++k) {
+      if (k >= most && d.values[k] != 0.0)
+        d.elements[k].fail("0 (" + name + " has " + std::to_string(most) + " coefficients)");
+      if (k < most) coefficients[k] = d.values[k];
+    }
+    camera_.distortion = Distortion(model, coefficients);
+    // Camera::validate's verdict on the lens names the coefficients' list (its data line, in ROS 1's layout).
+    const YamlValue& first = d.elements.front();
+    const std::string list = first.field().substr(0, first.field().rfind('['));
+    origin_["distortion_coefficients"] = {first.line(), list, name};
+  }
+
+  // The rectified image: P's pinhole.
+  void read_rectified(const CameraInfoBlock& block) {
+    const bool distorted = block.distortion && !all_zero(*block.distortion);
+    const MatrixBlock& p = *block.projection;
+    if (!distorted && (!block.rectification || is_identity(block.record.rectification_matrix.value())))
+      // Nothing between the raw and the rectified image, so the two matrices describe the same pinhole.
+      for (const auto& [p_index, k_index] : std::map<std::size_t, std::size_t>{{0, 0}, {2, 2}, {5, 4}, {6, 5}}) {
+        const double k_value = block.camera_matrix.values[k_index];
+        if (std::abs(p.values[p_index] - k_value) > 1e-6 * std::max(1.0, std::abs(k_value)))
+          p.elements[p_index].fail(quote_number(k_value) + ", as camera_matrix.data[" + std::to_string(k_index) +
+                                   "] (with zero distortion and no rectification, P's left 3x3 is K)");
+      }
+    take_intrinsics(p, 0, 2, 5, 6);
+  }
+
+ public:
   void read_vantage_block(const YamlValue& value) {
-    const YamlMap block = value.mapping({"near", "far", "min_range", "max_range"});
+    const YamlMap block = value.mapping({"near", "far", "min_range", "max_range", "image"});
     // far and max_range may be .inf (no far plane, unlimited recognition range); validate() rules on the rest.
     const std::pair<const char*, double*> fields[] = {{"near", &camera_.near},
                                                       {"far", &camera_.far},
@@ -164,9 +273,14 @@ class PinholeReading {
     try {
       camera_.validate(path);
     } catch (const InputError& error) {
-      const auto found = origin_.find(error.field());
+      // Camera::validate names a lens coefficient distortion_coefficients[k]; the file's node is the list.
+      const std::string field = error.field().substr(0, error.field().find('['));
+      const auto found = origin_.find(field);
       if (found == origin_.end()) throw;
-      throw InputError(path, found->second.line, found->second.yaml_name, found->second.text, error.expected());
+      // distortion_coefficients[k] (a coefficient) keeps its index and value.
+      const std::string index = error.field().substr(field.size());
+      throw InputError(path, found->second.line, found->second.yaml_name + index,
+                       index.empty() ? found->second.text : error.value(), error.expected());
     }
     return camera_;
   }
@@ -247,30 +361,44 @@ StereoFile read_stereo_file(const YamlValue& document) {
   return file;
 }
 
+// The camera of `block` as the optional vantage block (near, far, ranges, image) asks for it.
+Camera read_camera(const CameraInfoBlock& block, const std::optional<YamlValue>& vantage, const std::string& path) {
+  RenderedImage image = RenderedImage::as_file_says;
+  std::optional<YamlValue> image_node;
+  if (vantage) {
+    // Checked in full by read_vantage_block below; the image is needed first.
+    if (vantage->node().IsMap() && vantage->node()["image"].IsDefined()) {
+      image_node = vantage->mapping({"near", "far", "min_range", "max_range", "image"}).required("image");
+      const std::string choice = image_node->string();
+      if (choice == "raw") image = RenderedImage::raw;
+      else if (choice == "rectified") image = RenderedImage::rectified;
+      else image_node->fail("raw (the distorted image, through K and the lens) or rectified (P's pinhole)");
+    }
+  }
+  CameraReading reading(block, image, image_node);
+  if (vantage) reading.read_vantage_block(*vantage);
+  return reading.validated(path);
+}
+
 }  // namespace
 
 Camera load_camera(const std::string& path) {
   const YamlValue document = load_yaml_file(path, "camera file");
   if (is_stereo_file(document)) {
     const StereoFile stereo = read_stereo_file(document);
-    PinholeReading reading(stereo.left);
-    if (stereo.vantage) reading.read_vantage_block(*stereo.vantage);
-    return reading.validated(path);
+    return read_camera(stereo.left, stereo.vantage, path);
   }
-  std::vector<std::string_view> keys = kCameraInfoKeys;
+  std::vector<std::string_view> keys = is_ros2_layout(document) ? kRos2CameraInfoKeys : kCameraInfoKeys;
   keys.push_back("vantage");
   const YamlMap root = document.mapping(keys);
-  PinholeReading reading(read_camera_info(root));
-  if (const auto block = root.optional("vantage")) reading.read_vantage_block(*block);
-  return reading.validated(path);
+  return read_camera(is_ros2_layout(document) ? read_ros2_camera_info(root) : read_camera_info(root),
+                     root.optional("vantage"), path);
 }
 
 StereoCalibrationRecord load_stereo_calibration_record(const std::string& path) {
   const StereoFile stereo = read_stereo_file(load_yaml_file(path, "stereo calibration file"));
   // The rendered camera must make sense too, so that a file this accepts is one that --camera accepts.
-  PinholeReading reading(stereo.left);
-  if (stereo.vantage) reading.read_vantage_block(*stereo.vantage);
-  reading.validated(path);
+  read_camera(stereo.left, stereo.vantage, path);
   return stereo.record;
 }
 

@@ -140,6 +140,11 @@ struct BackendOptions {
 
 // The names make_evaluator accepts, in the order `vantage info` lists them.
 std::vector<std::string> backend_names();
+// Those that render a distorted camera (they trace each pixel's own ray); the others refuse one.
+std::vector<std::string> backends_for_distorted_cameras();
+// InputError naming `camera_file` (field distortion_model) when `camera` is distorted and `backend` renders only
+// pinholes; the message names the backends that take it.
+void require_backend_for_camera(std::string_view backend, const Camera& camera, const std::string& camera_file = "");
 // The evaluator keeps a reference to `world`: the world must outlive it. Throws InputError (no file; field, value
 // and rule) for an unknown name, threads < 0 or egl_device < 0, and BackendUnavailable for a backend this machine
 // cannot run (e.g. no EGL device `egl_device`, or only a software renderer with require_gpu).

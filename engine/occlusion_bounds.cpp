@@ -42,6 +42,8 @@ OcclusionBounds::OcclusionBounds(const World& world, const FaceMesh& occluders, 
     const std::int64_t inside = eye_[a] % kEyeLattice;
     clearance = std::min(clearance, double(std::min(inside, kEyeLattice - inside)) / double(kEyeLattice) * res);
   }
+  // The bounds project occluders as a pinhole does; a distorted camera's candidates are all walked.
+  if (camera.distorted()) return;
   // On a voxel face the eye touches the neighbour, which may be solid: then no bound holds, walk everything.
   if (!(clearance > 0.0) || !world.contains(eye_voxel) || world.at(eye_voxel).label != Label::free) return;
   // Every point of the view at depth z lies within z·√(1 + tan²x + tan²y) of the eye; below half the clearance

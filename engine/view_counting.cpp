@@ -152,19 +152,27 @@ namespace {
 // The axis-aligned box around the view frustum, cut at the deepest depth that can still count.
 Eigen::AlignedBox3d frustum_box(const Camera& camera, const Pose& pose, double max_depth) {
   Eigen::AlignedBox3d box(pose.translation());
-  const double corners[4][2] = {{-0.5, -0.5}, {camera.width - 0.5, -0.5}, {-0.5, camera.height - 0.5},
-                                {camera.width - 0.5, camera.height - 0.5}};
-  for (const auto& corner : corners)
-    box.extend(pose * (camera.ray_direction(corner[0], corner[1]) * max_depth));
+  // The rays through the image lie in the pyramid over this box of normalised coordinates (its corners are the
+  // image's for a pinhole; a distorted image's border bulges, and the box holds it).
+  const NormalisedBounds b = normalised_image_bounds(camera);
+  for (const double x : {b.x_min, b.x_max})
+    for (const double y : {b.y_min, b.y_max}) box.extend(pose * (Eigen::Vector3d(x, y, 1.0) * max_depth));
   return box;
 }
 
 // The frustum rule of volumetric candidates, for a point `p` in the camera frame: depth in [near, far] and a
-// projection into [−½, W−½) × [−½, H−½).
+// projection (through the lens, for a distorted camera) into [−½, W−½) × [−½, H−½).
 inline bool in_frustum(const Camera& camera, const Eigen::Vector3d& p) {
   if (p.z() < camera.near || p.z() > camera.far) return false;
-  const double u = camera.fx * p.x() / p.z() + camera.cx;
-  const double v = camera.fy * p.y() / p.z() + camera.cy;
+  double u, v;
+  if (!camera.distorted()) {
+    u = camera.fx * p.x() / p.z() + camera.cx;
+    v = camera.fy * p.y() / p.z() + camera.cy;
+  } else {
+    const std::optional<Eigen::Vector2d> pixel = camera.project(p);
+    if (!pixel) return false;
+    u = pixel->x(), v = pixel->y();
+  }
   const double u_min = -0.5, u_max = camera.width - 0.5, v_min = -0.5, v_max = camera.height - 0.5;
   return !(u < u_min || u >= u_max || v < v_min || v >= v_max);
 }
@@ -172,6 +180,12 @@ inline bool in_frustum(const Camera& camera, const Eigen::Vector3d& p) {
 }  // namespace
 
 std::array<Eigen::Vector3d, 4> image_side_normals(const Camera& camera, double margin_px) {
+  if (camera.distorted()) {
+    // Planes x = x_min z, ... of the bounding box of the image's rays: every ray of the image is on their inside.
+    const NormalisedBounds b = normalised_image_bounds(camera, margin_px);
+    return {Eigen::Vector3d(1, 0, -b.x_min), Eigen::Vector3d(-1, 0, b.x_max), Eigen::Vector3d(0, 1, -b.y_min),
+            Eigen::Vector3d(0, -1, b.y_max)};
+  }
   const double u_min = -0.5 - margin_px, u_max = camera.width - 0.5 + margin_px;
   const double v_min = -0.5 - margin_px, v_max = camera.height - 0.5 + margin_px;
   return {Eigen::Vector3d(camera.fx, 0, camera.cx - u_min), Eigen::Vector3d(-camera.fx, 0, u_max - camera.cx),

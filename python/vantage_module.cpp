@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -229,14 +230,52 @@ PYBIND11_MODULE(vantage, m) {
 
   py::class_<Camera>(m, "Camera")
       .def(py::init([](int width, int height, double fx, double fy, double cx, double cy, double near, double far,
-                       double min_range, double max_range) {
-             Camera c{width, height, fx, fy, cx, cy, near, far, min_range, max_range};
+                       double min_range, double max_range, const std::string& distortion_model,
+                       const std::vector<double>& distortion) {
+             Camera c;
+             c.width = width, c.height = height, c.fx = fx, c.fy = fy, c.cx = cx, c.cy = cy;
+             c.near = near, c.far = far, c.min_range = min_range, c.max_range = max_range;
+             const std::map<std::string, std::pair<DistortionModel, std::size_t>> models = {
+                 {"none", {DistortionModel::none, 0}},
+                 {"plumb_bob", {DistortionModel::plumb_bob, 5}},
+                 {"equidistant", {DistortionModel::equidistant, 4}}};
+             const auto model = models.find(distortion_model);
+             if (model == models.end())
+               throw InputError("Camera", 0, "distortion_model", distortion_model, "none, plumb_bob or equidistant");
+             if (distortion.size() > model->second.second)
+               throw InputError("Camera", 0, "distortion", std::to_string(distortion.size()) + " coefficients",
+                                "at most " + std::to_string(model->second.second) + " for " + distortion_model);
+             std::array<double, 5> coefficients{};
+             std::copy(distortion.begin(), distortion.end(), coefficients.begin());
+             if (model->second.first != DistortionModel::none) c.distortion = Distortion(model->second.first, coefficients);
              c.validate("Camera");
              return c;
            }),
            py::arg("width"), py::arg("height"), py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"),
            py::arg("near") = 0.05, py::arg("far") = 100.0, py::arg("min_range") = 0.0,
-           py::arg("max_range") = std::numeric_limits<double>::infinity())
+           py::arg("max_range") = std::numeric_limits<double>::infinity(), py::arg("distortion_model") = "none",
+           py::arg("distortion") = std::vector<double>{},
+           "A camera; distortion: plumb_bob k1 k2 p1 p2 [k3] or equidistant k1 k2 k3 k4 (raw image; reference and "
+           "embree backends only)")
+      .def_property_readonly("distortion_model",
+                             [](const Camera& c) { return distortion_model_name(c.distortion.model()); })
+      .def_property_readonly("distortion", [](const Camera& c) {
+        const std::size_t used = c.distortion.model() == DistortionModel::plumb_bob     ? 5
+                                 : c.distortion.model() == DistortionModel::equidistant ? 4
+                                                                                        : 0;
+        return std::vector<double>(c.distortion.coefficients().begin(), c.distortion.coefficients().begin() + used);
+      })
+      .def("ray_directions", [](const Camera& c) {
+        // (H, W, 3): each pixel's camera-frame ray (x, y, 1), through the lens for a distorted camera.
+        py::array_t<double> rays({c.height, c.width, 3});
+        auto out = rays.mutable_unchecked<3>();
+        for (int j = 0; j < c.height; ++j)
+          for (int i = 0; i < c.width; ++i) {
+            const Eigen::Vector3d d = c.ray_direction(i, j);
+            for (int a = 0; a < 3; ++a) out(j, i, a) = d[a];
+          }
+        return rays;
+      }, "(H, W, 3) array of each pixel's camera-frame ray (x, y, 1)")
       .def_readonly("width", &Camera::width)
       .def_readonly("height", &Camera::height)
       .def_readonly("fx", &Camera::fx)

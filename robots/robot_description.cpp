@@ -49,6 +49,9 @@ class RobotReader {
       const fs::path camera_path = fs::path(path_).parent_path() / camera_file->string();
       if (!is_regular_input_file(camera_path.string())) camera_file->fail("a camera file (relative to the robot file)");
       camera = load_camera(camera_path.string());
+      if (camera.distorted())
+        camera_file->fail("a rectified camera (the file's projection_matrix, or no distortion): stereo matching, "
+                          "the head's kinematics and the planners work on rectified images");
       if (const auto record = load_stereo_calibration_record_if_stereo(camera_path.string())) {
         const std::array<double, 12>& p = *record->right.projection_matrix;
         robot.stereo.baseline = -p[3] / p[0];
@@ -135,6 +138,9 @@ class RobotReader {
       const fs::path camera_path = fs::path(path_).parent_path() / camera_file.string();
       if (!is_regular_input_file(camera_path.string())) camera_file.fail("a camera file (relative to the robot file)");
       sensor.camera = load_camera(camera_path.string());
+      if (sensor.camera.distorted())
+        camera_file.fail("a rectified camera (the file's projection_matrix, or no distortion): the planners project "
+                         "depth images as pinholes");
       sensor.max_range = block.required("max_range").positive();
       sensor.camera.far = std::min(sensor.camera.far, sensor.max_range);
       sensor.camera.validate(camera_path.string());

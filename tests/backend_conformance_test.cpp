@@ -12,6 +12,7 @@
 #include "tests/test_folder.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -821,6 +822,141 @@ TEST(Registry, NamesEveryBackendAndRefusesUnknownNamesAndBadOptions) {
 }
 
 // GoogleTest names allow only letters, digits and '_': "egl-compute" runs as Backends/Conformance.*/egl_compute.
+// ----------------------------------------------------------------------------------------------------------
+// Distorted cameras: the backends that trace each pixel's own ray (reference, embree) honour the lens; the GL ones
+// rasterise or project as a pinhole does and refuse it. Expected values from OpenCV's lens model.
+
+bool traces_distorted_cameras(const std::string& backend) { return backend == "reference" || backend == "embree"; }
+
+const std::vector<double> kBarrel = {-0.3, 0.1, 0.002, -0.001, 0.0};
+
+Camera barrel_camera() {
+  Camera camera = centred_camera(64, 48, 40.0);
+  camera.cx += 1.3;
+  camera.cy -= 0.7;
+  camera.distortion = Distortion(DistortionModel::plumb_bob, {kBarrel[0], kBarrel[1], kBarrel[2], kBarrel[3], kBarrel[4]});
+  camera.validate("barrel");
+  return camera;
+}
+
+cv::Matx33d camera_matrix(const Camera& c) { return {c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1}; }
+
+void expect_distortion_refused(const std::function<void()>& call) {
+  try {
+    call();
+    ADD_FAILURE() << "a pinhole-only backend accepted a distorted camera";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.field(), "distortion_model");
+    EXPECT_EQ(error.value(), "plumb_bob");
+  }
+}
+
+TEST_P(Conformance, DistortedCameraSeesALandmarkOnAWallThroughThePixelRaysOpenCvGives) {
+  // The lens widens the view to some 60° off axis at the corners: the wall is wide enough to fill it.
+  World world({0, 0, 0}, 0.1, {40, 80, 80});
+  fill_metres(world, {3.0, 0, 0}, {3.1, 8, 8}, Cell::occupied());
+  const double y0 = 2.6, y1 = 4.3, z0 = 2.9, z1 = 4.6;  // the landmark patch on the wall's face, out to the wide edges
+  fill_metres(world, {3.0, y0, z0}, {3.1, y1, z1}, Cell::landmark(7));
+  const Camera camera = barrel_camera();
+  const Eigen::Vector3d eye(1.05, 4.03, 4.04);
+  const Pose pose = looking_along_x(eye);
+  if (!traces_distorted_cameras(GetParam())) {
+    expect_distortion_refused([&] { evaluate_one(world, camera, pose); });
+    expect_distortion_refused([&] { evaluator(world)->render(camera, pose); });
+    return;
+  }
+  // Each pixel centre's ray from OpenCV meets the wall's face x = 3.0 at depth 1.95; image x runs along −y and
+  // image y along −z. Pixels whose hit is within 1e-5 m of the patch's edges are left out (float rays).
+  std::vector<cv::Point2d> pixels, rays;
+  for (int j = 0; j < camera.height; ++j)
+    for (int i = 0; i < camera.width; ++i) pixels.emplace_back(i, j);
+  cv::undistortPoints(pixels, rays, camera_matrix(camera), kBarrel, cv::noArray(), cv::noArray(),
+                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 500, 1e-16));
+  const LabelImage image = evaluator(world)->render(camera, pose);
+  std::uint64_t expected_landmark = 0, unsure = 0, pinhole_would_differ = 0;
+  for (std::size_t k = 0; k < pixels.size(); ++k) {
+    const double y = eye.y() - 1.95 * rays[k].x, z = eye.z() - 1.95 * rays[k].y;
+    const double margin = std::min({std::abs(y - y0), std::abs(y - y1), std::abs(z - z0), std::abs(z - z1)});
+    const bool on_patch = y >= y0 && y < y1 && z >= z0 && z < z1;
+    const double y_pinhole = eye.y() - 1.95 * (pixels[k].x - camera.cx) / camera.fx;
+    const double z_pinhole = eye.z() - 1.95 * (pixels[k].y - camera.cy) / camera.fy;
+    pinhole_would_differ += on_patch != (y_pinhole >= y0 && y_pinhole < y1 && z_pinhole >= z0 && z_pinhole < z1);
+    if (margin < 1e-5) {
+      ++unsure;
+      continue;
+    }
+    expected_landmark += on_patch;
+    EXPECT_EQ(image.classes[k], on_patch ? PixelClass::landmark : PixelClass::occupied) << pixels[k];
+    EXPECT_EQ(image.landmark_ids[k], on_patch ? 7 : 0) << pixels[k];
+    EXPECT_NEAR(image.depths[k], 1.95, 1e-5) << pixels[k];
+    EXPECT_NEAR(image.ranges[k], 1.95 * std::hypot(rays[k].x, rays[k].y, 1.0), 1e-5) << pixels[k];
+  }
+  ASSERT_EQ(unsure, 0u);
+  EXPECT_GT(pinhole_would_differ, 50u) << "the lens must matter in this view";
+  const ViewCounts counts = evaluate_one(world, camera, pose);
+  EXPECT_EQ(counts.landmark_px, expected_landmark);
+  EXPECT_EQ(counts.occupied_px, std::uint64_t(camera.pixel_count()) - expected_landmark);
+}
+
+TEST_P(Conformance, DistortedCameraCountsTheUnknownVoxelsWhoseCentresCvProjectPointsPutsInTheImage) {
+  // An unknown slab wider than the view, so that the bulging border decides which voxels are in it.
+  World world({0, 0, 0}, 0.1, {30, 30, 30});
+  fill_metres(world, {1.5, 0.0, 0.0}, {2.5, 3.0, 3.0}, Cell::unknown());
+  const Camera camera = barrel_camera();
+  const Eigen::Vector3d eye(0.52, 1.52, 1.55);
+  const Pose pose = looking_along_x(eye);
+  const EvaluateOptions options{.occlusion = false};
+  if (!traces_distorted_cameras(GetParam())) {
+    expect_distortion_refused([&] { evaluate_one(world, camera, pose, options); });
+    return;
+  }
+  std::vector<cv::Point3d> centres;
+  for (int x = 15; x < 25; ++x)
+    for (int y = 0; y < 30; ++y)
+      for (int z = 0; z < 30; ++z) {
+        const Eigen::Vector3d p = pose.inverse() * world.centre({x, y, z});
+        centres.emplace_back(p.x(), p.y(), p.z());
+      }
+  std::vector<cv::Point2d> projected;
+  cv::projectPoints(centres, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), camera_matrix(camera), kBarrel, projected);
+  std::uint64_t in_view = 0, in_pinhole_view = 0;
+  for (std::size_t k = 0; k < centres.size(); ++k) {
+    in_view += projected[k].x >= -0.5 && projected[k].x < camera.width - 0.5 && projected[k].y >= -0.5 &&
+               projected[k].y < camera.height - 0.5;
+    const double u = camera.fx * centres[k].x / centres[k].z + camera.cx;
+    const double v = camera.fy * centres[k].y / centres[k].z + camera.cy;
+    in_pinhole_view += u >= -0.5 && u < camera.width - 0.5 && v >= -0.5 && v < camera.height - 0.5;
+  }
+  // This lens grows all the way (1 - 0.9 r² + 0.5 r⁴ > 0), so OpenCV's formula is the whole story here.
+  ASSERT_TRUE(std::isinf(camera.distortion.valid_radius()));
+  EXPECT_GT(in_view, in_pinhole_view + 100) << "barrel distortion widens the view";
+  EXPECT_EQ(evaluate_one(world, camera, pose, options).unknown_voxels, in_view);
+}
+
+TEST_P(Conformance, ALensWithZeroCoefficientsRendersThePinholesImage) {
+  if (!traces_distorted_cameras(GetParam())) GTEST_SKIP() << "pinhole-only backend";
+  std::mt19937_64 rng(20261224);
+  const World world = random_room(rng);
+  const auto poses = random_free_poses(world, 4, rng);
+  const Camera pinhole = centred_camera(61, 47, 45.0);  // sides that are no multiple of a ray-packet tile
+  Camera lens = pinhole;
+  lens.distortion = Distortion(DistortionModel::plumb_bob, {0, 0, 0, 0, 0});
+  ASSERT_TRUE(lens.distorted());
+  auto backend = evaluator(world);
+  for (const Pose& pose : poses) {
+    const LabelImage a = backend->render(pinhole, pose), b = backend->render(lens, pose);
+    EXPECT_EQ(a.classes, b.classes);
+    EXPECT_EQ(a.landmark_ids, b.landmark_ids);
+    EXPECT_EQ(a.depths, b.depths);
+  }
+  const auto a = backend->evaluate(pinhole, poses), b = backend->evaluate(lens, poses);
+  for (std::size_t p = 0; p < poses.size(); ++p) {
+    EXPECT_EQ(a[p].occupied_px, b[p].occupied_px);
+    EXPECT_EQ(a[p].landmark_px, b[p].landmark_px);
+    EXPECT_EQ(a[p].unknown_voxels, b[p].unknown_voxels);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::ValuesIn(backend_names()), backend_test_name);
 
 }  // namespace

@@ -295,6 +295,30 @@ TEST(Cli, ProgressLinesGoToALogOnlyWhenAskedAndCountTheWholeBatch) {
   for (const auto& line : lines) EXPECT_EQ(line.find('\r'), std::string::npos) << "a log gets whole lines: " << line;
 }
 
+TEST(Cli, ADistortedRos2CameraScoresTheSameOnBothRayCastersAndTheGlBackendsRefuseIt) {
+  CliFolder folder;
+  const std::string camera = std::string(VANTAGE_SOURCE_DIR) + "/assets/cameras/wide_plumb_bob_ros2.yaml";
+  const auto score = [&](const std::string& backend) {
+    return folder.run({"score", "--world", kRoom, "--camera", camera, "--poses", kPosesCsv, "--backend", backend});
+  };
+  const auto reference = score("reference"), embree = score("embree");
+  ASSERT_EQ(reference.status, 0) << reference.err;
+  ASSERT_EQ(embree.status, 0) << embree.err;
+  EXPECT_EQ(embree.out, reference.out);  // pixel and volumetric counts are exact: the same in both
+  // The lens matters: the rectified pinhole of the same file (its p) scores differently.
+  std::string rectified = read_text(camera);
+  rectified.replace(rectified.find("image: raw"), 10, "image: rectified");
+  const auto pinhole = folder.run({"score", "--world", kRoom, "--camera", folder.write("rectified.yaml", rectified),
+                                   "--poses", kPosesCsv, "--backend", "embree"});
+  ASSERT_EQ(pinhole.status, 0) << pinhole.err;
+  EXPECT_NE(pinhole.out, embree.out);
+  for (const std::string backend : {"egl", "egl-compute"}) {
+    const auto refused = score(backend);
+    expect_one_line_error(refused, {"wide_plumb_bob_ros2.yaml", "distortion_model", "plumb_bob", "embree"});
+    EXPECT_EQ(refused.out, "");
+  }
+}
+
 TEST(Cli, RenderWritesThePngs) {
   CliFolder folder;
   const auto view = folder.file("view.png"), depth = folder.file("depth.png"), labels = folder.file("labels.png");

@@ -335,14 +335,40 @@ TEST(CameraIo, HugeImageIsRejected) {
   EXPECT_EQ(expect_input_error([&] { load_camera(overflow); }).field(), "image_width");
 }
 
-TEST(CameraIo, NonZeroDistortionIsRejected) {
+// Without a P the raw image is rendered, through its lens; a lens Vantage cannot trace is named.
+TEST(CameraIo, DistortionWithoutAProjectionMatrixIsTheRawImagesLens) {
   IoFolder folder;
   const auto path = folder.write("distorted.yaml", camera_text("160", "120", "[140, 0, 79.5, 0, 140, 59.5, 0, 0, 1]",
-                                                               "[0, -0.2, 0, 0, 0]"));
-  const auto error = expect_input_error([&] { load_camera(path); });
-  EXPECT_EQ(error.line(), 11);
-  EXPECT_EQ(error.field(), "distortion_coefficients.data[1]");
-  EXPECT_EQ(error.value(), "-0.2");
+                                                               "[-0.2, 0.05, 0.001, 0, 0]"));
+  const Camera camera = load_camera(path);
+  EXPECT_EQ(camera.distortion.model(), DistortionModel::plumb_bob);
+  EXPECT_EQ(camera.distortion.coefficients(), (std::array<double, 5>{-0.2, 0.05, 0.001, 0, 0}));
+  EXPECT_EQ(camera.fx, 140.0);
+  // Four coefficients (OpenCV's k1 k2 p1 p2) are plumb_bob's too.
+  std::string text = camera_text("160", "120", "[140, 0, 79.5, 0, 140, 59.5, 0, 0, 1]", "[-0.2, 0.05, 0.001, 0]");
+  text.replace(text.find("cols: 5"), 7, "cols: 4");
+  EXPECT_EQ(load_camera(folder.write("four.yaml", text)).distortion.coefficients()[0], -0.2);
+  // All-zero coefficients are a pinhole, whatever the model.
+  EXPECT_FALSE(load_camera(folder.write("zero.yaml", camera_text())).distorted());
+
+  std::string rational = camera_text("160", "120", "[140, 0, 79.5, 0, 140, 59.5, 0, 0, 1]", "[-0.2, 0, 0, 0, 0]");
+  rational.replace(rational.find("plumb_bob"), 9, "rational_polynomial");
+  const auto error = expect_input_error([&] { load_camera(folder.write("rational.yaml", rational)); });
+  EXPECT_EQ(error.line(), 7);
+  EXPECT_EQ(error.field(), "distortion_model");
+  EXPECT_EQ(error.value(), "rational_polynomial");
+
+  std::string missing = camera_text("160", "120", "[140, 0, 79.5, 0, 140, 59.5, 0, 0, 1]", "[-0.2, 0, 0, 0, 0]");
+  missing.erase(missing.find("distortion_model: plumb_bob\n"), 28);
+  EXPECT_EQ(expect_input_error([&] { load_camera(folder.write("no_model.yaml", missing)); }).field(),
+            "distortion_model");
+
+  // A lens too strong for the image (it folds before the corners) names the coefficients' line.
+  const auto folded = folder.write("folded.yaml", camera_text("160", "120", "[60, 0, 79.5, 0, 60, 59.5, 0, 0, 1]",
+                                                              "[-0.6, 0, 0, 0, 0]"));
+  const auto fold_error = expect_input_error([&] { load_camera(folded); });
+  EXPECT_EQ(fold_error.line(), 11);
+  EXPECT_EQ(fold_error.field(), "distortion_coefficients.data");
 }
 
 TEST(CameraIo, SkewAndBadRangesAreRejected) {
@@ -438,10 +464,69 @@ TEST(CameraIo, ProjectionMatrixMustBeAPinhole) {
   const auto row = folder.write("row.yaml", rectified_camera_text("[-0.2, 0, 0, 0, 0]", kIdentity,
                                                                   "[500, 0, 330, 0, 0, 501, 245, 0, 0, 0, 2, 0]"));
   EXPECT_EQ(expect_input_error([&] { load_camera(row); }).field(), "projection_matrix.data[10]");
-  // Without a P, distortion stays an error (NonZeroDistortionIsRejected); a P of the wrong shape is named.
+  // A P of the wrong shape is named.
   const auto shape = folder.write("shape.yaml", rectified_camera_text("[0, 0, 0, 0, 0]", kIdentity,
                                                                       "[500, 0, 330, 0, 501, 245, 0, 0, 1]"));
   EXPECT_EQ(expect_input_error([&] { load_camera(shape); }).field(), "projection_matrix.data");
+}
+
+TEST(CameraIo, VantageBlockChoosesTheRawOrTheRectifiedImage) {
+  IoFolder folder;
+  const std::string distorted = rectified_camera_text("[-0.2, 0.03, 0, 0, 0]", kIdentity,
+                                                      "[500, 0, 330, 0, 0, 501, 245, 0, 0, 0, 1, 0]");
+  const Camera rectified = load_camera(folder.write("default.yaml", distorted));
+  EXPECT_FALSE(rectified.distorted());
+  EXPECT_EQ(rectified.fx, 500.0);
+  const Camera raw = load_camera(folder.write("raw.yaml", distorted + "vantage: {image: raw, far: 20}\n"));
+  EXPECT_EQ(raw.distortion.model(), DistortionModel::plumb_bob);
+  EXPECT_EQ(raw.fx, 520.0);
+  EXPECT_EQ(raw.far, 20.0);
+  EXPECT_EQ(load_camera(folder.write("rect.yaml", distorted + "vantage: {image: rectified}\n")), rectified);
+  const auto error = expect_input_error([&] { load_camera(folder.write("bad.yaml", distorted + "vantage: {image: fisheye}\n")); });
+  EXPECT_EQ(error.field(), "vantage.image");
+  EXPECT_EQ(error.value(), "fisheye");
+  // Without a P there is no rectified image to choose.
+  EXPECT_EQ(expect_input_error([&] {
+              load_camera(folder.write("no_p.yaml", camera_text("160", "120", "[140, 0, 79.5, 0, 140, 59.5, 0, 0, 1]",
+                                                                "[0, 0, 0, 0, 0]", "{image: rectified}")));
+            }).field(),
+            "vantage.image");
+}
+
+// `ros2 topic echo --once /camera_info` of the same camera as a ROS 1 file: the same Camera.
+TEST(CameraIo, Ros2CameraInfoMessageLayoutReadsAsTheRos1File) {
+  IoFolder folder;
+  const std::string ros2 =
+      "header:\n  stamp:\n    sec: 1734000000\n    nanosec: 5000\n  frame_id: head_camera\n"
+      "height: 480\nwidth: 640\ndistortion_model: plumb_bob\n"
+      "d:\n- -0.2\n- 0.03\n- 0.0\n- 0.0\n- 0.0\n"
+      "k:\n- 520.0\n- 0.0\n- 320.0\n- 0.0\n- 521.0\n- 240.0\n- 0.0\n- 0.0\n- 1.0\n"
+      "r:\n- 1.0\n- 0.0\n- 0.0\n- 0.0\n- 1.0\n- 0.0\n- 0.0\n- 0.0\n- 1.0\n"
+      "p:\n- 500.0\n- 0.0\n- 330.0\n- 0.0\n- 0.0\n- 501.0\n- 245.0\n- 0.0\n- 0.0\n- 0.0\n- 1.0\n- 0.0\n"
+      "binning_x: 0\nbinning_y: 0\n"
+      "roi:\n  x_offset: 0\n  y_offset: 0\n  height: 0\n  width: 0\n  do_rectify: false\n";
+  const std::string ros1 = rectified_camera_text("[-0.2, 0.03, 0, 0, 0]", kIdentity,
+                                                 "[500, 0, 330, 0, 0, 501, 245, 0, 0, 0, 1, 0]");
+  EXPECT_EQ(load_camera(folder.write("ros2.yaml", ros2)), load_camera(folder.write("ros1.yaml", ros1)));
+  EXPECT_EQ(load_camera(folder.write("ros2_raw.yaml", ros2 + "vantage: {image: raw}\n")),
+            load_camera(folder.write("ros1_raw.yaml", ros1 + "vantage: {image: raw}\n")));
+  // An uncalibrated driver's all-zero P means none: the raw image (here a pinhole, d being zero too).
+  std::string zero_p = ros2;
+  zero_p.replace(zero_p.find("\np:") + 1, zero_p.find("binning_x") - zero_p.find("\np:") - 1,
+                 "p: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n");
+  EXPECT_EQ(load_camera(folder.write("zero_p.yaml", zero_p)).fx, 520.0);
+  // Binning and a region of interest are refused, naming the field.
+  std::string binned = ros2;
+  binned.replace(binned.find("binning_x: 0"), 12, "binning_x: 2");
+  const auto error = expect_input_error([&] { load_camera(folder.write("binned.yaml", binned)); });
+  EXPECT_EQ(error.field(), "binning_x");
+  EXPECT_EQ(error.value(), "2");
+  std::string roi = ros2;
+  roi.replace(roi.find("x_offset: 0"), 11, "x_offset: 8");
+  EXPECT_EQ(expect_input_error([&] { load_camera(folder.write("roi.yaml", roi)); }).field(), "roi.x_offset");
+  std::string short_k = ros2;
+  short_k.replace(short_k.find("- 1.0\nr:"), 6, "");
+  EXPECT_EQ(expect_input_error([&] { load_camera(folder.write("short_k.yaml", short_k)); }).field(), "k");
 }
 
 // A stereo calibration file (the layout of `vantage calibrate`): the left camera's P is rendered; each camera

@@ -105,6 +105,7 @@ class EglComputeEvaluator final : public Evaluator {
   std::vector<ViewCounts> evaluate(const Camera& camera, std::span<const Pose> poses,
                                    const EvaluateOptions& options) override {
     camera.validate();
+    require_backend_for_camera(name(), camera);
     context_.make_current();
     sync_world();
     std::vector<ViewCounts> results(poses.size());
@@ -138,6 +139,7 @@ class EglComputeEvaluator final : public Evaluator {
   }
 
   LabelImage render(const Camera& camera, const Pose& pose) override {
+    require_backend_for_camera(name(), camera);
     LabelImage image = background_image(world_, camera, pose);
     context_.make_current();
     sync_world();

@@ -318,6 +318,7 @@ class EglRasterEvaluator final : public Evaluator {
   std::vector<ViewCounts> evaluate(const Camera& camera, std::span<const Pose> poses,
                                    const EvaluateOptions& options) override {
     camera.validate();
+    require_backend_for_camera(name(), camera);
     check_size(camera);
     context_.make_current();
     sync();
@@ -378,6 +379,7 @@ class EglRasterEvaluator final : public Evaluator {
   }
 
   LabelImage render(const Camera& camera, const Pose& pose) override {
+    require_backend_for_camera(name(), camera);
     LabelImage image = background_image(world_, camera, pose);
     check_size(camera);
     context_.make_current();

@@ -161,32 +161,55 @@ class FaceScene {
 };
 
 // The camera-frame parts of every pixel's ray, shared by all poses of a batch, laid out per packet lane so that
-// filling a packet vectorises: pixel (i0 + lane % 4, j0 + lane / 4) has direction (x, y, 1). |R·d| = |d| for a
-// rotation R, so the norms, and the depths at which a pixel's class can change, are per camera too.
+// filling a packet vectorises: lane l of the packet of tile (column, row) is pixel (4 column + l % 4, 4 row + l / 4)
+// with direction (x, y, 1) (a distorted camera's x depends on the row too, so each tile has its own). |R·d| = |d|
+// for a rotation R, so the norms, and the depths at which a pixel's class can change, are per camera too.
 struct PixelRays {
   explicit PixelRays(const Camera& camera)
       : tile_columns((camera.width + kTile - 1) / kTile), tile_rows((camera.height + kTile - 1) / kTile),
-        lane_x(std::size_t(tile_columns) * kPacket), lane_y(std::size_t(tile_rows) * kPacket) {
-    for (int column = 0; column < tile_columns; ++column)
-      for (int lane = 0; lane < kPacket; ++lane)
-        lane_x[std::size_t(column * kPacket + lane)] =
-            float(camera.ray_direction(column * kTile + lane % kTile, 0).x());
+        lane_x(std::size_t(tile_columns) * std::size_t(tile_rows) * kPacket), lane_y(lane_x.size()) {
+    // A pinhole's rays are cheap to recompute; a distorted camera's each take a lens inversion, so are kept.
+    if (camera.distorted()) {
+      distorted_direction.reserve(std::size_t(camera.pixel_count()));
+      for (int j = 0; j < camera.height; ++j)
+        for (int i = 0; i < camera.width; ++i) distorted_direction.push_back(camera.ray_direction(i, j));
+    }
     for (int row = 0; row < tile_rows; ++row)
-      for (int lane = 0; lane < kPacket; ++lane)
-        lane_y[std::size_t(row * kPacket + lane)] = float(camera.ray_direction(0, row * kTile + lane / kTile).y());
+      for (int column = 0; column < tile_columns; ++column)
+        for (int lane = 0; lane < kPacket; ++lane) {
+          // Lanes beyond the image border are inactive; they get the ray of the nearest pixel inside.
+          const int i = std::min(column * kTile + lane % kTile, camera.width - 1);
+          const int j = std::min(row * kTile + lane / kTile, camera.height - 1);
+          const Eigen::Vector3d d = direction(camera, i, j);
+          lane_x[lane_index(column, row, lane)] = float(d.x());
+          lane_y[lane_index(column, row, lane)] = float(d.y());
+        }
     // Embree's single-precision depth is good to ~1e-6 relative; a depth this far inside [near, far] and the
     // recognition range gets the same class as the exact one, so its double-precision refinement can be skipped.
     constexpr double kMargin = 1e-4;
     for (int j = 0; j < camera.height; ++j)
       for (int i = 0; i < camera.width; ++i) {
-        const double n = camera.ray_direction(i, j).norm();
+        const double n = direction(camera, i, j).norm();
         norm.push_back(n);
         safe_from.push_back(float(std::max(camera.near, camera.min_range / n) * (1 + kMargin) + kMargin));
         safe_to.push_back(float(std::min(camera.far, camera.max_range / n) * (1 - kMargin)));
       }
   }
+  // Bytes per pixel of the tables above, for the memory check before making them.
+  static std::uint64_t bytes_per_pixel(const Camera& camera) {
+    return sizeof(double) + 4 * sizeof(float) + (camera.distorted() ? sizeof(Eigen::Vector3d) : 0);
+  }
+  // camera.ray_direction(i, j) of the camera these rays were made for.
+  Eigen::Vector3d direction(const Camera& camera, int i, int j) const {
+    if (distorted_direction.empty()) return camera.ray_direction(i, j);
+    return distorted_direction[std::size_t(j) * std::size_t(camera.width) + std::size_t(i)];
+  }
+  std::size_t lane_index(int column, int row, int lane) const {
+    return (std::size_t(row) * std::size_t(tile_columns) + std::size_t(column)) * kPacket + std::size_t(lane);
+  }
   int tile_columns, tile_rows;
-  std::vector<float> lane_x, lane_y;
+  std::vector<float> lane_x, lane_y;     // per tile and lane
+  std::vector<Eigen::Vector3d> distorted_direction;  // per pixel, row-major, for a distorted camera only
   std::vector<double> norm;              // per pixel, row-major
   std::vector<float> safe_from, safe_to;  // per pixel: depths strictly between them need no refinement
 };
@@ -343,14 +366,14 @@ class EmbreeEvaluator final : public Evaluator {
     const float rf[3][3] = {{float(r(0, 0)), float(r(0, 1)), float(r(0, 2))},
                             {float(r(1, 0)), float(r(1, 1)), float(r(1, 2))},
                             {float(r(2, 0)), float(r(2, 1)), float(r(2, 2))}};
-    const float* y = &rays.lane_y[std::size_t(tile_row) * kPacket];
     const int j0 = tile_row * kTile;
     // One stream of packets per tile row: Embree traverses a coherent stream faster than packet by packet.
     thread_local std::vector<RTCRayHit16> packets;
     packets.resize(std::size_t(rays.tile_columns));
     for (int column = 0; column < rays.tile_columns; ++column) {
       const int i0 = column * kTile;
-      const float* x = &rays.lane_x[std::size_t(column) * kPacket];
+      const float* x = &rays.lane_x[rays.lane_index(column, tile_row, 0)];
+      const float* y = &rays.lane_y[rays.lane_index(column, tile_row, 0)];
       RTCRayHit16& packet = packets[std::size_t(column)];
       // One simple loop per field, so that the compiler vectorises them.
       for (int lane = 0; lane < kPacket; ++lane)
@@ -392,7 +415,7 @@ class EmbreeEvaluator final : public Evaluator {
         const std::size_t k = std::size_t(j) * std::size_t(camera.width) + std::size_t(i);
         double t = packet.ray.tfar[lane];
         if (exact_depth || !(packet.ray.tfar[lane] > rays.safe_from[k] && packet.ray.tfar[lane] < rays.safe_to[k])) {
-          t = resolve(eye, r * camera.ray_direction(i, j), camera, packet.ray.tfar[lane], packet.hit.geomID[lane],
+          t = resolve(eye, r * rays.direction(camera, i, j), camera, packet.ray.tfar[lane], packet.hit.geomID[lane],
                       packet.hit.primID[lane], cell);
         } else {
           cell = visible_->face(packet.hit.geomID[lane], packet.hit.primID[lane]).cell;
@@ -448,7 +471,7 @@ class EmbreeEvaluator final : public Evaluator {
     for (const auto& [known, rays] : pixel_rays_)
       if (known == camera) return *rays;
     if (pixel_rays_.size() == 4) pixel_rays_.erase(pixel_rays_.begin());
-    check_memory_estimate("", "memory", std::uint64_t(camera.pixel_count()) * (sizeof(double) + 2 * sizeof(float)),
+    check_memory_estimate("", "memory", std::uint64_t(camera.pixel_count()) * PixelRays::bytes_per_pixel(camera),
                           "embree's per-pixel rays of a " + std::to_string(camera.width) + " x " +
                               std::to_string(camera.height) + " camera");
     pixel_rays_.emplace_back(camera, std::make_unique<const PixelRays>(camera));

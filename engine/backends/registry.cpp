@@ -1,6 +1,7 @@
 #include "engine/backends/backends.h"
 #include "engine/error.h"
 
+#include <algorithm>
 #include <array>
 
 namespace vantage {
@@ -11,14 +12,15 @@ using Factory = std::unique_ptr<Evaluator> (*)(const World&, const BackendOption
 struct Backend {
   std::string_view name;
   Factory factory;
+  bool traces_distorted_cameras;  // each pixel's own ray; the GL backends project and rasterise as a pinhole
 };
 
 // Every backend, in the order `vantage info` lists them: make_evaluator and backend_names both read this table.
 constexpr std::array kBackends = {
-    Backend{"embree", make_embree_evaluator},
-    Backend{"egl", make_egl_raster_evaluator},
-    Backend{"egl-compute", make_egl_compute_evaluator},
-    Backend{"reference", make_reference_evaluator},
+    Backend{"embree", make_embree_evaluator, true},
+    Backend{"egl", make_egl_raster_evaluator, false},
+    Backend{"egl-compute", make_egl_compute_evaluator, false},
+    Backend{"reference", make_reference_evaluator, true},
 };
 
 void validate(const BackendOptions& options) {
@@ -56,6 +58,25 @@ std::vector<std::string> backend_names() {
   std::vector<std::string> names;
   for (const Backend& backend : kBackends) names.emplace_back(backend.name);
   return names;
+}
+
+std::vector<std::string> backends_for_distorted_cameras() {
+  std::vector<std::string> names;
+  for (const Backend& backend : kBackends)
+    if (backend.traces_distorted_cameras) names.emplace_back(backend.name);
+  return names;
+}
+
+void require_backend_for_camera(std::string_view backend, const Camera& camera, const std::string& camera_file) {
+  if (!camera.distorted()) return;
+  const std::vector<std::string> takers = backends_for_distorted_cameras();
+  if (std::find(takers.begin(), takers.end(), backend) != takers.end()) return;
+  std::string names;
+  for (const std::string& name : takers) names.append(names.empty() ? "" : " or ").append(name);
+  throw InputError(camera_file, 0, "distortion_model", distortion_model_name(camera.distortion.model()),
+                   "a pinhole camera for the " + std::string(backend) +
+                       " backend, which renders as a pinhole does: a distorted camera's pixel rays are traced by the " +
+                       names + " backend (or render the rectified image: vantage: {image: rectified})");
 }
 
 std::unique_ptr<Evaluator> make_evaluator(std::string_view name, const World& world, const BackendOptions& options) {
