@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   vantage::cli::add_score_command(app);
   vantage::cli::add_render_command(app);
   vantage::cli::add_info_command(app);
+  vantage::cli::add_convert_command(app);
   vantage::cli::add_bench_command(app);
   vantage::cli::add_search_command(app);
   vantage::cli::add_model_command(app);

@@ -15,7 +15,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
+#include <cstdio>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <limits>
 #include <memory>
@@ -236,8 +239,11 @@ std::unique_ptr<octomap::OcTree> read_validated_tree(const std::string& path, st
   if (header.size == 0) return std::make_unique<octomap::OcTree>(header.resolution);
   std::istringstream stream(std::move(bytes), std::ios::in | std::ios::binary);
   if (format == Format::binary) {
+    // The body alone (the header is parsed above): OcTree::readBinary would also print "Reading binary octree type
+    // OcTree" on stderr, into the command's own output.
     auto tree = std::make_unique<octomap::OcTree>(header.resolution);
-    if (tree->readBinary(stream)) return tree;
+    stream.seekg(std::streamoff(header.body_offset));
+    if (tree->readBinaryData(stream) && tree->size() == header.size) return tree;
   } else {
     std::unique_ptr<octomap::AbstractOcTree> tree(octomap::AbstractOcTree::read(stream));
     if (auto* octree = dynamic_cast<octomap::OcTree*>(tree.get())) {
@@ -299,7 +305,99 @@ class BlockOcTree : public octomap::OcTree {
   }
 };
 
+
+// ---- Landmark voxels beside the tree (an OcTree keeps occupancy only) ----
+
+const std::string kLandmarkHeader = "x,y,z,id";
+
+// Every landmark voxel of `world` as CSV rows of its centre and id, after a comment naming the map.
+std::string landmark_sidecar_text(const World& world, const std::string& map_path) {
+  std::string text = "# Landmark voxels of " + std::filesystem::path(map_path).filename().string() +
+                     " (written by Vantage): voxel centre x,y,z in metres and landmark id. Every voxel named here is "
+                     "occupied in the map; Vantage reads this file whenever it loads the map.\n" + kLandmarkHeader +
+                     "\n";
+  const Eigen::Vector3i dims = world.dims();
+  char number[32];
+  auto append = [&](double value, char after) {
+    const auto end = std::to_chars(number, number + sizeof number, value).ptr;  // shortest that reads back the same
+    text.append(number, end).push_back(after);
+  };
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y)
+      for (int x = 0; x < dims.x(); ++x) {
+        const Cell cell = world.at({x, y, z});
+        if (cell.label != Label::landmark) continue;
+        const Eigen::Vector3d centre = world.centre({x, y, z});
+        append(centre.x(), ','), append(centre.y(), ','), append(centre.z(), ',');
+        text += std::to_string(cell.landmark_id) + "\n";
+      }
+  return text;
+}
+
+// Marks the voxels of `sidecar` as landmarks of `world` (loaded from the tree beside it). A voxel outside the
+// world (a map loaded with narrower bounds) is outside what was asked for, as the tree's own leaves there are.
+void apply_landmark_sidecar(const std::string& sidecar, World& world) {
+  const std::string text = read_input_file(sidecar, "landmark file of an OctoMap", kMaxTextInputBytes);
+  std::size_t start = 0;
+  int line_number = 0;
+  bool header_seen = false;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string_view line(text.data() + start, end - start);
+    start = end + 1;
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.empty() || line.front() == '#') continue;
+    if (!header_seen) {
+      if (line != kLandmarkHeader) throw InputError(sidecar, line_number, "header", std::string(line), kLandmarkHeader);
+      header_seen = true;
+      continue;
+    }
+    double values[3];
+    unsigned long id = 0;
+    const char* at = line.data();
+    const char* const stop = line.data() + line.size();
+    const char* names[4] = {"x", "y", "z", "id"};
+    for (int field = 0; field < 4; ++field) {
+      const char* comma = std::find(at, stop, ',');
+      if ((field < 3) != (comma != stop))
+        throw InputError(sidecar, line_number, "row", std::string(line), "4 comma-separated values x,y,z,id");
+      const std::string_view cell(at, std::size_t(comma - at));
+      std::from_chars_result parsed;
+      if (field < 3) {
+        parsed = std::from_chars(cell.data(), cell.data() + cell.size(), values[field]);
+        if (parsed.ec != std::errc() || parsed.ptr != cell.data() + cell.size() || !std::isfinite(values[field]))
+          throw InputError(sidecar, line_number, names[field], std::string(cell), "a finite number of metres");
+      } else {
+        parsed = std::from_chars(cell.data(), cell.data() + cell.size(), id);
+        if (parsed.ec != std::errc() || parsed.ptr != cell.data() + cell.size() || id < 1 || id > 65535)
+          throw InputError(sidecar, line_number, names[field], std::string(cell), "a landmark id of 1 to 65535");
+      }
+      at = comma == stop ? stop : comma + 1;
+    }
+    const Eigen::Vector3d point(values[0], values[1], values[2]);
+    const Eigen::Vector3d in_voxels = (point - world.origin()) / world.resolution();
+    const Eigen::Vector3d rounded = in_voxels.array().floor() + 0.5;
+    if (((in_voxels - rounded).array().abs() > 1e-6).any())
+      throw InputError(sidecar, line_number, "x,y,z", std::string(line.substr(0, line.rfind(','))),
+                       "a voxel centre of the map's grid (resolution " + quote_number(world.resolution()) + ")");
+    if (!((in_voxels.array() >= -1e9).all() && (in_voxels.array() <= 1e9).all())) continue;
+    const Eigen::Vector3i voxel = in_voxels.array().floor().cast<int>();
+    if (!world.contains(voxel)) continue;
+    if (world.at(voxel).label != Label::occupied)
+      throw InputError(sidecar, line_number, "x,y,z", std::string(line.substr(0, line.rfind(','))),
+                       std::string("a voxel the map has occupied (this one is ") +
+                           (world.at(voxel).label == Label::landmark ? "a landmark already" : to_string(world.at(voxel).label)) +
+                           "): the landmark file belongs to another map");
+    world.set(voxel, Cell::landmark(std::uint16_t(id)));
+  }
+  if (!header_seen) throw InputError(sidecar, 0, "header", "missing", kLandmarkHeader);
+}
+
 }  // namespace
+
+std::string landmark_file_of(const std::string& map_path) { return map_path + ".landmarks.csv"; }
 
 World load_octomap(const std::string& path, const std::optional<Eigen::AlignedBox3d>& bounds) {
   const Format format = format_from_extension(path);
@@ -387,6 +485,7 @@ World load_octomap(const std::string& path, const std::optional<Eigen::AlignedBo
         world->fill(lo, hi, cell);
     }
   });
+  if (input_path_exists(landmark_file_of(path))) apply_landmark_sidecar(landmark_file_of(path), *world);
   return std::move(*world);
 }
 
@@ -463,9 +562,29 @@ void save_octomap(const World& world, const std::string& path) {
   tree.prune();
 
   std::ostringstream serialised(std::ios::out | std::ios::binary);
-  const bool written = format == Format::binary ? tree.writeBinary(serialised) : tree.write(serialised);
+  bool written;
+  if (format == Format::binary) {
+    // OcTree::writeBinary's header and body, as liboctomap writes them, without the " done." it prints on stderr.
+    tree.toMaxLikelihood();
+    tree.prune();
+    serialised << kBinaryMagic << "\n# (feel free to add / change comments, but leave the first line as it is!)\n#\n"
+               << "id " << tree.getTreeType() << "\nsize " << tree.size() << "\nres " << tree.getResolution()
+               << "\ndata\n";
+    written = bool(tree.writeBinaryData(serialised));
+  } else {
+    written = tree.write(serialised);
+  }
   if (!written || !serialised) throw InputError(path, 0, "world", "not serialisable", "a tree liboctomap can write");
-  write_file_atomically(path, std::move(serialised).str());
+  // The landmarks go beside the tree; a landmark file left from an earlier map of this name would be read back
+  // with this one, so it goes.
+  std::string landmarks = landmark_sidecar_text(world, path);
+  if (landmarks.size() > landmarks.find(kLandmarkHeader) + kLandmarkHeader.size() + 1) {
+    write_files_atomically({{path, std::move(serialised).str()}, {landmark_file_of(path), std::move(landmarks)}});
+  } else {
+    write_file_atomically(path, std::move(serialised).str());
+    std::error_code ignored;
+    std::filesystem::remove(landmark_file_of(path), ignored);
+  }
 }
 
 }  // namespace vantage

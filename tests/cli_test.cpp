@@ -319,6 +319,27 @@ TEST(Cli, ADistortedRos2CameraScoresTheSameOnBothRayCastersAndTheGlBackendsRefus
   }
 }
 
+TEST(Cli, ConvertWritesASceneAsAnOctomapThatScoresTheSameWithItsLandmarks) {
+  CliFolder folder;
+  const std::string map = folder.file("room.bt");
+  const auto converted = folder.run({"convert", kRoom, "--out", map});
+  ASSERT_EQ(converted.status, 0) << converted.err;
+  EXPECT_NE(converted.out.find("landmark"), std::string::npos) << converted.out;
+  EXPECT_EQ(converted.err, "");  // liboctomap's own " done." is held back
+  const auto from_scene = folder.run({"score", "--world", kRoom, "--camera", kCamera, "--poses", kPosesCsv});
+  const auto from_map = folder.run({"score", "--world", map, "--camera", kCamera, "--poses", kPosesCsv});
+  ASSERT_EQ(from_map.status, 0) << from_map.err;
+  EXPECT_EQ(from_map.out, from_scene.out);
+  std::uint64_t landmark_px = 0;  // column 4 of the score CSV
+  for (const auto& row : parse_csv(from_scene.out))
+    if (row.size() > 4 && row[0] != "index") landmark_px += std::stoull(row[4]);
+  EXPECT_GT(landmark_px, 0u) << "the room's object must be in view";
+
+  const auto bad = folder.run({"convert", kRoom, "--out", folder.file("room.pcd")});
+  expect_one_line_error(bad, {"--out", ".bt (binary)"});
+  EXPECT_FALSE(fs::exists(folder.file("room.pcd")));
+}
+
 TEST(Cli, RenderWritesThePngs) {
   CliFolder folder;
   const auto view = folder.file("view.png"), depth = folder.file("depth.png"), labels = folder.file("labels.png");

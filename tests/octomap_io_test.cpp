@@ -3,6 +3,7 @@
 // InputError (never a crash: all cases run in this process).
 #include "engine/error.h"
 #include "engine/octomap_io.h"
+#include "engine/scene.h"
 
 #include <gtest/gtest.h>
 #include <octomap/ColorOcTree.h>
@@ -234,19 +235,79 @@ TEST_P(OctomapIoFormat, SavedWorldReadsBackThroughTheLibrary) {
       }
   EXPECT_EQ(mismatches, 0);
 
-  // And back through our loader over the same region: labels survive, the landmark as plain occupied.
+  // And back through our loader over the same region: every label survives, the landmark with its id through the
+  // landmark file beside the tree (the tree has it as plain occupied, above).
+  ASSERT_TRUE(fs::exists(landmark_file_of(path)));
   const World loaded = load_octomap(path, world.bounds());
   ASSERT_EQ(loaded.dims(), world.dims());
   expect_near(loaded.origin(), world.origin());
   int differences = 0;
   for (int z = 0; z < 24; ++z)
     for (int y = 0; y < 36; ++y)
-      for (int x = 0; x < 40; ++x) {
-        Cell expected = world.at({x, y, z});
-        if (expected.label == Label::landmark) expected = Cell::occupied();
-        differences += loaded.at({x, y, z}) != expected;
-      }
+      for (int x = 0; x < 40; ++x) differences += loaded.at({x, y, z}) != world.at({x, y, z});
   EXPECT_EQ(differences, 0);
+  EXPECT_EQ(loaded.at({30, 5, 12}), Cell::landmark(7));
+
+  // Saved again without its landmark, the old landmark file goes: it would otherwise come back with the new map.
+  world.set({30, 5, 12}, Cell::occupied());
+  save_octomap(world, path);
+  EXPECT_FALSE(fs::exists(landmark_file_of(path)));
+  EXPECT_EQ(load_octomap(path, world.bounds()).at({30, 5, 12}), Cell::occupied());
+}
+
+// The shipped scenes with landmarks (objects of one id, one voxel per id, an object of two parts) written as an
+// OctoMap and read back: every voxel's label and id, over the scene's bounds (the tree has no unknown leaves, so
+// where the scene's border is unknown the loaded world is smaller and the rest reads as unknown).
+TEST_P(OctomapIoFormat, SceneToOctomapRoundTripKeepsEveryLabelAndId) {
+  for (const std::string scene : {"search_room", "table_object", "corridor"}) {
+    const World world = load_scene(std::string(VANTAGE_SOURCE_DIR) + "/assets/scenes/" + scene + ".yaml");
+    const std::string path = scratch_path(scene + GetParam());
+    save_octomap(world, path);
+    const World loaded = load_octomap(path);
+    std::int64_t compared = 0, differences = 0, landmarks = 0;
+    const Eigen::Vector3i dims = world.dims();
+    for (int z = 0; z < dims.z(); ++z)
+      for (int y = 0; y < dims.y(); ++y)
+        for (int x = 0; x < dims.x(); ++x) {
+          const Cell expected = world.at({x, y, z});
+          const Eigen::Vector3d centre = world.centre({x, y, z});
+          const Eigen::Vector3i there = ((centre - loaded.origin()) / loaded.resolution()).array().floor().cast<int>();
+          const Cell actual = loaded.contains(there) ? loaded.at(there) : Cell::unknown();
+          ++compared;
+          differences += actual != expected;
+          landmarks += expected.label == Label::landmark;
+        }
+    EXPECT_EQ(differences, 0) << scene << ": of " << compared << " voxels";
+    EXPECT_GT(landmarks, 0) << scene;
+  }
+}
+
+TEST(OctomapIoBadInput, ALandmarkFileThatDoesNotFitItsMapNamesTheLineAndField) {
+  World world(Eigen::Vector3d(0, 0, 0), kRes, Eigen::Vector3i(8, 8, 8), Cell::free());
+  world.set({2, 3, 4}, Cell::landmark(9));
+  world.set({5, 5, 5}, Cell::occupied());
+  const std::string path = scratch_path("landmarks.bt");
+  save_octomap(world, path);
+  const std::string good = read_bytes(landmark_file_of(path));
+  const auto centre_of = [&](Eigen::Vector3i voxel) {
+    const Eigen::Vector3d c = world.centre(voxel);
+    return std::to_string(c.x()) + "," + std::to_string(c.y()) + "," + std::to_string(c.z());
+  };
+  const auto with = [&](const std::string& text, const std::vector<std::string>& fragments) {
+    write_bytes(landmark_file_of(path), text);
+    expect_input_error([&] { load_octomap(path); }, fragments);
+  };
+  with("x,y,z,id\n" + centre_of({1, 1, 1}) + ",4\n", {landmark_file_of(path), ":2", "x,y,z", "free"});
+  with("# a comment\nx,y,z,id\n" + centre_of({5, 5, 5}) + ",0\n", {":3", "'id'", "1 to 65535"});
+  with("x,y,z,id\n0.1,0.2\n", {":2", "4 comma-separated"});
+  with("x,y,z,id\n0.11,0.25,0.45,3\n", {":2", "voxel centre"});
+  with("id,x,y,z\n", {":1", "header"});
+  with("x,y,z,id\n" + centre_of({5, 5, 5}) + ",3\n" + centre_of({5, 5, 5}) + ",4\n", {":3", "a landmark already"});
+  // A row of a voxel the loaded bounds leave out is outside what was asked for, like the tree's leaves there.
+  write_bytes(landmark_file_of(path), good);
+  const World part = load_octomap(path, Eigen::AlignedBox3d(Eigen::Vector3d(0.4, 0, 0), Eigen::Vector3d(0.8, 0.8, 0.8)));
+  EXPECT_EQ(load_octomap(path).at({2, 3, 4}), Cell::landmark(9));
+  EXPECT_EQ(part.dims().x(), 4);
 }
 
 INSTANTIATE_TEST_SUITE_P(Formats, OctomapIoFormat, testing::Values(std::string(".bt"), std::string(".ot")));
