@@ -8,6 +8,7 @@
 // --max-call-s is reported as skipped with that estimate, so the run stays short and nothing is dropped silently.
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "cli/progress.h"
 
 #include "bench/bench_common.h"
 #include "engine/assets.h"
@@ -42,6 +43,7 @@ struct BenchOptions {
   double target_s = 0.25, max_call_s = 5.0;
   std::uint64_t seed = 1;
   bool volumetric = false;
+  bool progress = false;
   double min_height = 0.3, max_height = 1.8;
 };
 
@@ -100,6 +102,15 @@ void run_bench(const BenchOptions& options) {
   std::ostringstream csv;
   csv << "world,backend,threads,width,height,batch,views,views_per_s,mrays_per_s,latency_ms_p50,latency_ms_p95,"
          "build_s,peak_rss_mib,skipped\n";
+  // One cell per backend, camera size and batch for each thread count (a backend that cannot start counts its
+  // cells at once).
+  const std::size_t cells_per_backend = cameras.size() * options.batches.size();
+  const std::size_t total_cells = options.threads.size() * backends.size() * cells_per_backend;
+  std::size_t cells_done = 0;
+  ProgressLine progress("bench", "cells", total_cells, options.progress);
+  const auto cell_done = [&](const std::string& what) {
+    progress.update(++cells_done, what);
+  };
   for (int threads : options.threads) {
     const int thread_count = threads > 0 ? threads : int(cores);
     for (const auto& name : backends) {
@@ -113,9 +124,13 @@ void run_bench(const BenchOptions& options) {
         evaluator->evaluate(cameras.front(), std::span<const Pose>(pool).first(1), evaluate_options);
       } catch (const std::exception& error) {
         // A backend this machine cannot run (no GPU, no display driver) is reported, never dropped silently.
+        progress.clear();
         std::printf("%-12s %3d skipped: %s\n", name.c_str(), thread_count, error.what());
+        std::fflush(stdout);
         cells.push_back({{"backend", name}, {"threads", thread_count}, {"skipped", error.what()}});
         csv << label << ',' << name << ',' << thread_count << ",,,,,,,,,,,\"" << error.what() << "\"\n";
+        cells_done += cells_per_backend - 1;
+        cell_done(name + " skipped");
         continue;
       }
       const double build_seconds = seconds_since(build_start);
@@ -141,7 +156,10 @@ void run_bench(const BenchOptions& options) {
             char reason[128];
             std::snprintf(reason, sizeof reason, "one call estimated at %.1f s > --max-call-s %.1f", estimated_call,
                           options.max_call_s);
+            progress.clear();
             std::printf("%-12s %3d %-9s %5d skipped: %s\n", name.c_str(), thread_count, size, batch, reason);
+            std::fflush(stdout);
+            cell_done(name + " " + size + " batch " + std::to_string(batch) + " skipped");
             cell["skipped"] = reason;
             cells.push_back(cell);
             csv << label << ',' << name << ',' << thread_count << ',' << camera.width << ',' << camera.height << ','
@@ -170,9 +188,11 @@ void run_bench(const BenchOptions& options) {
           const double mrays = views * double(camera.pixel_count()) * 1e-6;
           const double p50 = bench::median(latencies) * 1e3, p95 = bench::percentile(latencies, 0.95) * 1e3;
           const double rss = bench::peak_rss_mib();
+          progress.clear();
           std::printf("%-12s %3d %-9s %5d %6zu %12.1f %9.1f %10.3f %10.3f %8.3f %8.1f\n", name.c_str(), thread_count,
                       size, batch, poses.size(), views, mrays, p50, p95, build_seconds, rss);
           std::fflush(stdout);
+          cell_done(name + " " + size + " batch " + std::to_string(batch));
           cell.update({{"views", poses.size()}, {"calls", calls}, {"repeats", repeats}, {"views_per_s_median", views},
                        {"views_per_s_runs", rates}, {"mrays_per_s", mrays}, {"latency_ms_p50", p50},
                        {"latency_ms_p95", p95}, {"peak_rss_mib", rss}});
@@ -228,6 +248,7 @@ void add_bench_command(CLI::App& app) {
   bench->add_option("--min-height", options->min_height, "Lowest camera height (m)")->capture_default_str();
   bench->add_option("--max-height", options->max_height, "Highest camera height (m)")->capture_default_str();
   bench->add_flag("--volumetric", options->volumetric, "Also compute unknown_voxels and weighted_sum");
+  add_progress_flag(*bench, options->progress);
   bench->add_option("--out", options->out, "Write the results as JSON to this file");
   bench->add_option("--csv", options->csv, "Write the results as CSV to this file");
   bench->callback([options] {

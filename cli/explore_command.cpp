@@ -7,6 +7,7 @@
 #include "cli/common.h"
 #include "cli/parameter_flags.h"
 #include "cli/planner_run.h"
+#include "cli/progress.h"
 #include "engine/error.h"
 #include "engine/output_file.h"
 #include "engine/scene.h"
@@ -34,6 +35,7 @@ struct ExploreCommand {
   ExploreCommand(const ExploreCommand&) = delete;
   ExploreCommand& operator=(const ExploreCommand&) = delete;
   std::string scene, robot, out;
+  bool progress = false;
   BackendChoice backend;
   mpc::ExplorationParameters parameters;
   planners::ParameterSet declared = mpc::declare_parameters(parameters);
@@ -159,12 +161,14 @@ void run_explore(ExploreCommand& o) {
   std::fprintf(stderr, "explore: w_loc %g, H_loc %d, predict %s, seed %llu, start (%.2f, %.2f) heading %.1f deg\n",
                p.w_loc, p.h_loc, mpc::to_string(p.predict).c_str(), static_cast<unsigned long long>(p.seed),
                run->start().x, run->start().y, run->start().waist * deg);
+  ProgressLine progress("explore", "steps", std::size_t(p.max_steps), o.progress);
   const planners::EpisodeResult result = run->run([&](const mpc::ExplorationRow& row) {
-    if (row.planner.step % 40 == 0)
-      std::fprintf(stderr, "explore: step %d, coverage %.1f %% (truly swept %.1f %%), %d points tracked, step error "
-                   "%.3f m, planning %.1f ms\n", row.planner.step, 100 * row.coverage, 100 * row.true_coverage,
-                   row.planner.tracked_points, row.step_error, row.planner.planning_ms);
+    char detail[160];
+    std::snprintf(detail, sizeof detail, "coverage %.1f %% (truly swept %.1f %%), %d points tracked, step error %.3f m",
+                  100 * row.coverage, 100 * row.true_coverage, row.planner.tracked_points, row.step_error);
+    progress.update(std::size_t(row.planner.step), detail);
   });
+  progress.finish();
   const auto& rows = run->rows();
   std::ostringstream csv;
   csv << "step,true_x,true_y,true_heading_deg,vo_x,vo_y,vo_heading_deg,v,omega_deg_s,j_loc,j_expl,j_obs,j,"
@@ -231,6 +235,7 @@ void add_explore_command(CLI::App& app) {
   cmd->add_option("--scene", o->scene, "Ground-truth scene (.yaml), e.g. assets/scenes/vo_room.yaml")->required();
   cmd->add_option("--robot", o->robot, "Robot description (robots/rover.yaml)")->required();
   cmd->add_option("--out", o->out, "Output folder")->required();
+  add_progress_flag(*cmd, o->progress);
   add_backend_options(*cmd, o->backend);
   o->flags = std::make_unique<ParameterFlags>(*cmd, o->declared, "exploration/default.yaml");
   cmd->callback([o] { run_explore(*o); });

@@ -5,6 +5,7 @@
 #include "cli/common.h"
 #include "cli/parameter_flags.h"
 #include "cli/planner_run.h"
+#include "cli/progress.h"
 #include "engine/error.h"
 #include "engine/image_io.h"
 #include "engine/octomap_io.h"
@@ -35,7 +36,7 @@ struct ModelCommand {
   ModelCommand& operator=(const ModelCommand&) = delete;
   std::string scene, robot, out;
   std::string robot_driver;  // empty: the simulated robot
-  bool bench = false;
+  bool bench = false, progress = false;
   BackendChoice backend;
   nbv::ModellingParameters parameters;
   planners::ParameterSet declared = nbv::declare_parameters(parameters);
@@ -99,6 +100,7 @@ void run_model(ModelCommand& o) {
   const std::string strategy = nbv::to_string(p.strategy);
   std::fprintf(stderr, "model: %s, seed %llu, unknown surface %lld voxels at the start\n", strategy.c_str(),
                static_cast<unsigned long long>(p.seed), static_cast<long long>(modelling->initial_unknown_surface()));
+  ProgressLine progress("model", "views", std::size_t(p.max_views), o.progress);
   const planners::EpisodeResult result = simulation->run([&](const planners::EpisodeStep& step, const robots::StereoFrame&) {
     const nbv::ModellingView& v = modelling->record();
     const double rate = v.optimisation_s > 0 ? v.evaluations / v.optimisation_s : 0;
@@ -128,9 +130,10 @@ void run_model(ModelCommand& o) {
       optimisation_s += v.optimisation_s;
       optimisation_evaluations += v.evaluations;
     }
-    std::fprintf(stderr, "model: view %d at (%.2f, %.2f, %.2f) f_e %.4g, N_up %.3f, N_l %d, %d evaluations in %.3f s, "
-                 "unknown surface %.1f %% of its start\n", v.view, v.vector[0], v.vector[1], v.vector[2], v.terms.f_e, v.terms.n_up,
-                 v.terms.n_l, v.evaluations, v.optimisation_s, 100 * v.unknown_surface_fraction);
+    char detail[160];
+    std::snprintf(detail, sizeof detail, "unknown surface %.1f %% of its start, f_e %.4g, %d evaluations in %.2f s",
+                  100 * v.unknown_surface_fraction, v.terms.f_e, v.evaluations, v.optimisation_s);
+    progress.update(std::size_t(v.view), detail);
     if (o.bench && !v.minima.empty()) {
       std::vector<double> s;
       std::vector<int> e;
@@ -138,6 +141,7 @@ void run_model(ModelCommand& o) {
         s.push_back(r.seconds);
         e.push_back(r.evaluations);
       }
+      progress.clear();
       std::printf("bench view %d: %zu minima from %d starts, median %.4f s and %d evaluations per minimum; %d evaluations "
                   "in %.4f s = %.0f evaluations/s, widest batch %d\n",
                   v.view, v.minima.size(), v.starts, median(s), median(e), v.evaluations, v.optimisation_s, rate,
@@ -192,6 +196,7 @@ void add_model_command(CLI::App& app) {
   cmd->add_option("--robot", o->robot, "Robot description (robots/hrp2.yaml)")->required();
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_flag("--bench", o->bench, "Print per view the NEWUOA minima's median time and evaluations");
+  add_progress_flag(*cmd, o->progress);
   cmd->add_option("--robot-driver", o->robot_driver,
                   "Drive a real robot: COMMAND (run by /bin/sh) speaks JSON lines on stdin/stdout (README: Driving a "
                   "real robot); the scene then only judges the outcome");

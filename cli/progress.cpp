@@ -72,6 +72,14 @@ void ProgressLine::update(std::size_t done, const std::string& detail) {
   drawn_ = true;
 }
 
+void ProgressLine::clear() {
+  if (!drawn_ || !terminal_) return;
+  std::fputs("\r\x1b[K", stderr);
+  std::fflush(stderr);
+  drawn_ = false;
+  last_draw_ = start_;  // due at once
+}
+
 void ProgressLine::finish() {
   if (drawn_ && terminal_) std::fputc('\n', stderr);
   drawn_ = false;

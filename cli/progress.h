@@ -28,6 +28,9 @@ class ProgressLine {
   void update(std::size_t done, const std::string& detail = "");
   // Ends a line drawn in place with a newline (once; the destructor calls it too).
   void finish();
+  // Wipes a line drawn in place, before the command prints a line of its own on the terminal; the next update
+  // draws it again.
+  void clear();
 
  private:
   using Clock = std::chrono::steady_clock;

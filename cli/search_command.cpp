@@ -105,6 +105,7 @@ void run_search(SearchCommand& o) {
     char name[64];
     std::snprintf(name, sizeof name, "view_%03d.png", r.view);
     files.emplace_back((dir / name).string(), encode_label_png(frame.left));
+    if (o.bench && r.view > 1) progress.clear();
     if (o.bench && r.view > 1)
       std::printf("bench view %d: %zu candidates (%zu rated, %zu of them exactly): visibility map %.3f s, candidates %.3f s, rating %.3f s, "
                   "path %.3f s, total %.3f s\n",

@@ -293,6 +293,13 @@ TEST(Cli, ProgressLinesGoToALogOnlyWhenAskedAndCountTheWholeBatch) {
   const std::string total = std::to_string(pose_rows_in(kPosesCsv));
   EXPECT_EQ(lines.back().rfind("vantage score: " + total + " / " + total + " poses, ", 0), 0u) << lines.back();
   for (const auto& line : lines) EXPECT_EQ(line.find('\r'), std::string::npos) << "a log gets whole lines: " << line;
+
+  // bench counts its cells: 2 backends x 2 sizes x 2 batches, whatever each cell measured.
+  const auto bench = folder.run({"bench", "--backends", "reference", "embree", "--sizes", "32x24", "64x48", "--batches",
+                                 "1", "4", "--repeats", "1", "--target-s", "0.02", "--poses", "50", "--progress"});
+  ASSERT_EQ(bench.status, 0) << bench.err;
+  ASSERT_FALSE(bench.err_lines().empty());
+  EXPECT_EQ(bench.err_lines().back().rfind("bench: 8 / 8 cells, ", 0), 0u) << bench.err;
 }
 
 TEST(Cli, ADistortedRos2CameraScoresTheSameOnBothRayCastersAndTheGlBackendsRefuseIt) {
