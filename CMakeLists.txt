@@ -165,11 +165,12 @@ if(VANTAGE_BUILD_PYTHON AND BUILD_SHARED_LIBS AND NOT VANTAGE_SANITIZE)
   set(PYBIND11_FINDPYTHON ON)
   find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
-  pybind11_add_module(vantage_python ${CMAKE_CURRENT_SOURCE_DIR}/python/vantage_module.cpp)
+  pybind11_add_module(vantage_python ${CMAKE_CURRENT_SOURCE_DIR}/python/vantage_module.cpp
+                      ${CMAKE_CURRENT_SOURCE_DIR}/python/episodes.cpp)
   set_target_properties(vantage_python PROPERTIES OUTPUT_NAME vantage
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python)
   target_compile_options(vantage_python PRIVATE ${VANTAGE_WARNINGS})
-  target_link_libraries(vantage_python PRIVATE Vantage::engine)
+  target_link_libraries(vantage_python PRIVATE Vantage::engine Vantage::planners)
   # Installed in lib/python3/dist-packages/ of the prefix (PYTHONPATH), finding the libraries from there.
   file(RELATIVE_PATH VANTAGE_MODULE_TO_LIBS ${CMAKE_INSTALL_PREFIX}/lib/python3/dist-packages ${CMAKE_INSTALL_FULL_LIBDIR})
   set_target_properties(vantage_python PROPERTIES INSTALL_RPATH "$ORIGIN/${VANTAGE_MODULE_TO_LIBS}")

@@ -8,6 +8,7 @@
 #include "engine/pose_io.h"
 #include "engine/world.h"
 #include "engine/world_io.h"
+#include "python/episodes.h"
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -305,4 +306,6 @@ PYBIND11_MODULE(vantage, m) {
       py::arg("name"), py::arg("world"), py::arg("threads") = 0,
       "An evaluator: reference, embree, egl or egl-compute (threads 0 = every core)");
   m.def("backend_names", &backend_names);
+  m.def("backends_for_distorted_cameras", &backends_for_distorted_cameras);
+  vantage::python::add_episodes(m);
 }

@@ -2,6 +2,7 @@
 by hand (a world made from a numpy label array). Run by ctest (python_module) with PYTHONPATH at build/python."""
 import csv
 import io
+import json
 import os
 import subprocess
 
@@ -125,3 +126,79 @@ def test_bad_input_is_a_value_error_that_names_it():
         world.label(20, 0, 0)
     with pytest.raises(IndexError):
         world.landmark_id(0, -1, 0)
+
+
+HRP2 = os.path.join(SOURCE, "robots", "hrp2.yaml")
+
+
+def test_a_search_episode_gives_the_commands_outcome_and_verdict(tmp_path):
+    """The same episode (scene, robot, seed, views) through the module and through `vantage search`."""
+    result = vantage.run_episode("search", ROOM, HRP2, {"max_views": 3, "seed": 2})
+    subprocess.run([CLI, "search", "--scene", ROOM, "--robot", HRP2, "--out", str(tmp_path), "--max-views", "3",
+                    "--seed", "2"], check=True, capture_output=True)
+    record = json.load(open(tmp_path / "run.json"))
+    assert result["end"] == record["outcome"]["end"]
+    assert result["truth"] == record["outcome"]["truth"]
+    for key, value in result["outcome"].items():
+        assert record["outcome"][key] == value, key
+    assert result["parameters"]["max_views"] == 3 and result["parameters"]["seed"] == 2
+    assert [step["view"] for step in result["steps"]] == [1, 2, 3]
+    # The base starts where the first view was taken and moves between views (the room's walls are far).
+    assert result["trajectory"].shape == (len(result["steps"]), 2)
+    assert tuple(result["trajectory"][0]) == (result["steps"][0]["x"], result["steps"][0]["y"])
+
+
+def test_an_exploration_episode_returns_its_rows_beside_the_truth():
+    scene = os.path.join(SOURCE, "assets", "scenes", "vo_room.yaml")
+    rover = os.path.join(SOURCE, "robots", "rover.yaml")
+    result = vantage.run_episode("explore", scene, rover, {"max_steps": 6, "seed": 1})
+    assert result["planner"] == "mpc_exploration"
+    assert len(result["rows"]) >= 6
+    coverage = [row["coverage"] for row in result["rows"]]
+    assert coverage == sorted(coverage)  # explored space only grows
+    assert all(0 <= row["true_coverage"] <= 1 for row in result["rows"])
+
+
+def test_episode_parameters_are_checked_by_name():
+    with pytest.raises(vantage.InputError, match="max_veiws"):
+        vantage.run_episode("search", ROOM, HRP2, {"max_veiws": 3})
+    with pytest.raises(vantage.InputError, match="max_views"):
+        vantage.run_episode("search", ROOM, HRP2, {"max_views": -1})
+    with pytest.raises(vantage.InputError, match="explore"):
+        vantage.run_episode("classify", ROOM, HRP2)
+
+
+def test_a_distorted_camera_scores_the_same_on_both_ray_casters_and_the_gl_backends_refuse_it():
+    camera = vantage.load_camera(os.path.join(SOURCE, "assets", "cameras", "wide_plumb_bob_ros2.yaml"))
+    assert camera.distortion_model == "plumb_bob"
+    assert camera.distortion == [-0.3, 0.1, 0.002, -0.001, 0.0]
+    rays = camera.ray_directions()
+    assert rays.shape == (240, 320, 3) and np.all(rays[..., 2] == 1)
+    # Barrel distortion: the corner pixel's ray is further out than the pinhole's through the same pixel.
+    assert abs(rays[0, 0, 0]) > abs((0 - camera.cx) / camera.fx)
+    world = vantage.load_world(ROOM)
+    poses = pose_array()
+    reference = vantage.make_evaluator("reference", world).evaluate(camera, poses)
+    embree = vantage.make_evaluator("embree", world).evaluate(camera, poses)
+    for key in COUNTS:
+        assert np.array_equal(reference[key], embree[key]), key
+    assert sorted(vantage.backends_for_distorted_cameras()) == ["embree", "reference"]
+    try:
+        gl = vantage.make_evaluator("egl", world)
+    except vantage.BackendUnavailable:
+        return
+    with pytest.raises(vantage.InputError, match="distortion_model"):
+        gl.evaluate(camera, poses)
+
+
+def test_a_modelling_episode_gives_the_commands_outcome_and_verdict(tmp_path):
+    statue = os.path.join(SOURCE, "assets", "scenes", "statue.yaml")
+    result = vantage.run_episode("model", statue, HRP2, {"stop.max_views": 2, "seed": 1})
+    subprocess.run([CLI, "model", "--scene", statue, "--robot", HRP2, "--out", str(tmp_path), "--stop.max-views", "2",
+                    "--seed", "1"], check=True, capture_output=True)
+    record = json.load(open(tmp_path / "run.json"))
+    assert result["planner"] == "nbv_modelling"
+    assert result["truth"] == record["outcome"]["truth"]
+    for key, value in result["outcome"].items():
+        assert record["outcome"][key] == value, key
+    assert len(result["steps"]) == 2
