@@ -83,9 +83,11 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/engine/surface_texture.c
 target_compile_definitions(vantage_engine PUBLIC VANTAGE_VERSION="${PROJECT_VERSION}")
 # liboctomap's imported targets carry no include directories.
 target_include_directories(vantage_engine SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+# OpenCV draws the pictures (engine/figure.h, whose header includes its core and imgproc).
+target_include_directories(vantage_engine SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(vantage_engine
-  PUBLIC Eigen3::Eigen
-  PRIVATE embree octomap octomath assimp::assimp yaml-cpp nlohmann_json::nlohmann_json
+  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
+  PRIVATE opencv_imgcodecs embree octomap octomath assimp::assimp yaml-cpp nlohmann_json::nlohmann_json
           TBB::tbb PNG::PNG Threads::Threads ${CMAKE_DL_LIBS})
 # The shipped data (assets/: scenes, cameras, poses, parameter defaults) is found beside the library at run time
 # (engine/assets.h): share/vantage/assets once installed, this link in the build tree.

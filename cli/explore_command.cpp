@@ -8,6 +8,7 @@
 #include "cli/parameter_flags.h"
 #include "cli/planner_run.h"
 #include "cli/progress.h"
+#include "engine/figure.h"
 #include "engine/error.h"
 #include "engine/output_file.h"
 #include "engine/scene.h"
@@ -47,57 +48,48 @@ void put_text(cv::Mat& image, const std::string& text, cv::Point at, double scal
   cv::putText(image, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
 }
 
-// Top-down: the true room (grey obstacles), the cells the robot explored (light blue), what its map holds as
-// obstacles (black), the true trajectory (red) and the estimated one (blue), with a legend and a 1 m scale bar.
+// Top-down (engine/figure.h: axes in metres, a scale bar, a legend of every mark): the true room (grey obstacles),
+// the cells the robot explored, what its map holds as obstacles, the true trajectory and the estimated one.
 cv::Mat trajectory_picture(mpc::SimulatedExploration& run, const std::string& title) {
+  namespace colour = figure::colour;
+  using Mark = figure::LegendItem::Mark;
   const mpc::PlanarGrid& grid = run.grid();
-  const double px_per_m = 60;
-  const int margin = 20, legend = 120;
-  const int w = int(std::lround(grid.nx * grid.cell * px_per_m)), h = int(std::lround(grid.ny * grid.cell * px_per_m));
-  cv::Mat image(h + 2 * margin + legend, w + 2 * margin, CV_8UC3, cv::Scalar(255, 255, 255));
-  const auto to_px = [&](double x, double y) {
-    return cv::Point(margin + int(std::lround((x - grid.origin.x()) * px_per_m)),
-                     margin + h - int(std::lround((y - grid.origin.y()) * px_per_m)));
-  };
+  figure::MapFigure map("MPC exploration: the robot's map and its two trajectories", grid.origin, grid.cell, grid.nx,
+                        grid.ny, std::max(2, int(std::lround(60 * grid.cell))));
+  map.set_subtitle(title);
+  const cv::Scalar explored_colour(245, 215, 170), true_obstacle(170, 170, 170), believed_obstacle(40, 40, 40);
   const auto& explored = run.planner().explored();
   const auto& believed = run.planner().obstacles();
   for (std::size_t c = 0; c < grid.size(); ++c) {
-    const Eigen::Vector2d centre = grid.centre(c);
-    const cv::Point a = to_px(centre.x() - grid.cell / 2, centre.y() + grid.cell / 2);
-    const cv::Point b = to_px(centre.x() + grid.cell / 2, centre.y() - grid.cell / 2);
-    cv::Scalar colour(255, 255, 255);
-    if (explored[c]) colour = cv::Scalar(245, 215, 170);
-    if (run.true_obstacles()[c]) colour = cv::Scalar(170, 170, 170);
-    if (believed[c]) colour = cv::Scalar(40, 40, 40);
-    cv::rectangle(image, a, b, colour, cv::FILLED);
+    const Eigen::Vector2d cell = (grid.centre(c) - grid.origin) / grid.cell;
+    cv::Scalar fill = colour::white;
+    if (explored[c]) fill = explored_colour;
+    if (run.true_obstacles()[c]) fill = true_obstacle;
+    if (believed[c]) fill = believed_obstacle;
+    map.fill_cell(int(std::floor(cell.x())), int(std::floor(cell.y())), fill);
   }
   std::vector<cv::Point> truth, estimate;
   for (const mpc::ExplorationRow& row : run.rows()) {
-    truth.push_back(to_px(row.truth.x, row.truth.y));
-    estimate.push_back(to_px(row.planner.pose.x, row.planner.pose.y));
+    truth.push_back(map.pixel({row.truth.x, row.truth.y}));
+    estimate.push_back(map.pixel({row.planner.pose.x, row.planner.pose.y}));
   }
   if (truth.size() > 1) {
-    cv::polylines(image, truth, false, cv::Scalar(0, 0, 220), 2, cv::LINE_AA);
-    cv::polylines(image, estimate, false, cv::Scalar(220, 80, 0), 2, cv::LINE_AA);
+    cv::polylines(map.plot(), truth, false, colour::vermillion, 2, cv::LINE_AA);
+    cv::polylines(map.plot(), estimate, false, colour::blue, 2, cv::LINE_AA);
   }
-  if (!truth.empty()) cv::circle(image, truth.front(), 6, cv::Scalar(0, 160, 0), 2, cv::LINE_AA);
-  int y = h + 2 * margin + 5;
-  const auto swatch = [&](cv::Scalar colour, const std::string& text, bool line) {
-    if (line) cv::line(image, {margin, y + 8}, {margin + 30, y + 8}, colour, 2, cv::LINE_AA);
-    else cv::rectangle(image, {margin, y + 2}, {margin + 30, y + 14}, colour, cv::FILLED);
-    put_text(image, text, {margin + 40, y + 13});
-    y += 20;
-  };
-  swatch(cv::Scalar(0, 0, 220), "true trajectory", true);
-  swatch(cv::Scalar(220, 80, 0), "visual odometry (what the robot believes)", true);
-  swatch(cv::Scalar(245, 215, 170), "explored by the robot (its own map)", false);
-  swatch(cv::Scalar(40, 40, 40), "obstacles in the robot's map / grey: true obstacles", false);
-  put_text(image, title, {margin, y + 13});
-  // 1 m scale bar, bottom right of the map.
-  const cv::Point bar_end(margin + w - 10, margin + h + 12), bar_start(bar_end.x - int(px_per_m), bar_end.y);
-  cv::line(image, bar_start, bar_end, cv::Scalar(0, 0, 0), 2);
-  put_text(image, "1 m", {bar_start.x + 15, bar_end.y - 4});
-  return image;
+  if (!truth.empty()) {
+    cv::circle(map.plot(), truth.front(), 6, colour::yellow, cv::FILLED, cv::LINE_AA);
+    cv::circle(map.plot(), truth.front(), 6, colour::black, 1, cv::LINE_AA);
+    cv::circle(map.plot(), truth.back(), 4, colour::black, cv::FILLED, cv::LINE_AA);
+  }
+  map.add_legend({Mark::line, colour::vermillion, "true trajectory"});
+  map.add_legend({Mark::line, colour::blue, "visual odometry (what the robot believes)"});
+  map.add_legend({Mark::dot, colour::yellow, "start"});
+  map.add_legend({Mark::dot, colour::black, "end (true)"});
+  map.add_legend({Mark::swatch, explored_colour, "explored by the robot (its own map)"});
+  map.add_legend({Mark::swatch, believed_obstacle, "obstacle in the robot's map"});
+  map.add_legend({Mark::swatch, true_obstacle, "true obstacle (not in the robot's map)"});
+  return map.compose();
 }
 
 // Points predicted at the next step (the chosen control's N(X_{n+1})) against those the odometry really followed

@@ -343,7 +343,8 @@ void run_map(const MapOptions& options) {
     if (belief_renderer) {
       const std::string stem = (fs::path(images_folder) / ("frame_" + images->name)).string();
       cv::imwrite(stem + "_disparity.png", robots::disparity_picture(disparity, head.matching.num_disparities));
-      write_label_png(belief_renderer->render(head.camera, *images->left_pose), stem + "_map.png");
+      write_label_png(belief_renderer->render(head.camera, *images->left_pose), stem + "_map.png",
+                      LabelShading{head.camera, *images->left_pose});
     }
     ++frames;
     progress.update(frames, std::to_string(points) + " points");

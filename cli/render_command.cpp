@@ -18,6 +18,13 @@ namespace vantage::cli {
 
 namespace {
 
+// The colour-mapped preview written beside a --depth PNG: depth.png → depth.preview.png.
+std::string depth_preview_path(const std::string& depth) {
+  const std::size_t dot = depth.rfind('.'), slash = depth.rfind('/');
+  const bool has_extension = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  return has_extension ? depth.substr(0, dot) + ".preview" + depth.substr(dot) : depth + ".preview.png";
+}
+
 struct RenderOptions {
   std::string world, camera, pose, out, depth, labels, grey, bounds;
   BackendChoice backend;
@@ -33,8 +40,9 @@ void run_render(const RenderOptions& options) {
   require_png(options.depth, "--depth");
   require_png(options.labels, "--labels");
   require_png(options.grey, "--grey");
-  refuse_clobbering({{"--out", options.out}, {"--depth", options.depth}, {"--labels", options.labels},
-                     {"--grey", options.grey}},
+  refuse_clobbering({{"--out", options.out}, {"--depth", options.depth},
+                     {"--depth", options.depth.empty() ? "" : depth_preview_path(options.depth)},
+                     {"--labels", options.labels}, {"--grey", options.grey}},
                     {{"--world", options.world}, {"--camera", options.camera}});
   const Pose pose = parse_pose(options.pose, "--pose");
   const Camera camera = load_camera(options.camera);
@@ -50,12 +58,14 @@ void run_render(const RenderOptions& options) {
   }
 
   // All images are encoded before any is written, and written together, so a failure leaves none behind.
-  std::vector<std::pair<std::string, std::string>> files = {{options.out, encode_label_png(image)}};
+  std::vector<std::pair<std::string, std::string>> files = {
+      {options.out, encode_label_png(image, LabelShading{camera, pose})}};
   std::int64_t unrepresentable_depth_px = 0;
   if (!options.depth.empty()) {
     DepthPng depth = encode_depth_png(image);
     unrepresentable_depth_px = depth.unrepresentable_px;
     files.emplace_back(options.depth, std::move(depth.bytes));
+    files.emplace_back(depth_preview_path(options.depth), encode_depth_preview_png(image));
   }
   if (!options.labels.empty()) files.emplace_back(options.labels, encode_raw_label_png(image));
   if (!options.grey.empty()) {
@@ -76,7 +86,7 @@ void add_render_command(CLI::App& app) {
   render->add_option("--camera", options->camera, "Camera calibration (ROS camera_info YAML)")->required();
   render->add_option("--pose", options->pose, "x,y,z,qw,qx,qy,qz or x,y,z,pan_deg,tilt_deg[,roll_deg]")->required();
   render->add_option("--out", options->out, "False-colour label image with legend (.png)")->required();
-  render->add_option("--depth", options->depth, "16-bit depth image in millimetres, 0 = no hit (.png)");
+  render->add_option("--depth", options->depth, "16-bit depth image in millimetres, 0 = no hit (.png); a colour-mapped preview with a colour bar goes beside it (NAME.preview.png)");
   render->add_option("--labels", options->labels, "Raw labels: R = class, G = id >> 8, B = id & 255 (.png)");
   render->add_option("--grey", options->grey,
                      "8-bit grey image of the surfaces' textures, as a stereo camera would see them (.png)");

@@ -414,7 +414,8 @@ void run_score(const ScoreOptions& options) {
                   static_cast<unsigned long long>(c.occupied_px), static_cast<unsigned long long>(c.landmark_px),
                   options.render_best.c_str());
     best_line = line;
-    files.emplace_back(options.render_best, encode_label_png(scorer.evaluator->render(scorer.camera, poses[best])));
+    files.emplace_back(options.render_best, encode_label_png(scorer.evaluator->render(scorer.camera, poses[best]),
+                                                                 LabelShading{scorer.camera, poses[best]}));
   }
   if (!options.out.empty()) files.emplace_back(options.out, text);
   write_files_atomically(files);

@@ -104,7 +104,7 @@ void run_search(SearchCommand& o) {
                      {"false_detections", false_detections}});
     char name[64];
     std::snprintf(name, sizeof name, "view_%03d.png", r.view);
-    files.emplace_back((dir / name).string(), encode_label_png(frame.left));
+    files.emplace_back((dir / name).string(), encode_label_png(frame.left, LabelShading{robot.stereo.camera, frame.left_pose}));
     if (o.bench && r.view > 1) progress.clear();
     if (o.bench && r.view > 1)
       std::printf("bench view %d: %zu candidates (%zu rated, %zu of them exactly): visibility map %.3f s, candidates %.3f s, rating %.3f s, "

@@ -1,5 +1,6 @@
 #include "engine/image_io.h"
 
+#include "engine/figure.h"
 #include "engine/output_file.h"
 
 #include <png.h>
@@ -10,6 +11,8 @@
 #include <cstring>
 #include <csetjmp>
 #include <iostream>
+#include <limits>
+#include <optional>
 #include <map>
 #include <stdexcept>
 #include <vector>
@@ -92,206 +95,179 @@ void check_image(const LabelImage& image) {
 }
 
 // ---------------------------------------------------------------------------------------------------------
-// A 5×7 bitmap font for the legend: exactly the characters the legend prints.
+// Label renders: each class in a colour of the colour-blind-safe palette, lit by its surface's normal and dimmed
+// with depth, the view scaled up by a whole factor (nearest neighbour: a label never blends into another), a
+// legend of every class and id below it.
 
-struct Glyph {
-  char character;
-  const char* rows;  // 7 rows of 5 columns, '1' = ink
-};
-
-constexpr int kGlyphWidth = 5, kGlyphHeight = 7, kGlyphAdvance = 6;
-
-constexpr Glyph kFont[] = {
-    {' ', "00000" "00000" "00000" "00000" "00000" "00000" "00000"},
-    {'#', "01010" "01010" "11111" "01010" "11111" "01010" "01010"},
-    {'0', "01110" "10001" "10011" "10101" "11001" "10001" "01110"},
-    {'1', "00100" "01100" "00100" "00100" "00100" "00100" "01110"},
-    {'2', "01110" "10001" "00001" "00010" "00100" "01000" "11111"},
-    {'3', "11111" "00010" "00100" "00010" "00001" "10001" "01110"},
-    {'4', "00010" "00110" "01010" "10010" "11111" "00010" "00010"},
-    {'5', "11111" "10000" "11110" "00001" "00001" "10001" "01110"},
-    {'6', "00110" "01000" "10000" "11110" "10001" "10001" "01110"},
-    {'7', "11111" "00001" "00010" "00100" "01000" "01000" "01000"},
-    {'8', "01110" "10001" "10001" "01110" "10001" "10001" "01110"},
-    {'9', "01110" "10001" "10001" "01111" "00001" "00010" "01100"},
-    {'A', "01110" "10001" "10001" "11111" "10001" "10001" "10001"},
-    {'B', "11110" "10001" "10001" "11110" "10001" "10001" "11110"},
-    {'C', "01110" "10001" "10000" "10000" "10000" "10001" "01110"},
-    {'D', "11110" "10001" "10001" "10001" "10001" "10001" "11110"},
-    {'E', "11111" "10000" "10000" "11110" "10000" "10000" "11111"},
-    {'F', "11111" "10000" "10000" "11110" "10000" "10000" "10000"},
-    {'G', "01110" "10001" "10000" "10111" "10001" "10001" "01111"},
-    {'I', "01110" "00100" "00100" "00100" "00100" "00100" "01110"},
-    {'K', "10001" "10010" "10100" "11000" "10100" "10010" "10001"},
-    {'L', "10000" "10000" "10000" "10000" "10000" "10000" "11111"},
-    {'M', "10001" "11011" "10101" "10101" "10001" "10001" "10001"},
-    {'N', "10001" "10001" "11001" "10101" "10011" "10001" "10001"},
-    {'O', "01110" "10001" "10001" "10001" "10001" "10001" "01110"},
-    {'P', "11110" "10001" "10001" "11110" "10000" "10000" "10000"},
-    {'R', "11110" "10001" "10001" "11110" "10100" "10010" "10001"},
-    {'T', "11111" "00100" "00100" "00100" "00100" "00100" "00100"},
-    {'U', "10001" "10001" "10001" "10001" "10001" "10001" "01110"},
-    {'W', "10001" "10001" "10001" "10101" "10101" "10101" "01010"},
-    {'X', "10001" "10001" "01010" "00100" "01010" "10001" "10001"},
-};
-
-const Glyph& glyph_for(char character) {
-  for (const auto& glyph : kFont)
-    if (glyph.character == character) return glyph;
-  // The legend's text is composed here from fixed words and digits; a missing glyph is a bug in this file.
-  throw std::logic_error(std::string("legend font has no glyph for '") + character + "'");
-}
-
-class RgbCanvas {
- public:
-  RgbCanvas(int width, int height, Rgb fill)
-      : width_(width), height_(height), pixels_(std::size_t(width) * std::size_t(height) * 3) {
-    fill_rect(0, 0, width, height, fill);
-  }
-  int width() const { return width_; }
-  int height() const { return height_; }
-  std::vector<std::uint8_t>& pixels() { return pixels_; }
-
-  void set(int x, int y, Rgb colour) {
-    if (x < 0 || y < 0 || x >= width_ || y >= height_) return;
-    auto* pixel = &pixels_[(std::size_t(y) * std::size_t(width_) + std::size_t(x)) * 3];
-    pixel[0] = colour.r;
-    pixel[1] = colour.g;
-    pixel[2] = colour.b;
-  }
-  void fill_rect(int x0, int y0, int w, int h, Rgb colour) {
-    for (int y = y0; y < y0 + h; ++y)
-      for (int x = x0; x < x0 + w; ++x) set(x, y, colour);
-  }
-  void draw_text(int x0, int y0, const std::string& text, int scale, Rgb colour) {
-    for (std::size_t k = 0; k < text.size(); ++k) {
-      const Glyph& glyph = glyph_for(text[k]);
-      const int left = x0 + int(k) * kGlyphAdvance * scale;
-      for (int row = 0; row < kGlyphHeight; ++row)
-        for (int column = 0; column < kGlyphWidth; ++column)
-          if (glyph.rows[row * kGlyphWidth + column] == '1')
-            fill_rect(left + column * scale, y0 + row * scale, scale, scale, colour);
+// Base colours as OpenCV's BGR, and each landmark id's in turn from the rest of the palette.
+cv::Scalar class_colour(PixelClass pixel_class, std::uint16_t landmark_id) {
+  namespace c = figure::colour;
+  switch (pixel_class) {
+    case PixelClass::background: return c::black;
+    case PixelClass::unknown: return c::orange;
+    case PixelClass::occupied: return cv::Scalar(205, 205, 205);
+    case PixelClass::out_of_range: return c::sky_blue;
+    case PixelClass::landmark: {
+      const cv::Scalar cycle[] = {c::bluish_green, c::vermillion, c::reddish_purple, c::blue, c::yellow};
+      return cycle[std::size_t(landmark_id > 0 ? landmark_id - 1 : 0) % 5];
     }
   }
+  return cv::Scalar(255, 0, 255);
+}
 
- private:
-  int width_, height_;
-  std::vector<std::uint8_t> pixels_;
-};
+// Light on each pixel in [0.3, 1]: a key light from above (so that floor, walls facing different ways and the
+// tops of objects read apart) plus a headlight, from the normal of the surface through the pixel's world points
+// and its neighbours'; then dimmed by up to 35 % from the nearest to the farthest hit. Without a camera and pose,
+// depth alone.
+std::vector<double> pixel_light(const LabelImage& image, std::optional<LabelShading> shading) {
+  const int w = image.width, h = image.height;
+  std::vector<double> light(image.classes.size(), 1.0);
+  float nearest = std::numeric_limits<float>::infinity(), farthest = 0;
+  for (std::size_t k = 0; k < image.classes.size(); ++k)
+    if (image.classes[k] != PixelClass::background && std::isfinite(image.depths[k]))
+      nearest = std::min(nearest, image.depths[k]), farthest = std::max(farthest, image.depths[k]);
+  const auto hit = [&](int i, int j) {
+    const std::size_t k = std::size_t(j) * std::size_t(w) + std::size_t(i);
+    return image.classes[k] != PixelClass::background && std::isfinite(image.depths[k]);
+  };
+  std::vector<Eigen::Vector3d> points;
+  // A camera of another size than the image did not render it: its rays would give the wrong normals.
+  if (shading && (shading->camera.width != w || shading->camera.height != h)) shading = std::nullopt;
+  if (shading) {
+    points.resize(image.classes.size());
+    for (int j = 0; j < h; ++j)
+      for (int i = 0; i < w; ++i)
+        if (hit(i, j)) {
+          const std::size_t k = std::size_t(j) * std::size_t(w) + std::size_t(i);
+          points[k] = shading->pose * (shading->camera.ray_direction(i, j) * double(image.depths[k]));
+        }
+  }
+  const Eigen::Vector3d key = Eigen::Vector3d(0.3, 0.5, 0.8).normalized();
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      const std::size_t k = std::size_t(j) * std::size_t(w) + std::size_t(i);
+      if (!hit(i, j)) continue;
+      double lit = 0.8;
+      if (shading) {
+        // A neighbour on the same surface: a hit within 3 % in depth (one across a depth edge would tilt it).
+        const auto along = [&](int di, int dj) -> std::optional<Eigen::Vector3d> {
+          for (const int sign : {1, -1}) {
+            const int ni = i + sign * di, nj = j + sign * dj;
+            if (ni < 0 || nj < 0 || ni >= w || nj >= h || !hit(ni, nj)) continue;
+            const std::size_t n = std::size_t(nj) * std::size_t(w) + std::size_t(ni);
+            if (std::abs(image.depths[n] - image.depths[k]) > 0.03f * image.depths[k]) continue;
+            return (points[n] - points[k]) * double(sign);
+          }
+          return std::nullopt;
+        };
+        const auto dx = along(1, 0), dy = along(0, 1);
+        if (dx && dy) {
+          Eigen::Vector3d normal = dx->cross(*dy);
+          const Eigen::Vector3d to_eye = shading->pose.translation() - points[k];
+          if (normal.squaredNorm() > 0) {
+            normal.normalize();
+            if (normal.dot(to_eye) < 0) normal = -normal;
+            // Two-sided: a wall facing away from the key light is lit by its opposite, so that walls facing
+            // x and y differ whichever way they face.
+            lit = 0.3 + 0.45 * std::abs(normal.dot(key)) + 0.25 * std::abs(normal.dot(to_eye.normalized()));
+          }
+        }
+      }
+      const double fog = farthest > nearest ? 0.35 * (image.depths[k] - nearest) / (farthest - nearest) : 0.0;
+      light[k] = std::clamp(lit * (1.0 - fog), 0.3, 1.0);
+    }
+  return light;
+}
 
-// ---------------------------------------------------------------------------------------------------------
-// Legend layout.
+cv::Mat label_picture(const LabelImage& image, const std::optional<LabelShading>& shading) {
+  check_image(image);
+  const std::vector<double> light = pixel_light(image, shading);
+  cv::Mat view(image.height, image.width, CV_8UC3);
+  for (int j = 0; j < image.height; ++j)
+    for (int i = 0; i < image.width; ++i) {
+      const std::size_t k = std::size_t(j) * std::size_t(image.width) + std::size_t(i);
+      const cv::Scalar base = class_colour(image.classes[k], image.landmark_ids[k]);
+      view.at<cv::Vec3b>(j, i) = cv::Vec3b(cv::saturate_cast<std::uint8_t>(base[0] * light[k]),
+                                           cv::saturate_cast<std::uint8_t>(base[1] * light[k]),
+                                           cv::saturate_cast<std::uint8_t>(base[2] * light[k]));
+    }
+  const int scale = label_view_scale(image);
+  cv::Mat scaled;
+  cv::resize(view, scaled, cv::Size(), scale, scale, cv::INTER_NEAREST);
 
-struct LegendEntry {
-  Rgb colour;
-  std::string text;
-};
-
-constexpr Rgb kLegendPaper{255, 255, 255};
-constexpr Rgb kLegendInk{0, 0, 0};
-
-int legend_scale(int image_width) { return std::max(1, image_width / 320); }
-
-std::vector<LegendEntry> legend_entries(const LabelImage& image) {
   std::array<std::uint64_t, 5> class_px{};
   std::map<std::uint16_t, std::uint64_t> landmark_px;
   for (std::size_t k = 0; k < image.classes.size(); ++k) {
     ++class_px[std::size_t(image.classes[k])];
     if (image.classes[k] == PixelClass::landmark) ++landmark_px[image.landmark_ids[k]];
   }
-  const auto row = [](const std::string& name, std::uint64_t px) {
-    std::string text = name;
-    text.resize(std::max<std::size_t>(text.size() + 1, 14), ' ');
-    return text + std::to_string(px) + " PX";
+  const double total = double(image.classes.size());
+  const auto text = [&](const std::string& name, std::uint64_t px) {
+    char numbers[64];
+    std::snprintf(numbers, sizeof numbers, ": %llu px (%.1f %%)", static_cast<unsigned long long>(px), 100.0 * double(px) / total);
+    return name + numbers;
   };
-  std::vector<LegendEntry> entries = {
-      {label_colour(PixelClass::unknown), row("UNKNOWN", class_px[std::size_t(PixelClass::unknown)])},
-      {label_colour(PixelClass::occupied), row("OCCUPIED", class_px[std::size_t(PixelClass::occupied)])},
-      {label_colour(PixelClass::background), row("BACKGROUND", class_px[std::size_t(PixelClass::background)])},
-      {label_colour(PixelClass::out_of_range), row("OUT OF RANGE", class_px[std::size_t(PixelClass::out_of_range)])},
+  using Mark = figure::LegendItem::Mark;
+  std::vector<figure::LegendItem> items = {
+      {Mark::swatch, class_colour(PixelClass::unknown, 0), text("unknown", class_px[std::size_t(PixelClass::unknown)])},
+      {Mark::swatch, class_colour(PixelClass::occupied, 0), text("occupied", class_px[std::size_t(PixelClass::occupied)])},
+      {Mark::swatch, class_colour(PixelClass::out_of_range, 0),
+       text("out of range", class_px[std::size_t(PixelClass::out_of_range)])},
+      {Mark::swatch, class_colour(PixelClass::background, 0), text("background", class_px[std::size_t(PixelClass::background)])},
   };
-  // Every id seen gets its own row: a legend that hid some ids would misreport the view.
+  // Every id seen gets its own entry: a legend that hid some ids would misreport the view.
   for (const auto& [id, px] : landmark_px)
-    entries.push_back({label_colour(PixelClass::landmark, id), row("LANDMARK #" + std::to_string(id), px)});
-  return entries;
-}
-
-struct LegendGeometry {
-  int scale, margin, row_height, swatch, text_left;
-};
-
-LegendGeometry legend_geometry(int image_width) {
-  const int scale = legend_scale(image_width);
-  return {scale, 4 * scale, (kGlyphHeight + 4) * scale, (kGlyphHeight + 2) * scale, 4 * scale + (kGlyphHeight + 6) * scale};
-}
-
-Rgb hsv_to_rgb(double hue, double saturation, double value) {
-  const double h = hue * 6.0;
-  const int sector = int(h) % 6;
-  const double f = h - std::floor(h);
-  const double p = value * (1 - saturation), q = value * (1 - saturation * f), t = value * (1 - saturation * (1 - f));
-  double r = value, g = t, b = p;
-  switch (sector) {
-    case 1: r = q, g = value, b = p; break;
-    case 2: r = p, g = value, b = t; break;
-    case 3: r = p, g = q, b = value; break;
-    case 4: r = t, g = p, b = value; break;
-    case 5: r = value, g = p, b = q; break;
-    default: break;
-  }
-  return {std::uint8_t(std::lround(r * 255)), std::uint8_t(std::lround(g * 255)), std::uint8_t(std::lround(b * 255))};
+    items.push_back({Mark::swatch, class_colour(PixelClass::landmark, id), text("landmark " + std::to_string(id), px)});
+  items.push_back({Mark::none, figure::colour::white,
+                   shading ? "shading: surface normal (light from above) and depth" : "shading: depth (darker = farther)"});
+  cv::Mat legend = figure::legend_strip(items, scaled.cols), out;
+  cv::vconcat(scaled, legend, out);
+  return out;
 }
 
 }  // namespace
 
 Rgb label_colour(PixelClass pixel_class, std::uint16_t landmark_id) {
-  switch (pixel_class) {
-    case PixelClass::background: return {0, 0, 0};
-    case PixelClass::out_of_range: return {64, 64, 64};
-    case PixelClass::unknown: return {128, 128, 128};
-    case PixelClass::occupied: return {208, 208, 208};
-    case PixelClass::landmark: {
-      // Greys are the other classes, so landmarks are always saturated. The hue comes from a hash of the id
-      // (Knuth's multiplicative hash), so that neighbouring ids get far-apart hues; saturation and value vary a
-      // little with further hash bits to separate ids whose hues land close.
-      const std::uint32_t hash = std::uint32_t(landmark_id + 1u) * 2654435761u;
-      const double hue = double(hash >> 16) / 65536.0;
-      const double saturation = 0.7 + 0.3 * double((hash >> 8) & 0xff) / 255.0;
-      const double value = 0.8 + 0.2 * double(hash & 0xff) / 255.0;
-      return hsv_to_rgb(hue, saturation, value);
-    }
-  }
-  return {255, 0, 255};
+  const cv::Scalar bgr = class_colour(pixel_class, landmark_id);
+  return {std::uint8_t(bgr[2]), std::uint8_t(bgr[1]), std::uint8_t(bgr[0])};
+}
+
+int label_view_scale(const LabelImage& image) {
+  // Wide enough for the legend's text (about 480 px), by a whole factor of at most 8.
+  return std::clamp((480 + std::max(image.width, 1) - 1) / std::max(image.width, 1), 1, 8);
 }
 
 int label_legend_height(const LabelImage& image) {
-  const LegendGeometry geometry = legend_geometry(image.width);
-  return 2 * geometry.margin + int(legend_entries(image).size()) * geometry.row_height;
+  return label_picture(image, std::nullopt).rows - image.height * label_view_scale(image);
 }
 
-std::string encode_label_png(const LabelImage& image) {
+std::string encode_label_png(const LabelImage& image, const std::optional<LabelShading>& shading) {
+  return figure::encode_png(label_picture(image, shading));
+}
+
+std::string encode_depth_preview_png(const LabelImage& image) {
   check_image(image);
-  const LegendGeometry geometry = legend_geometry(image.width);
-  const auto entries = legend_entries(image);
-  std::size_t longest_text = 0;
-  for (const auto& entry : entries) longest_text = std::max(longest_text, entry.text.size());
-  const int legend_width = geometry.text_left + int(longest_text) * kGlyphAdvance * geometry.scale + geometry.margin;
-  const int width = std::max(image.width, legend_width);
-  RgbCanvas canvas(width, image.height + label_legend_height(image), kLegendPaper);
-  for (int y = 0; y < image.height; ++y)
-    for (int x = 0; x < image.width; ++x) {
-      const std::size_t k = std::size_t(y) * std::size_t(image.width) + std::size_t(x);
-      canvas.set(x, y, label_colour(image.classes[k], image.landmark_ids[k]));
+  float nearest = std::numeric_limits<float>::infinity(), farthest = 0;
+  for (std::size_t k = 0; k < image.classes.size(); ++k)
+    if (std::isfinite(image.depths[k])) nearest = std::min(nearest, image.depths[k]), farthest = std::max(farthest, image.depths[k]);
+  if (!(farthest >= nearest)) nearest = farthest = 0;
+  cv::Mat view(image.height, image.width, CV_8UC3);
+  for (int j = 0; j < image.height; ++j)
+    for (int i = 0; i < image.width; ++i) {
+      const float d = image.depths[std::size_t(j) * std::size_t(image.width) + std::size_t(i)];
+      view.at<cv::Vec3b>(j, i) = std::isfinite(d) ? figure::viridis(farthest > nearest ? (d - nearest) / (farthest - nearest) : 0.0)
+                                                  : cv::Vec3b(0, 0, 0);
     }
-  int top = image.height + geometry.margin;
-  for (const auto& entry : entries) {
-    canvas.fill_rect(geometry.margin, top, geometry.swatch, geometry.swatch, kLegendInk);
-    canvas.fill_rect(geometry.margin + geometry.scale, top + geometry.scale, geometry.swatch - 2 * geometry.scale,
-                     geometry.swatch - 2 * geometry.scale, entry.colour);
-    canvas.draw_text(geometry.text_left, top + geometry.scale, entry.text, geometry.scale, kLegendInk);
-    top += geometry.row_height;
-  }
-  return encode_png(canvas.width(), canvas.height(), 8, PNG_COLOR_TYPE_RGB, canvas.pixels());
+  const int scale = label_view_scale(image);
+  cv::Mat scaled;
+  cv::resize(view, scaled, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  const cv::Mat bar = figure::colour_bar(scaled.rows - 34, nearest, farthest, "depth (m)");
+  cv::Mat page(std::max(scaled.rows, bar.rows), scaled.cols + bar.cols + 6, CV_8UC3, figure::colour::white);
+  scaled.copyTo(page(cv::Rect(0, 0, scaled.cols, scaled.rows)));
+  bar.copyTo(page(cv::Rect(scaled.cols + 6, 0, bar.cols, bar.rows)));
+  cv::Mat legend = figure::legend_strip({{figure::LegendItem::Mark::swatch, figure::colour::black, "no hit"}}, page.cols), out;
+  cv::vconcat(page, legend, out);
+  return figure::encode_png(out);
 }
 
 DepthPng encode_depth_png(const LabelImage& image) {
@@ -350,8 +326,8 @@ std::string unrepresentable_depth_warning(std::int64_t unrepresentable_px, const
          " hit deeper than 65.535 m (or nearer than 0.5 mm), which 16-bit millimetres cannot hold; written as 0";
 }
 
-void write_label_png(const LabelImage& image, const std::string& path) {
-  write_file_atomically(path, encode_label_png(image));
+void write_label_png(const LabelImage& image, const std::string& path, const std::optional<LabelShading>& shading) {
+  write_file_atomically(path, encode_label_png(image, shading));
 }
 
 std::int64_t write_depth_png(const LabelImage& image, const std::string& path) {

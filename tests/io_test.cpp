@@ -3,6 +3,8 @@
 #include "engine/camera_io.h"
 #include "engine/error.h"
 #include "engine/image_io.h"
+#include "engine/evaluator.h"
+#include "engine/figure.h"
 #include "engine/output_file.h"
 #include "engine/octomap_io.h"
 #include "engine/pose_io.h"
@@ -20,7 +22,9 @@
 #include <functional>
 #include <array>
 #include <limits>
+#include <map>
 #include <set>
+#include <tuple>
 #include <unistd.h>
 
 namespace vantage {
@@ -954,25 +958,100 @@ TEST(ImageIo, FalseColourImageWithLegend) {
   const auto png = test::read_png(path);
   ASSERT_TRUE(png.ok);
   EXPECT_EQ(png.colour_type, PNG_COLOR_TYPE_RGB);
-  EXPECT_GT(png.height, image.height);  // the legend lies below the view
-  EXPECT_GE(png.width, image.width);
+  // The view scaled up by a whole factor (4 px wide: to about 480, at most 8 times), the legend below it.
+  const int scale = label_view_scale(image);
+  EXPECT_EQ(scale, 8);
+  EXPECT_EQ(png.width, image.width * scale);
+  EXPECT_EQ(png.height, image.height * scale + label_legend_height(image));
+  EXPECT_GT(label_legend_height(image), 0);
   const auto colour = [&](int x, int y) {
     return std::array<unsigned, 3>{png.sample(x, y, 0), png.sample(x, y, 1), png.sample(x, y, 2)};
   };
-  // Same class, same colour; different classes or ids, different colours.
-  EXPECT_EQ(colour(0, 0), colour(3, 1));  // background
-  EXPECT_EQ(colour(2, 0), colour(0, 2));  // occupied
-  EXPECT_EQ(colour(0, 1), colour(1, 1));  // landmark 7
-  std::set<std::array<unsigned, 3>> distinct = {colour(0, 0), colour(1, 0), colour(2, 0), colour(3, 0),
-                                                colour(0, 1), colour(2, 1)};
-  EXPECT_EQ(distinct.size(), 6u);
-  // The legend shows a swatch of every class and id in the view, and has dark text on a light ground.
+  // Each view pixel is a block of scale × scale equal pixels (nearest neighbour: labels never blend), and its
+  // colour is its class's base colour times one light factor in [0.3, 1] (shading dims, never changes the hue).
+  for (int j = 0; j < image.height; ++j)
+    for (int i = 0; i < image.width; ++i) {
+      const std::size_t k = std::size_t(j) * std::size_t(image.width) + std::size_t(i);
+      const auto seen = colour(i * scale, j * scale);
+      EXPECT_EQ(colour(i * scale + scale - 1, j * scale + scale - 1), seen) << i << ", " << j;
+      const Rgb base = label_colour(image.classes[k], image.landmark_ids[k]);
+      const unsigned top = std::max({base.r, base.g, base.b});
+      if (top == 0) {
+        EXPECT_EQ(seen, (std::array<unsigned, 3>{0, 0, 0})) << "background is black";
+        continue;
+      }
+      const double light = double(std::max({seen[0], seen[1], seen[2]})) / top;
+      EXPECT_GE(light, 0.3 - 0.01) << i << ", " << j;
+      EXPECT_LE(light, 1.0 + 0.01) << i << ", " << j;
+      EXPECT_NEAR(seen[0], base.r * light, 1.5) << i << ", " << j;
+      EXPECT_NEAR(seen[1], base.g * light, 1.5) << i << ", " << j;
+      EXPECT_NEAR(seen[2], base.b * light, 1.5) << i << ", " << j;
+    }
+  // Pixels of one class at one depth look the same; the nearer of two is the brighter.
+  EXPECT_EQ(colour(0 * scale, 1 * scale), colour(1 * scale, 1 * scale));  // landmark 7, both at 0.5 m
+  EXPECT_GT(colour(2 * scale, 0)[0], colour(0, 2 * scale)[0]);            // occupied at 2 m brighter than at 70 m
+  // The palette: every class and the two ids apart.
+  std::set<Rgb, bool (*)(const Rgb&, const Rgb&)> bases([](const Rgb& a, const Rgb& b) {
+    return std::tie(a.r, a.g, a.b) < std::tie(b.r, b.g, b.b);
+  });
+  for (const PixelClass c : {PixelClass::background, PixelClass::unknown, PixelClass::occupied, PixelClass::out_of_range})
+    bases.insert(label_colour(c));
+  bases.insert(label_colour(PixelClass::landmark, 7));
+  bases.insert(label_colour(PixelClass::landmark, 300));
+  EXPECT_EQ(bases.size(), 6u);
+  // The legend shows a swatch of every class and id in the view (their base colours), on a white ground.
   std::set<std::array<unsigned, 3>> legend_colours;
-  for (int y = image.height; y < png.height; ++y)
+  for (int y = image.height * scale; y < png.height; ++y)
     for (int x = 0; x < png.width; ++x) legend_colours.insert(colour(x, y));
-  for (const auto& seen : distinct) EXPECT_TRUE(legend_colours.contains(seen));
-  EXPECT_TRUE(legend_colours.contains({0, 0, 0}));
+  for (const Rgb& base : bases) EXPECT_TRUE(legend_colours.contains({base.r, base.g, base.b})) << int(base.r);
   EXPECT_TRUE(legend_colours.contains({255, 255, 255}));
+}
+
+// With the camera and pose, each surface is lit by its normal: the floor and two walls of a room corner, all at
+// similar depths, get three different light factors.
+TEST(ImageIo, ShadingByNormalSetsFloorAndWallsApart) {
+  World world(Eigen::Vector3d(0, 0, 0), 0.1, Eigen::Vector3i(40, 40, 20), Cell::free());
+  world.fill({0, 0, 0}, {40, 40, 1}, Cell::occupied());    // floor
+  world.fill({30, 0, 0}, {31, 40, 20}, Cell::occupied());  // wall facing -x
+  world.fill({0, 30, 0}, {40, 31, 20}, Cell::occupied());  // wall facing -y
+  Camera camera;
+  camera.width = 80, camera.height = 60, camera.fx = camera.fy = 40, camera.cx = 39.5, camera.cy = 29.5;
+  const Pose pose = pose_looking_at({1.0, 1.0, 1.2}, {3.0, 3.0, 0.6});
+  const LabelImage image = make_evaluator("reference", world)->render(camera, pose);
+  const std::string bytes = encode_label_png(image, LabelShading{camera, pose});
+  IoFolder folder;
+  const auto png = test::read_png(folder.write("shaded.png", bytes));
+  ASSERT_TRUE(png.ok);
+  const int scale = label_view_scale(image);
+  // Classify each pixel by the surface its ray meets (the hit point's coordinates), then collect the shades.
+  std::map<int, std::set<unsigned>> shades;  // 0 floor, 1 wall x, 2 wall y
+  for (int j = 0; j < camera.height; ++j)
+    for (int i = 0; i < camera.width; ++i) {
+      const std::size_t k = std::size_t(j) * camera.width + i;
+      if (image.classes[k] != PixelClass::occupied) continue;
+      const Eigen::Vector3d p = pose * (camera.ray_direction(i, j) * double(image.depths[k]));
+      const int surface = std::abs(p.z() - 0.1) < 1e-3 ? 0 : std::abs(p.x() - 3.0) < 1e-3 ? 1 : std::abs(p.y() - 3.0) < 1e-3 ? 2 : -1;
+      if (surface >= 0) shades[surface].insert(png.sample(i * scale, j * scale, 0));
+    }
+  ASSERT_EQ(shades.size(), 3u);
+  const auto median = [](const std::set<unsigned>& values) { return *std::next(values.begin(), values.size() / 2); };
+  EXPECT_GT(std::abs(int(median(shades[0])) - int(median(shades[1]))), 15);
+  EXPECT_GT(std::abs(int(median(shades[0])) - int(median(shades[2]))), 15);
+  EXPECT_GT(std::abs(int(median(shades[1])) - int(median(shades[2]))), 5);
+}
+
+TEST(ImageIo, DepthPreviewIsColourMappedWithABar) {
+  IoFolder folder;
+  const LabelImage image = sample_image();
+  const auto png = test::read_png(folder.write("preview.png", encode_depth_preview_png(image)));
+  ASSERT_TRUE(png.ok);
+  const int scale = label_view_scale(image);
+  EXPECT_GT(png.width, image.width * scale);  // the colour bar at the right
+  // No hit is black; the nearest hit (0.0002 m) is viridis's dark end, the farthest (70 m) its yellow end.
+  EXPECT_EQ(png.sample(0, 0, 0) + png.sample(0, 0, 1) + png.sample(0, 0, 2), 0u);
+  const cv::Vec3b near = figure::viridis(0.0), far = figure::viridis(1.0);
+  EXPECT_EQ(png.sample(1 * scale, 2 * scale, 2), unsigned(near[0]));  // PNG is RGB; viridis() is BGR
+  EXPECT_EQ(png.sample(0 * scale, 2 * scale, 0), unsigned(far[2]));
 }
 
 TEST(ImageIo, FailedWriteLeavesNoFile) {

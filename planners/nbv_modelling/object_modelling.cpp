@@ -1,5 +1,7 @@
 #include "planners/nbv_modelling/object_modelling.h"
 
+#include "engine/figure.h"
+
 #include "engine/error.h"
 #include "engine/image_io.h"
 
@@ -375,35 +377,39 @@ std::string ObjectModelling::encode_landscape_png(const World& belief, const std
   for (double v : values)
     if (std::isfinite(v)) valid.push_back(v);
   std::sort(valid.begin(), valid.end());
-  // Brightness from the best value up to the 90th percentile: the distance penalty reaches e^(γ d_min) near the
-  // centre and would otherwise squeeze every other cell into one shade.
+  // Colours from the best value up to the 90th percentile: the distance penalty reaches e^(γ d_min) near the
+  // centre and would otherwise squeeze every other cell into one shade. Lower f_e is better, and brighter, as in
+  // the paper's figure ("darker points mean worse evaluations").
   const double best = valid.empty() ? 0 : valid.front();
   const double worst = valid.empty() ? 1 : valid[std::size_t(0.9 * double(valid.size() - 1))];
-  const auto ramp = [](double t) {  // black → red → yellow → white
-    t = std::clamp(t, 0.0, 1.0) * 3;
-    const auto c = [](double v) { return std::uint8_t(std::lround(255 * std::clamp(v, 0.0, 1.0))); };
-    return Rgb{c(t), c(t - 1), c(t - 2)};
-  };
   const Eigen::AlignedBox3d bounds = belief.bounds();
-  const Eigen::AlignedBox3d& box = parameters_.grid;
-  const int w = n * scale;
-  std::vector<Rgb> pixels(std::size_t(w) * w);
-  for (int py = 0; py < w; ++py)
-    for (int px = 0; px < w; ++px) {
-      const int ix = px / scale, iy = n - 1 - py / scale;  // north up
+  const Eigen::Vector2d cell = bounds.sizes().head<2>() / n;
+  figure::MapFigure figure("Object modelling: best f_e over camera x, y after the first view",
+                           bounds.min().head<2>(), cell, n, n, std::max(scale, (480 + n - 1) / n));
+  const cv::Scalar no_view(40, 40, 40);
+  for (int iy = 0; iy < n; ++iy)
+    for (int ix = 0; ix < n; ++ix) {
       const double v = values[std::size_t(iy) * n + ix];
-      Rgb colour = std::isfinite(v) ? ramp(worst > best ? (worst - v) / (worst - best) : 1.0) : Rgb{0, 0, 0};
-      // Outline of the grid box, one pixel wide.
-      const double x = bounds.min().x() + (px + 0.5) * bounds.sizes().x() / w;
-      const double y = bounds.min().y() + (w - py - 0.5) * bounds.sizes().y() / w;
-      const double pixel = bounds.sizes().x() / w;
-      const bool inside = x >= box.min().x() && x <= box.max().x() && y >= box.min().y() && y <= box.max().y();
-      const bool edge = inside && (x - box.min().x() < pixel || box.max().x() - x < pixel || y - box.min().y() < pixel ||
-                                   box.max().y() - y < pixel);
-      if (edge) colour = {40, 90, 255};
-      pixels[std::size_t(py) * w + px] = colour;
+      figure.fill_cell(ix, iy, std::isfinite(v) ? cv::Scalar(figure::viridis(worst > best ? (worst - v) / (worst - best) : 1.0))
+                                                : no_view);
     }
-  return encode_rgb_png(w, w, pixels);
+  // The NEWUOA search box and the object (the box's centre, where every view looks).
+  const Eigen::AlignedBox3d& box = parameters_.grid;
+  cv::rectangle(figure.plot(), figure.pixel(box.min().head<2>()), figure.pixel(box.max().head<2>()),
+                figure::colour::vermillion, 2);
+  cv::drawMarker(figure.plot(), figure.pixel(parameters_.grid_centre().head<2>()), figure::colour::white,
+                 cv::MARKER_CROSS, 14, 2, cv::LINE_AA);
+  char subtitle[160];
+  std::snprintf(subtitle, sizeof subtitle, "camera at z = %.2f m looking at the object, best of %zu tilts per cell",
+                parameters_.landscape_camera_z, parameters_.landscape_tilt_offsets.size());
+  figure.set_subtitle(subtitle);
+  figure.set_colour_bar(worst, best, "f_e (lower = better)");
+  using Mark = figure::LegendItem::Mark;
+  figure.add_legend({Mark::swatch, cv::Scalar(figure::viridis(0)), "f_e at or above the 90th percentile"});
+  figure.add_legend({Mark::swatch, no_view, "no valid view from here"});
+  figure.add_legend({Mark::outline, figure::colour::vermillion, "the object's grid (grid.min to grid.max)"});
+  figure.add_legend({Mark::none, figure::colour::white, "white +: the object (the box centre, where every view looks)"});
+  return figure.encode_png();
 }
 
 }  // namespace vantage::planners::nbv_modelling

@@ -1,22 +1,25 @@
 #include "planners/visibility_map/search_images.h"
 
-#include "engine/image_io.h"
+#include "engine/figure.h"
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
+#include <cstdio>
 
 namespace vantage::planners::visibility_map {
 
 namespace {
 
-std::string upscale(int nx, int ny, const std::vector<Rgb>& cells, int scale) {
-  const int w = nx * scale, h = ny * scale;
-  std::vector<Rgb> pixels(std::size_t(w) * h);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      pixels[std::size_t(y) * w + x] = cells[std::size_t(ny - 1 - y / scale) * nx + x / scale];  // north up
-  return encode_rgb_png(w, h, pixels);
+namespace colour = figure::colour;
+using Mark = figure::LegendItem::Mark;
+
+// Belief classes of a column, drawn pale so that the probability and the marks stand out on them.
+const cv::Scalar kSolid(90, 90, 90), kUnknown(160, 215, 245), kFree(255, 255, 255);
+constexpr double kShownShare = 0.01;  // columns with at least this share of the top column's mass are coloured
+
+int pixels_per_cell(int nx, int ny, int scale) {
+  // At least about 480 px across, so that the axes and the legend fit.
+  return std::max(scale, (480 + std::max(nx, ny) - 1) / std::max(nx, ny));
 }
 
 }  // namespace
@@ -25,37 +28,58 @@ std::string encode_top_down_png(const World& world, const ProbabilityMap& probab
                                 const std::vector<Eigen::Vector2d>& trajectory,
                                 const std::vector<Eigen::Vector3i>& true_target_voxels, int scale) {
   const int nx = world.dims().x(), ny = world.dims().y();
-  std::vector<Rgb> cells(std::size_t(nx) * ny);
+  const double res = world.resolution();
+  figure::MapFigure figure("Object search: belief and target probability, top down",
+                           world.origin().head<2>(), res, nx, ny, pixels_per_cell(nx, ny, scale));
   const std::vector<double> mass = probability.column_mass();
-  const double top = std::max(1e-300, *std::max_element(mass.begin(), mass.end()));
+  const double top = *std::max_element(mass.begin(), mass.end());
   for (int y = 0; y < ny; ++y)
     for (int x = 0; x < nx; ++x) {
+      // The column above the floor (z from 2 voxels up): solid if anything in it is, unknown if most of it is.
       int solid = 0, unknown = 0;
       for (int z = 2; z < world.dims().z(); ++z) {
         const Cell c = world.at({x, y, z});
         solid += c.is_solid();
         unknown += c.label == Label::unknown;
       }
-      Rgb colour = solid > 0 ? Rgb{60, 60, 60} : (unknown * 2 > world.dims().z() ? Rgb{140, 140, 140} : Rgb{230, 230, 230});
-      const double p = std::sqrt(mass[std::size_t(y) * nx + x] / top);
-      colour.r = std::uint8_t(std::min(255.0, colour.r * (1 - p) + 255 * p));
-      colour.g = std::uint8_t(colour.g * (1 - p));
-      colour.b = std::uint8_t(colour.b * (1 - p));
-      cells[std::size_t(y) * nx + x] = colour;
+      const double m = mass[std::size_t(y) * nx + x];
+      if (top > 0 && m >= kShownShare * top)
+        figure.fill_cell(x, y, cv::Scalar(figure::viridis(m / top)));
+      else
+        figure.fill_cell(x, y, solid > 0 ? kSolid : (unknown * 2 > world.dims().z() ? kUnknown : kFree));
     }
-  for (const Eigen::Vector3i& v : true_target_voxels) cells[std::size_t(v.y()) * nx + v.x()] = {0, 200, 0};
-  for (std::size_t k = 0; k < trajectory.size(); ++k) {
-    // A straight line between consecutive stops (the walked A* path bends round obstacles).
-    const Eigen::Vector2d a = trajectory[k], b = trajectory[k + 1 < trajectory.size() ? k + 1 : k];
-    const int steps = std::max(1, int((b - a).norm() / world.resolution() * 2));
-    for (int s = 0; s <= steps; ++s) {
-      const Eigen::Vector2d p = a + (b - a) * (double(s) / steps);
-      const int x = int((p.x() - world.origin().x()) / world.resolution());
-      const int y = int((p.y() - world.origin().y()) / world.resolution());
-      if (x >= 0 && y >= 0 && x < nx && y < ny) cells[std::size_t(y) * nx + x] = {0, 0, 255};
-    }
+  cv::Mat& plot = figure.plot();
+  const int px = figure.pixels_per_cell();
+  for (const Eigen::Vector3i& v : true_target_voxels) cv::rectangle(plot, figure.cell(v.x(), v.y()), colour::vermillion, 2);
+  // The base's path: a straight line between consecutive stops (the walked A* path bends round obstacles).
+  std::vector<cv::Point> path;
+  for (const Eigen::Vector2d& stop : trajectory) path.push_back(figure.pixel(stop));
+  if (path.size() > 1) cv::polylines(plot, path, false, colour::blue, 2, cv::LINE_AA);
+  for (std::size_t k = 1; k < path.size(); ++k) cv::circle(plot, path[k], std::max(3, px / 2), colour::black, cv::FILLED, cv::LINE_AA);
+  if (!path.empty()) {
+    cv::circle(plot, path.front(), std::max(5, px), colour::yellow, cv::FILLED, cv::LINE_AA);
+    cv::circle(plot, path.front(), std::max(5, px), colour::black, 1, cv::LINE_AA);
   }
-  return upscale(nx, ny, cells, scale);
+  if (const auto best = probability.most_probable()) {
+    const cv::Rect cell = figure.cell(best->x(), best->y());
+    const cv::Point centre(cell.x + cell.width / 2, cell.y + cell.height / 2);
+    cv::drawMarker(plot, centre, colour::reddish_purple, cv::MARKER_TILTED_CROSS, std::max(10, 3 * px), 2, cv::LINE_AA);
+  }
+
+  char subtitle[128];
+  std::snprintf(subtitle, sizeof subtitle, "%zu views; most probable column holds p = %.3g", trajectory.size(), top);
+  figure.set_subtitle(subtitle);
+  figure.set_colour_bar(0, top, "p(target in column)");
+  figure.add_legend({Mark::swatch, kSolid, "occupied (belief)"});
+  figure.add_legend({Mark::swatch, kUnknown, "unknown (belief)"});
+  figure.add_legend({Mark::swatch, kFree, "free (belief)"});
+  figure.add_legend({Mark::swatch, cv::Scalar(figure::viridis(0.6)), "p >= 1 % of the top column (colour bar)"});
+  figure.add_legend({Mark::outline, colour::vermillion, "true target (ground truth)"});
+  figure.add_legend({Mark::dot, colour::yellow, "start"});
+  figure.add_legend({Mark::dot, colour::black, "view"});
+  figure.add_legend({Mark::line, colour::blue, "path between views"});
+  figure.add_legend({Mark::line, colour::reddish_purple, "x: most probable column (belief)"});
+  return figure.encode_png();
 }
 
 std::string encode_visibility_slice_png(const VisibilityMap& map, int level, int scale) {
@@ -65,14 +89,21 @@ std::string encode_visibility_slice_png(const VisibilityMap& map, int level, int
     for (int y = 0; y < g.ny; ++y)
       for (int p = 0; p < g.n_pan; ++p)
         for (int t = 0; t < int(g.tilts.size()); ++t) sum[std::size_t(y) * g.nx + x] += map.votes()[g.index(x, y, level, p, t)];
-  const double top = std::max(1.0, *std::max_element(sum.begin(), sum.end()));
-  std::vector<Rgb> cells(sum.size());
-  for (std::size_t k = 0; k < sum.size(); ++k) {
-    const double v = std::clamp(sum[k] / top, 0.0, 1.0) * 3;  // a colour scale, not a value
-    cells[k] = {std::uint8_t(255 * std::min(1.0, v)), std::uint8_t(255 * std::clamp(v - 1, 0.0, 1.0)),
-                std::uint8_t(255 * std::clamp(v - 2, 0.0, 1.0))};
-  }
-  return upscale(g.nx, g.ny, cells, scale);
+  const double top = *std::max_element(sum.begin(), sum.end());
+  figure::MapFigure figure("Visibility map: votes of the camera positions at one height", g.origin, g.xy_step, g.nx,
+                           g.ny, pixels_per_cell(g.nx, g.ny, scale));
+  for (int y = 0; y < g.ny; ++y)
+    for (int x = 0; x < g.nx; ++x) {
+      const double v = sum[std::size_t(y) * g.nx + x];
+      figure.fill_cell(x, y, v > 0 ? cv::Scalar(figure::viridis(v / std::max(top, 1e-300))) : colour::light_grey);
+    }
+  char subtitle[160];
+  std::snprintf(subtitle, sizeof subtitle, "level %d: camera at z = %.2f m; votes summed over %d pans and %zu tilts",
+                level, g.heights[std::size_t(level)], g.n_pan, g.tilts.size());
+  figure.set_subtitle(subtitle);
+  figure.set_colour_bar(0, top, "votes (target voxels seen)");
+  figure.add_legend({Mark::swatch, colour::light_grey, "no vote (no target voxel seen from here)"});
+  return figure.encode_png();
 }
 
 }  // namespace vantage::planners::visibility_map
