@@ -132,16 +132,30 @@ def main(out_dir, bench_dir):
     fig, axes = plt.subplots(1, len(runs), figsize=(5 * len(runs), 4), squeeze=False)
     for ax, (w, r) in zip(axes[0], runs.items()):
         cells = [c for c in measured(r["cells"]) if c["threads"] == cores and c["batch"] == 256]
-        backends = sorted({c["backend"] for c in cells})
+        # Skipped cells (a backend that cannot run here, a call over --max-call-s) are drawn as marks, not left out.
+        skipped = [c for c in r["cells"] if "skipped" in c and c["threads"] == cores and c.get("batch", 256) == 256]
+        backends = sorted({c["backend"] for c in cells} | {c["backend"] for c in skipped})
         sizes = []
-        for c in cells:
+        for c in cells + [c for c in skipped if "width" in c]:
             if size_of(c) not in sizes:
                 sizes.append(size_of(c))
         width = 0.8 / max(1, len(backends))
+        floor = min([c["views_per_s_median"] for c in cells] or [1.0]) / 3
+        marked = False
         for k, b in enumerate(backends):
             by_size = {size_of(c): c["views_per_s_median"] for c in cells if c["backend"] == b}
-            ax.bar([i + (k - (len(backends) - 1) / 2) * width for i in range(len(sizes))],
-                   [by_size.get(s, 0) for s in sizes], width, label=b)
+            xs = [i + (k - (len(backends) - 1) / 2) * width for i in range(len(sizes))]
+            bars = ax.bar(xs, [by_size.get(s, 0) for s in sizes], width, label=b)
+            for x, s in zip(xs, sizes):
+                if s in by_size:
+                    continue
+                why = next((c for c in skipped if c["backend"] == b and ("width" not in c or size_of(c) == s)), None)
+                if why is None:
+                    continue
+                ax.bar([x], [floor], width, bottom=floor / 10, color="none", edgecolor=bars.patches[0].get_facecolor(),
+                       hatch="///", label="skipped (see RESULTS.md)" if not marked else None)
+                ax.text(x, floor * 1.2, "skipped", rotation=90, ha="center", va="bottom", fontsize=7)
+                marked = True
         ax.set_xticks(range(len(sizes)), sizes)
         ax.set_yscale("log")
         ax.set_ylabel("views/s (batch 256)")
