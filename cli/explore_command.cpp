@@ -95,7 +95,7 @@ cv::Mat trajectory_picture(mpc::SimulatedExploration& run, const std::string& ti
 // Points predicted at the next step (the chosen control's N(X_{n+1})) against those the odometry really followed
 // into it, with N_max (tracked now), per step.
 cv::Mat prediction_picture(const std::vector<mpc::ExplorationRow>& rows, const std::string& title) {
-  const int w = 900, h = 360, left = 60, right = 20, top = 30, bottom = 60;
+  const int w = 900, h = 374, left = 60, right = 20, top = 44, bottom = 60;
   cv::Mat image(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
   int top_value = 10;
   for (const auto& row : rows) top_value = std::max({top_value, row.planner.tracked_points, row.planner.costs.predicted_next});
@@ -120,15 +120,22 @@ cv::Mat prediction_picture(const std::vector<mpc::ExplorationRow>& rows, const s
       followed.push_back(at(double(k), rows[k + 1].tracked_from_previous));
     }
   }
-  if (tracked_now.size() > 1) cv::polylines(image, tracked_now, false, cv::Scalar(160, 160, 160), 1, cv::LINE_AA);
+  namespace colour = figure::colour;
+  using Mark = figure::LegendItem::Mark;
+  if (tracked_now.size() > 1) cv::polylines(image, tracked_now, false, colour::grey, 2, cv::LINE_AA);
   if (predicted.size() > 1) {
-    cv::polylines(image, predicted, false, cv::Scalar(220, 80, 0), 1, cv::LINE_AA);
-    cv::polylines(image, followed, false, cv::Scalar(0, 0, 220), 1, cv::LINE_AA);
+    cv::polylines(image, predicted, false, colour::blue, 1, cv::LINE_AA);
+    cv::polylines(image, followed, false, colour::vermillion, 1, cv::LINE_AA);
   }
   put_text(image, title, {left, 20});
-  put_text(image, "grey: tracked now (N_max)   blue: predicted in the next image   red: followed into it (PnP inliers)",
-           {left, h - 5}, 0.4);
-  return image;
+  put_text(image, "points", {5, top - 14}, 0.4);
+  cv::Mat legend = figure::legend_strip({{Mark::line, colour::grey, "tracked now (N_max)"},
+                                         {Mark::line, colour::blue, "predicted to stay in the next image"},
+                                         {Mark::line, colour::vermillion, "followed into it (PnP inliers)"}},
+                                        image.cols),
+          out;
+  cv::vconcat(image(cv::Rect(0, 0, image.cols, h - 18)), legend, out);
+  return out;
 }
 
 void run_explore(ExploreCommand& o) {
