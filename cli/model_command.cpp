@@ -121,7 +121,7 @@ void run_model(ModelCommand& o) {
                      {"unknown_surface_pct", 100 * v.unknown_surface_fraction}, {"landmarks", v.landmarks}});
     char name[64];
     std::snprintf(name, sizeof name, "view_%03d.png", v.view);
-    files.emplace_back((dir / name).string(), encode_label_png(modelling->expected_view()));
+    files.emplace_back((dir / name).string(), encode_label_png(modelling->expected_view(), modelling->expected_view_shading()));
     for (const nbv::NewuoaRun& r : v.minima) {
       minimum_seconds.push_back(r.seconds);
       minimum_evaluations.push_back(r.evaluations);

@@ -91,7 +91,7 @@ cv::Mat legend_strip(const std::vector<LegendItem>& items, int width, double tex
 
 cv::Mat colour_bar(int height, double lo, double hi, const std::string& label) {
   const int bar_width = 14, left = 8, top = 22;
-  const int width = std::max(90, left + bar_width + 8 + text_size(label, 0.38).width / 2 + 40);
+  const int width = std::max(left + bar_width + 60, text_size(label, 0.38).width + 10);
   cv::Mat out(height + top + 12, width, CV_8UC3, colour::white);
   put_text(out, label, {4, 14}, 0.38);
   for (int row = 0; row < height; ++row) {
@@ -100,7 +100,7 @@ cv::Mat colour_bar(int height, double lo, double hi, const std::string& label) {
   }
   cv::rectangle(out, cv::Rect(left, top, bar_width, height), colour::dark_grey, 1);
   if (hi != lo) {
-    const double low = std::min(lo, hi), high = std::max(lo, hi), step = nice_step(high - low, 4);
+    const double low = std::min(lo, hi), high = std::max(lo, hi), step = nice_step(high - low, 6);
     for (double v = std::ceil(low / step) * step; v <= high + 1e-9 * step; v += step) {
       const double t = (v - lo) / (hi - lo);  // 0 at the bottom
       const int y = top + int(std::lround((1 - t) * (height - 1)));

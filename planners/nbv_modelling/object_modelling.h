@@ -17,6 +17,7 @@
 // landmarks. N_l = ids with at least landmark_min_px pixels in the rating view (the engine's distinct_landmarks).
 #pragma once
 
+#include "engine/image_io.h"
 #include "planners/nbv_modelling/batched_newuoa.h"
 #include "planners/nbv_modelling/feasibility.h"
 #include "planners/nbv_modelling/modelling_parameters.h"
@@ -80,6 +81,8 @@ class ObjectModelling : public ViewPlanner {
   const ModellingView& record() const { return record_; }  // of the last view
   // The belief from the camera of the chosen view, rendered when it was chosen: what the planner expected to see.
   const LabelImage& expected_view() const { return expected_view_; }
+  // The camera and pose it was rendered with, to shade it by surface normal.
+  LabelShading expected_view_shading() const { return {robot_.stereo.camera, pose_from_vector(coming_.vector)}; }
   bool modelled() const { return modelled_; }
   std::int64_t initial_unknown_surface() const { return initial_unknown_surface_; }
   std::int64_t unknown_surface(const World& belief) const;

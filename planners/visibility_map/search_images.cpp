@@ -101,7 +101,7 @@ std::string encode_visibility_slice_png(const VisibilityMap& map, int level, int
   std::snprintf(subtitle, sizeof subtitle, "level %d: camera at z = %.2f m; votes summed over %d pans and %zu tilts",
                 level, g.heights[std::size_t(level)], g.n_pan, g.tilts.size());
   figure.set_subtitle(subtitle);
-  figure.set_colour_bar(0, top, "votes (target voxels seen)");
+  figure.set_colour_bar(0, top, "votes");
   figure.add_legend({Mark::swatch, colour::light_grey, "no vote (no target voxel seen from here)"});
   return figure.encode_png();
 }
