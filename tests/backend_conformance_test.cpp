@@ -934,7 +934,6 @@ TEST_P(Conformance, DistortedCameraCountsTheUnknownVoxelsWhoseCentresCvProjectPo
 }
 
 TEST_P(Conformance, ALensWithZeroCoefficientsRendersThePinholesImage) {
-  if (!traces_distorted_cameras(GetParam())) GTEST_SKIP() << "pinhole-only backend";
   std::mt19937_64 rng(20261224);
   const World world = random_room(rng);
   const auto poses = random_free_poses(world, 4, rng);
@@ -943,6 +942,11 @@ TEST_P(Conformance, ALensWithZeroCoefficientsRendersThePinholesImage) {
   lens.distortion = Distortion(DistortionModel::plumb_bob, {0, 0, 0, 0, 0});
   ASSERT_TRUE(lens.distorted());
   auto backend = evaluator(world);
+  if (!traces_distorted_cameras(GetParam())) {
+    // A lens given in code is a lens, even one that bends nothing: the pinhole-only backends refuse it too.
+    expect_distortion_refused([&] { backend->render(lens, poses.front()); });
+    return;
+  }
   for (const Pose& pose : poses) {
     const LabelImage a = backend->render(pinhole, pose), b = backend->render(lens, pose);
     EXPECT_EQ(a.classes, b.classes);
