@@ -8,7 +8,7 @@
 #     --seconds  time per target (default 60)
 #     --runs     stop a target after this many executions instead, if sooner (default: no limit)
 #     --out      where the corpora grow and the findings land (default out/fuzz); kept between runs
-#     TARGET     octomap_bt octomap_ot scene camera robot poses_csv poses_json trajectory_tum parameters
+#     TARGET     octomap_bt octomap_ot octomap_landmarks scene camera robot poses_csv poses_json trajectory_tum parameters
 #                (default: all)
 # Appends one line per target to OUT/runs.csv (date, target, seconds, executions, executions/s, corpus files,
 # findings) and prints them; exits 1 if any target found a crash, leak, hang or out-of-memory (its input is in
@@ -31,7 +31,8 @@ while [ $# -gt 0 ]; do
     *) targets+=("$1"); shift ;;
   esac
 done
-[ ${#targets[@]} -gt 0 ] || targets=(octomap_bt octomap_ot scene camera robot poses_csv poses_json trajectory_tum parameters)
+[ ${#targets[@]} -gt 0 ] || targets=(octomap_bt octomap_ot octomap_landmarks scene camera robot poses_csv poses_json trajectory_tum
+                                     parameters)
 case "$seconds" in ''|*[!0-9]*) echo "bench/fuzz.sh: --seconds wants a whole number, not '$seconds'" >&2; exit 2 ;; esac
 case "$runs" in -1) ;; ''|*[!0-9]*) echo "bench/fuzz.sh: --runs wants a whole number, not '$runs'" >&2; exit 2 ;; esac
 
@@ -41,6 +42,7 @@ seeds_for() {
   case "$1" in
     octomap_bt) echo "$out/made_seeds/octomap_bt/"*.bt "$regressions"/*.bt ;;
     octomap_ot) echo "$out/made_seeds/octomap_ot/"*.ot ;;
+    octomap_landmarks) echo "$out/made_seeds/octomap_landmarks/"*.csv ;;
     scene) echo "$top"/assets/scenes/*.yaml "$regressions"/scene_*.yaml "$regressions"/yaml_*.yaml ;;
     camera) echo "$top"/assets/cameras/*.yaml "$regressions"/camera_*.yaml "$regressions"/yaml_*.yaml ;;
     robot) echo "$top"/robots/*.yaml "$regressions"/yaml_*.yaml ;;
