@@ -37,7 +37,8 @@
 // - The raw image, the default without a projection_matrix and chosen with `vantage: {image: raw}`: K's camera
 //   through its lens, distortion_model plumb_bob (4 or 5 coefficients k1 k2 p1 p2 [k3]) or equidistant (4, k1 k2
 //   k3 k4); all-zero coefficients are a pinhole whatever the model. Only the ray-casting backends (reference,
-//   embree) render a distorted camera; the GL backends refuse it. R does not apply to the raw image.
+//   embree, egl-compute) render a distorted camera; the raster backend (egl) refuses it. R does not apply to the raw
+//   image.
 // K itself must have no skew: K = [fx 0 cx; 0 fy cy; 0 0 1].
 //
 // A stereo calibration file is recognised by its top-level `left:` or `right:` key:

@@ -98,6 +98,13 @@ py::dict result_dict(const std::string& task, const planners::ViewPlanner& plann
   return out;
 }
 
+// The whole episode with the GIL released: other Python threads run meanwhile.
+template <typename Simulation>
+planners::EpisodeResult run_without_gil(Simulation& simulation) {
+  py::gil_scoped_release release;
+  return simulation.run();
+}
+
 py::dict run_episode(const std::string& task, const std::string& scene, const std::string& robot_file,
                      const py::dict& parameters, const std::string& backend, int threads) {
   const auto started = std::chrono::steady_clock::now();
@@ -113,36 +120,21 @@ py::dict run_episode(const std::string& task, const std::string& scene, const st
     planners::ParameterSet declared = planners::visibility_map::declare_parameters(p);
     apply(declared, parameters);
     planners::visibility_map::SimulatedSearch simulation(truth, robot, p, factory);
-    planners::EpisodeResult result;
-    {
-      py::gil_scoped_release release;
-      result = simulation.run();
-    }
-    return result_dict(task, simulation.planner(), result, declared, backend, seconds());
+    return result_dict(task, simulation.planner(), run_without_gil(simulation), declared, backend, seconds());
   }
   if (task == "model") {
     planners::nbv_modelling::ModellingParameters p;
     planners::ParameterSet declared = planners::nbv_modelling::declare_parameters(p);
     apply(declared, parameters);
     planners::nbv_modelling::SimulatedModelling simulation(truth, robot, p, factory);
-    planners::EpisodeResult result;
-    {
-      py::gil_scoped_release release;
-      result = simulation.run();
-    }
-    return result_dict(task, simulation.planner(), result, declared, backend, seconds());
+    return result_dict(task, simulation.planner(), run_without_gil(simulation), declared, backend, seconds());
   }
   if (task == "explore") {
     planners::mpc_exploration::ExplorationParameters p;
     planners::ParameterSet declared = planners::mpc_exploration::declare_parameters(p);
     apply(declared, parameters);
     planners::mpc_exploration::SimulatedExploration simulation(truth, robot, robot_file, p, factory);
-    planners::EpisodeResult result;
-    {
-      py::gil_scoped_release release;
-      result = simulation.run();
-    }
-    py::dict out = result_dict(task, simulation.planner(), result, declared, backend, seconds());
+    py::dict out = result_dict(task, simulation.planner(), run_without_gil(simulation), declared, backend, seconds());
     // The per-step record of the exploration (the planner's belief beside the truth), as explore's steps.csv.
     py::list rows;
     for (const auto& row : simulation.rows()) {

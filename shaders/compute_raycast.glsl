@@ -27,11 +27,15 @@ layout(std430, binding = 4) buffer Counts { uint counts[]; };  // per view: 5 cl
 #ifdef RENDER
 layout(std430, binding = 5) writeonly buffer Pixels { uvec2 pixels[]; };  // (class | id << 8, float bits of t)
 #endif
+// A distorted camera's pixel rays (x, y) of the direction (x, y, 1), row-major, inverted through the lens on the
+// host (engine/camera.h); a pinhole's come from the intrinsics.
+layout(std430, binding = 6) readonly buffer PixelRays { vec2 pixel_rays[]; };
 
 uniform ivec2 image_size;
 uniform vec4 intrinsics;  // fx, fy, cx, cy
 uniform vec4 limits;      // near, far, min_range, max_range
 uniform uint counts_stride;
+uniform uint distorted;  // 1: the rays come from pixel_rays
 
 ivec3 g_k;  // crossings made along each axis
 
@@ -93,7 +97,7 @@ void main() {
 #endif
   if (inside) {
     View view = views[view_index];
-    vec2 c = (vec2(pixel) - intrinsics.zw) / intrinsics.xy;
+    vec2 c = distorted != 0u ? pixel_rays[pixel.y * image_size.x + pixel.x] : (vec2(pixel) - intrinsics.zw) / intrinsics.xy;
     vec3 d = view.axis_x.xyz * c.x + view.axis_y.xyz * c.y + view.axis_z.xyz;
     float t = kInfinity;
     uint cell = 0u;

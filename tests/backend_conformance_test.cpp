@@ -823,10 +823,11 @@ TEST(Registry, NamesEveryBackendAndRefusesUnknownNamesAndBadOptions) {
 
 // GoogleTest names allow only letters, digits and '_': "egl-compute" runs as Backends/Conformance.*/egl_compute.
 // ----------------------------------------------------------------------------------------------------------
-// Distorted cameras: the backends that trace each pixel's own ray (reference, embree) honour the lens; the GL ones
-// rasterise or project as a pinhole does and refuse it. Expected values from OpenCV's lens model.
+// Distorted cameras: the backends that trace each pixel's own ray (reference, embree, egl-compute) honour the lens;
+// the raster one (egl) projects and rasterises as a pinhole does and refuses it. Expected values from OpenCV's lens
+// model.
 
-bool traces_distorted_cameras(const std::string& backend) { return backend == "reference" || backend == "embree"; }
+bool traces_distorted_cameras(const std::string& backend) { return backend != "egl"; }
 
 const std::vector<double> kBarrel = {-0.3, 0.1, 0.002, -0.001, 0.0};
 
@@ -947,17 +948,32 @@ TEST_P(Conformance, ALensWithZeroCoefficientsRendersThePinholesImage) {
     expect_distortion_refused([&] { backend->render(lens, poses.front()); });
     return;
   }
+  // egl-compute computes a pinhole's rays in float in the shader and reads a lens's from the host's double ones
+  // rounded to float: a ray that grazes an edge may land on its other side (the 0.1 % of
+  // AgreesWithTheReferenceOnRandomWorlds). The CPU ray casters compute both the same way: exactly equal.
+  const bool float_rays = GetParam() == "egl-compute";
+  std::uint64_t pixels = 0, differ = 0;
   for (const Pose& pose : poses) {
     const LabelImage a = backend->render(pinhole, pose), b = backend->render(lens, pose);
-    EXPECT_EQ(a.classes, b.classes);
-    EXPECT_EQ(a.landmark_ids, b.landmark_ids);
-    EXPECT_EQ(a.depths, b.depths);
+    for (std::size_t k = 0; k < a.classes.size(); ++k) {
+      ++pixels;
+      const bool same = a.classes[k] == b.classes[k] && a.landmark_ids[k] == b.landmark_ids[k] &&
+                        (a.depths[k] == b.depths[k] || (float_rays && std::abs(a.depths[k] - b.depths[k]) < 1e-4f));
+      differ += !same;
+    }
   }
+  if (float_rays)
+    EXPECT_LE(double(differ), 0.001 * double(pixels)) << differ << " of " << pixels;
+  else
+    EXPECT_EQ(differ, 0u);
   const auto a = backend->evaluate(pinhole, poses), b = backend->evaluate(lens, poses);
   for (std::size_t p = 0; p < poses.size(); ++p) {
-    EXPECT_EQ(a[p].occupied_px, b[p].occupied_px);
-    EXPECT_EQ(a[p].landmark_px, b[p].landmark_px);
-    EXPECT_EQ(a[p].unknown_voxels, b[p].unknown_voxels);
+    const auto close = [&](std::uint64_t x, std::uint64_t y) {
+      return float_rays ? double(std::max(x, y) - std::min(x, y)) <= std::max(1.0, 0.001 * double(x)) : x == y;
+    };
+    EXPECT_TRUE(close(a[p].occupied_px, b[p].occupied_px)) << p;
+    EXPECT_TRUE(close(a[p].landmark_px, b[p].landmark_px)) << p;
+    EXPECT_EQ(a[p].unknown_voxels, b[p].unknown_voxels);  // the volumetric rule is exact everywhere
   }
 }
 

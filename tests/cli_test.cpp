@@ -302,7 +302,7 @@ TEST(Cli, ProgressLinesGoToALogOnlyWhenAskedAndCountTheWholeBatch) {
   EXPECT_EQ(bench.err_lines().back().rfind("bench: 8 / 8 cells, ", 0), 0u) << bench.err;
 }
 
-TEST(Cli, ADistortedRos2CameraScoresTheSameOnBothRayCastersAndTheGlBackendsRefuseIt) {
+TEST(Cli, ADistortedRos2CameraScoresTheSameOnTheCpuRayCastersAndTheRasterBackendRefusesIt) {
   CliFolder folder;
   const std::string camera = std::string(VANTAGE_SOURCE_DIR) + "/assets/cameras/wide_plumb_bob_ros2.yaml";
   const auto score = [&](const std::string& backend) {
@@ -319,11 +319,23 @@ TEST(Cli, ADistortedRos2CameraScoresTheSameOnBothRayCastersAndTheGlBackendsRefus
                                    "--poses", kPosesCsv, "--backend", "embree"});
   ASSERT_EQ(pinhole.status, 0) << pinhole.err;
   EXPECT_NE(pinhole.out, embree.out);
-  for (const std::string backend : {"egl", "egl-compute"}) {
-    const auto refused = score(backend);
-    expect_one_line_error(refused, {"wide_plumb_bob_ros2.yaml", "distortion_model", "plumb_bob", "embree"});
-    EXPECT_EQ(refused.out, "");
+  // egl-compute traces the same rays in float on the GPU: the volumetric counts are exact and equal, the pixel
+  // counts within the 0.1 % of float rays (backend_conformance_test.cpp).
+  const auto gpu = score("egl-compute");
+  ASSERT_EQ(gpu.status, 0) << gpu.err;
+  const auto expected = parse_csv(reference.out), actual = parse_csv(gpu.out);
+  ASSERT_EQ(actual.size(), expected.size());
+  for (std::size_t row = 1; row < expected.size(); ++row) {
+    EXPECT_EQ(actual[row][8], expected[row][8]) << "unknown_voxels of row " << row;
+    for (std::size_t column = 2; column <= 6; ++column) {
+      const double a = std::stod(actual[row][column]), b = std::stod(expected[row][column]);
+      EXPECT_LE(std::abs(a - b), std::max(1.0, 0.001 * b)) << expected[0][column] << " of row " << row;
+    }
   }
+  // The raster backend cannot bend its projection: it refuses, naming the file and the backends that take it.
+  const auto refused = score("egl");
+  expect_one_line_error(refused, {"wide_plumb_bob_ros2.yaml", "distortion_model", "plumb_bob", "embree", "egl-compute"});
+  EXPECT_EQ(refused.out, "");
 }
 
 TEST(Cli, ConvertWritesASceneAsAnOctomapThatScoresTheSameWithItsLandmarks) {

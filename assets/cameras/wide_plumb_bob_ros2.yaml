@@ -1,6 +1,7 @@
 # A wide 320x240 camera with barrel distortion, as ROS 2 prints its sensor_msgs/msg/CameraInfo
 # (`ros2 topic echo --once /camera_info`). The vantage block asks for the raw, distorted image, which the
-# ray-casting backends (reference, embree) render through the lens; without it Vantage renders p's rectified image.
+# ray-casting backends (reference, embree, egl-compute) render through the lens; without it Vantage renders p's
+# rectified image.
 header:
   stamp:
     sec: 0

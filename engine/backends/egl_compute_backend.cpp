@@ -11,6 +11,9 @@
 // rays, within GL_MAX_COMPUTE_WORK_GROUP_COUNT[2] and the SSBO size limit; BackendOptions::compute_max_views caps
 // it (tests of multi-dispatch batches, tuning on a GPU).
 //
+// A distorted camera's pixel rays are inverted through its lens on the host, once per camera, and read by the
+// shader from a buffer of (x, y) per pixel; a pinhole's are computed in the shader from the intrinsics.
+//
 // The ray setup is done in double here (start voxel, offset inside it, axes in voxel units), so the shader's
 // float walk starts exactly where the reference's does; crossings are recomputed from integer counts, never
 // accumulated, so the only differences from the reference are ties at voxel edges.
@@ -27,7 +30,9 @@
 #include "engine/backends/gl_math.h"
 #include "engine/backends/gl_objects.h"
 #include "engine/backends/gl_voxel_grid.h"
+#include "engine/error.h"
 #include "engine/face_mesh.h"
+#include "engine/memory_budget.h"
 #include "engine/view_counting.h"
 
 #include <algorithm>
@@ -105,7 +110,6 @@ class EglComputeEvaluator final : public Evaluator {
   std::vector<ViewCounts> evaluate(const Camera& camera, std::span<const Pose> poses,
                                    const EvaluateOptions& options) override {
     camera.validate();
-    require_backend_for_camera(name(), camera);
     context_.make_current();
     sync_world();
     std::vector<ViewCounts> results(poses.size());
@@ -139,7 +143,6 @@ class EglComputeEvaluator final : public Evaluator {
   }
 
   LabelImage render(const Camera& camera, const Pose& pose) override {
-    require_backend_for_camera(name(), camera);
     LabelImage image = background_image(world_, camera, pose);
     context_.make_current();
     sync_world();
@@ -260,14 +263,44 @@ class EglComputeEvaluator final : public Evaluator {
                                              float(camera.max_range)));
     grid_->set_walk_uniforms(program.id());
     set_uniform(program, "counts_stride", GLuint(stride));
+    set_uniform(program, "distorted", GLuint(camera.distorted() ? 1 : 0));
+    upload_pixel_rays(camera);
     grid_->bind(0, 1);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, views_.id());
     grid_->bind_landmark_index(3);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, counts_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, pixels_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, pixel_rays_.id());
     glDispatchCompute(GLuint((camera.width + kGroupEdge - 1) / kGroupEdge),
                       GLuint((camera.height + kGroupEdge - 1) / kGroupEdge), GLuint(views));
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  }
+
+  // A distorted camera's pixel rays, made on the host (a lens inversion each) once per camera and kept; a
+  // pinhole's are computed in the shader, and the buffer only needs to exist.
+  void upload_pixel_rays(const Camera& camera) {
+    if (!camera.distorted()) {
+      pixel_rays_.reserve(sizeof(glm::vec2));
+      return;
+    }
+    if (pixel_rays_camera_ == camera) return;
+    const std::uint64_t bytes = std::uint64_t(camera.pixel_count()) * sizeof(glm::vec2);
+    const std::string size = std::to_string(camera.width) + " x " + std::to_string(camera.height);
+    if (bytes > max_block_bytes_)
+      throw InputError("", 0, "camera size", size,
+                       "a distorted camera whose per-pixel rays fit in one storage block of this driver (" +
+                           format_bytes(max_block_bytes_) + ") for egl-compute");
+    check_memory_estimate("", "memory", bytes, "egl-compute's per-pixel rays of a " + size + " distorted camera");
+    std::vector<glm::vec2> rays;
+    rays.reserve(std::size_t(camera.pixel_count()));
+    for (int j = 0; j < camera.height; ++j)
+      for (int i = 0; i < camera.width; ++i) {
+        const Eigen::Vector3d d = camera.ray_direction(i, j);
+        rays.emplace_back(float(d.x()), float(d.y()));
+      }
+    pixel_rays_.reserve(rays.size() * sizeof(glm::vec2));
+    glNamedBufferSubData(pixel_rays_.id(), 0, GLsizeiptr(rays.size() * sizeof(glm::vec2)), rays.data());
+    pixel_rays_camera_ = camera;
   }
 
   void finish(const std::uint32_t* bins, const EvaluateOptions& options, ViewCounts& counts) const {
@@ -282,7 +315,8 @@ class EglComputeEvaluator final : public Evaluator {
   GLint max_shared_bytes_ = 0;
 
   std::optional<GlVoxelGrid> grid_;  // made once the context is current
-  GlGrowingBuffer views_, counts_, pixels_;
+  GlGrowingBuffer views_, counts_, pixels_, pixel_rays_;
+  std::optional<Camera> pixel_rays_camera_;  // whose rays pixel_rays_ holds
   GlProgram count_program_, render_program_;
   // Volumetric visibility: kept across calls, grown to the largest batch of candidates.
   GlSegmentVisibility visibility_;

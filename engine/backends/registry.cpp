@@ -12,14 +12,14 @@ using Factory = std::unique_ptr<Evaluator> (*)(const World&, const BackendOption
 struct Backend {
   std::string_view name;
   Factory factory;
-  bool traces_distorted_cameras;  // each pixel's own ray; the GL backends project and rasterise as a pinhole
+  bool traces_distorted_cameras;  // each pixel's own ray; the raster backend projects and rasterises as a pinhole
 };
 
 // Every backend, in the order `vantage info` lists them: make_evaluator and backend_names both read this table.
 constexpr std::array kBackends = {
     Backend{"embree", make_embree_evaluator, true},
     Backend{"egl", make_egl_raster_evaluator, false},
-    Backend{"egl-compute", make_egl_compute_evaluator, false},
+    Backend{"egl-compute", make_egl_compute_evaluator, true},
     Backend{"reference", make_reference_evaluator, true},
 };
 
@@ -72,7 +72,8 @@ void require_backend_for_camera(std::string_view backend, const Camera& camera, 
   const std::vector<std::string> takers = backends_for_distorted_cameras();
   if (std::find(takers.begin(), takers.end(), backend) != takers.end()) return;
   std::string names;
-  for (const std::string& name : takers) names.append(names.empty() ? "" : " or ").append(name);
+  for (std::size_t k = 0; k < takers.size(); ++k)
+    names.append(k == 0 ? "" : k + 1 == takers.size() ? " or " : ", ").append(takers[k]);
   throw InputError(camera_file, 0, "distortion_model", distortion_model_name(camera.distortion.model()),
                    "a pinhole camera for the " + std::string(backend) +
                        " backend, which renders as a pinhole does: a distorted camera's pixel rays are traced by the " +

@@ -168,7 +168,7 @@ def test_episode_parameters_are_checked_by_name():
         vantage.run_episode("classify", ROOM, HRP2)
 
 
-def test_a_distorted_camera_scores_the_same_on_both_ray_casters_and_the_gl_backends_refuse_it():
+def test_a_distorted_camera_scores_the_same_on_the_cpu_ray_casters_and_the_raster_backend_refuses_it():
     camera = vantage.load_camera(os.path.join(SOURCE, "assets", "cameras", "wide_plumb_bob_ros2.yaml"))
     assert camera.distortion_model == "plumb_bob"
     assert camera.distortion == [-0.3, 0.1, 0.002, -0.001, 0.0]
@@ -182,7 +182,7 @@ def test_a_distorted_camera_scores_the_same_on_both_ray_casters_and_the_gl_backe
     embree = vantage.make_evaluator("embree", world).evaluate(camera, poses)
     for key in COUNTS:
         assert np.array_equal(reference[key], embree[key]), key
-    assert sorted(vantage.backends_for_distorted_cameras()) == ["embree", "reference"]
+    assert sorted(vantage.backends_for_distorted_cameras()) == ["egl-compute", "embree", "reference"]
     try:
         gl = vantage.make_evaluator("egl", world)
     except vantage.BackendUnavailable:
