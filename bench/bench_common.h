@@ -40,8 +40,14 @@ inline Camera camera_of_size(const Camera& base, const std::string& size, const 
   camera.height = height;
   camera.fx = base.fx * scale;
   camera.fy = base.fy * scale;
-  camera.cx = (width - 1) / 2.0;
-  camera.cy = (height - 1) / 2.0;
+  if (base.distorted()) {
+    // The lens acts on normalised coordinates: the same field of view needs the principal point scaled too.
+    camera.cx = (base.cx + 0.5) * scale - 0.5;
+    camera.cy = (base.cy + 0.5) * scale - 0.5;
+  } else {
+    camera.cx = (width - 1) / 2.0;
+    camera.cy = (height - 1) / 2.0;
+  }
   camera.validate(source);
   return camera;
 }

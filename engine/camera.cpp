@@ -149,8 +149,10 @@ std::optional<Eigen::Vector2d> Camera::project(const Eigen::Vector3d& p) const {
 
 Eigen::Vector3d Camera::distorted_ray_direction(double i, double j) const {
   const Eigen::Vector2d target((i - cx) / fx, (j - cy) / fy);
-  // Converged when the residual is below a millionth of a millionth of a pixel (and the step is exhausted).
-  const double tolerance = 1e-12 / std::max(fx, fy);
+  // Converged when the residual is below a millionth of a millionth of a pixel, or where double's rounding of the
+  // residual is larger than that (far from the principal point of a large image), within a few units of it.
+  const double tolerance =
+      std::max(1e-12 / std::max(fx, fy), 8 * std::numeric_limits<double>::epsilon() * std::max(1.0, target.norm()));
   if (distortion.model() == DistortionModel::equidistant) {
     // Radial only: solve θ'(θ) = |target| on [0, fold) for θ, then r = tan θ along the target's direction.
     const double r_d = target.norm();
@@ -181,8 +183,9 @@ Eigen::Vector3d Camera::distorted_ray_direction(double i, double j) const {
       n = next;
     }
   }
-  throw std::domain_error("the " + distortion_model_name(distortion.model()) + " lens cannot be inverted at pixel (" +
-                          quote_number(i) + ", " + quote_number(j) + ")");
+  throw InputError("", 0, "distortion_coefficients", distortion_model_name(distortion.model()),
+                   "a lens that can be inverted at pixel (" + quote_number(i) + ", " + quote_number(j) +
+                       "): Newton's method found no ray within its valid radius");
 }
 
 NormalisedBounds normalised_image_bounds(const Camera& camera, double margin_px) {
@@ -233,7 +236,7 @@ void Camera::validate_lens(const std::string& source) const {
     Eigen::Vector3d ray;
     try {
       ray = distorted_ray_direction(u, v);
-    } catch (const std::domain_error&) {
+    } catch (const InputError&) {
       throw InputError(source, 0, "distortion_coefficients", model,
                        "a lens that maps the whole image one to one: no ray within its valid radius (" +
                            quote_number(distortion.valid_radius()) + ") reaches pixel (" + quote_number(u) + ", " +
@@ -243,6 +246,16 @@ void Camera::validate_lens(const std::string& source) const {
       throw InputError(source, 0, "distortion_coefficients", model,
                        "a lens whose pixel rays are within 89.99 deg of the optical axis (pixel (" + quote_number(u) +
                            ", " + quote_number(v) + ") is not)");
+    // The valid radius holds the radial part; with tangential terms the map must also keep its orientation
+    // (a positive Jacobian) where the image ends, or it folds there.
+    if (distortion.model() == DistortionModel::plumb_bob) {
+      Eigen::Matrix2d jacobian;
+      plumb_bob(distortion.coefficients(), ray.head<2>(), &jacobian);
+      if (!(jacobian.determinant() > 0))
+        throw InputError(source, 0, "distortion_coefficients", model,
+                         "a lens that maps the whole image one to one: it folds at pixel (" + quote_number(u) + ", " +
+                             quote_number(v) + ")");
+    }
   };
   const double u_last = width - 0.5, v_last = height - 0.5;
   for (double u = -0.5; u < u_last; u += 1) check(u, -0.5), check(u, v_last);

@@ -119,6 +119,11 @@ cv::Scalar class_colour(PixelClass pixel_class, std::uint16_t landmark_id) {
 // tops of objects read apart) plus a headlight, from the normal of the surface through the pixel's world points
 // and its neighbours'; then dimmed by up to 35 % from the nearest to the farthest hit. Without a camera and pose,
 // depth alone.
+// A camera of another size than the image did not render it: its rays would give the wrong normals.
+bool shading_applies(const LabelImage& image, const std::optional<LabelShading>& shading) {
+  return shading && shading->camera.width == image.width && shading->camera.height == image.height;
+}
+
 std::vector<double> pixel_light(const LabelImage& image, std::optional<LabelShading> shading) {
   const int w = image.width, h = image.height;
   std::vector<double> light(image.classes.size(), 1.0);
@@ -131,8 +136,7 @@ std::vector<double> pixel_light(const LabelImage& image, std::optional<LabelShad
     return image.classes[k] != PixelClass::background && std::isfinite(image.depths[k]);
   };
   std::vector<Eigen::Vector3d> points;
-  // A camera of another size than the image did not render it: its rays would give the wrong normals.
-  if (shading && (shading->camera.width != w || shading->camera.height != h)) shading = std::nullopt;
+  if (!shading_applies(image, shading)) shading = std::nullopt;
   if (shading) {
     points.resize(image.classes.size());
     for (int j = 0; j < h; ++j)
@@ -219,7 +223,8 @@ cv::Mat label_picture(const LabelImage& image, const std::optional<LabelShading>
   for (const auto& [id, px] : landmark_px)
     items.push_back({Mark::swatch, class_colour(PixelClass::landmark, id), text("landmark " + std::to_string(id), px)});
   items.push_back({Mark::none, figure::colour::white,
-                   shading ? "shading: surface normal (light from above) and depth" : "shading: depth (darker = farther)"});
+                   shading_applies(image, shading) ? "shading: surface normal (light from above) and depth"
+                                                   : "shading: depth (darker = farther)"});
   cv::Mat legend = figure::legend_strip(items, scaled.cols), out;
   cv::vconcat(scaled, legend, out);
   return out;
@@ -237,8 +242,8 @@ int label_view_scale(const LabelImage& image) {
   return std::clamp((480 + std::max(image.width, 1) - 1) / std::max(image.width, 1), 1, 8);
 }
 
-int label_legend_height(const LabelImage& image) {
-  return label_picture(image, std::nullopt).rows - image.height * label_view_scale(image);
+int label_legend_height(const LabelImage& image, const std::optional<LabelShading>& shading) {
+  return label_picture(image, shading).rows - image.height * label_view_scale(image);
 }
 
 std::string encode_label_png(const LabelImage& image, const std::optional<LabelShading>& shading) {

@@ -62,7 +62,7 @@ std::string encode_grey_png(int width, int height, const std::vector<std::uint8_
 // The whole factor by which encode_label_png scales the view up, and the height of the legend strip it adds
 // below the scaled view (for readers of the file).
 int label_view_scale(const LabelImage& image);
-int label_legend_height(const LabelImage& image);
+int label_legend_height(const LabelImage& image, const std::optional<LabelShading>& shading = std::nullopt);
 
 // The one-line warning for depths written as 0 (empty when there are none).
 std::string unrepresentable_depth_warning(std::int64_t unrepresentable_px, const std::string& path);

@@ -256,8 +256,9 @@ PYBIND11_MODULE(vantage, m) {
            py::arg("near") = 0.05, py::arg("far") = 100.0, py::arg("min_range") = 0.0,
            py::arg("max_range") = std::numeric_limits<double>::infinity(), py::arg("distortion_model") = "none",
            py::arg("distortion") = std::vector<double>{},
-           "A camera; distortion: plumb_bob k1 k2 p1 p2 [k3] or equidistant k1 k2 k3 k4 (raw image; reference and "
-           "embree backends only)")
+           "A camera; distortion: plumb_bob k1 k2 p1 p2 [k3] or equidistant k1 k2 k3 k4 of the raw image (the "
+           "ray-casting backends reference, embree and egl-compute trace it; egl refuses it). A model given here is a "
+           "lens even with all-zero coefficients (a camera file's all-zero coefficients are a pinhole)")
       .def_property_readonly("distortion_model",
                              [](const Camera& c) { return distortion_model_name(c.distortion.model()); })
       .def_property_readonly("distortion", [](const Camera& c) {

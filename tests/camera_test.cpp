@@ -267,5 +267,29 @@ TEST(DistortedCamera, NormalisedBoundsHoldTheBulgingBorderOfABarrelLens) {
   EXPECT_LT(x_min, (-0.5 - camera.cx) / camera.fx - 0.05);
 }
 
+
+// Far from the principal point of a large sensor the residual's rounding (a few units in the last place of a
+// normalised coordinate near 1.5) is above a millionth of a millionth of a pixel: the inversion stops there and
+// the lens is accepted, its corner rays still landing on their pixels through OpenCV's forward model.
+TEST(DistortedCamera, ALargeSensorIsInvertedToDoublesRoundingAtItsCorners) {
+  const std::vector<double> k = {-0.08, 0.01, 0.0003, -0.0002, 0.0};
+  Camera camera;
+  camera.width = 12000, camera.height = 9000, camera.fx = camera.fy = 4000, camera.cx = 5999.5, camera.cy = 4499.5;
+  camera.distortion = Distortion(DistortionModel::plumb_bob, {k[0], k[1], k[2], k[3], k[4]});
+  camera.validate("large.yaml");
+  std::vector<cv::Point3d> rays;
+  const std::vector<cv::Point2d> corners = {{-0.5, -0.5}, {11999.5, -0.5}, {-0.5, 8999.5}, {11999.5, 8999.5}};
+  for (const auto& corner : corners) {
+    const Eigen::Vector3d ray = camera.ray_direction(corner.x, corner.y);
+    rays.emplace_back(ray.x(), ray.y(), ray.z());
+  }
+  std::vector<cv::Point2d> projected;
+  cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), camera_matrix(camera), k, projected);
+  for (std::size_t c = 0; c < corners.size(); ++c) {
+    EXPECT_NEAR(projected[c].x, corners[c].x, 1e-6) << c;
+    EXPECT_NEAR(projected[c].y, corners[c].y, 1e-6) << c;
+  }
+}
+
 }  // namespace
 }  // namespace vantage

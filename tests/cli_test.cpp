@@ -533,14 +533,14 @@ TEST(Cli, AWorldOrCameraOverMaxMemoryIsRefusedWithTheEstimateAndTheLimit) {
   expect_one_line_error(folder.run({"render", "--world", scene, "--camera", kCamera, "--pose", "1,2,1.3,0,0", "--out",
                                     folder.file("v.png"), "--max-memory", "16M"}),
                         {scene + ":2", "at most 16.0 MiB"});
-  // 16384 x 16384 pixels: embree's rays take 24 bytes a pixel (a double norm, the safe depth range and the ray's
-  // x and y per packet lane as floats), 6 GiB.
+  // 16384 x 16384 pixels: embree's rays of a pinhole take 16 bytes a pixel (a double norm and the safe depth range
+  // as two floats), 4 GiB.
   const std::string camera = folder.write("huge.yaml", "image_width: 16384\nimage_height: 16384\n"
                                                        "camera_matrix: {rows: 3, cols: 3, data: [8000, 0, 8192, 0, 8000, "
                                                        "8192, 0, 0, 1]}\n");
   expect_one_line_error(folder.run({"score", "--world", kRoom, "--camera", camera, "--poses", kPosesCsv, "--out", out,
                                     "--backend", "embree", "--max-memory", "1G"}),
-                        {"field 'memory'", "6.00 GiB", "16384 x 16384"});
+                        {"field 'memory'", "4.00 GiB", "16384 x 16384"});
   EXPECT_FALSE(fs::exists(out));
   expect_one_line_error(folder.run({"score", "--world", kRoom, "--camera", kCamera, "--poses", kPosesCsv,
                                     "--max-memory", "lots"}),

@@ -1,7 +1,7 @@
 # A wide 320x240 camera with barrel distortion, as ROS 2 prints its sensor_msgs/msg/CameraInfo
 # (`ros2 topic echo --once /camera_info`). The vantage block asks for the raw, distorted image, which the
-# ray-casting backends (reference, embree, egl-compute) render through the lens; without it Vantage renders p's
-# rectified image.
+# ray-casting backends (reference, embree, egl-compute) render through the lens; without it Vantage renders the
+# rectified image of its projection matrix p.
 header:
   stamp:
     sec: 0

@@ -93,6 +93,7 @@ int run(const Options& options) {
   save_octomap(world, path);
   const octomap::OcTree tree(path);
   std::filesystem::remove(path);
+  std::filesystem::remove(landmark_file_of(path));  // written beside a map with landmarks
   const double octomap_build_s = seconds_since(start);
   const double rss_octomap = bench::peak_rss_mib();
   const std::string open3d_problem = peers::Open3dPeer::self_test();

@@ -286,7 +286,7 @@ class EglComputeEvaluator final : public Evaluator {
     if (pixel_rays_camera_ == camera) return;
     const std::uint64_t bytes = std::uint64_t(camera.pixel_count()) * sizeof(glm::vec2);
     const std::string size = std::to_string(camera.width) + " x " + std::to_string(camera.height);
-    if (bytes > max_block_bytes_)
+    if (max_block_bytes_ > 0 && bytes > max_block_bytes_)
       throw InputError("", 0, "camera size", size,
                        "a distorted camera whose per-pixel rays fit in one storage block of this driver (" +
                            format_bytes(max_block_bytes_) + ") for egl-compute");

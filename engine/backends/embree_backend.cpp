@@ -162,27 +162,36 @@ class FaceScene {
 
 // The camera-frame parts of every pixel's ray, shared by all poses of a batch, laid out per packet lane so that
 // filling a packet vectorises: lane l of the packet of tile (column, row) is pixel (4 column + l % 4, 4 row + l / 4)
-// with direction (x, y, 1) (a distorted camera's x depends on the row too, so each tile has its own). |R·d| = |d|
-// for a rotation R, so the norms, and the depths at which a pixel's class can change, are per camera too.
+// with direction (x, y, 1). A pinhole's x depends on the column only and its y on the row only, so one table of
+// each serves every tile; a distorted camera's x and y depend on both, so each tile has its own. |R·d| = |d| for a
+// rotation R, so the norms, and the depths at which a pixel's class can change, are per camera too.
 struct PixelRays {
   explicit PixelRays(const Camera& camera)
       : tile_columns((camera.width + kTile - 1) / kTile), tile_rows((camera.height + kTile - 1) / kTile),
-        lane_x(std::size_t(tile_columns) * std::size_t(tile_rows) * kPacket), lane_y(lane_x.size()) {
+        per_tile(camera.distorted()) {
     // A pinhole's rays are cheap to recompute; a distorted camera's each take a lens inversion, so are kept.
-    if (camera.distorted()) {
+    if (per_tile) {
       distorted_direction.reserve(std::size_t(camera.pixel_count()));
       for (int j = 0; j < camera.height; ++j)
         for (int i = 0; i < camera.width; ++i) distorted_direction.push_back(camera.ray_direction(i, j));
     }
-    for (int row = 0; row < tile_rows; ++row)
+    const int x_tables = per_tile ? tile_rows : 1, y_tables = per_tile ? tile_columns : 1;
+    lane_x.resize(std::size_t(x_tables) * std::size_t(tile_columns) * kPacket);
+    lane_y.resize(std::size_t(y_tables) * std::size_t(tile_rows) * kPacket);
+    for (int row = 0; row < (per_tile ? tile_rows : 1); ++row)
       for (int column = 0; column < tile_columns; ++column)
         for (int lane = 0; lane < kPacket; ++lane) {
           // Lanes beyond the image border are inactive; they get the ray of the nearest pixel inside.
           const int i = std::min(column * kTile + lane % kTile, camera.width - 1);
           const int j = std::min(row * kTile + lane / kTile, camera.height - 1);
-          const Eigen::Vector3d d = direction(camera, i, j);
-          lane_x[lane_index(column, row, lane)] = float(d.x());
-          lane_y[lane_index(column, row, lane)] = float(d.y());
+          lane_x[std::size_t(x_lanes_offset(column, row)) + std::size_t(lane)] = float(direction(camera, i, j).x());
+        }
+    for (int column = 0; column < (per_tile ? tile_columns : 1); ++column)
+      for (int row = 0; row < tile_rows; ++row)
+        for (int lane = 0; lane < kPacket; ++lane) {
+          const int i = std::min(column * kTile + lane % kTile, camera.width - 1);
+          const int j = std::min(row * kTile + lane / kTile, camera.height - 1);
+          lane_y[std::size_t(y_lanes_offset(column, row)) + std::size_t(lane)] = float(direction(camera, i, j).y());
         }
     // Embree's single-precision depth is good to ~1e-6 relative; a depth this far inside [near, far] and the
     // recognition range gets the same class as the exact one, so its double-precision refinement can be skipped.
@@ -197,21 +206,30 @@ struct PixelRays {
   }
   // Bytes per pixel of the tables above, for the memory check before making them.
   static std::uint64_t bytes_per_pixel(const Camera& camera) {
-    return sizeof(double) + 4 * sizeof(float) + (camera.distorted() ? sizeof(Eigen::Vector3d) : 0);
+    return sizeof(double) + 2 * sizeof(float) + (camera.distorted() ? 2 * sizeof(float) + sizeof(Eigen::Vector3d) : 0);
   }
   // camera.ray_direction(i, j) of the camera these rays were made for.
   Eigen::Vector3d direction(const Camera& camera, int i, int j) const {
     if (distorted_direction.empty()) return camera.ray_direction(i, j);
     return distorted_direction[std::size_t(j) * std::size_t(camera.width) + std::size_t(i)];
   }
-  std::size_t lane_index(int column, int row, int lane) const {
-    return (std::size_t(row) * std::size_t(tile_columns) + std::size_t(column)) * kPacket + std::size_t(lane);
-  }
+  // The kPacket x (y) parts of the rays of tile (column, row).
+  const float* x_lanes(int column, int row) const { return &lane_x[std::size_t(x_lanes_offset(column, row))]; }
+  const float* y_lanes(int column, int row) const { return &lane_y[std::size_t(y_lanes_offset(column, row))]; }
   int tile_columns, tile_rows;
-  std::vector<float> lane_x, lane_y;     // per tile and lane
+  bool per_tile;                         // tables per tile (a distorted camera) or per column and row (a pinhole)
+  std::vector<float> lane_x, lane_y;
   std::vector<Eigen::Vector3d> distorted_direction;  // per pixel, row-major, for a distorted camera only
   std::vector<double> norm;              // per pixel, row-major
   std::vector<float> safe_from, safe_to;  // per pixel: depths strictly between them need no refinement
+
+ private:
+  std::int64_t x_lanes_offset(int column, int row) const {
+    return (std::int64_t(per_tile ? row : 0) * tile_columns + column) * kPacket;
+  }
+  std::int64_t y_lanes_offset(int column, int row) const {
+    return (std::int64_t(per_tile ? column : 0) * tile_rows + row) * kPacket;
+  }
 };
 
 constexpr double kNoHit = std::numeric_limits<double>::infinity();
@@ -372,8 +390,8 @@ class EmbreeEvaluator final : public Evaluator {
     packets.resize(std::size_t(rays.tile_columns));
     for (int column = 0; column < rays.tile_columns; ++column) {
       const int i0 = column * kTile;
-      const float* x = &rays.lane_x[rays.lane_index(column, tile_row, 0)];
-      const float* y = &rays.lane_y[rays.lane_index(column, tile_row, 0)];
+      const float* x = rays.x_lanes(column, tile_row);
+      const float* y = rays.y_lanes(column, tile_row);
       RTCRayHit16& packet = packets[std::size_t(column)];
       // One simple loop per field, so that the compiler vectorises them.
       for (int lane = 0; lane < kPacket; ++lane)
