@@ -173,17 +173,25 @@ class RecordedSource : public StereoSource {
 
 // One capture device read on its own thread, so that a device that blocks (a stalled camera, a pipe nobody
 // writes) is noticed after a timeout instead of hanging the program. The thread owns the VideoCapture and is
-// detached when the source goes: a read that never returns then ends with the process.
+// detached; when the source goes it is asked to quit and given a second to close its capture, so that it never
+// runs OpenCV code while the process tears OpenCV down (a crash at exit, seen once in CI). A read that never
+// returns then ends with the process.
 class CaptureDevice {
  public:
   explicit CaptureDevice(std::string name) : state_(std::make_shared<State>()) {
     state_->name = std::move(name);
-    std::thread([state = state_] { run(*state); }).detach();
+    std::thread([state = state_] {
+      run(*state);
+      std::lock_guard lock(state->mutex);
+      state->finished = true;
+      state->exited.notify_all();
+    }).detach();
   }
   ~CaptureDevice() {
-    std::lock_guard lock(state_->mutex);
+    std::unique_lock lock(state_->mutex);
     state_->quit = true;
     state_->wake.notify_all();
+    state_->exited.wait_for(lock, std::chrono::seconds(1), [&] { return state_->finished; });
   }
 
   struct Frame {
@@ -219,8 +227,8 @@ class CaptureDevice {
   struct State {
     std::string name;
     std::mutex mutex;
-    std::condition_variable wake, done;
-    bool requested = false, quit = false, ended = false;
+    std::condition_variable wake, done, exited;
+    bool requested = false, quit = false, ended = false, finished = false;  // finished: run() returned
     std::string error;
     cv::Mat frame;
     double stamp = 0;
