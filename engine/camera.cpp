@@ -6,10 +6,18 @@
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <stdexcept>
 #include <tuple>
 
 namespace vantage {
+
+namespace {
+
+// What the ray casters can represent: pixel rays are float directions ((i − cx)/fx, (j − cy)/fy, 1). Beyond
+// 1e6 px a pixel's step in direction (1e-6) nears float's resolution (6e-8) and neighbouring pixels merge; a
+// slope beyond 1e4 (a half field of view past 89.99°) is no lens, and Embree refuses rays far beyond it.
+constexpr double kMaxFocal = 1e6, kMaxSlope = 1e4;
+
+}  // namespace
 
 void Camera::validate(const std::string& source) const {
   auto need = [&](bool ok, const char* field, double value, const char* expected) {
@@ -22,10 +30,6 @@ void Camera::validate(const std::string& source) const {
   need(std::isfinite(fy) && fy > 0, "fy", fy, "a finite positive focal length in pixels");
   need(std::isfinite(cx), "cx", cx, "a finite principal point");
   need(std::isfinite(cy), "cy", cy, "a finite principal point");
-  // What the ray casters can represent: pixel rays are float directions ((i − cx)/fx, (j − cy)/fy, 1). Beyond
-  // 1e6 px a pixel's step in direction (1e-6) nears float's resolution (6e-8) and neighbouring pixels merge; a
-  // slope beyond 1e4 (a half field of view past 89.99°) is no lens, and Embree refuses rays far beyond it.
-  constexpr double kMaxFocal = 1e6, kMaxSlope = 1e4;
   need(fx <= kMaxFocal, "fx", fx, "a focal length of at most 1e6 pixels");
   need(fy <= kMaxFocal, "fy", fy, "a focal length of at most 1e6 pixels");
   const double slope_x = std::max(std::abs(0 - cx), std::abs(width - 1 - cx)) / fx;
@@ -48,6 +52,15 @@ std::string distortion_model_name(DistortionModel model) {
     case DistortionModel::equidistant: return "equidistant";
   }
   return "unknown";
+}
+
+std::size_t distortion_coefficient_count(DistortionModel model) {
+  switch (model) {
+    case DistortionModel::none: return 0;
+    case DistortionModel::plumb_bob: return 5;
+    case DistortionModel::equidistant: return 4;
+  }
+  return 0;
 }
 
 namespace {
@@ -103,8 +116,6 @@ double first_fold(DistortionModel model, const std::array<double, 5>& c, double 
 }
 
 constexpr double kHalfPi = 1.5707963267948966;
-// Beyond this slope no lens is meant (Camera::validate's 1e4 for pinholes): the scan stops there.
-constexpr double kMaxSlope = 1e4;
 
 }  // namespace
 
@@ -137,13 +148,11 @@ Eigen::Vector2d Camera::distort(const Eigen::Vector2d& n) const {
   return n;
 }
 
-std::optional<Eigen::Vector2d> Camera::project(const Eigen::Vector3d& p) const {
+std::optional<Eigen::Vector2d> Camera::project_through_lens(const Eigen::Vector3d& p) const {
   Eigen::Vector2d n(p.x() / p.z(), p.y() / p.z());
-  if (distorted()) {
-    // A point beyond the valid radius would fold back into the image under the formula, yet no pixel sees it.
-    if (!(n.norm() < distortion.valid_radius())) return std::nullopt;
-    n = distort(n);
-  }
+  // A point beyond the valid radius would fold back into the image under the formula, yet no pixel sees it.
+  if (!(n.norm() < distortion.valid_radius())) return std::nullopt;
+  n = distort(n);
   return Eigen::Vector2d(fx * n.x() + cx, fy * n.y() + cy);
 }
 
@@ -224,8 +233,7 @@ NormalisedBounds normalised_image_bounds(const Camera& camera, double margin_px)
 
 void Camera::validate_lens(const std::string& source) const {
   const std::string model = distortion_model_name(distortion.model());
-  const std::size_t used = distortion.model() == DistortionModel::plumb_bob ? 5 : 4;
-  for (std::size_t k = 0; k < used; ++k)
+  for (std::size_t k = 0; k < distortion_coefficient_count(distortion.model()); ++k)
     if (!std::isfinite(distortion.coefficients()[k]))
       throw InputError(source, 0, "distortion_coefficients[" + std::to_string(k) + "]",
                        quote_number(distortion.coefficients()[k]), "a finite coefficient");
@@ -242,7 +250,7 @@ void Camera::validate_lens(const std::string& source) const {
                            quote_number(distortion.valid_radius()) + ") reaches pixel (" + quote_number(u) + ", " +
                            quote_number(v) + ")");
     }
-    if (!(std::max(std::abs(ray.x()), std::abs(ray.y())) <= 1e4))
+    if (!(std::max(std::abs(ray.x()), std::abs(ray.y())) <= kMaxSlope))
       throw InputError(source, 0, "distortion_coefficients", model,
                        "a lens whose pixel rays are within 89.99 deg of the optical axis (pixel (" + quote_number(u) +
                            ", " + quote_number(v) + ") is not)");

@@ -52,6 +52,8 @@ class Distortion {
 
 // "none", "plumb_bob", "equidistant".
 std::string distortion_model_name(DistortionModel model);
+// The coefficients a model uses: plumb_bob 5 (k1 k2 p1 p2 k3), equidistant 4 (k1 k2 k3 k4), none 0.
+std::size_t distortion_coefficient_count(DistortionModel model);
 
 struct Camera {
   int width = 160;
@@ -76,7 +78,11 @@ struct Camera {
   }
   // Where a camera-frame point in front of the camera (z > 0) appears in the image, in pixel coordinates; nullopt
   // for a distorted camera when the point lies beyond the lens's valid radius (it is in no pixel of the image).
-  std::optional<Eigen::Vector2d> project(const Eigen::Vector3d& point) const;
+  // For a pinhole this is the plain division, inline: the volumetric counts project every candidate voxel.
+  std::optional<Eigen::Vector2d> project(const Eigen::Vector3d& point) const {
+    if (distorted()) return project_through_lens(point);
+    return Eigen::Vector2d(fx * point.x() / point.z() + cx, fy * point.y() / point.z() + cy);
+  }
   // The lens's map from undistorted to distorted normalised coordinates (the identity for a pinhole).
   Eigen::Vector2d distort(const Eigen::Vector2d& normalised) const;
 
@@ -86,6 +92,7 @@ struct Camera {
 
  private:
   Eigen::Vector3d distorted_ray_direction(double i, double j) const;
+  std::optional<Eigen::Vector2d> project_through_lens(const Eigen::Vector3d& point) const;
   void validate_lens(const std::string& source) const;
 };
 

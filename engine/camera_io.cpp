@@ -175,6 +175,9 @@ bool is_ros2_layout(const YamlValue& document) {
   return document.node().IsMap() && document.node()["k"].IsDefined();
 }
 
+// The keys of the `vantage:` block of a camera file (camera_io.h).
+const std::vector<std::string_view> kVantageBlockKeys = {"near", "far", "min_range", "max_range", "image"};
+
 // Which image of a camera_info the vantage block asks for (`image: raw | rectified`).
 enum class RenderedImage { as_file_says, raw, rectified };
 
@@ -213,19 +216,19 @@ class CameraReading {
                        "plumb_bob or equidistant, the model of the non-zero distortion coefficients");
     const std::string& name = block.record.distortion_model;
     DistortionModel model;
-    std::size_t most = 0;
     if (name == "plumb_bob") {
-      model = DistortionModel::plumb_bob, most = 5;  // k1 k2 p1 p2 [k3]
+      model = DistortionModel::plumb_bob;  // k1 k2 p1 p2 [k3]
       if (d.values.size() < 4) block.distortion_list->fail(std::to_string(d.values.size()) + " coefficients",
                                                            "4 or 5 coefficients (k1 k2 p1 p2 [k3]) for plumb_bob");
     } else if (name == "equidistant") {
-      model = DistortionModel::equidistant, most = 4;  // k1 k2 k3 k4
+      model = DistortionModel::equidistant;  // k1 k2 k3 k4
       if (d.values.size() != 4) block.distortion_list->fail(std::to_string(d.values.size()) + " coefficients",
                                                             "4 coefficients (k1 k2 k3 k4) for equidistant");
     } else {
       block.distortion_model->fail(
           "plumb_bob or equidistant (the lens models whose pixel rays Vantage traces), or zero distortion");
     }
+    const std::size_t most = distortion_coefficient_count(model);
     std::array<double, 5> coefficients{};
     for (std::size_t k = 0; k < d.values.size(); ++k) {
       if (k >= most && d.values[k] != 0.0)
@@ -256,7 +259,7 @@ class CameraReading {
 
  public:
   void read_vantage_block(const YamlValue& value) {
-    const YamlMap block = value.mapping({"near", "far", "min_range", "max_range", "image"});
+    const YamlMap block = value.mapping(kVantageBlockKeys);
     // far and max_range may be .inf (no far plane, unlimited recognition range); validate() rules on the rest.
     const std::pair<const char*, double*> fields[] = {{"near", &camera_.near},
                                                       {"far", &camera_.far},
@@ -368,7 +371,7 @@ Camera read_camera(const CameraInfoBlock& block, const std::optional<YamlValue>&
   if (vantage) {
     // Checked in full by read_vantage_block below; the image is needed first.
     if (vantage->node().IsMap() && vantage->node()["image"].IsDefined()) {
-      image_node = vantage->mapping({"near", "far", "min_range", "max_range", "image"}).required("image");
+      image_node = vantage->mapping(kVantageBlockKeys).required("image");
       const std::string choice = image_node->string();
       if (choice == "raw") image = RenderedImage::raw;
       else if (choice == "rectified") image = RenderedImage::rectified;

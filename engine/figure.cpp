@@ -45,6 +45,12 @@ cv::Size text_size(const std::string& text, double scale, int thickness) {
   return cv::getTextSize(text, kFont, scale, thickness, &baseline);
 }
 
+int readable_scale(int pixels) {
+  constexpr int kReadableWidth = 480;
+  pixels = std::max(pixels, 1);
+  return std::max(1, (kReadableWidth + pixels - 1) / pixels);
+}
+
 double nice_step(double span, int parts) {
   if (!(span > 0) || parts < 1) return 1.0;
   const double raw = span / parts, power = std::pow(10.0, std::floor(std::log10(raw)));

@@ -39,6 +39,10 @@ struct LegendItem {
 // A strip `width` wide with the items in rows (as many per row as fit), dark text on white.
 cv::Mat legend_strip(const std::vector<LegendItem>& items, int width, double text_scale = 0.4);
 
+// The whole factor that scales `pixels` (an image's or a grid's widest side) up to the width a legend and axes
+// need to be read (about 480 px); 1 for anything that wide already.
+int readable_scale(int pixels);
+
 // The 1-2-5 step that cuts `span` into about `parts` parts.
 double nice_step(double span, int parts);
 

@@ -15,6 +15,7 @@
 #include <optional>
 #include <map>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace vantage {
@@ -124,13 +125,20 @@ bool shading_applies(const LabelImage& image, const std::optional<LabelShading>&
   return shading && shading->camera.width == image.width && shading->camera.height == image.height;
 }
 
-std::vector<double> pixel_light(const LabelImage& image, std::optional<LabelShading> shading) {
-  const int w = image.width, h = image.height;
-  std::vector<double> light(image.classes.size(), 1.0);
+// The depths of the nearest and the farthest hit of the view; (0, 0) when nothing was hit.
+std::pair<float, float> hit_depth_range(const LabelImage& image) {
   float nearest = std::numeric_limits<float>::infinity(), farthest = 0;
   for (std::size_t k = 0; k < image.classes.size(); ++k)
     if (image.classes[k] != PixelClass::background && std::isfinite(image.depths[k]))
       nearest = std::min(nearest, image.depths[k]), farthest = std::max(farthest, image.depths[k]);
+  if (!(farthest >= nearest)) return {0.0f, 0.0f};
+  return {nearest, farthest};
+}
+
+std::vector<double> pixel_light(const LabelImage& image, std::optional<LabelShading> shading) {
+  const int w = image.width, h = image.height;
+  std::vector<double> light(image.classes.size(), 1.0);
+  const auto [nearest, farthest] = hit_depth_range(image);
   const auto hit = [&](int i, int j) {
     const std::size_t k = std::size_t(j) * std::size_t(w) + std::size_t(i);
     return image.classes[k] != PixelClass::background && std::isfinite(image.depths[k]);
@@ -238,8 +246,8 @@ Rgb label_colour(PixelClass pixel_class, std::uint16_t landmark_id) {
 }
 
 int label_view_scale(const LabelImage& image) {
-  // Wide enough for the legend's text (about 480 px), by a whole factor of at most 8.
-  return std::clamp((480 + std::max(image.width, 1) - 1) / std::max(image.width, 1), 1, 8);
+  // Wide enough for the legend's text, by a whole factor of at most 8.
+  return std::min(figure::readable_scale(image.width), 8);
 }
 
 int label_legend_height(const LabelImage& image, const std::optional<LabelShading>& shading) {
@@ -252,10 +260,7 @@ std::string encode_label_png(const LabelImage& image, const std::optional<LabelS
 
 std::string encode_depth_preview_png(const LabelImage& image) {
   check_image(image);
-  float nearest = std::numeric_limits<float>::infinity(), farthest = 0;
-  for (std::size_t k = 0; k < image.classes.size(); ++k)
-    if (std::isfinite(image.depths[k])) nearest = std::min(nearest, image.depths[k]), farthest = std::max(farthest, image.depths[k]);
-  if (!(farthest >= nearest)) nearest = farthest = 0;
+  const auto [nearest, farthest] = hit_depth_range(image);
   cv::Mat view(image.height, image.width, CV_8UC3);
   for (int j = 0; j < image.height; ++j)
     for (int i = 0; i < image.width; ++i) {

@@ -341,11 +341,6 @@ std::string landmark_sidecar_text(const World& world, const std::string& map_pat
   return text;
 }
 
-// A row as errors quote it: at most 80 bytes of it.
-std::string quoted_row(std::string_view row) {
-  return row.size() <= 80 ? std::string(row) : std::string(row.substr(0, 77)) + "...";
-}
-
 // Marks the voxels of `sidecar` as landmarks of `world` (loaded from the tree beside it). A voxel outside the
 // world (a map loaded with narrower bounds) is outside what was asked for, as the tree's own leaves there are.
 void apply_landmark_sidecar(const std::string& sidecar, World& world) {
@@ -362,7 +357,7 @@ void apply_landmark_sidecar(const std::string& sidecar, World& world) {
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (line.empty() || line.front() == '#') continue;
     if (!header_seen) {
-      if (line != kLandmarkHeader) throw InputError(sidecar, line_number, "header", quoted_row(line), kLandmarkHeader);
+      if (line != kLandmarkHeader) throw InputError(sidecar, line_number, "header", std::string(line), kLandmarkHeader);
       header_seen = true;
       continue;
     }
@@ -374,17 +369,17 @@ void apply_landmark_sidecar(const std::string& sidecar, World& world) {
     for (int field = 0; field < 4; ++field) {
       const char* comma = std::find(at, stop, ',');
       if ((field < 3) != (comma != stop))
-        throw InputError(sidecar, line_number, "row", quoted_row(line), "4 comma-separated values x,y,z,id");
+        throw InputError(sidecar, line_number, "row", std::string(line), "4 comma-separated values x,y,z,id");
       const std::string_view cell(at, std::size_t(comma - at));
       std::from_chars_result parsed;
       if (field < 3) {
         parsed = std::from_chars(cell.data(), cell.data() + cell.size(), values[field]);
         if (parsed.ec != std::errc() || parsed.ptr != cell.data() + cell.size() || !std::isfinite(values[field]))
-          throw InputError(sidecar, line_number, names[field], quoted_row(cell), "a finite number of metres");
+          throw InputError(sidecar, line_number, names[field], std::string(cell), "a finite number of metres");
       } else {
         parsed = std::from_chars(cell.data(), cell.data() + cell.size(), id);
         if (parsed.ec != std::errc() || parsed.ptr != cell.data() + cell.size() || id < 1 || id > 65535)
-          throw InputError(sidecar, line_number, names[field], quoted_row(cell), "a landmark id of 1 to 65535");
+          throw InputError(sidecar, line_number, names[field], std::string(cell), "a landmark id of 1 to 65535");
       }
       at = comma == stop ? stop : comma + 1;
     }
@@ -392,13 +387,13 @@ void apply_landmark_sidecar(const std::string& sidecar, World& world) {
     const Eigen::Vector3d in_voxels = (point - world.origin()) / world.resolution();
     const Eigen::Vector3d rounded = in_voxels.array().floor() + 0.5;
     if (((in_voxels - rounded).array().abs() > 1e-6).any())
-      throw InputError(sidecar, line_number, "x,y,z", quoted_row(line.substr(0, line.rfind(','))),
+      throw InputError(sidecar, line_number, "x,y,z", std::string(line.substr(0, line.rfind(','))),
                        "a voxel centre of the map's grid (resolution " + quote_number(world.resolution()) + ")");
     if (!((in_voxels.array() >= -1e9).all() && (in_voxels.array() <= 1e9).all())) continue;
     const Eigen::Vector3i voxel = in_voxels.array().floor().cast<int>();
     if (!world.contains(voxel)) continue;
     if (world.at(voxel).label != Label::occupied)
-      throw InputError(sidecar, line_number, "x,y,z", quoted_row(line.substr(0, line.rfind(','))),
+      throw InputError(sidecar, line_number, "x,y,z", std::string(line.substr(0, line.rfind(','))),
                        std::string("a voxel the map has occupied (this one is ") +
                            (world.at(voxel).label == Label::landmark ? "a landmark already" : to_string(world.at(voxel).label)) +
                            "): the landmark file belongs to another map");

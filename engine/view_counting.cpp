@@ -164,15 +164,9 @@ Eigen::AlignedBox3d frustum_box(const Camera& camera, const Pose& pose, double m
 // projection (through the lens, for a distorted camera) into [−½, W−½) × [−½, H−½).
 inline bool in_frustum(const Camera& camera, const Eigen::Vector3d& p) {
   if (p.z() < camera.near || p.z() > camera.far) return false;
-  double u, v;
-  if (!camera.distorted()) {
-    u = camera.fx * p.x() / p.z() + camera.cx;
-    v = camera.fy * p.y() / p.z() + camera.cy;
-  } else {
-    const std::optional<Eigen::Vector2d> pixel = camera.project(p);
-    if (!pixel) return false;
-    u = pixel->x(), v = pixel->y();
-  }
+  const std::optional<Eigen::Vector2d> pixel = camera.project(p);
+  if (!pixel) return false;
+  const double u = pixel->x(), v = pixel->y();
   const double u_min = -0.5, u_max = camera.width - 0.5, v_min = -0.5, v_max = camera.height - 0.5;
   return !(u < u_min || u >= u_max || v < v_min || v >= v_max);
 }

@@ -236,19 +236,19 @@ PYBIND11_MODULE(vantage, m) {
              Camera c;
              c.width = width, c.height = height, c.fx = fx, c.fy = fy, c.cx = cx, c.cy = cy;
              c.near = near, c.far = far, c.min_range = min_range, c.max_range = max_range;
-             const std::map<std::string, std::pair<DistortionModel, std::size_t>> models = {
-                 {"none", {DistortionModel::none, 0}},
-                 {"plumb_bob", {DistortionModel::plumb_bob, 5}},
-                 {"equidistant", {DistortionModel::equidistant, 4}}};
+             const std::map<std::string, DistortionModel> models = {{"none", DistortionModel::none},
+                                                                     {"plumb_bob", DistortionModel::plumb_bob},
+                                                                     {"equidistant", DistortionModel::equidistant}};
              const auto model = models.find(distortion_model);
              if (model == models.end())
                throw InputError("Camera", 0, "distortion_model", distortion_model, "none, plumb_bob or equidistant");
-             if (distortion.size() > model->second.second)
+             const std::size_t most = distortion_coefficient_count(model->second);
+             if (distortion.size() > most)
                throw InputError("Camera", 0, "distortion", std::to_string(distortion.size()) + " coefficients",
-                                "at most " + std::to_string(model->second.second) + " for " + distortion_model);
+                                "at most " + std::to_string(most) + " for " + distortion_model);
              std::array<double, 5> coefficients{};
              std::copy(distortion.begin(), distortion.end(), coefficients.begin());
-             if (model->second.first != DistortionModel::none) c.distortion = Distortion(model->second.first, coefficients);
+             if (model->second != DistortionModel::none) c.distortion = Distortion(model->second, coefficients);
              c.validate("Camera");
              return c;
            }),
@@ -262,10 +262,8 @@ PYBIND11_MODULE(vantage, m) {
       .def_property_readonly("distortion_model",
                              [](const Camera& c) { return distortion_model_name(c.distortion.model()); })
       .def_property_readonly("distortion", [](const Camera& c) {
-        const std::size_t used = c.distortion.model() == DistortionModel::plumb_bob     ? 5
-                                 : c.distortion.model() == DistortionModel::equidistant ? 4
-                                                                                        : 0;
-        return std::vector<double>(c.distortion.coefficients().begin(), c.distortion.coefficients().begin() + used);
+        const auto& k = c.distortion.coefficients();
+        return std::vector<double>(k.begin(), k.begin() + std::ptrdiff_t(distortion_coefficient_count(c.distortion.model())));
       })
       .def("ray_directions", [](const Camera& c) {
         // (H, W, 3): each pixel's camera-frame ray (x, y, 1), through the lens for a distorted camera.

@@ -175,24 +175,22 @@ struct PixelRays {
       for (int j = 0; j < camera.height; ++j)
         for (int i = 0; i < camera.width; ++i) distorted_direction.push_back(camera.ray_direction(i, j));
     }
+    // Lanes beyond the image border are inactive; they get the ray of the nearest pixel inside.
+    const auto lane_ray = [&](int column, int row, int lane) {
+      return direction(camera, std::min(column * kTile + lane % kTile, camera.width - 1),
+                       std::min(row * kTile + lane / kTile, camera.height - 1));
+    };
     const int x_tables = per_tile ? tile_rows : 1, y_tables = per_tile ? tile_columns : 1;
     lane_x.resize(std::size_t(x_tables) * std::size_t(tile_columns) * kPacket);
     lane_y.resize(std::size_t(y_tables) * std::size_t(tile_rows) * kPacket);
-    for (int row = 0; row < (per_tile ? tile_rows : 1); ++row)
+    for (int row = 0; row < x_tables; ++row)
       for (int column = 0; column < tile_columns; ++column)
-        for (int lane = 0; lane < kPacket; ++lane) {
-          // Lanes beyond the image border are inactive; they get the ray of the nearest pixel inside.
-          const int i = std::min(column * kTile + lane % kTile, camera.width - 1);
-          const int j = std::min(row * kTile + lane / kTile, camera.height - 1);
-          lane_x[std::size_t(x_lanes_offset(column, row)) + std::size_t(lane)] = float(direction(camera, i, j).x());
-        }
-    for (int column = 0; column < (per_tile ? tile_columns : 1); ++column)
+        for (int lane = 0; lane < kPacket; ++lane)
+          lane_x[std::size_t(x_lanes_offset(column, row) + lane)] = float(lane_ray(column, row, lane).x());
+    for (int column = 0; column < y_tables; ++column)
       for (int row = 0; row < tile_rows; ++row)
-        for (int lane = 0; lane < kPacket; ++lane) {
-          const int i = std::min(column * kTile + lane % kTile, camera.width - 1);
-          const int j = std::min(row * kTile + lane / kTile, camera.height - 1);
-          lane_y[std::size_t(y_lanes_offset(column, row)) + std::size_t(lane)] = float(direction(camera, i, j).y());
-        }
+        for (int lane = 0; lane < kPacket; ++lane)
+          lane_y[std::size_t(y_lanes_offset(column, row) + lane)] = float(lane_ray(column, row, lane).y());
     // Embree's single-precision depth is good to ~1e-6 relative; a depth this far inside [near, far] and the
     // recognition range gets the same class as the exact one, so its double-precision refinement can be skipped.
     constexpr double kMargin = 1e-4;

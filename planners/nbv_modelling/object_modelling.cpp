@@ -385,7 +385,7 @@ std::string ObjectModelling::encode_landscape_png(const World& belief, const std
   const Eigen::AlignedBox3d bounds = belief.bounds();
   const Eigen::Vector2d cell = bounds.sizes().head<2>() / n;
   figure::MapFigure figure("Object modelling: best f_e over camera x, y after the first view",
-                           bounds.min().head<2>(), cell, n, n, std::max(scale, (480 + n - 1) / n));
+                           bounds.min().head<2>(), cell, n, n, std::max(scale, figure::readable_scale(n)));
   const cv::Scalar no_view(40, 40, 40);
   for (int iy = 0; iy < n; ++iy)
     for (int ix = 0; ix < n; ++ix) {

@@ -18,8 +18,8 @@ const cv::Scalar kSolid(90, 90, 90), kUnknown(160, 215, 245), kFree(255, 255, 25
 constexpr double kShownShare = 0.01;  // columns with at least this share of the top column's mass are coloured
 
 int pixels_per_cell(int nx, int ny, int scale) {
-  // At least about 480 px across, so that the axes and the legend fit.
-  return std::max(scale, (480 + std::max(nx, ny) - 1) / std::max(nx, ny));
+  // Wide enough for the axes and the legend to fit.
+  return std::max(scale, figure::readable_scale(std::max(nx, ny)));
 }
 
 }  // namespace
