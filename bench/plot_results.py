@@ -3,6 +3,8 @@
 
 Usage: bench/plot_results.py OUT_DIR BENCH_DIR
 Reads OUT_DIR/vantage_<world>.json, OUT_DIR/peers_<world>.json and OUT_DIR/micro.json (each optional).
+       bench/plot_results.py --sections-only BENCH_DIR
+Regenerates only the sections made from bench/results/ and keeps the benchmark tables above them.
 """
 import json
 import os
@@ -37,6 +39,58 @@ def fmt(x, digits=1):
     if x >= 100:
         return f"{x:,.0f}"
     return f"{x:.{digits}f}"
+
+
+def result_sections(bench_dir):
+    """The sections after the engine's own benchmarks: those other scripts make from their raw outputs under
+    bench/results/, the record kept by hand, and the notes."""
+    md = []
+    # Sections other scripts generate from their own raw outputs under bench/results/ (each says which script made
+    # it), and the one record kept by hand, labelled as such.
+    results = os.path.join(bench_dir, "results")
+    sections = [("## MPI scaling (`bench/mpi_scaling.sh`)", os.path.join(results, "mpi_scaling", "table.md"), "mpi_scaling/", ""),
+                ("## Maps from stereo (`bench/stereo_map.sh`)", os.path.join(results, "stereo_map", "table.md"),
+                 "stereo_map/", ""),
+                ("## Volumetric counts before and after exact visibility (`bench/volumetric_bench.sh`)",
+                 os.path.join(results, "volumetric", "table.md"), "volumetric/", ""),
+                ("## Exploration with localisation prediction, paper 003's Table 1 (`bench/explore_sweep.sh`)",
+                 os.path.join(results, "explore", "table.md"), "explore/",
+                 "![coverage and step error against w_loc and H_loc](results/explore/table1.png)"),
+                ("## Exploration in the held-out room vo_room_north (`bench/explore_sweep.sh` with SCENE=...)",
+                 os.path.join(results, "explore_north", "table.md"), "explore_north/",
+                 "![coverage and step error against w_loc](results/explore_north/table1.png)"),
+                ("## Planner runs: object search, λ_MC sweep (`bench/planner_sweep.sh`)",
+                 os.path.join(results, "planner_sweep", "search.md"), "planner_sweep/",
+                 "![walked distance per λ_MC](results/planner_sweep/search_distance.png)"),
+                ("## Planner runs: object modelling by strategy (`bench/planner_sweep.sh`)",
+                 os.path.join(results, "planner_sweep", "model.md"), "planner_sweep/",
+                 "![views per strategy](results/planner_sweep/model_views.png)"),
+                ("## Object search beyond its own room (`bench/search_generalisation.sh`, issue 12)",
+                 os.path.join(results, "search_generalisation", "table.md"), "search_generalisation/",
+                 "![views to a find against floor area](results/search_generalisation/views_vs_area.png)"),
+                ("## Object search: paper 000's λ_MC table in both units (`bench/search_lambda_mc.sh`, issue 12)",
+                 os.path.join(results, "search_lambda_mc", "table.md"), "search_lambda_mc/", ""),
+                ("## Fuzzing (`bench/fuzz.sh`, issue 19)", os.path.join(results, "fuzz", "table.md"), "fuzz/", ""),
+                ("", os.path.join(results, "planners_2026-12-12.md"), "", "")]
+    for title, path, images, plot in sections:
+        if not os.path.exists(path):
+            continue
+        with open(path) as f:
+            text = f.read().strip()
+        # Image links are relative to the section's own folder; a section's own title line gives way to ours.
+        text = text.replace("](", "](results/" + images) if images else text
+        if text.startswith("# "):
+            text = text[2:]
+        text = text.replace("\n## ", "\n#### ")  # the section's own subsections sit below our heading
+        if plot:
+            text += "\n\n" + plot
+        md += ([title, ""] if title else ["## Planners: the record of 2026-12-12 (kept by hand, not regenerated)", ""]) + [text, ""]
+
+    notes = os.path.join(bench_dir, "NOTES.md")
+    if os.path.exists(notes):
+        with open(notes) as f:
+            md += ["## Notes: where each backend wins and why", "", f.read().strip(), ""]
+    return md
 
 
 def main(out_dir, bench_dir):
@@ -224,52 +278,29 @@ def main(out_dir, bench_dir):
             md.append(f"| {b['name']} | {b['real_time']:.3f} | {b['time_unit']} | {fmt(vps) if vps else ''} |")
         md.append("")
 
-    # Sections other scripts generate from their own raw outputs under bench/results/ (each says which script made
-    # it), and the one record kept by hand, labelled as such.
-    results = os.path.join(bench_dir, "results")
-    sections = [("## MPI scaling (`bench/mpi_scaling.sh`)", os.path.join(results, "mpi_scaling", "table.md"), "mpi_scaling/", ""),
-                ("## Maps from stereo (`bench/stereo_map.sh`)", os.path.join(results, "stereo_map", "table.md"),
-                 "stereo_map/", ""),
-                ("## Volumetric counts before and after exact visibility (`bench/volumetric_bench.sh`)",
-                 os.path.join(results, "volumetric", "table.md"), "volumetric/", ""),
-                ("## Exploration with localisation prediction, paper 003's Table 1 (`bench/explore_sweep.sh`)",
-                 os.path.join(results, "explore", "table.md"), "explore/",
-                 "![coverage and step error against w_loc and H_loc](results/explore/table1.png)"),
-                ("## Exploration in the held-out room vo_room_north (`bench/explore_sweep.sh` with SCENE=...)",
-                 os.path.join(results, "explore_north", "table.md"), "explore_north/",
-                 "![coverage and step error against w_loc](results/explore_north/table1.png)"),
-                ("## Planner runs: object search, λ_MC sweep (`bench/planner_sweep.sh`)",
-                 os.path.join(results, "planner_sweep", "search.md"), "planner_sweep/",
-                 "![walked distance per λ_MC](results/planner_sweep/search_distance.png)"),
-                ("## Planner runs: object modelling by strategy (`bench/planner_sweep.sh`)",
-                 os.path.join(results, "planner_sweep", "model.md"), "planner_sweep/",
-                 "![views per strategy](results/planner_sweep/model_views.png)"),
-                ("## Fuzzing (`bench/fuzz.sh`, issue 19)", os.path.join(results, "fuzz", "table.md"), "fuzz/", ""),
-                ("", os.path.join(results, "planners_2026-12-12.md"), "", "")]
-    for title, path, images, plot in sections:
-        if not os.path.exists(path):
-            continue
-        with open(path) as f:
-            text = f.read().strip()
-        # Image links are relative to the section's own folder; a section's own title line gives way to ours.
-        text = text.replace("](", "](results/" + images) if images else text
-        if text.startswith("# "):
-            text = text[2:]
-        text = text.replace("\n## ", "\n#### ")  # the section's own subsections sit below our heading
-        if plot:
-            text += "\n\n" + plot
-        md += ([title, ""] if title else ["## Planners: the record of 2026-12-12 (kept by hand, not regenerated)", ""]) + [text, ""]
-
-    notes = os.path.join(bench_dir, "NOTES.md")
-    if os.path.exists(notes):
-        with open(notes) as f:
-            md += ["## Notes: where each backend wins and why", "", f.read().strip(), ""]
+    md += result_sections(bench_dir)
     with open(os.path.join(bench_dir, "RESULTS.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     print(f"plot_results: wrote {os.path.join(bench_dir, 'RESULTS.md')} and {plots}/*.png")
 
 
+def sections_only(bench_dir):
+    """Regenerates the sections from bench/results/ (after a planner sweep, say) and keeps the engine's benchmark
+    tables above them as the last bench/run_all.sh wrote them, whose raw JSON lives in its output folder only."""
+    path = os.path.join(bench_dir, "RESULTS.md")
+    text = open(path).read()
+    first = text.find("\n## MPI scaling")
+    if first < 0:
+        sys.exit(f"plot_results: {path} has no '## MPI scaling' section to regenerate from")
+    with open(path, "w") as f:
+        f.write(text[:first + 1] + "\n".join(result_sections(bench_dir)) + "\n")
+    print(f"plot_results: regenerated the bench/results sections of {path}")
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
+    if len(sys.argv) == 3 and sys.argv[1] == "--sections-only":
+        sections_only(sys.argv[2])
+    elif len(sys.argv) == 3:
+        main(sys.argv[1], sys.argv[2])
+    else:
         sys.exit(__doc__)
-    main(sys.argv[1], sys.argv[2])

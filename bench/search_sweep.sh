@@ -6,7 +6,8 @@
 #   3. the planning-time split with 1000 candidates (--translation-window 1 --rotation-window 1
 #      --max-candidates 1000 --bench), median, for the default rating (bound, then exact in bound order) and for
 #      rating every candidate exactly (--rate-all, the paper's way) in the same run; both choose the same views;
-#   4. views to find the target, seeds 1..30, for the default detector and for --detector-misses.
+#   4. views to find the target, seeds 1..30, for the default detector (misses as the Bayes update assumes) and for
+#      --detector-misses=false (never misses a target in view).
 # Usage: bench/search_sweep.sh [build dir, default build-lead] [output dir, default /tmp/vantage_search_sweep]
 # Run it alone on the machine for the timing part: the rating engine uses every core.
 set -euo pipefail
@@ -65,8 +66,8 @@ bound_rows, all_rows = ([line.split(",")[:12] for line in open(f"{sys.argv[1]}/b
 same = bound_rows == all_rows  # view, configuration, DP, NI, MC, RF, candidates
 print("same views and ratings in both modes:", same)
 PY
-echo "== views to find the target, seeds 1-30: the default detector, then --detector-misses =="
-for extra in "" "--detector-misses"; do
+echo "== views to find the target, seeds 1-30: the default detector, then --detector-misses=false =="
+for extra in "" "--detector-misses=false"; do
   found=0; views=""
   for seed in $(seq 1 30); do
     summary=$("$build/vantage" search --scene $scene --robot $robot --out "$out/d$seed" --seed $seed --max-views 15 $extra 2>/dev/null | tail -1)

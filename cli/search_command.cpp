@@ -13,6 +13,7 @@
 #include "engine/scene.h"
 #include "planners/episode.h"
 #include "planners/visibility_map/search_images.h"
+#include "planners/visibility_map/search_scenes.h"
 #include "planners/visibility_map/simulated_search.h"
 
 #include <algorithm>
@@ -43,13 +44,29 @@ struct SearchCommand {
   std::unique_ptr<ParameterFlags> flags;
 };
 
+// Where each view of the episode was taken (x, y).
+std::vector<Eigen::Vector2d> view_positions(const planners::EpisodeResult& result) {
+  std::vector<Eigen::Vector2d> views;
+  for (const planners::EpisodeStep& step : result.steps) views.emplace_back(step.robot.head.x, step.robot.head.y);
+  return views;
+}
+
 void run_search(SearchCommand& o) {
   const auto started = std::chrono::steady_clock::now();
   const std::string started_utc = planners::utc_now();
   o.flags->apply();
   const vm::SearchParameters& p = o.parameters;
   const robots::RobotDescription robot = robots::load_robot(o.robot);
-  const World truth = load_scene(o.scene);
+  // A generated room (--scene generated:SEED) is written beside the results as scene.yaml.
+  std::string generated_scene;
+  const World truth = [&] {
+    try {
+      return vm::load_search_scene(o.scene, &generated_scene);
+    } catch (const InputError& error) {
+      if (error.file().empty()) throw InputError("--scene", 0, "scene", error.value(), error.expected());
+      throw;
+    }
+  }();
   // Everything is set up and checked before the output folder is made, so bad input leaves nothing behind.
   std::unique_ptr<vm::SimulatedSearch> simulation;
   try {
@@ -129,9 +146,11 @@ void run_search(SearchCommand& o) {
   record.views = views;
 
   files.emplace_back((dir / "views.csv").string(), csv.str());
+  if (!generated_scene.empty()) files.emplace_back((dir / "scene.yaml").string(), generated_scene);
   files.emplace_back((dir / "run.json").string(), run_json_text(record, o.backend, *rater));
   files.emplace_back((dir / "top_down.png").string(),
-                     vm::encode_top_down_png(map->world(), search->probability(), result.trajectory, simulation->scorer().targets()));
+                     vm::encode_top_down_png(map->world(), search->probability(), result.trajectory, view_positions(result),
+                                             simulation->scorer().targets()));
   files.emplace_back((dir / "visibility_slice.png").string(), vm::encode_visibility_slice_png(search->visibility_map(), 0));
   write_files_atomically(files);
   save_octomap(map->world(), (dir / "final_map.bt").string());
@@ -154,7 +173,9 @@ void run_search(SearchCommand& o) {
 void add_search_command(CLI::App& app) {
   auto o = std::make_shared<SearchCommand>();
   CLI::App* cmd = app.add_subcommand("search", "Object search with the visibility map (paper 000), simulated stereo head");
-  cmd->add_option("--scene", o->scene, "Ground-truth scene (.yaml) holding the target (a landmark, id target_id)")->required();
+  cmd->add_option("--scene", o->scene, "Ground-truth scene (.yaml) holding the target (a landmark, id target_id), or generated:SEED: a "
+                  "room made from the seed (written to the output folder as scene.yaml; it keeps the default start "
+                  "clear, not one moved by --start-x/--start-y)")->required();
   cmd->add_option("--robot", o->robot, "Robot description (robots/hrp2.yaml)")->required();
   cmd->add_option("--out", o->out, "Output folder")->required();
   cmd->add_flag("--bench", o->bench, "Print the planning time split of every view");

@@ -382,8 +382,9 @@ class SceneReader {
     directory_ = std::filesystem::path(path_).parent_path();
   }
 
-  World read() {
-    const YamlValue root = load_yaml_file(path_, "YAML scene file");
+  // The scene in `text` when given, else in the file.
+  World read(const std::optional<std::string>& text = std::nullopt) {
+    const YamlValue root = text ? load_yaml_text(*text, path_, "YAML scene") : load_yaml_file(path_, "YAML scene file");
     try {
       return build(root);
     } catch (const YAML::Exception& e) {  // a yaml-cpp contract this reader missed; still bad input
@@ -619,5 +620,7 @@ class SceneReader {
 }  // namespace
 
 World load_scene(const std::string& path) { return SceneReader(path).read(); }
+
+World load_scene_text(const std::string& text, const std::string& name) { return SceneReader(name).read(text); }
 
 }  // namespace vantage

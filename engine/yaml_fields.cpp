@@ -232,7 +232,10 @@ constexpr std::size_t kMaxDepth = 64;
 }  // namespace
 
 YamlValue load_yaml_file(const std::string& path, const std::string& what) {
-  const std::string text = read_input_file(path, what, kMaxYamlInputBytes);
+  return load_yaml_text(read_input_file(path, what, kMaxYamlInputBytes), path, what);
+}
+
+YamlValue load_yaml_text(const std::string& text, const std::string& path, const std::string& what) {
   YAML::Node root;
   try {
     root = YAML::Load(text);

@@ -93,5 +93,7 @@ class YamlMap {
 // for a missing file, a directory or a file that cannot be opened; (field "document") with the parser's line for
 // malformed YAML, and for an empty document.
 YamlValue load_yaml_file(const std::string& path, const std::string& what);
+// The same checks on a document held in memory; `path` names it in errors.
+YamlValue load_yaml_text(const std::string& text, const std::string& path, const std::string& what);
 
 }  // namespace vantage

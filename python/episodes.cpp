@@ -13,6 +13,7 @@
 #include "planners/nbv_modelling/simulated_modelling.h"
 #include "planners/parameters.h"
 #include "planners/visibility_map/search_parameters.h"
+#include "planners/visibility_map/search_scenes.h"
 #include "planners/visibility_map/simulated_search.h"
 #include "robots/robot_description.h"
 
@@ -109,7 +110,7 @@ py::dict run_episode(const std::string& task, const std::string& scene, const st
                      const py::dict& parameters, const std::string& backend, int threads) {
   const auto started = std::chrono::steady_clock::now();
   const robots::RobotDescription robot = robots::load_robot(robot_file);
-  const World truth = load_scene(scene);
+  const World truth = planners::visibility_map::load_search_scene(scene);  // a file, or generated:SEED
   BackendOptions options;
   options.threads = threads;
   const planners::EvaluatorFactory factory = [&](const World& world) { return make_evaluator(backend, world, options); };

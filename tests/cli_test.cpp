@@ -496,6 +496,23 @@ TEST(Cli, SearchWritesRunJsonWithEveryParameterAndTheOutcome) {
   EXPECT_EQ(parse_csv(read_text(fs::path(out) / "views.csv")).size(), 4u);  // header + 3 views
 }
 
+TEST(Cli, SearchInAGeneratedRoomWritesTheRoomItSearched) {
+  CliFolder folder;
+  const std::string robot = kSource + "/robots/hrp2.yaml", out = folder.file("search");
+  expect_one_line_error(folder.run({"search", "--scene", "generated:two", "--robot", robot, "--out", out}),
+                        {"--scene", "field 'scene'", "value 'generated:two'", "decimal"});
+  EXPECT_FALSE(fs::exists(out));
+  const CliRun run = folder.run({"search", "--scene", "generated:3", "--robot", robot, "--out", out, "--max-views", "1"});
+  ASSERT_EQ(run.status, 0) << run.err;
+  // The room written beside the results is the one searched: searching it as a file gives the same first view.
+  const std::string again = folder.file("again");
+  const CliRun rerun = folder.run({"search", "--scene", (fs::path(out) / "scene.yaml").string(), "--robot", robot,
+                                   "--out", again, "--max-views", "1"});
+  ASSERT_EQ(rerun.status, 0) << rerun.err;
+  EXPECT_EQ(read_text(fs::path(out) / "views.csv"), read_text(fs::path(again) / "views.csv"));
+  EXPECT_EQ(nlohmann::json::parse(read_text(fs::path(out) / "run.json")).at("inputs").at("scene"), "generated:3");
+}
+
 TEST(Cli, AnOutputThatIsAnInputOrAnotherOutputIsRefusedAndTheInputKept) {
   CliFolder folder;
   const std::string poses = folder.write("poses.csv", read_text(kPosesCsv));

@@ -170,7 +170,9 @@ TEST(SimulatedDetector, ReturnsASeenTargetWithItsEq1LikelihoodAndMissesOnlyWhenA
   }
   DetectorModel model;
   model.false_rate = 0.0;
-  const double mean_range = std::hypot(0.095, 2.4);  // the detection sits at the points' mean
+  // The detection sits at the points' mean; its range is the mean of the points' ranges.
+  double mean_range = 0;
+  for (int k = 0; k < 20; ++k) mean_range += std::hypot(0.01 * k, 2.4) / 20;
   const double q = std::exp(-(mean_range - 1.6) * (mean_range - 1.6) / 2);
   SimulatedDetector detector(1, model, 5);
   int detected = 0;
@@ -207,7 +209,7 @@ TEST(ProbabilityMap, BayesUpdateWithoutAndWithDetection) {
   robots::MapUpdate seen;
   seen.hit_voxels = {{2, 2, 2}};
   seen.hit_ranges = {2.0};
-  map.update(world, seen, Eigen::Vector3d::Zero(), {}, model);
+  map.update(world, seen, {}, model);
   // Not detected although imaged at the best range: w = 1·(1 − 0.9) there, 1 elsewhere.
   EXPECT_NEAR(map.probability({2, 2, 2}), 0.1 / 2.1, 1e-9);
   EXPECT_NEAR(map.probability({6, 6, 6}), 1.0 / 2.1, 1e-9);
@@ -220,7 +222,7 @@ TEST(ProbabilityMap, BayesUpdateWithoutAndWithDetection) {
   seen.hit_voxels = {{2, 2, 2}, {6, 6, 6}};
   seen.hit_ranges = {2.0, 2.0};
   const Eigen::Vector3d y = world.centre({6, 6, 6});
-  map.update(world, seen, Eigen::Vector3d::Zero(), {{y, 1.0, false}}, model);
+  map.update(world, seen, {{y, 1.0, false}}, model);
   const double norm = std::pow(2 * kPi * 1e-4, 1.5) / std::pow(0.05, 3);
   const double w222 = 0.1 * 0.1, w666 = 1.0 * (0.1 + 0.9 / norm / (0.1 / 2)), w665 = 1.0;
   const double total = w222 + w666 + w665;
@@ -230,7 +232,7 @@ TEST(ProbabilityMap, BayesUpdateWithoutAndWithDetection) {
   // Freed voxels drop out.
   world.set({2, 2, 2}, Cell::free());
   world.set({6, 6, 5}, Cell::free());
-  map.update(world, {}, Eigen::Vector3d::Zero(), {}, model);
+  map.update(world, {}, {}, model);
   EXPECT_NEAR(map.probability({6, 6, 6}), 1.0, 1e-12);
 }
 
@@ -240,14 +242,23 @@ TEST(ProbabilityMap, BayesUpdateWithoutAndWithDetection) {
 namespace vantage::planners::visibility_map {
 namespace {
 
-TEST(ProbabilityMap, FloorLayerPriorAndSystematicSampling) {
-  // 5 cm voxels, floor top at z = 0.05: layer [0.05, 0.15) holds voxel centres z = 0.075 and 0.125 (z index 1, 2).
+TEST(ProbabilityMap, NegativeViewsAndSystematicSampling) {
   World world(Eigen::Vector3d::Zero(), 0.05, {4, 4, 6}, Cell::free());
-  world.set({0, 0, 1}, Cell::unknown());  // in the layer: weight 3
-  world.set({1, 0, 2}, Cell::unknown());  // in the layer: weight 3
-  world.set({2, 0, 3}, Cell::unknown());  // z = 0.175, above it: weight 1
-  world.set({3, 0, 0}, Cell::occupied());  // the floor itself (z = 0.025 < floor top): weight 1
-  const ProbabilityMap p(world, PresencePrior{0.05, 0.1, 3.0});
+  world.set({0, 0, 1}, Cell::unknown());
+  world.set({1, 0, 2}, Cell::unknown());
+  world.set({2, 0, 3}, Cell::unknown());
+  world.set({3, 0, 0}, Cell::occupied());
+  // Two voxels imaged without a detection at the detector's best range (eq. 1 = 1 at 1.6 m), P_d = 2/3: their
+  // weight falls to 1/3 of the other two, so p = 1/8 and 3/8.
+  ProbabilityMap p(world);
+  DetectorModel model;
+  model.detection_probability = 2.0 / 3.0;
+  model.min_range = 0.6;
+  model.max_range = 2.6;
+  robots::MapUpdate seen;
+  seen.hit_voxels = {{2, 0, 3}, {3, 0, 0}};
+  seen.hit_ranges = {1.6, 1.6};
+  p.update(world, seen, {}, model);
   EXPECT_NEAR(p.probability({0, 0, 1}), 3.0 / 8, 1e-12);
   EXPECT_NEAR(p.probability({1, 0, 2}), 3.0 / 8, 1e-12);
   EXPECT_NEAR(p.probability({2, 0, 3}), 1.0 / 8, 1e-12);
@@ -285,12 +296,12 @@ TEST(ProbabilityMap, TheMostProbablePlaceIsOneOnlyWhereTheLargestPIsNotSharedFar
   robots::MapUpdate seen;
   seen.hit_voxels = {{1, 1, 1}};
   seen.hit_ranges = {2.0};
-  p.update(world, seen, Eigen::Vector3d::Zero(), {}, model);
+  p.update(world, seen, {}, model);
   EXPECT_EQ(p.most_probable(), std::optional(Eigen::Vector3i(4, 4, 4)));
   // A neighbour sharing the largest p is still the same place: the first of the two in index order.
   world.set({4, 4, 5}, Cell::unknown());
   ProbabilityMap neighbours(world);
-  neighbours.update(world, seen, Eigen::Vector3d::Zero(), {}, model);
+  neighbours.update(world, seen, {}, model);
   EXPECT_EQ(neighbours.most_probable(), std::optional(Eigen::Vector3i(4, 4, 4)));
 }
 
@@ -300,12 +311,20 @@ TEST(ProbabilityMap, AVoxelFreedAndOccupiedAgainGetsItsWeightBack) {
   world.set({2, 2, 2}, Cell::unknown());
   ProbabilityMap p(world);
   DetectorModel model;
+  model.min_range = 0.6;
+  model.max_range = 2.6;
+  // First imaged without a detection at the best range (P_d 0.9, eq. 1 = 1): its weight falls to 0.1.
+  robots::MapUpdate seen;
+  seen.hit_voxels = {{1, 1, 1}};
+  seen.hit_ranges = {1.6};
+  p.update(world, seen, {}, model);
+  EXPECT_NEAR(p.probability({1, 1, 1}), 0.1 / 1.1, 1e-12);
   world.set({1, 1, 1}, Cell::free());
-  p.update(world, {}, Eigen::Vector3d::Zero(), {}, model);
+  p.update(world, {}, {}, model);
   EXPECT_EQ(p.probability({1, 1, 1}), 0.0);
-  world.set({1, 1, 1}, Cell::occupied());  // later hits outvoted the misses
-  p.update(world, {}, Eigen::Vector3d::Zero(), {}, model);
-  EXPECT_NEAR(p.probability({1, 1, 1}), 0.5, 1e-12);
+  world.set({1, 1, 1}, Cell::occupied());  // later hits outvoted the misses: back to what it had, not to the prior
+  p.update(world, {}, {}, model);
+  EXPECT_NEAR(p.probability({1, 1, 1}), 0.1 / 1.1, 1e-12);
 }
 
 }  // namespace

@@ -22,6 +22,9 @@ cp "$work/depth.preview.png" "$out/depth_preview.png"
 "$vantage" search --scene assets/scenes/search_room.yaml --robot robots/hrp2.yaml --out "$work/search" --seed 1 >/dev/null
 cp "$work/search/top_down.png" "$out/search_top_down.png"
 cp "$work/search/visibility_slice.png" "$out/search_visibility_slice.png"
+# The same in a generated room (issue 12), the target on a table among clutter.
+"$vantage" search --scene generated:16 --robot robots/hrp2.yaml --out "$work/generated" --seed 1 --max-views 70 >/dev/null
+cp "$work/generated/top_down.png" "$out/search_generated_room.png"
 
 # Next-best-view modelling (paper 001) of the statue: the landscape after the first view.
 "$vantage" model --scene assets/scenes/statue.yaml --robot robots/hrp2.yaml --out "$work/model" --seed 1 \

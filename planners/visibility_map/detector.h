@@ -13,9 +13,9 @@ namespace vantage::planners::visibility_map {
 struct DetectorModel {
   double detection_probability = 0.9;  // P_d of the update's sensor model
   double false_rate = 0.05;            // f: false detections per view
-  // The simulator returns a target it sees (min_pixels within range) with its eq. 1 likelihood, as the issue's
-  // detector does. true: it also misses it, with probability 1 − P_d·eq1(range) (the update's own model, a
-  // stricter test; see bench/RESULTS.md for both).
+  // The simulator sees a target with min_pixels points within range. true (SearchParameters' default): it reports
+  // it with probability detection_chance(range), the update's own model, and misses it otherwise; false: it
+  // always reports it (kinder than the model the update assumes).
   bool simulate_misses = false;
   double location_sigma = 0.05;        // m
   int min_pixels = 10;                 // landmark pixels within the recognition range needed to see the target
@@ -24,6 +24,9 @@ struct DetectorModel {
 
 // Paper 000, eq. 1, p(c | v) at distance `range` for the model's [R_min, R_max] (the engine's recognition_weight).
 double recognition_likelihood(double range, const DetectorModel& model);
+// The chance that the detector reports a target it images at `range`: P_d·eq. 1 within [R_min, R_max], 0 outside,
+// where it recognises nothing. The Bayes update and the simulated detector both use this one.
+double detection_chance(double range, const DetectorModel& model);
 
 struct Detection {
   Eigen::Vector3d position;

@@ -32,17 +32,18 @@ const SearchParameters& checked(const SearchParameters& p) {
   return p;
 }
 
-// MC of eq. 3 for moving from `now` to candidate `c` in navigation cell `cell` (NF = nf there).
+}  // namespace
+
 double movement_cost(const robots::RobotDescription& robot, const SearchParameters& p, const robots::HeadConfiguration& now,
                      const Candidate& c, bool same_cell, double nf) {
-  if (!same_cell) return p.alpha_nf * nf;
+  const bool paper = p.mc_units == SearchParameters::McUnits::paper;
+  const double length = paper ? 1 / 0.05 : 1.0, angle = paper ? 180 / std::numbers::pi : 1.0;
+  if (!same_cell) return p.alpha_nf * nf * length;
   const double pan = robots::wrap_angle(c.pan - now.waist);
   if (pan >= robot.pan_min && pan <= robot.pan_max)
-    return std::sqrt(p.alpha_pan * std::pow(pan - now.pan, 2) + p.alpha_tilt * std::pow(c.tilt - now.tilt, 2));
-  return p.alpha_waist * std::abs(robots::wrap_angle(c.pan - now.waist - now.pan));
+    return angle * std::sqrt(p.alpha_pan * std::pow(pan - now.pan, 2) + p.alpha_tilt * std::pow(c.tilt - now.tilt, 2));
+  return p.alpha_waist * angle * std::abs(robots::wrap_angle(c.pan - now.waist - now.pan));
 }
-
-}  // namespace
 
 World initial_belief(const World& like, const robots::RobotDescription& robot, const SearchParameters& p) {
   World belief(like.origin(), like.resolution(), like.dims(), Cell::unknown());
@@ -80,8 +81,7 @@ ObjectSearch::ObjectSearch(robots::BeliefMap& map, const robots::RobotDescriptio
       parameters_(checked(parameters)),
       detector_model_(detector_model(parameters, robot.recognition_min_range, robot.recognition_max_range)),
       detector_(detector),
-      probability_(map.world(), PresencePrior{map.world().origin().z() + map.world().resolution(),
-                                              parameters.prior_layer_height, parameters.prior_layer_weight}),
+      probability_(map.world(), presence_prior(parameters)),
       visibility_(map.world(),
                   make_visibility_grid(map.world(), parameters.xy_step, robot.camera_heights, parameters.orientation_step,
                                        robot.tilt_min, robot.tilt_max),
@@ -96,7 +96,7 @@ void ObjectSearch::observe(robots::BeliefMap& map, const robots::RobotState& rob
                            const robots::MapUpdate& update) {
   World& belief = map.world();
   const std::vector<Detection> detections = detector_.detect(frame);
-  probability_.update(belief, update, frame.left_pose.translation(), detections, detector_model_);
+  probability_.update(belief, update, detections, detector_model_);
   probability_.write_weights(belief);
 
   ViewRecord record;

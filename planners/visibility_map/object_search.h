@@ -8,11 +8,12 @@
 // (rating.h: same choice as rating all). MC: without walking, the head metric
 // sqrt(α_pan Δpan² + α_tilt Δtilt²) when the new yaw is within the pan limits of the current waist,
 // α_wr·|Δyaw| when the waist must turn; with walking, α_NF·NF (the navigation function over the belief's
-// footprint map, metres = the length A* walks).
+// footprint map, metres = the length A* walks). --mc-units paper measures MC as we read the paper's own units:
+// the walk in its 5 cm cells, the angles in degrees.
 //
 // Candidates (candidates.h): the local maxima of the visibility map masked to the configurations the robot
-// can take now, plus the reachable configurations that best see draws from p. p starts from a floor-layer
-// prior (PresencePrior). A walk through unknown cells may be cut short by the robot's safety stop; the cell it
+// can take now, plus the reachable configurations that best see draws from p. p's prior comes from the
+// robot's own map after every view (PresencePrior: the space above the surfaces found, things resting on them). A walk through unknown cells may be cut short by the robot's safety stop; the cell it
 // could not enter stays blocked in the planner's navigation map from then on.
 #pragma once
 
@@ -72,6 +73,11 @@ struct ViewRecord {
 World initial_belief(const World& like, const robots::RobotDescription& robot, const SearchParameters& parameters);
 // The robot's start configuration. Throws InputError (field start_yaw_deg / start_tilt_deg) outside the limits.
 robots::HeadConfiguration start_configuration(const robots::RobotDescription& robot, const SearchParameters& parameters);
+
+// MC of eq. 3 for moving from `now` to candidate `c`, which lies in the robot's own navigation cell
+// (`same_cell`) or `nf` metres of navigation function away, in the units of p.mc_units.
+double movement_cost(const robots::RobotDescription& robot, const SearchParameters& p, const robots::HeadConfiguration& now,
+                     const Candidate& c, bool same_cell, double nf);
 
 class ObjectSearch : public ViewPlanner {
  public:

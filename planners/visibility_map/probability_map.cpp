@@ -8,37 +8,116 @@
 
 namespace vantage::planners::visibility_map {
 
-ProbabilityMap::ProbabilityMap(const World& belief, const PresencePrior& prior)
-    : dims_(belief.dims()),
-      weights_(std::size_t(belief.voxel_count()), 0.0),
-      held_(weights_.size(), 0.0),
-      written_(weights_.size(), 0.0f) {
-  for (int z = 0; z < dims_.z(); ++z)
-    for (int y = 0; y < dims_.y(); ++y)
-      for (int x = 0; x < dims_.x(); ++x)
-        (belief.at({x, y, z}).is_free() ? held_ : weights_)[key({x, y, z})] = prior.weight(belief.centre({x, y, z}).z());
-  total_ = 0;
-  for (double w : weights_) total_ += w;
+std::vector<PriorClass> prior_classes(const World& belief, const PresencePrior& prior) {
+  const int nx = belief.dims().x(), ny = belief.dims().y(), nz = belief.dims().z();
+  const std::size_t plane = std::size_t(nx) * ny;
+  const auto key = [&](int x, int y, int z) { return (std::size_t(z) * ny + y) * nx + x; };
+  std::vector<PriorClass> classes(plane * nz, PriorClass::other);
+  if ((prior.layer_weight == 1.0 && prior.object_weight == 1.0) || prior.layer_height <= 0) return classes;
+  // Supports: occupied below free, then only those with three flat neighbours (a lone hit on a wall's ragged
+  // face or a speck of stereo noise is no surface).
+  std::vector<std::uint8_t> open(plane * nz, 0), support(plane * nz, 0);
+  for (int z = 0; z + 1 < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x)
+        open[key(x, y, z)] = belief.at({x, y, z}).is_solid() && belief.at({x, y, z + 1}).is_free();
+  std::vector<std::size_t> supports_at(nz, 0);
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x) {
+        if (!open[key(x, y, z)]) continue;
+        const int flat = (x > 0 && open[key(x - 1, y, z)]) + (x + 1 < nx && open[key(x + 1, y, z)]) +
+                         (y > 0 && open[key(x, y - 1, z)]) + (y + 1 < ny && open[key(x, y + 1, z)]);
+        if (flat >= 3) {
+          support[key(x, y, z)] = 1;
+          ++supports_at[z];
+        }
+      }
+  const int reach = std::max(1, int(std::lround(prior.layer_height / belief.resolution())));
+  const double voxel_area = belief.resolution() * belief.resolution();
+  // near(x, y, z): a support within `reach` voxels across at height z (a square window, by running counts
+  // along x, then along y).
+  std::vector<std::uint8_t> near(plane * nz, 0);
+  std::vector<int> row(std::size_t(std::max(nx, ny)) + 1);
+  std::vector<std::uint8_t> across(plane);
+  for (int z = 0; z < nz; ++z) {
+    if (supports_at[z] == 0) continue;
+    for (int y = 0; y < ny; ++y) {
+      for (int x = 0; x < nx; ++x) row[x + 1] = row[x] + support[key(x, y, z)];
+      for (int x = 0; x < nx; ++x)
+        across[std::size_t(y) * nx + x] = row[std::min(nx, x + reach + 1)] - row[std::max(0, x - reach)] > 0;
+    }
+    for (int x = 0; x < nx; ++x) {
+      for (int y = 0; y < ny; ++y) row[y + 1] = row[y] + across[std::size_t(y) * nx + x];
+      for (int y = 0; y < ny; ++y) near[key(x, y, z)] = row[std::min(ny, y + reach + 1)] - row[std::max(0, y - reach)] > 0;
+    }
+  }
+  // The layer: up to `reach` voxels above a nearby support, or, for an unknown voxel, above a plane; an occupied
+  // layer voxel whose solid column ends in a support (a flat top) within `reach` above it is an object.
+  for (int z = 1; z < nz; ++z) {
+    bool above_plane = false;
+    for (int below = std::max(0, z - reach); below < z; ++below)
+      above_plane = above_plane || double(supports_at[below]) * voxel_area >= prior.plane_area;
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x) {
+        const Cell cell = belief.at({x, y, z});
+        // The lowest support level within reach below (the surface this voxel would rest on).
+        int support_level = -1;
+        for (int below = std::max(0, z - reach); below < z && support_level < 0; ++below)
+          if (near[key(x, y, below)]) support_level = below;
+        const bool near_support = support_level >= 0;
+        PriorClass& c = classes[key(x, y, z)];
+        if (near_support && cell.is_solid()) {
+          // Up through the solid column: an object when it ends in a support (its own flat top) within reach, at
+          // least two voxels above the surface: a one-voxel bump is the surface's own roughness (stereo noise on
+          // a floor makes patches of them), not something resting on it.
+          bool topped = false;
+          for (int up = z; up <= std::min(nz - 1, z + reach); ++up) {
+            if (support[key(x, y, up)]) {
+              topped = up - support_level >= 2;
+              break;
+            }
+            if (!belief.at({x, y, up}).is_solid()) break;
+          }
+          c = topped ? PriorClass::object : PriorClass::layer;
+        } else if (near_support || (above_plane && cell.label == Label::unknown)) {
+          c = PriorClass::layer;
+        }
+      }
+  }
+  return classes;
 }
 
-void ProbabilityMap::update(const World& belief, const robots::MapUpdate& seen, const Eigen::Vector3d& camera_centre,
-                            const std::vector<Detection>& detections, const DetectorModel& model) {
+ProbabilityMap::ProbabilityMap(const World& belief, const PresencePrior& prior)
+    : dims_(belief.dims()),
+      prior_(prior),
+      evidence_(std::size_t(belief.voxel_count()), 1.0),
+      weights_(evidence_.size(), 0.0),
+      written_(evidence_.size(), 0.0f) {
+  weigh(belief);
+}
+
+void ProbabilityMap::weigh(const World& belief) {
+  const std::vector<PriorClass> classes = prior_classes(belief, prior_);
+  const auto prior_weight = [&](PriorClass c) {
+    return c == PriorClass::object ? prior_.object_weight : c == PriorClass::layer ? prior_.layer_weight : 1.0;
+  };
+  total_ = 0;
   for (int z = 0; z < dims_.z(); ++z)
     for (int y = 0; y < dims_.y(); ++y)
       for (int x = 0; x < dims_.x(); ++x) {
         const std::size_t k = key({x, y, z});
-        if (belief.at({x, y, z}).is_free()) {
-          if (weights_[k] > 0) held_[k] = weights_[k];
-          weights_[k] = 0.0;
-        } else if (held_[k] > 0) {
-          weights_[k] = held_[k];
-          held_[k] = 0.0;
-        }
+        weights_[k] = belief.at({x, y, z}).is_free() ? 0.0 : evidence_[k] * prior_weight(classes[k]);
+        total_ += weights_[k];
       }
+}
+
+void ProbabilityMap::update(const World& belief, const robots::MapUpdate& seen, const std::vector<Detection>& detections,
+                            const DetectorModel& model) {
   if (detections.empty()) {
     for (std::size_t k = 0; k < seen.hit_voxels.size(); ++k)
-      weights_[key(seen.hit_voxels[k])] *=
-          1.0 - model.detection_probability * recognition_likelihood(seen.hit_ranges[k], model);
+      evidence_[key(seen.hit_voxels[k])] *=
+          1.0 - detection_chance(seen.hit_ranges[k], model);
   } else {
     // The simulator raises at most one true detection per view, so the likelihood is a sum over which
     // detection (if any) the target made: L(v) ∝ (1 − a(v))·f/|imaged| + [v imaged]·Σ_k P_d·q_k·N(y_k; v); divided
@@ -53,7 +132,7 @@ void ProbabilityMap::update(const World& belief, const robots::MapUpdate& seen, 
     std::unordered_map<std::size_t, double> ratio;
     for (std::size_t k = 0; k < seen.hit_voxels.size(); ++k)
       ratio[key(seen.hit_voxels[k])] =
-          1.0 - model.detection_probability * recognition_likelihood(seen.hit_ranges[k], model);
+          1.0 - detection_chance(seen.hit_ranges[k], model);
     for (const Detection& d : detections) {
       const int reach = int(std::ceil(4 * s / res));
       const auto centre_voxel = belief.voxel_at(d.position);
@@ -72,21 +151,15 @@ void ProbabilityMap::update(const World& belief, const robots::MapUpdate& seen, 
             it->second += model.detection_probability * d.likelihood * std::exp(-r2 / (2 * s * s)) / norm / floor;
           }
     }
-    for (const auto& [k, r] : ratio) weights_[k] *= r;
+    for (const auto& [k, r] : ratio) evidence_[k] *= r;
   }
-  (void)camera_centre;
-  total_ = 0;
+  // Keep the evidence inside a range whose products with the prior stay finite in float (the world's weight
+  // layer): only its ratios matter.
   double largest = 0;
-  for (double w : weights_) {
-    total_ += w;
-    largest = std::max(largest, w);
-  }
-  // Keep the weights inside float range for the world's weight layer.
-  if (largest > 1e30 || (largest > 0 && largest < 1e-30)) {
-    for (double& w : weights_) w /= largest;
-    for (double& w : held_) w /= largest;
-    total_ /= largest;
-  }
+  for (double e : evidence_) largest = std::max(largest, e);
+  if (largest > 1e30 || (largest > 0 && largest < 1e-30))
+    for (double& e : evidence_) e /= largest;
+  weigh(belief);
 }
 
 std::optional<Eigen::Vector3i> ProbabilityMap::most_probable() const {

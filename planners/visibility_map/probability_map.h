@@ -2,20 +2,22 @@
 // each recognition attempt (the detector: planners/visibility_map/detector.h).
 //
 // Sensor model (chosen here; the paper only says "merge the likelihoods, normalise"): a view detects a target
-// at v with probability a(v) = P_d·g(range) when v was imaged (a voxel the stereo hit), g = eq. 1; a detection
+// at v with probability a(v) = detection_chance(range) = P_d·g(range) when v was imaged (a voxel the stereo hit)
+// within the recognition range [R_min, R_max] (0 outside it), g = eq. 1; a detection
 // lands near the target (Gaussian, σ = location_sigma); a view raises a false detection with probability f,
 // anywhere among the imaged voxels. So after a view with detections y_k of likelihood q_k:
 //   L(v) ∝ (1 − a(v))·f/|imaged| + [v imaged]·Σ_k P_d·q_k·N(y_k; v)   (at most one detection is the
 //   target's; a(v) = 0 where v was not imaged, so a detection raises only the voxels the view imaged),
-// and after a view without: L(v) = 1 − P_d·g(range(v)) on the imaged voxels, 1 elsewhere. Free voxels cannot
-// hold the target: p = 0 while they are free. The map keeps unnormalised weights w(v) (p = w / Σ w) so that an update touches only
-// the voxels whose likelihood is not 1, and so only those bricks of the world's weight layer change.
+// and after a view without: L(v) = 1 − a(v) on the imaged voxels, 1 elsewhere. Free voxels cannot hold the
+// target: p = 0 while they are free. The map keeps unnormalised weights w(v) = prior(v)·evidence(v) (p = w / Σ w)
+// and writes into the world's weight layer only those that changed, so only those bricks change.
 #pragma once
 
 #include "engine/world.h"
 #include "planners/visibility_map/detector.h"
 #include "robots/map_update.h"
 
+#include <cstdint>
 #include <optional>
 #include <random>
 #include <utility>
@@ -23,25 +25,37 @@
 
 namespace vantage::planners::visibility_map {
 
-// The initial knowledge of where the target is (paper 000: "encoded in a discrete presence probability"; the
-// paper does not say which). Objects rest on surfaces, and before the first view the only surface the robot
-// knows is the floor it stands on: the non-free voxels whose centres lie less than `layer_height` above
-// `floor_top` weigh `layer_weight` times as much as any other non-free voxel. layer_weight = 1 is the uniform
-// prior. The layer only shapes the start: negative views drain it like any other voxel, so a target on a table
-// is still found once the floor has been seen.
+// What the robot knows of where objects rest, before any evidence (paper 000: "encoded in a discrete presence
+// probability"; the paper does not say which). Objects rest on horizontal surfaces, and the robot finds those in
+// its own map as it goes: a *support* is an occupied voxel with a free voxel above it whose flat neighbourhood
+// agrees (at least 3 of its 4 horizontal neighbours are supports too). Three classes of non-free voxel:
+//  - layer: up to `layer_height` above a support, within `layer_height` of it across; and, for unknown voxels,
+//    up to `layer_height` above a *plane*, a height at which the map holds `plane_area` of support (the floor, a
+//    row of tables), which runs on under what is not seen yet. Weight `layer_weight`.
+//  - object: an occupied layer voxel whose solid column ends in a support (a flat top) at most `layer_height`
+//    above it and at least two voxels above the surface below: something small resting on a support (a wall, a table leg or a cabinet rises higher). Weight `object_weight`.
+//  - every other non-free voxel: weight 1.
+// Nothing here knows where a scene keeps its target, or how high its floor is; weights of 1 are the uniform
+// prior. The classes are derived again from the map after every view; the evidence of the views multiplies them.
 struct PresencePrior {
-  double floor_top = 0;
-  double layer_height = 0;
-  double layer_weight = 1;
-  double weight(double z) const { return z > floor_top && z - floor_top < layer_height ? layer_weight : 1.0; }
+  double layer_height = 0.3;  // m: how far above its support a resting object reaches
+  double layer_weight = 1;    // 1 (and object_weight 1): uniform
+  double object_weight = 1;
+  double plane_area = 1.0;    // m² of support at one height that make it a plane
 };
+
+enum class PriorClass : std::uint8_t { other = 0, layer = 1, object = 2 };
+
+// Per voxel of `belief` (index (z·ny + y)·nx + x): its class under `prior`.
+std::vector<PriorClass> prior_classes(const World& belief, const PresencePrior& prior);
 
 class ProbabilityMap {
  public:
-  // Over the non-free voxels of `belief`, in proportion to prior.weight (uniform by default).
+  // Over the non-free voxels of `belief`, in proportion to the prior (uniform by default).
   explicit ProbabilityMap(const World& belief, const PresencePrior& prior = {});
-  void update(const World& belief, const robots::MapUpdate& seen, const Eigen::Vector3d& camera_centre,
-              const std::vector<Detection>& detections, const DetectorModel& model);
+  // Folds in one view (its imaged voxels `seen`, its detections) and derives the prior again from `belief`.
+  void update(const World& belief, const robots::MapUpdate& seen, const std::vector<Detection>& detections,
+              const DetectorModel& model);
   double probability(const Eigen::Vector3i& voxel) const { return weights_[key(voxel)] / total_; }
   double total_weight() const { return total_; }
   // The voxel of the largest p (the first in index order among equals); none when there is no mass or when voxels
@@ -64,11 +78,16 @@ class ProbabilityMap {
   std::size_t key(const Eigen::Vector3i& v) const {
     return (std::size_t(v.z()) * dims_.y() + v.y()) * dims_.x() + v.x();
   }
+  // w(v) = 0 where the belief is free, else prior(v)·evidence(v).
+  void weigh(const World& belief);
+
   Eigen::Vector3i dims_;
-  std::vector<double> weights_;
-  // The weight a voxel had when it became free (p = 0 there): the occupancy map can turn a free voxel occupied
+  PresencePrior prior_;
+  // The product of the views' likelihood ratios. It is kept apart from the prior, which changes as the map
+  // grows, and it survives a voxel's being free for a while: the occupancy map can turn a free voxel occupied
   // again (later hits outvote earlier misses), and it then gets back what it had, not zero for ever.
-  std::vector<double> held_;
+  std::vector<double> evidence_;
+  std::vector<double> weights_;
   std::vector<float> written_;
   bool written_once_ = false;
   double total_ = 0;

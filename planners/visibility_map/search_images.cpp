@@ -25,7 +25,7 @@ int pixels_per_cell(int nx, int ny, int scale) {
 }  // namespace
 
 std::string encode_top_down_png(const World& world, const ProbabilityMap& probability,
-                                const std::vector<Eigen::Vector2d>& trajectory,
+                                const std::vector<Eigen::Vector2d>& trajectory, const std::vector<Eigen::Vector2d>& views,
                                 const std::vector<Eigen::Vector3i>& true_target_voxels, int scale) {
   const int nx = world.dims().x(), ny = world.dims().y();
   const double res = world.resolution();
@@ -55,7 +55,10 @@ std::string encode_top_down_png(const World& world, const ProbabilityMap& probab
   std::vector<cv::Point> path;
   for (const Eigen::Vector2d& stop : trajectory) path.push_back(figure.pixel(stop));
   if (path.size() > 1) cv::polylines(plot, path, false, colour::blue, 2, cv::LINE_AA);
-  for (std::size_t k = 1; k < path.size(); ++k) cv::circle(plot, path[k], std::max(3, px / 2), colour::black, cv::FILLED, cv::LINE_AA);
+  // Every stop first (grey: a walk the safety stop cut short), then the views over them (black).
+  for (std::size_t k = 1; k < path.size(); ++k) cv::circle(plot, path[k], std::max(2, px / 3), colour::grey, cv::FILLED, cv::LINE_AA);
+  for (std::size_t k = 1; k < views.size(); ++k)
+    cv::circle(plot, figure.pixel(views[k]), std::max(3, px / 2), colour::black, cv::FILLED, cv::LINE_AA);
   if (!path.empty()) {
     cv::circle(plot, path.front(), std::max(5, px), colour::yellow, cv::FILLED, cv::LINE_AA);
     cv::circle(plot, path.front(), std::max(5, px), colour::black, 1, cv::LINE_AA);
@@ -67,7 +70,7 @@ std::string encode_top_down_png(const World& world, const ProbabilityMap& probab
   }
 
   char subtitle[128];
-  std::snprintf(subtitle, sizeof subtitle, "%zu views; most probable column holds p = %.3g", trajectory.size(), top);
+  std::snprintf(subtitle, sizeof subtitle, "%zu views; most probable column holds p = %.3g", views.size(), top);
   figure.set_subtitle(subtitle);
   figure.set_colour_bar(0, top, "p(target in column)");
   figure.add_legend({Mark::swatch, kSolid, "occupied (belief)"});
@@ -77,6 +80,7 @@ std::string encode_top_down_png(const World& world, const ProbabilityMap& probab
   figure.add_legend({Mark::outline, colour::vermillion, "true target (ground truth)"});
   figure.add_legend({Mark::dot, colour::yellow, "start"});
   figure.add_legend({Mark::dot, colour::black, "view"});
+  figure.add_legend({Mark::dot, colour::grey, "safety stop"});
   figure.add_legend({Mark::line, colour::blue, "path between views"});
   figure.add_legend({Mark::line, colour::reddish_purple, "x: most probable column (belief)"});
   return figure.encode_png();

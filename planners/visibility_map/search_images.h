@@ -14,10 +14,12 @@ namespace vantage::planners::visibility_map {
 
 // Per x, y column of the belief: occupied, unknown or free above the floor, and where the column holds at least
 // 1 % of the most probable column's target probability, that probability (viridis, with its colour bar); the true
-// target outlined, the start, the views and the path between them, and the most probable column marked.
-// `scale`: at least this many pixels a cell (more where the grid is small).
+// target outlined, the start, the views, the stops where a walk was cut short (the robot's safety stop) and the
+// path through them, and the most probable column marked. `trajectory` is the episode's (the start, then every
+// stop), `views` where each view was taken. `scale`: at least this many pixels a cell (more where the grid is
+// small).
 std::string encode_top_down_png(const World& belief, const ProbabilityMap& probability,
-                                const std::vector<Eigen::Vector2d>& trajectory,
+                                const std::vector<Eigen::Vector2d>& trajectory, const std::vector<Eigen::Vector2d>& views,
                                 const std::vector<Eigen::Vector3i>& true_target_voxels, int scale = 4);
 
 // Σ over pan and tilt of the votes at camera height level `level` (viridis, with its colour bar).

@@ -31,6 +31,9 @@ ParameterSet declare_parameters(SearchParameters& p) {
       .number("alpha_pan", p.alpha_pan, Range::at_least(0), "1/rad^2", "MC: weight of the head's pan change")
       .number("alpha_tilt", p.alpha_tilt, Range::at_least(0), "1/rad^2", "MC: weight of the head's tilt change")
       .number("alpha_waist", p.alpha_waist, Range::at_least(0), "1/rad", "MC: weight of a waist turn")
+      .choice("mc_units", p.mc_units, {{"si", SearchParameters::McUnits::si}, {"paper", SearchParameters::McUnits::paper}},
+              "Units of MC: si (metres walked, radians) or paper (navigation cells of 5 cm, degrees; the alphas' units "
+              "then read per cell and per degree)")
       .number("alpha_nf", p.alpha_nf, Range::at_least(0), "1/m", "MC: weight of the walked distance (navigation function)")
       .number("detection_probability", p.detection_probability, Range::left_open(0, 1), "",
               "P_d of the detector model (the Bayes update's)")
@@ -39,11 +42,18 @@ ParameterSet declare_parameters(SearchParameters& p) {
       .integer("detector_min_pixels", p.detector_min_pixels, 1, 1000000, "px",
                "Target points within the recognition range for the target to count as seen")
       .flag("detector_misses", p.detector_misses,
-            "The simulated detector also misses a target it sees, with probability 1 - P_d*eq1(range)")
-      .number("prior_layer_height", p.prior_layer_height, Range::at_least(0), "m",
-              "Presence prior: height of the layer above the floor where the target more likely rests")
+            "The simulated detector misses a target it sees with probability 1 - P_d*eq1(range), as the Bayes update "
+            "assumes (=false: it never misses one in view)")
+      .choice("prior", p.prior, {{"support", SearchParameters::Prior::support}, {"uniform", SearchParameters::Prior::uniform}},
+              "Presence prior: support (from the surfaces in the robot's own map) or uniform")
+      .number("prior_layer_height", p.prior_layer_height, Range::above(0), "m",
+              "Presence prior: how far above (and across) a support surface found in the map an object may reach")
       .number("prior_layer_weight", p.prior_layer_weight, Range::above(0), "",
-              "Presence prior: weight of that layer's voxels against any other non-free voxel (1 = uniform)")
+              "Presence prior: weight of that layer's voxels against any other non-free voxel")
+      .number("prior_object_weight", p.prior_object_weight, Range::above(0), "",
+              "Presence prior: weight of an occupied voxel of something small resting on a support")
+      .number("prior_plane_area", p.prior_plane_area, Range::above(0), "m^2",
+              "Presence prior: support area at one height that makes it a plane running on under unknown space")
       .integer("stereo_stride", p.stereo_stride, 1, 64, "px", "Every n-th pixel of the head images becomes a stereo ray")
       .flag("walk_unknown", p.walk_unknown, "Plan walks through unknown cells (a safety stop ends them at obstacles)")
       .integer("max_replans_per_view", p.max_replans_per_view, 0, 100, "",
@@ -55,6 +65,11 @@ ParameterSet declare_parameters(SearchParameters& p) {
       .number("start_free_radius", p.start_free_radius, Range::above(0), "m",
               "Half side of the square around the start the robot knows to be free");
   return s;
+}
+
+PresencePrior presence_prior(const SearchParameters& p) {
+  if (p.prior == SearchParameters::Prior::uniform) return {p.prior_layer_height, 1.0, 1.0, p.prior_plane_area};
+  return {p.prior_layer_height, p.prior_layer_weight, p.prior_object_weight, p.prior_plane_area};
 }
 
 DetectorModel detector_model(const SearchParameters& p, double min_range, double max_range) {

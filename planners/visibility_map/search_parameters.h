@@ -4,6 +4,7 @@
 
 #include "planners/parameters.h"
 #include "planners/visibility_map/detector.h"
+#include "planners/visibility_map/probability_map.h"
 
 #include <cstdint>
 #include <numbers>
@@ -28,13 +29,21 @@ struct SearchParameters {
   // Rate every candidate with occlusion instead of bounding first (see rating.h): the same choice, slower.
   bool rate_all = false;
   double alpha_pan = 0.1, alpha_tilt = 0.1, alpha_waist = 0.5, alpha_nf = 1.0;
+  // The units MC is measured in. The paper names none; `paper` is our reading of its setting: the navigation
+  // function in cells of its 5 cm translation step, the head and waist angles in degrees (its 18° rotation step).
+  enum class McUnits { si, paper };
+  McUnits mc_units = McUnits::si;
   // The detector model of the Bayes update (and of the simulated detector); its ranges are the robot's.
   double detection_probability = 0.9, false_rate = 0.05, location_sigma = 0.05;
   int detector_min_pixels = 10;
-  bool detector_misses = false;
-  // The presence prior (see PresencePrior): the layer above the floor the robot stands on weighs more. The floor
-  // top is the world's lowest voxel layer (the floor the scene stands on).
-  double prior_layer_height = 0.3, prior_layer_weight = 100;
+  // The simulated detector misses a target it sees as often as the Bayes update assumes (1 − P_d·eq. 1); false:
+  // it never misses one in view with detector_min_pixels points (kinder than the update's model).
+  bool detector_misses = true;
+  // The presence prior (see PresencePrior): the layer above the support surfaces found in the robot's own map
+  // weighs more, small things resting on them more still; or uniform.
+  enum class Prior { support, uniform };
+  Prior prior = Prior::support;
+  double prior_layer_height = 0.3, prior_layer_weight = 100, prior_object_weight = 10000, prior_plane_area = 1.0;
   int stereo_stride = 2;
   // Plan walks through unknown cells (optimistic; the walk stops before a real obstacle, see SimulatedRobot).
   bool walk_unknown = true;
@@ -46,6 +55,9 @@ struct SearchParameters {
 
 // Binds every parameter of `p` (which must outlive the set) by name.
 ParameterSet declare_parameters(SearchParameters& p);
+
+// The presence prior of the parameters.
+PresencePrior presence_prior(const SearchParameters& p);
 
 // The detector model of the parameters, with the robot's recognition range.
 DetectorModel detector_model(const SearchParameters& p, double min_range, double max_range);

@@ -143,8 +143,9 @@ def test_a_search_episode_gives_the_commands_outcome_and_verdict(tmp_path):
         assert record["outcome"][key] == value, key
     assert result["parameters"]["max_views"] == 3 and result["parameters"]["seed"] == 2
     assert [step["view"] for step in result["steps"]] == [1, 2, 3]
-    # The base starts where the first view was taken and moves between views (the room's walls are far).
-    assert result["trajectory"].shape == (len(result["steps"]), 2)
+    # The base starts where the first view was taken and stops once per plan (a walk the safety stop cut short
+    # is planned again from where it stopped).
+    assert result["trajectory"].shape == (1 + sum(step["plans"] for step in result["steps"]), 2)
     assert tuple(result["trajectory"][0]) == (result["steps"][0]["x"], result["steps"][0]["y"])
 
 
@@ -166,6 +167,18 @@ def test_episode_parameters_are_checked_by_name():
         vantage.run_episode("search", ROOM, HRP2, {"max_views": -1})
     with pytest.raises(vantage.InputError, match="explore"):
         vantage.run_episode("classify", ROOM, HRP2)
+
+
+def test_a_search_in_a_generated_room_is_the_commands(tmp_path):
+    """generated:SEED names the same room in the module as in `vantage search`."""
+    result = vantage.run_episode("search", "generated:5", HRP2, {"max_views": 2, "seed": 3})
+    subprocess.run([CLI, "search", "--scene", "generated:5", "--robot", HRP2, "--out", str(tmp_path), "--max-views",
+                    "2", "--seed", "3"], check=True, capture_output=True)
+    record = json.load(open(tmp_path / "run.json"))
+    assert result["truth"] == record["outcome"]["truth"]
+    assert result["outcome"]["target_mass"] == record["outcome"]["target_mass"]
+    with pytest.raises(vantage.InputError, match="generated:five"):
+        vantage.run_episode("search", "generated:five", HRP2)
 
 
 def test_a_distorted_camera_scores_the_same_on_the_cpu_ray_casters_and_the_raster_backend_refuses_it():
