@@ -292,14 +292,17 @@ class RoomBuilder {
   // then one surface of it, then a spot on it.
   Support place_target(Eigen::Vector3d& centre) {
     const std::vector<std::pair<std::string, double>> kinds{{"floor", 0.4}, {"table", 0.25}, {"shelf", 0.25}, {"cabinet", 0.1}};
+    std::vector<std::pair<std::string, double>> present;  // the kinds this room has (the floor always)
+    double total = 0;
+    for (const auto& [kind, weight] : kinds)
+      if (std::any_of(supports_.begin(), supports_.end(), [&](const Support& s) { return s.kind == kind; })) {
+        present.push_back({kind, weight});
+        total += weight;
+      }
     for (int attempt = 0; attempt < 1000; ++attempt) {
-      double total = 0;
-      for (const auto& [kind, weight] : kinds)
-        if (std::any_of(supports_.begin(), supports_.end(), [&](const Support& s) { return s.kind == kind; })) total += weight;
       double draw = uniform(0, total);
       std::string kind;
-      for (const auto& [k, weight] : kinds) {
-        if (!std::any_of(supports_.begin(), supports_.end(), [&](const Support& s) { return s.kind == k; })) continue;
+      for (const auto& [k, weight] : present) {
         kind = k;
         if ((draw -= weight) < 0) break;
       }
@@ -368,14 +371,14 @@ GeneratedSearchScene generate_search_scene(std::uint64_t seed, const SearchScene
   return RoomBuilder(seed, spec).build();
 }
 
-std::optional<std::uint64_t> generated_scene_seed(const std::string& name, const std::string& field) {
+std::optional<std::uint64_t> generated_scene_seed(const std::string& name) {
   const std::string prefix = "generated:";
   if (name.rfind(prefix, 0) != 0) return std::nullopt;
   const std::string digits = name.substr(prefix.size());
   std::uint64_t seed = 0;
   const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), seed);
   if (digits.empty() || error != std::errc() || end != digits.data() + digits.size())
-    throw InputError("", 0, field, name, "generated:SEED with SEED a decimal number (0 to 2^64-1)");
+    throw InputError("", 0, "scene", name, "generated:SEED with SEED a decimal number (0 to 2^64-1)");
   return seed;
 }
 

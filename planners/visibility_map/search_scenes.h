@@ -37,8 +37,8 @@ struct GeneratedSearchScene {
 GeneratedSearchScene generate_search_scene(std::uint64_t seed, const SearchSceneSpec& spec = {});
 
 // The seed of a scene name "generated:SEED"; nullopt for any other name (a file). Throws InputError (field
-// `field`) for "generated:" followed by anything but a decimal seed.
-std::optional<std::uint64_t> generated_scene_seed(const std::string& name, const std::string& field = "scene");
+// "scene") for "generated:" followed by anything but a decimal seed.
+std::optional<std::uint64_t> generated_scene_seed(const std::string& name);
 
 // The ground truth a search runs in: a scene file, or generated:SEED (whose text goes to `generated_yaml` when
 // given, else "" stays there). InputError as generated_scene_seed and load_scene.
