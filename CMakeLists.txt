@@ -134,11 +134,15 @@ add_library(Vantage::planners ALIAS vantage_planners)
 target_compile_options(vantage_planners PRIVATE ${VANTAGE_WARNINGS})
 target_link_libraries(vantage_planners PUBLIC Vantage::robots nlohmann_json::nlohmann_json
                       PRIVATE yaml-cpp TBB::tbb PNG::PNG ${VANTAGE_NLOPT})
-# run.json records the revision the binary was built from, when the source is a git checkout.
-execute_process(COMMAND git -C ${CMAKE_CURRENT_SOURCE_DIR} rev-parse --short HEAD OUTPUT_VARIABLE VANTAGE_GIT_REVISION
-                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/planners/run_record.cpp PROPERTIES
-                            COMPILE_DEFINITIONS VANTAGE_GIT_REVISION="${VANTAGE_GIT_REVISION}")
+# run.json records the revision the binary was built from (with -dirty for uncommitted changes), when the source is
+# a git checkout: looked up at every build, not once at configure time, so that it follows later commits.
+add_custom_target(vantage_git_revision
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/generated/git_revision.h -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/GitRevision.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/git_revision.h
+  VERBATIM)
+add_dependencies(vantage_planners vantage_git_revision)
+target_include_directories(vantage_planners PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_include_directories(vantage_planners SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 
 # --- the vantage command ---

@@ -24,7 +24,7 @@ for strategy in newuoa circle random; do
     summary="$(grep '^model:' "$log")"
     echo "$summary"
     n="$(sed -n 's/^model: [a-z ]* after \([0-9]*\) views.*/\1/p' <<< "$summary")"
-    pct="$(sed -n 's/.*voxels (\([0-9.]*\) %).*/\1/p' <<< "$summary")"
+    pct="$(sed -n 's/.*unknown surface [0-9]* voxels, \([0-9.]*\) %.*/\1/p' <<< "$summary")"
     state="$(sed -n 's/^model: \(modelled\|not modelled\) .*/\1/p' <<< "$summary")"
     mark=""; [ "$state" = modelled ] || mark="*"
     views[$strategy,$seed]="$n$mark ($pct %)"

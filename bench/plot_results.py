@@ -70,6 +70,9 @@ def result_sections(bench_dir):
                  "![views to a find against floor area](results/search_generalisation/views_vs_area.png)"),
                 ("## Object search: paper 000's λ_MC table in both units (`bench/search_lambda_mc.sh`, issue 12)",
                  os.path.join(results, "search_lambda_mc", "table.md"), "search_lambda_mc/", ""),
+                ("## Object modelling judged against the truth (`bench/model_generalisation.sh`, issue 12)",
+                 os.path.join(results, "model_generalisation", "table.md"), "model_generalisation/",
+                 "![observable true surface observed after each view](results/model_generalisation/coverage_per_view.png)"),
                 ("## Fuzzing (`bench/fuzz.sh`, issue 19)", os.path.join(results, "fuzz", "table.md"), "fuzz/", ""),
                 ("", os.path.join(results, "planners_2026-12-12.md"), "", "")]
     for title, path, images, plot in sections:

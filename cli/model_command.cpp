@@ -1,5 +1,5 @@
 // `vantage model`: next-best-view object modelling (paper 001) on a simulated stereo head, with NEWUOA or one of
-// the baselines (a fixed circle, random feasible views), driven through one episode.
+// the baselines (fixed rings, random feasible views), driven through one episode.
 #include "cli/commands.h"
 
 #include "cli/common.h"
@@ -50,10 +50,15 @@ T median(std::vector<T> values) {
   return values[values.size() / 2];
 }
 
-std::string stop_reason(planners::EpisodeEnd end, const nbv::ModellingParameters& p, double fraction) {
+std::string stop_reason(planners::EpisodeEnd end, const nbv::ModellingParameters& p, const nlohmann::json& outcome) {
   switch (end) {
-    case planners::EpisodeEnd::done:
-      return "unknown surface at " + quote_number(std::round(1000 * fraction) / 10) + " % of its start";
+    case planners::EpisodeEnd::done: {
+      const nlohmann::json& visible = outcome.at("visible_unknown_surface");
+      const std::int64_t left = visible.is_null() ? outcome.at("unknown_surface").get<std::int64_t>() : visible.get<std::int64_t>();
+      return std::to_string(left) + " voxels of unknown surface a feasible view could still see, at most " +
+             quote_number(100 * p.stop_fraction) + " % of the " +
+             std::to_string(outcome.at("initial_unknown_surface").get<std::int64_t>()) + " at the start";
+    }
     case planners::EpisodeEnd::no_progress:
       return "the last view made fewer than " + std::to_string(p.stop_min_change) + " voxels known";
     case planners::EpisodeEnd::max_views: return "max views reached";
@@ -89,7 +94,8 @@ void run_model(ModelCommand& o) {
 
   std::ostringstream csv;
   csv << "view,x,y,z,yaw_deg,tilt_deg,roll_deg,n_up_px,n_up,n_l,f_e,evaluations,optimisation_s,evaluations_per_s,"
-         "starts,newuoa_runs,infeasible_skipped,unknown_surface,unknown_surface_pct,landmarks\n";
+         "starts,newuoa_runs,infeasible_skipped,unknown_surface,unknown_surface_pct,landmarks,observable_surface_pct,"
+         "true_surface_pct,true_surface_exact_pct,false_surface_voxels\n";
   std::vector<std::pair<std::string, std::string>> files;
   nlohmann::json views = nlohmann::json::array();
   std::vector<double> minimum_seconds;
@@ -103,14 +109,17 @@ void run_model(ModelCommand& o) {
   ProgressLine progress("model", "views", std::size_t(p.max_views), o.progress);
   const planners::EpisodeResult result = simulation->run([&](const planners::EpisodeStep& step, const robots::StereoFrame&) {
     const nbv::ModellingView& v = modelling->record();
+    // The truth's judgement of this view's belief (simulation only; the planner never sees it).
+    const nbv::TrueCoverage& truth_now = simulation->true_coverage().back();
     const double rate = v.optimisation_s > 0 ? v.evaluations / v.optimisation_s : 0;
     char line[512];
     std::snprintf(line, sizeof line,
-                  "%d,%.4f,%.4f,%.4f,%.2f,%.2f,%.2f,%llu,%.5f,%d,%.6g,%d,%.4f,%.0f,%d,%d,%d,%lld,%.2f,%d\n", v.view,
+                  "%d,%.4f,%.4f,%.4f,%.2f,%.2f,%.2f,%llu,%.5f,%d,%.6g,%d,%.4f,%.0f,%d,%d,%d,%lld,%.2f,%d,%.2f,%.2f,%.2f,%lld\n", v.view,
                   v.vector[0], v.vector[1], v.vector[2], v.vector[3] * deg, v.vector[4] * deg, v.vector[5] * deg,
                   static_cast<unsigned long long>(v.terms.n_up_px), v.terms.n_up, v.terms.n_l, v.terms.f_e,
                   v.evaluations, v.optimisation_s, rate, v.starts, v.newuoa_runs, v.infeasible_skipped,
-                  static_cast<long long>(v.unknown_surface), 100 * v.unknown_surface_fraction, v.landmarks);
+                  static_cast<long long>(v.unknown_surface), 100 * v.unknown_surface_fraction, v.landmarks,
+                  100 * truth_now.observable_fraction(), 100 * truth_now.fraction(), 100 * truth_now.exact_fraction(), static_cast<long long>(truth_now.false_surface));
     csv << line;
     views.push_back({{"view", v.view}, {"x", v.vector[0]}, {"y", v.vector[1]}, {"z", v.vector[2]},
                      {"yaw_deg", v.vector[3] * deg}, {"tilt_deg", v.vector[4] * deg}, {"roll_deg", v.vector[5] * deg},
@@ -118,7 +127,11 @@ void run_model(ModelCommand& o) {
                      {"plans", step.plans}, {"planning_s", step.planning_s}, {"optimisation_s", v.optimisation_s},
                      {"motion_s", step.motion_s}, {"observe_s", step.observe_s}, {"starts", v.starts},
                      {"newuoa_runs", v.newuoa_runs}, {"unknown_surface", v.unknown_surface},
-                     {"unknown_surface_pct", 100 * v.unknown_surface_fraction}, {"landmarks", v.landmarks}});
+                     {"unknown_surface_pct", 100 * v.unknown_surface_fraction}, {"landmarks", v.landmarks},
+                     {"observable_surface_pct", 100 * truth_now.observable_fraction()},
+                     {"true_surface_pct", 100 * truth_now.fraction()},
+                     {"true_surface_exact_pct", 100 * truth_now.exact_fraction()},
+                     {"false_surface_voxels", truth_now.false_surface}});
     char name[64];
     std::snprintf(name, sizeof name, "view_%03d.png", v.view);
     files.emplace_back((dir / name).string(), encode_label_png(modelling->expected_view(), modelling->expected_view_shading()));
@@ -131,8 +144,9 @@ void run_model(ModelCommand& o) {
       optimisation_evaluations += v.evaluations;
     }
     char detail[160];
-    std::snprintf(detail, sizeof detail, "unknown surface %.1f %% of its start, f_e %.4g, %d evaluations in %.2f s",
-                  100 * v.unknown_surface_fraction, v.terms.f_e, v.evaluations, v.optimisation_s);
+    std::snprintf(detail, sizeof detail,
+                  "unknown surface %.1f %% of its start (observable true surface observed %.1f %%), f_e %.4g, %d evaluations in %.2f s",
+                  100 * v.unknown_surface_fraction, 100 * truth_now.observable_fraction(), v.terms.f_e, v.evaluations, v.optimisation_s);
     progress.update(std::size_t(v.view), detail);
     if (o.bench && !v.minima.empty()) {
       std::vector<double> s;
@@ -176,15 +190,20 @@ void run_model(ModelCommand& o) {
               "the start; "
               "%lld evaluations in %.2f s of optimisation (%.0f evaluations/s)",
               modelling->modelled() ? "modelled" : "not modelled", result.steps.size(), strategy.c_str(),
-              static_cast<unsigned long long>(p.seed), stop_reason(result.end, p, last.unknown_surface_fraction).c_str(),
+              static_cast<unsigned long long>(p.seed), stop_reason(result.end, p, modelling->outcome()).c_str(),
               static_cast<long long>(last.unknown_surface), 100 * last.unknown_surface_fraction,
               static_cast<long long>(modelling->initial_unknown_surface()), optimisation_evaluations, optimisation_s,
               optimisation_s > 0 ? optimisation_evaluations / optimisation_s : 0.0);
   if (!minimum_seconds.empty())
     std::printf(", %zu NEWUOA minima: median %.4f s, %d evaluations", minimum_seconds.size(), median(minimum_seconds),
                 median(minimum_evaluations));
-  std::printf(", true surface observed %.1f %%, total %.1f s\n",
-              100 * result.truth.at("observed_true_surface").get<double>(), elapsed);
+  const nlohmann::json& to_95 = result.truth.at("views_to_observable_coverage_95");
+  std::printf(", observable true surface observed %.1f %% (95 %% %s; all true surface %.1f %%, %.1f %% at the exact "
+              "voxel), total %.1f s\n",
+              100 * result.truth.at("observed_observable_surface").get<double>(),
+              to_95.is_null() ? "never reached" : ("reached after " + std::to_string(to_95.get<int>()) + " views").c_str(),
+              100 * result.truth.at("observed_true_surface").get<double>(),
+              100 * result.truth.at("observed_true_surface_exact").get<double>(), elapsed);
 }
 
 }  // namespace

@@ -75,6 +75,10 @@ class World {
   const Eigen::Vector3i& dims() const { return dims_; }
   Eigen::AlignedBox3d bounds() const;
   std::int64_t voxel_count() const { return std::int64_t(dims_.x()) * dims_.y() * dims_.z(); }
+  // The voxel's place in a dense array of one entry per voxel (x fastest, then y, then z).
+  std::int64_t voxel_index(const Eigen::Vector3i& voxel) const {
+    return (std::int64_t(voxel.z()) * dims_.y() + voxel.y()) * dims_.x() + voxel.x();
+  }
 
   bool contains(const Eigen::Vector3i& voxel) const {
     return voxel.x() >= 0 && voxel.y() >= 0 && voxel.z() >= 0 && voxel.x() < dims_.x() &&

@@ -1,6 +1,7 @@
 #include "planners/run_record.h"
 
 #include "engine/library_versions.h"
+#include "git_revision.h"  // generated at every build (cmake/GitRevision.cmake)
 
 #include <chrono>
 #include <ctime>

@@ -14,10 +14,6 @@ namespace vantage::robots {
 
 namespace {
 
-std::int64_t key_of(const World& world, const Eigen::Vector3i& v) {
-  return (std::int64_t(v.z()) * world.dims().y() + v.y()) * world.dims().x() + v.x();
-}
-
 // Per voxel of one frame: crossed by a ray (kMissed), the end of a ray (kHit).
 constexpr std::uint8_t kMissed = 1, kHit = 2;
 
@@ -29,7 +25,7 @@ std::int64_t walk_segment(const World& world, const Eigen::Vector3d& from, const
   if (!world.voxel_at(from)) return -1;
   const auto end = to_a_hit ? world.voxel_at(to) : std::nullopt;
   const auto mark = [&](const Eigen::Vector3i& voxel) {
-    const std::int64_t key = key_of(world, voxel);
+    const std::int64_t key = world.voxel_index(voxel);
     // Several threads mark the same voxels; whoever marks one first lists it.
     if (std::atomic_ref<std::uint8_t>(marks[key]).fetch_or(kMissed, std::memory_order_relaxed) == 0)
       touched.push_back(key);
@@ -39,7 +35,7 @@ std::int64_t walk_segment(const World& world, const Eigen::Vector3d& from, const
     const Eigen::Vector3i voxel = walk.voxel();
     // The walk ends where the segment does, or at the world's edge.
     const bool last = !(walk.exit_t() <= 1.0) || !walk.advance();
-    if (last && end && voxel == *end) return key_of(world, voxel);
+    if (last && end && voxel == *end) return world.voxel_index(voxel);
     mark(voxel);
     if (last) return -1;
   }

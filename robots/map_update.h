@@ -27,9 +27,7 @@ class OccupancyLogOdds {
   static constexpr float hit = 0.8473f, miss = -0.4055f, clamp_min = -1.9924f, clamp_max = 3.5115f;
   // Known voxels start clamped: free at clamp_min, solid at clamp_max; unknown ones carry no evidence yet.
   explicit OccupancyLogOdds(const World& belief);
-  float& at(const World& world, const Eigen::Vector3i& v) {
-    return values_[(std::size_t(v.z()) * world.dims().y() + v.y()) * world.dims().x() + v.x()];
-  }
+  float& at(const World& world, const Eigen::Vector3i& v) { return values_[std::size_t(world.voxel_index(v))]; }
 
  private:
   std::vector<float> values_;

@@ -494,6 +494,16 @@ TEST(Cli, SearchWritesRunJsonWithEveryParameterAndTheOutcome) {
   EXPECT_EQ(record.at("outcome").at("views").get<int>(), 3);
   EXPECT_TRUE(record.at("outcome").at("truth").contains("found_at_truth"));
   EXPECT_EQ(parse_csv(read_text(fs::path(out) / "views.csv")).size(), 4u);  // header + 3 views
+  // The revision is the checkout's commit at build time (looked up at every build, "-dirty" with uncommitted
+  // changes), asked of git here independently.
+  const std::string head_file = folder.file("head.txt");
+  const std::string git = "git -C '" + kSource + "' rev-parse --short=7 HEAD > '" + head_file + "' 2>/dev/null";
+  if (std::system(git.c_str()) == 0) {
+    std::string head = read_text(head_file);
+    head.erase(head.find_last_not_of("\n") + 1);
+    ASSERT_TRUE(record.at("git_revision").is_string()) << record.at("git_revision");
+    EXPECT_EQ(record.at("git_revision").get<std::string>().substr(0, head.size()), head);
+  }
 }
 
 TEST(Cli, SearchInAGeneratedRoomWritesTheRoomItSearched) {

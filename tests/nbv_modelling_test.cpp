@@ -54,8 +54,7 @@ class NbvModelling : public ::testing::Test {
     parameters_.rating_height = 36;
     parameters_.landscape_cells = 4;
     parameters_.max_views = 20;
-    parameters_.circle_radius = 1.0;
-    parameters_.circle_camera_z = 1.2;
+    parameters_.circle_rings = {{1.0, 1.2, 0.3}};
   }
   void TearDown() override { fs::remove_all(dir_); }
 
@@ -78,7 +77,9 @@ TEST_F(NbvModelling, NewuoaModelsASmallBlock) {
   ASSERT_FALSE(views.empty());
   EXPECT_TRUE(modelling.modelled()) << to_string(result.end);
   EXPECT_EQ(result.end, EpisodeEnd::done);
-  EXPECT_LE(views.back().unknown_surface, std::int64_t(0.05 * double(modelling.initial_unknown_surface())));
+  // The stop counts the unknown surface a feasible view could still see, a part of the whole unknown surface.
+  EXPECT_LE(modelling.outcome().at("visible_unknown_surface").get<double>(),
+            parameters_.stop_fraction * double(modelling.initial_unknown_surface()));
   EXPECT_LT(views.size(), 20u);
   EXPECT_EQ(modelling.first_landscape().size(), 16u);
   for (std::size_t i = 1; i < views.size(); ++i) {
@@ -111,10 +112,10 @@ TEST_F(NbvModelling, NewuoaModelsASmallBlock) {
   // (140), layer 8 also the 8 voxels under the notch not on the ring, and in layers 9–10 every voxel of the two
   // 2 × 6 slabs either side of the notch is exposed (48): 196.
   EXPECT_EQ(exposed, 196);
-  // The stop rule bounds the belief's unknown surface (5 % of the grid box's), not the truth's, so the check
-  // against the truth is looser: at least 90 % of the object's surface is known.
-  EXPECT_LE(unknown, exposed / 10);
-  EXPECT_EQ(freed, 0);
+  // The stop rule bounds the belief's visible unknown surface (1 % of the grid box's), not the truth's, so the
+  // check against the truth is looser: at least 90 % of the object's surface is held as solid. (With log-odds a
+  // surface voxel that noisy rays pass through can be freed, which the hard rule never did.)
+  EXPECT_GE(exposed - unknown - freed, exposed * 9 / 10) << unknown << " unknown, " << freed << " freed";
   // The episode's scorer counts the same surface from the grid box's lowest layer on (z = 1, the block's bottom
   // layer, whose 20-voxel ring is exposed too): 216; it observed at least what the loop above found known and
   // not carved free.
@@ -122,23 +123,69 @@ TEST_F(NbvModelling, NewuoaModelsASmallBlock) {
   EXPECT_GE(result.truth.at("observed_true_surface").get<double>(), double(exposed - unknown - freed) / 216);
 }
 
-TEST_F(NbvModelling, CircleBaselineViewsLieOnItsCircleLookingAtTheGridCentre) {
+TEST_F(NbvModelling, CircleBaselineTakesEveryRingViewOnceLookingAtTheRingsAimPoint) {
+  // Two rings at 90° steps (4 views each): ring 0 at radius 1.0, camera 1.2 m, looking at z = 1.5 on the grid's
+  // axis; ring 1 at radius 0.9, camera 1.1 m, looking at z = 1.5, turned by 45°. Both look up, over the block
+  // (the lowest ray of the 25° high field of view still rises), so that after the start nothing more of it is
+  // seen and the run goes on (no stop on an unchanged map) until the rings are used up. The start (1.0, 0, 1.2)
+  // is at ring 0's first view, so the baseline takes the other 7 and then has none left.
   const World truth = load_scene(scene_);
-  parameters_.max_views = 4;
+  parameters_.circle_rings = {{1.0, 1.2, 1.5}, {0.9, 1.1, 1.5}};
+  parameters_.circle_step = std::numbers::pi / 2;
+  parameters_.stop_min_change = 0;
   parameters_.strategy = ViewStrategy::circle;
   SimulatedModelling simulation(truth, robot_, parameters_, backend_factory("embree"));
-  const auto views = views_of(simulation);
-  ASSERT_GE(views.size(), 3u);
+  EpisodeResult result;
+  const auto views = views_of(simulation, &result);
+  ASSERT_EQ(views.size(), 8u);
+  EXPECT_EQ(result.end, EpisodeEnd::no_reachable_view);
   const Eigen::Vector3d g = parameters_.grid_centre();
   for (std::size_t i = 1; i < views.size(); ++i) {
+    const int ring = i < 4 ? 0 : 1;
+    const double radius = ring == 0 ? 1.0 : 0.9, height = ring == 0 ? 1.2 : 1.1, aim = 1.5;
+    const double bearing = ring == 0 ? double(i) * std::numbers::pi / 2 : double(i - 4) * std::numbers::pi / 2 + std::numbers::pi / 4;
     const Eigen::Vector3d c(views[i].vector[0], views[i].vector[1], views[i].vector[2]);
-    EXPECT_NEAR((c - g).head<2>().norm(), 1.0, 1e-9);
-    EXPECT_NEAR(c.z(), 1.2, 1e-9);
-    // 45° steps from the first view's bearing (+x): view i at i·45°.
-    EXPECT_NEAR(std::atan2(c.y() - g.y(), c.x() - g.x()), double(i) * std::numbers::pi / 4, 1e-9);
+    EXPECT_NEAR((c - g).head<2>().norm(), radius, 1e-9) << "view " << i + 1;
+    EXPECT_NEAR(c.z(), height, 1e-9) << "view " << i + 1;
+    EXPECT_NEAR(std::remainder(std::atan2(c.y() - g.y(), c.x() - g.x()) - bearing, 2 * std::numbers::pi), 0, 1e-9)
+        << "view " << i + 1;
     const Eigen::Vector3d axis = pose_from_vector(views[i].vector).linear().col(2);
-    EXPECT_TRUE(axis.isApprox((g - c).normalized(), 1e-9));
+    EXPECT_TRUE(axis.isApprox((Eigen::Vector3d(g.x(), g.y(), aim) - c).normalized(), 1e-9)) << "view " << i + 1;
   }
+}
+
+TEST_F(NbvModelling, ARaisedPlateIsModelledThoughNoViewSeesItsUnderside) {
+  // A 0.40 × 0.40 × 0.08 m plate at z 0.40–0.48 m on a 0.08 m post, at 4 cm. The head (0.85–1.4 m) looks down on
+  // it: the unknown voxels under the plate are hidden behind it from every feasible pose, so the planner must not
+  // wait for them. It declares the plate modelled with them still unknown, and by then has observed most of what
+  // a head can see of the true surface.
+  const std::string scene = (dir_ / "plate.yaml").string();
+  std::ofstream(scene) << "resolution: 0.04\nbounds: {min: [-1.2, -1.2, 0], max: [1.2, 1.2, 1.6]}\ndefault: free\n"
+                          "objects:\n"
+                          "  - {name: floor, box: {size: [2.4, 2.4, 0.04]}, pose: {position: [0, 0, 0.02]}, label: occupied}\n"
+                          "  - {name: post, box: {size: [0.08, 0.08, 0.36]}, pose: {position: [0, 0, 0.22]}, label: occupied}\n"
+                          "  - {name: plate, box: {size: [0.40, 0.40, 0.08]}, pose: {position: [0, 0, 0.44]}, label: occupied}\n";
+  const World truth = load_scene(scene);
+  parameters_.grid = Eigen::AlignedBox3d(Eigen::Vector3d(-0.24, -0.24, 0.04), Eigen::Vector3d(0.24, 0.24, 0.56));
+  parameters_.stop_min_change = 0;
+  SimulatedModelling simulation(truth, robot_, parameters_, backend_factory("embree"));
+  EpisodeResult result;
+  const auto views = views_of(simulation, &result);
+  EXPECT_EQ(result.end, EpisodeEnd::done);
+  EXPECT_TRUE(simulation.planner().modelled());
+  // The voxel layer right under the plate (z 0.36–0.40, voxel 9), away from the post and the rim: still unknown.
+  const World& belief = simulation.map().world();
+  int under = 0, unknown_under = 0;
+  for (int y = 27; y < 33; ++y)
+    for (int x = 27; x < 33; ++x) {
+      if (x >= 29 && x < 31 && y >= 29 && y < 31) continue;  // the post
+      ++under;
+      unknown_under += belief.at({x, y, 9}).label == Label::unknown;
+    }
+  EXPECT_EQ(under, 32);
+  EXPECT_GT(unknown_under, under / 2);
+  EXPECT_GE(result.truth.at("observed_observable_surface").get<double>(), 0.9) << result.truth.dump();
+  EXPECT_LT(result.truth.at("observable_surface_voxels").get<int>(), result.truth.at("true_surface_voxels").get<int>());
 }
 
 TEST_F(NbvModelling, AnEvaluationBudgetEndsPlanningWithTimeoutInEitherNewuoaMode) {
@@ -219,6 +266,11 @@ TEST_F(NbvModelling, CliRejectsBadInputWithExit2AndNoOutput) {
   const fs::path bad = dir_ / "bad.yaml";
   std::ofstream(bad) << "objective:\n  p: 7\n";
   expect_one_line_error(run_cli(common + " --parameters '" + bad.string() + "'", dir_), bad.string() + ":2: field 'objective.p'");
+  std::ofstream(bad) << "circle:\n  rings: [[1.1, 1.4, 1.0], [0, 1.2, 0.5]]\n";
+  expect_one_line_error(run_cli(common + " --parameters '" + bad.string() + "'", dir_), "field 'circle.rings'");
+  std::ofstream(bad) << "map: {sensor_model: fuzzy}\n";
+  expect_one_line_error(run_cli(common + " --parameters '" + bad.string() + "'", dir_),
+                        bad.string() + ":1: field 'map.sensor_model' value 'fuzzy'");
   // A grid off the scene is found once the scene is known, still before any output.
   std::ofstream(bad) << "grid: {min: [-5, -5, 0], max: [5, 5, 1]}\n";
   expect_one_line_error(run_cli(common + " --parameters '" + bad.string() + "'", dir_), bad.string() + ":1: field 'grid.min'");

@@ -43,6 +43,9 @@ newuoa:
   # The paper's "fixed sampling of 3D positions centred on the computed one": offsets (radial, tangential,
   # vertical) from the computed start (the previous camera turned 90° about the grid's vertical axis).
   start_offsets: [[0, 0.4, 0], [0, -0.4, 0], [0.25, 0, 0], [-0.15, 0, 0], [0, 0, 0.2], [0, 0, -0.25], [0, 0.8, 0]]
+  # Ours: one more start at the view of a dense feasible sample that sees the most of the unknown surface still
+  # visible (small patches left late are out of reach of the starts round the computed one).
+  start_at_unknown: true
   concurrent: true         # starts in parallel threads, their evaluations batched into one engine call per round
 
 feasibility:               # the simplified posture check (planners/nbv_modelling/feasibility.h)
@@ -51,12 +54,24 @@ feasibility:               # the simplified posture check (planners/nbv_modellin
   object_clearance: 0.1    # footprint (body radius + this) off the grid box (m)
 
 landmarks: {per_view: 8}   # known surface voxels drawn as new landmarks after each view
+# log_odds: OctoMap's sensor model (hit 0.7, miss 0.4, clamped), a stray stereo point cleared by later rays
+# through it; hard: space carving's rule (a hit is occupied for good, a miss frees only unknown voxels).
+map: {sensor_model: log_odds}
 stop:
-  unknown_fraction: 0.05   # modelled once the unknown surface is at most this fraction of its start
+  # Modelled once the unknown surface that some feasible head pose could still see (not hidden behind occupied
+  # voxels of the map) is at most this fraction of the unknown surface at the start. Chosen on statue seeds 11-15:
+  # at 0.03 one of 5 runs, at 0.02 three of 5, at 0.01 all 5 had 95 % of the true surface a head can see.
+  unknown_fraction: 0.01
   min_change_voxels: 10    # a view that makes fewer unknown voxels known ends the run ("does not change")
   max_views: 30
 rating_camera: {width: 80, height: 60}   # the head's field of view at a small size, for f_e
-circle: {radius: 1.2, camera_z: 1.3, step_deg: 45}   # baseline: views round a fixed circle
+# Baseline: views on fixed rings round the grid centre, taken ring by ring, 45° apart on a ring, each ring turned
+# against the one before (no view repeats); it ends when every ring view is taken. A ring is [radius, camera
+# height, the height on the grid's vertical axis its views look at] (m): the head's 25° vertical field of view
+# covers about 0.5 m of the statue at 1.1 m, so the rings look at its top, bottom and middle, then from farther.
+circle:
+  rings: [[1.1, 1.4, 1.0], [1.1, 1.0, 0.3], [1.1, 1.2, 0.65], [1.4, 1.4, 0.65]]
+  step_deg: 45
 random: {max_distance: 1.4}                          # baseline: random feasible views, d_min .. this from the centre
 landscape: {cells: 32, camera_z: 1.2, tilt_offsets_deg: [-10, 0, 10]}   # Fig. 1 heat map after the first view
 stereo_stride: 2           # every 2nd pixel of the 320 x 240 head images becomes a stereo ray

@@ -44,13 +44,43 @@ FeasibilityCheck check_feasibility(const robots::RobotDescription& robot, const 
                       quote_number(clearance);
     return check;
   }
-  const auto voxel = belief.voxel_at(left_pose.translation());
-  if (!voxel) {
-    check.violation = "camera outside the map";
-    return check;
+  // Both cameras of the pair: the right one sits a baseline along the left one's x axis.
+  for (const auto& [name, centre] : {std::pair<const char*, Eigen::Vector3d>{"camera", left_pose.translation()},
+                                     {"right camera", robots::right_camera_of(robot.stereo, left_pose).translation()}}) {
+    const auto voxel = belief.voxel_at(centre);
+    if (!voxel) {
+      check.violation = std::string(name) + " outside the map";
+      return check;
+    }
+    if (!belief.at(*voxel).is_free()) {
+      check.violation = std::string(name) + " in a " + to_string(belief.at(*voxel).label) + " voxel";
+      return check;
+    }
   }
-  if (!belief.at(*voxel).is_free()) check.violation = "camera in a " + to_string(belief.at(*voxel).label) + " voxel";
   return check;
+}
+
+std::vector<PoseVector> feasible_view_sample(const robots::RobotDescription& robot, const ModellingParameters& parameters,
+                                             const World& world) {
+  const Eigen::AlignedBox3d& grid = parameters.grid;
+  const Eigen::Vector3d g = parameters.grid_centre();
+  const double lowest = parameters.feasibility.squat_camera_z;
+  const double highest = *std::max_element(robot.camera_heights.begin(), robot.camera_heights.end());
+  std::vector<PoseVector> views;
+  for (int b = 0; b < 36; ++b)
+    for (const double distance_factor : {1.0, 1.375, 1.75})
+      for (int h = 0; h < 4; ++h)
+        for (int a = 0; a < 5; ++a) {
+          const double bearing = b * std::numbers::pi / 18;
+          const double distance = parameters.objective.d_min * distance_factor;
+          const Eigen::Vector3d camera(g.x() + distance * std::cos(bearing), g.y() + distance * std::sin(bearing),
+                                       lowest + (highest - lowest) * h / 3.0);
+          const Eigen::Vector3d aim(g.x(), g.y(), grid.min().z() + (grid.max().z() - grid.min().z()) * a / 4.0);
+          const PoseVector view = vector_looking_at(camera, aim);
+          if (check_feasibility(robot, parameters.feasibility, grid, world, pose_from_vector(view)).feasible())
+            views.push_back(view);
+        }
+  return views;
 }
 
 }  // namespace vantage::planners::nbv_modelling

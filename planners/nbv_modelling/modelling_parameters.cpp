@@ -32,7 +32,7 @@ ParameterSet declare_parameters(ModellingParameters& p) {
   ParameterSet s("modelling parameters");
   s.choice("strategy", p.strategy,
            {{"newuoa", ViewStrategy::newuoa}, {"circle", ViewStrategy::circle}, {"random", ViewStrategy::random}},
-           "How the next view is chosen: NEWUOA on f_e, or a baseline (a fixed circle, random feasible views)")
+           "How the next view is chosen: NEWUOA on f_e, or a baseline (fixed rings, random feasible views)")
       .seed("seed", p.seed, "Seed of the stereo noise, the landmarks and the random baseline")
       .point("grid.min", p.grid.min(), "m", "The occupancy grid og round the object (unknown at the start): minimum corner")
       .point("grid.max", p.grid.max(), "m", "The grid's maximum corner")
@@ -68,6 +68,8 @@ ParameterSet declare_parameters(ModellingParameters& p) {
       .integer("newuoa.restart_cap", n.restart_cap, 1, 1000, "", "NEWUOA runs per start (restarts from the optimum)")
       .points("newuoa.start_offsets", n.start_offsets, "m",
               "Offsets (radial, tangential, vertical) of the extra starts from the computed one")
+      .flag("newuoa.start_at_unknown", n.start_at_unknown,
+            "One more start: the sampled feasible view that sees the most of the unknown surface still visible")
       .flag("newuoa.concurrent", n.concurrent, "Starts in parallel threads, their evaluations batched into one engine call")
       .number("feasibility.squat_camera_z", p.feasibility.squat_camera_z, Range::above(0), "m",
               "Lowest camera height reachable by squatting")
@@ -75,16 +77,19 @@ ParameterSet declare_parameters(ModellingParameters& p) {
       .number("feasibility.object_clearance", p.feasibility.object_clearance, Range::at_least(0), "m",
               "The footprint keeps this from the grid box, beyond the body radius")
       .integer("landmarks.per_view", p.landmarks_per_view, 0, 1000000, "", "Known surface voxels drawn as new landmarks after each view")
+      .choice("map.sensor_model", p.sensor_model,
+              {{"log_odds", robots::SensorModel::log_odds}, {"hard", robots::SensorModel::hard}},
+              "How views update the belief: OctoMap's log-odds, or the hard rule of space carving (a hit is occupied for good)")
       .number("stop.unknown_fraction", p.stop_fraction, Range::half_open(0, 1), "",
-              "Modelled once the unknown surface is at most this fraction of its start")
+              "Modelled once the unknown surface a feasible view could still see is at most this fraction of the unknown surface at the start")
       .integer("stop.min_change_voxels", p.stop_min_change, 0, 100000000, "voxels",
                "A view that makes fewer unknown voxels known ends the run")
       .integer("stop.max_views", p.max_views, 1, 100000, "", "Views at most")
       .integer("rating_camera.width", p.rating_width, 4, 4096, "px", "Width of the image f_e is rated on")
       .integer("rating_camera.height", p.rating_height, 4, 4096, "px", "Height of the image f_e is rated on")
-      .number("circle.radius", p.circle_radius, Range::above(0), "m", "Circle baseline: radius")
-      .number("circle.camera_z", p.circle_camera_z, Range::above(0), "m", "Circle baseline: camera height")
-      .angle("circle.step_deg", p.circle_step, Range::left_open(0, 180), "Circle baseline: step between views")
+      .points("circle.rings", p.circle_rings, "m",
+              "Circle baseline: rings taken in turn, each [radius round the grid centre, camera height, height looked at on the grid's axis]")
+      .angle("circle.step_deg", p.circle_step, Range::left_open(0, 180), "Circle baseline: step between views on a ring")
       .number("random.max_distance", p.random_max_distance, Range::above(0), "m",
               "Random baseline: views d_min .. this from the grid centre")
       .integer("landscape.cells", p.landscape_cells, 2, 4096, "", "Fig. 1 landscape: cells per side")
@@ -94,6 +99,11 @@ ParameterSet declare_parameters(ModellingParameters& p) {
   s.rule("grid.max", [&p] {
      return (p.grid.min().array() < p.grid.max().array()).all() ? std::string() : std::string("above grid.min on every axis");
    })
+      .rule("circle.rings", [&p] {
+        for (const Eigen::Vector3d& r : p.circle_rings)
+          if (!(r.x() > 0) || !(r.y() > 0)) return std::string("rings with a radius and a camera height > 0");
+        return p.circle_rings.empty() ? std::string("at least one ring") : std::string();
+      })
       .rule("objective.camera_z_max", [&o] { return above(o.camera_z, "objective.camera_z_min"); })
       .rule("objective.tilt_max_deg", [&o, deg] { return above(o.tilt, "objective.tilt_min_deg", deg); })
       .rule("objective.roll_max_deg", [&o, deg] { return above(o.roll, "objective.roll_min_deg", deg); })

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "planners/parameters.h"
+#include "robots/map_update.h"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -56,6 +57,8 @@ struct NewuoaParameters {
   // computed start itself is always used.
   std::vector<Eigen::Vector3d> start_offsets{{0, 0.4, 0}, {0, -0.4, 0}, {0.25, 0, 0}, {-0.15, 0, 0}, {0, 0, 0.2},
                                              {0, 0, -0.25}, {0, 0.8, 0}};
+  // Ours: one more start, at the view of feasible_view_sample() that sees the most of the visible unknown surface.
+  bool start_at_unknown = true;
   bool concurrent = true;  // run the starts in parallel with batched evaluation (false: one after another)
 };
 
@@ -68,7 +71,7 @@ struct FeasibilityParameters {
 // How the next view is chosen: NEWUOA on f_e (the paper), or a baseline.
 enum class ViewStrategy {
   newuoa,
-  circle,  // views round a fixed circle
+  circle,  // views round fixed rings (radii × heights), none repeated
   random,  // random feasible views
 };
 std::string to_string(ViewStrategy strategy);
@@ -82,14 +85,24 @@ struct ModellingParameters {
   NewuoaParameters newuoa;
   FeasibilityParameters feasibility;
   int landmarks_per_view = 8;
-  double stop_fraction = 0.05;  // stop once the unknown surface falls to this fraction of its start
+  // How views update the belief: OctoMap's log-odds (a stray stereo point is cleared by later rays through it), or
+  // the hard rule of space carving (a hit is occupied for good), which grows a layer of false surface.
+  robots::SensorModel sensor_model = robots::SensorModel::log_odds;
+  // Modelled once the visible unknown surface (object_modelling.h) falls to this fraction of the unknown surface
+  // at the start.
+  double stop_fraction = 0.01;
   // "Does not change after a space carving": a view that makes fewer unknown voxels of the grid known than this
   // ends the run (a few voxels flip on stereo noise alone, so 0 would rarely trigger).
   int stop_min_change = 10;
   int max_views = 30;
   int rating_width = 80, rating_height = 60;
   // baselines
-  double circle_radius = 1.2, circle_camera_z = 1.3, circle_step = 0.7853981633974483;  // 45°
+  // The circle baseline's rings, taken in turn: (radius round the grid centre, camera height, height of the point
+  // of the grid's vertical axis every view of the ring looks at). The head's 25° vertical field of view covers
+  // about 0.5 m of the statue at 1.1 m, so the default rings look at its top, bottom and middle from the
+  // objective's camera heights (C_zmax 1.4 m down to 1.0 m), then at the middle from farther.
+  std::vector<Eigen::Vector3d> circle_rings{{1.1, 1.4, 1.0}, {1.1, 1.0, 0.3}, {1.1, 1.2, 0.65}, {1.4, 1.4, 0.65}};
+  double circle_step = 0.7853981633974483;  // 45°
   double random_max_distance = 1.4;
   // the evaluation landscape (Fig. 1): cells per side over the world's x, y, at this camera height
   int landscape_cells = 32;

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
 #include <tuple>
 
 namespace vantage::planners::nbv_modelling {
@@ -68,6 +69,8 @@ ObjectModelling::ObjectModelling(robots::BeliefMap& map, const robots::RobotDesc
   rating_camera_.min_range = robot.stereo.min_depth;
   rating_camera_.max_range = robot.stereo.max_depth;
   initial_unknown_surface_ = unknown_surface(belief);
+  view_sample_ = feasible_view_sample(robot, parameters_, belief);
+  for (const PoseVector& view : view_sample_) view_sample_poses_.push_back(pose_from_vector(view));
   const PoseVector start = vector_looking_at(parameters_.start_position, parameters_.grid_centre());
   if (const FeasibilityCheck check = feasibility(belief, start); !check.feasible())
     throw InputError("", 0, "start.position",
@@ -75,13 +78,49 @@ ObjectModelling::ObjectModelling(robots::BeliefMap& map, const robots::RobotDesc
                      "a feasible first view (" + check.violation + ")");
 }
 
-std::int64_t ObjectModelling::unknown_surface(const World& belief) const {
-  std::int64_t count = 0;
+std::vector<Eigen::Vector3i> ObjectModelling::unknown_surface_voxels(const World& belief) const {
+  std::vector<Eigen::Vector3i> voxels;
   for (int z = grid_lo_.z(); z < grid_hi_.z(); ++z)
     for (int y = grid_lo_.y(); y < grid_hi_.y(); ++y)
       for (int x = grid_lo_.x(); x < grid_hi_.x(); ++x)
-        if (belief.at({x, y, z}).label == Label::unknown && has_free_neighbour(belief, {x, y, z})) ++count;
-  return count;
+        if (belief.at({x, y, z}).label == Label::unknown && has_free_neighbour(belief, {x, y, z})) voxels.emplace_back(x, y, z);
+  return voxels;
+}
+
+std::int64_t ObjectModelling::unknown_surface(const World& belief) const {
+  return std::int64_t(unknown_surface_voxels(belief).size());
+}
+
+ObjectModelling::UnknownSurfaceLook ObjectModelling::look_at_unknown_surface(Evaluator& evaluator, const World& belief,
+                                                                            std::int64_t limit) const {
+  std::vector<Eigen::Vector3d> points;
+  for (const Eigen::Vector3i& v : unknown_surface_voxels(belief)) points.push_back(belief.centre(v));
+  // In chunks, so that a count past the limit ends early: while much of the surface is still to be seen, the first
+  // chunk settles it (each point costs one voxel walk per pose of the sample). Shuffled (with a fixed seed, so
+  // runs repeat), so that the chunks counted are a fair sample of the surface for the best view.
+  std::shuffle(points.begin(), points.end(), std::mt19937_64(1));
+  const std::size_t chunk = std::size_t(std::max<std::int64_t>(256, 2 * limit));
+  UnknownSurfaceLook look;
+  std::vector<std::int64_t> seen_by(view_sample_.size(), 0);
+  std::int64_t visible = 0;
+  bool over = false;
+  for (std::size_t first = 0; first < points.size() && !over; first += chunk) {
+    const std::span<const Eigen::Vector3d> part(points.data() + first, std::min(chunk, points.size() - first));
+    std::vector<std::uint8_t> seen(part.size(), 0);
+    const std::vector<PointVisibility> poses = evaluator.point_visibility(robot_.stereo.camera, view_sample_poses_, part);
+    for (std::size_t p = 0; p < poses.size(); ++p)
+      for (std::size_t k = 0; k < part.size(); ++k)
+        if (poses[p].status == PoseStatus::ok && poses[p].in_view[k] && !poses[p].hidden[k]) {
+          seen[k] = 1;
+          ++seen_by[p];
+        }
+    visible += std::count(seen.begin(), seen.end(), std::uint8_t(1));
+    over = visible > limit;
+  }
+  if (!over) look.visible = visible;
+  const auto best = std::max_element(seen_by.begin(), seen_by.end());
+  if (best != seen_by.end() && *best > 0) look.best_view = view_sample_[std::size_t(best - seen_by.begin())];
+  return look;
 }
 
 std::int64_t ObjectModelling::unknown_in_grid(const World& belief) const {
@@ -152,14 +191,12 @@ void ObjectModelling::observe(robots::BeliefMap& map, const robots::RobotState&,
       double(record.unknown_surface) / double(std::max<std::int64_t>(1, initial_unknown_surface_));
   record.landmarks = int(next_landmark_id_) - 1;
   record_ = record;
-  modelled_ = record.unknown_surface_fraction <= parameters_.stop_fraction;
   stalled_ = unknown_before_ - unknown_in_grid(belief) < parameters_.stop_min_change;
   landscape_due_ = record.view == 1;
 }
 
 PlanStatus ObjectModelling::progress() const {
   if (modelled_) return PlanStatus::done;
-  if (stalled_) return PlanStatus::no_progress;
   return PlanStatus::chose;
 }
 
@@ -190,13 +227,29 @@ PlanResult ObjectModelling::plan(robots::BeliefMap& map, const robots::RobotStat
     landscape_ = landscape(evaluator, belief);
     landscape_due_ = false;
   }
+  // Modelled once what a feasible view could still see of the unknown surface is small enough.
+  const auto limit = std::int64_t(std::floor(parameters_.stop_fraction * double(initial_unknown_surface_)));
+  const UnknownSurfaceLook look = look_at_unknown_surface(evaluator, belief, limit);
+  visible_unknown_surface_ = look.visible;
+  if (visible_unknown_surface_) {
+    modelled_ = true;
+    result.status = PlanStatus::done;
+    return result;
+  }
+  if (stalled_) {
+    result.status = PlanStatus::no_progress;
+    return result;
+  }
   const std::int64_t before = evaluations_;
   plan_started_at_ = before;
   terminated_ = false;
   std::optional<Choice> next;
   try {
     switch (parameters_.strategy) {
-      case ViewStrategy::newuoa: next = next_newuoa(evaluator, belief, termination); break;
+      case ViewStrategy::newuoa:
+        next = next_newuoa(evaluator, belief, termination,
+                           parameters_.newuoa.start_at_unknown ? look.best_view : std::nullopt);
+        break;
       case ViewStrategy::circle: next = next_circle(evaluator, belief); break;
       case ViewStrategy::random: next = next_random(evaluator, belief); break;
     }
@@ -222,11 +275,13 @@ nlohmann::json ObjectModelling::outcome() const {
           {"unknown_surface", record_.unknown_surface},
           {"initial_unknown_surface", initial_unknown_surface_},
           {"unknown_surface_fraction", record_.unknown_surface_fraction},
+          {"visible_unknown_surface", visible_unknown_surface_ ? nlohmann::json(*visible_unknown_surface_) : nlohmann::json()},
           {"landmarks", record_.landmarks}};
 }
 
 std::optional<ObjectModelling::Choice> ObjectModelling::next_newuoa(Evaluator& evaluator, const World& belief,
-                                                                    const Termination& termination) {
+                                                                    const Termination& termination,
+                                                                    const std::optional<PoseVector>& extra_start) {
   const Eigen::Vector3d g = parameters_.grid_centre();
   const PoseVector& previous = executed_.back();
   // The computed start: the previous camera turned 90° about the vertical axis through the grid centre, at the
@@ -240,6 +295,9 @@ std::optional<ObjectModelling::Choice> ObjectModelling::next_newuoa(Evaluator& e
   std::vector<std::vector<double>> starts{as_point(vector_looking_at(s, g))};
   for (const Eigen::Vector3d& o : parameters_.newuoa.start_offsets)
     starts.push_back(as_point(vector_looking_at(s + o.x() * radial + o.y() * tangential + o.z() * Eigen::Vector3d::UnitZ(), g)));
+  // Ours: the sampled feasible view that sees the most of what is left to see, so that small patches the starts
+  // round the computed one do not reach are still found.
+  if (extra_start) starts.push_back(as_point(*extra_start));
 
   NewuoaOptions options;
   options.rho_beg = parameters_.newuoa.rho_beg;
@@ -296,18 +354,39 @@ ObjectModelling::Choice ObjectModelling::scored_baseline_view(Evaluator& evaluat
   return choice;
 }
 
-std::optional<ObjectModelling::Choice> ObjectModelling::next_circle(Evaluator& evaluator, const World& belief) {
-  // Views on a fixed circle round the grid centre, step_deg apart, from the bearing of the first view on.
+std::vector<PoseVector> ObjectModelling::circle_views() const {
+  // Ring after ring, step_deg apart from the bearing of the first view on, each view looking at the ring's aim
+  // point on the grid's vertical axis; ring k turned by k·step / rings so that no two rings share a bearing.
   const Eigen::Vector3d g = parameters_.grid_centre();
   const Eigen::Vector3d first = parameters_.start_position - g;
   const double bearing = std::atan2(first.y(), first.x());
-  const int per_turn = int(std::ceil(2 * std::numbers::pi / parameters_.circle_step - 1e-9));
+  const int per_ring = int(std::ceil(2 * std::numbers::pi / parameters_.circle_step - 1e-9));
+  const std::size_t rings = parameters_.circle_rings.size();
+  std::vector<PoseVector> views;
+  for (std::size_t ring = 0; ring < rings; ++ring) {
+    const Eigen::Vector3d& r = parameters_.circle_rings[ring];  // radius, camera height, aim height
+    for (int k = 0; k < per_ring; ++k) {
+      const double angle = bearing + (k + double(ring) / double(rings)) * parameters_.circle_step;
+      views.push_back(vector_looking_at({g.x() + r.x() * std::cos(angle), g.y() + r.x() * std::sin(angle), r.y()},
+                                        {g.x(), g.y(), r.z()}));
+    }
+  }
+  return views;
+}
+
+std::optional<ObjectModelling::Choice> ObjectModelling::next_circle(Evaluator& evaluator, const World& belief) {
+  // The next feasible view of the rings not yet taken or skipped; one within 5 cm of a view already taken (the
+  // start may be one of the ring views) is passed over, so that no view repeats.
+  const std::vector<PoseVector> views = circle_views();
+  const auto taken = [&](const PoseVector& v) {
+    return std::any_of(executed_.begin(), executed_.end(), [&](const PoseVector& e) {
+      return (Eigen::Vector3d(e[0], e[1], e[2]) - Eigen::Vector3d(v[0], v[1], v[2])).norm() < 0.05;
+    });
+  };
   Choice choice;
-  for (int k = 0; k < per_turn; ++k) {
-    const double angle = bearing + double(executed_.size() + std::size_t(choice.skipped)) * parameters_.circle_step;
-    const Eigen::Vector3d position(g.x() + parameters_.circle_radius * std::cos(angle),
-                                   g.y() + parameters_.circle_radius * std::sin(angle), parameters_.circle_camera_z);
-    const PoseVector v = vector_looking_at(position, g);
+  while (next_circle_view_ < views.size()) {
+    const PoseVector& v = views[next_circle_view_++];
+    if (taken(v)) continue;
     if (!feasibility(belief, v).feasible()) {
       ++choice.skipped;
       continue;

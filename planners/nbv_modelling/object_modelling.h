@@ -1,14 +1,19 @@
 // Next-best-view object modelling (paper 001) as a view planner:
-// view → space carving of the belief (the episode's map update) → landmarks drawn among the known surface
+// view → the belief's update (the episode's map update: log-odds, or space carving) → landmarks drawn among the known surface
 // voxels → next pose (NEWUOA on f_e, or a baseline) → feasibility check → view ...
 //
 // The belief starts as the room known around the paper's occupancy grid og (the box `grid` of the parameters)
 // and unknown inside it (modelling_truth.h builds it in simulation). "Unknown surface" = the unknown voxels of
 // the grid box with at least one free 6-neighbour: the unknown boundary that a camera could still carve. Voxels
-// enclosed by occupied and unknown ones (the statue's inside) are not surface and never count. progress() says
-// done once the unknown surface falls to stop_fraction of its start (modelled), and no_progress when a view
-// leaves the number of unknown voxels of the box nearly unchanged (nothing more can be perceived under the
-// constraints); plan() says no_reachable_view when no feasible pose is found.
+// enclosed by occupied and unknown ones (the statue's inside) are not surface and never count. Part of it no
+// feasible view can ever see (under a chair's seat, seen only through the seat; deep in a pocket): the *visible*
+// unknown surface is the part that some pose of feasible_view_sample() has in view and not hidden behind a solid
+// voxel of the belief (Evaluator::point_visibility; unknown voxels do not hide). The object is modelled once the
+// visible unknown surface falls to stop_fraction of the unknown surface at the start: plan() counts it before it
+// chooses the next view (it needs the evaluator) and says done then, so a run that reaches stop.max_views is not
+// counted after its last view. After that count, plan() says no_progress when the last view left the number of
+// unknown voxels of the box nearly unchanged (nothing more can be perceived under the constraints), and
+// no_reachable_view when no feasible pose is found.
 //
 // Landmarks (paper: "some known voxels are randomly selected"): after each view, landmarks_per_view voxels
 // drawn with the run's seed among the hits of that view that are known surface voxels of the grid box
@@ -64,7 +69,9 @@ class ObjectModelling : public ViewPlanner {
   PlanStatus progress() const override;
   PlanResult plan(robots::BeliefMap& map, const robots::RobotState& robot, Evaluator& evaluator,
                   const Termination& termination) override;
-  nlohmann::json outcome() const override;  // modelled, views, unknown_surface, unknown_surface_fraction, landmarks
+  // modelled, views, unknown_surface, unknown_surface_fraction, visible_unknown_surface (last counted; null when
+  // above the stop level), landmarks
+  nlohmann::json outcome() const override;
 
   // f_e for a batch of pose vectors (one engine call on the evaluator's world, the belief).
   std::vector<ObjectiveTerms> evaluate(Evaluator& evaluator, const std::vector<PoseVector>& vectors);
@@ -86,6 +93,14 @@ class ObjectModelling : public ViewPlanner {
   bool modelled() const { return modelled_; }
   std::int64_t initial_unknown_surface() const { return initial_unknown_surface_; }
   std::int64_t unknown_surface(const World& belief) const;
+  // The unknown voxels of the grid box with a free 6-neighbour.
+  std::vector<Eigen::Vector3i> unknown_surface_voxels(const World& belief) const;
+  struct UnknownSurfaceLook {
+    std::optional<std::int64_t> visible;  // nullopt: more than the limit (the count stopped there)
+    std::optional<PoseVector> best_view;  // the sample's view that sees the most of the voxels counted
+  };
+  // The unknown surface voxels that some pose of the feasible view sample sees (see the top of this file).
+  UnknownSurfaceLook look_at_unknown_surface(Evaluator& evaluator, const World& belief, std::int64_t limit) const;
   const Camera& rating_camera() const { return rating_camera_; }
 
  private:
@@ -96,10 +111,13 @@ class ObjectModelling : public ViewPlanner {
     std::vector<NewuoaRun> minima;
     double seconds = 0;
   };
-  std::optional<Choice> next_newuoa(Evaluator& evaluator, const World& belief, const Termination& termination);
+  // `extra_start`: besides the paper's starts round the computed one (newuoa.start_at_unknown).
+  std::optional<Choice> next_newuoa(Evaluator& evaluator, const World& belief, const Termination& termination,
+                                    const std::optional<PoseVector>& extra_start);
   // A baseline's chosen view, scored by the engine like an optimum (one evaluation).
   Choice scored_baseline_view(Evaluator& evaluator, const PoseVector& v, int skipped);
   std::optional<Choice> next_circle(Evaluator& evaluator, const World& belief);
+  std::vector<PoseVector> circle_views() const;  // the circle baseline's views in order, feasible or not
   std::optional<Choice> next_random(Evaluator& evaluator, const World& belief);
   FeasibilityCheck feasibility(const World& belief, const PoseVector& v) const;
   std::int64_t unknown_in_grid(const World& belief) const;
@@ -111,6 +129,8 @@ class ObjectModelling : public ViewPlanner {
   Camera rating_camera_;
   std::mt19937_64 rng_;
   Eigen::Vector3i grid_lo_, grid_hi_;  // voxel range [lo, hi) of the grid box
+  std::vector<PoseVector> view_sample_;  // feasible_view_sample() of the starting belief
+  std::vector<Pose> view_sample_poses_;  // the same as poses
   std::vector<Eigen::Vector3d> detected_from_;
   std::vector<PoseVector> executed_;
   Choice coming_;                       // the view chosen last, executed before the next observe
@@ -120,7 +140,9 @@ class ObjectModelling : public ViewPlanner {
   bool landscape_due_ = false;
   ModellingView record_;
   std::int64_t evaluations_ = 0, initial_unknown_surface_ = 0;
+  std::optional<std::int64_t> visible_unknown_surface_;  // last counted; nullopt: above the stop level
   std::uint16_t next_landmark_id_ = 1;
+  std::size_t next_circle_view_ = 0;  // of circle_views()
   bool modelled_ = false, stalled_ = false;
   std::int64_t plan_started_at_ = 0;  // evaluations_ when the current plan began (its budget counts from there)
   bool terminated_ = false;           // the current plan reached its termination condition

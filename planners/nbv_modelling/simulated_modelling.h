@@ -10,6 +10,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace vantage::planners::nbv_modelling {
 
@@ -19,7 +20,12 @@ class SimulatedModelling {
   // runs.
   SimulatedModelling(const World& truth, const robots::RobotDescription& robot, const ModellingParameters& parameters,
                      const EvaluatorFactory& make_backend, const RobotFactory& make_robot = {});
+  // Runs the episode; after every view (before on_view) the belief is held against the truth (true_coverage()).
+  // result.truth adds views_to_observable_coverage_95: the first view after which 95 % of the observable true
+  // surface (modelling_truth.h) is observed (null if none).
   EpisodeResult run(const Episode::ViewCallback& on_view = {});
+  // The truth's judgement of the belief after each view so far (in simulation only: the planner never sees it).
+  const std::vector<TrueCoverage>& true_coverage() const { return true_coverage_; }
 
   ObjectModelling& planner() { return *modelling_; }
   robots::BeliefMap& map() { return *map_; }
@@ -34,6 +40,7 @@ class SimulatedModelling {
   std::unique_ptr<Evaluator> truth_renderer_, rater_;
   std::unique_ptr<robots::FrameSource> stereo_;  // the simulated head, unless make_robot gave the robot
   std::unique_ptr<robots::Robot> robot_;
+  std::vector<TrueCoverage> true_coverage_;
 };
 
 }  // namespace vantage::planners::nbv_modelling
