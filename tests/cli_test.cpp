@@ -502,7 +502,8 @@ TEST(Cli, SearchWritesRunJsonWithEveryParameterAndTheOutcome) {
     std::string head = read_text(head_file);
     head.erase(head.find_last_not_of("\n") + 1);
     ASSERT_TRUE(record.at("git_revision").is_string()) << record.at("git_revision");
-    EXPECT_EQ(record.at("git_revision").get<std::string>().substr(0, head.size()), head);
+    EXPECT_EQ(record.at("git_revision").get<std::string>().substr(0, head.size()), head)
+        << "the binary was built at another commit than the checkout's HEAD: build again before testing";
   }
 }
 
