@@ -30,6 +30,13 @@ cp "$work/generated/top_down.png" "$out/search_generated_room.png"
 "$vantage" model --scene assets/scenes/statue.yaml --robot robots/hrp2.yaml --out "$work/model" --seed 1 \
   --stop.max-views 3 >/dev/null
 cp "$work/model/landscape.png" "$out/model_landscape.png"
+# The amphora modelled (issue 12): the true scene and the robot's final map, rendered from the same side view.
+"$vantage" model --scene assets/scenes/amphora.yaml --robot robots/hrp2.yaml \
+  --parameters assets/modelling/amphora.yaml --out "$work/amphora" --seed 1 >/dev/null
+"$vantage" render --world assets/scenes/amphora.yaml --camera assets/cameras/vga.yaml --pose "0,1.5,0.9,-90,0" \
+  --out "$out/model_amphora_truth.png"
+"$vantage" render --world "$work/amphora/final_map.bt" --camera assets/cameras/vga.yaml --pose "0,1.5,0.9,-90,0" \
+  --out "$out/model_amphora_map.png"
 
 # MPC exploration (paper 003): 120 steps of the rover.
 "$vantage" explore --scene assets/scenes/vo_room.yaml --robot robots/rover.yaml --out "$work/explore" --seed 1 \
