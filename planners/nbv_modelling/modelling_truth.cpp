@@ -6,7 +6,6 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <numbers>
 #include <tuple>
@@ -26,8 +25,6 @@ World initial_belief(const World& truth, const ModellingParameters& parameters) 
 
 namespace {
 
-constexpr std::array<std::array<int, 3>, 6> kFaces{{{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}}};
-
 bool solid_at(const World& world, const Eigen::Vector3i& v) { return world.contains(v) && world.at(v).is_solid(); }
 
 }  // namespace
@@ -36,14 +33,14 @@ std::vector<std::uint8_t> observable_surface(Evaluator& truth_renderer, const Wo
                                              const robots::RobotDescription& robot, const ModellingParameters& parameters) {
   std::vector<Pose> poses;
   for (const PoseVector& view : feasible_view_sample(robot, parameters, truth)) poses.push_back(pose_from_vector(view));
-  // The head camera at half its resolution: at 1.4 m a pixel still spans 5 mm, a quarter of a 2 cm voxel.
-  Camera camera = robot.stereo.camera;
-  camera.width = (camera.width + 1) / 2;
-  camera.height = (camera.height + 1) / 2;
-  camera.fx /= 2;
-  camera.fy /= 2;
-  camera.cx = (camera.cx + 0.5) / 2 - 0.5;  // pixel centres at integer coordinates in both images
-  camera.cy = (camera.cy + 0.5) / 2 - 0.5;
+  // The head camera at half its resolution (the rating camera's scaling, with the head's own depth limits): at
+  // 1.4 m a pixel still spans 5 mm, a quarter of a 2 cm voxel.
+  const Camera& head = robot.stereo.camera;
+  Camera camera = robots::rating_camera(robot, (head.width + 1) / 2, (head.height + 1) / 2);
+  camera.near = head.near;
+  camera.far = head.far;
+  camera.min_range = head.min_range;
+  camera.max_range = head.max_range;
   const double step = 0.25 * truth.resolution();
   const auto [lo, hi] = grid_voxels(truth, parameters.grid);
   std::vector<std::uint8_t> seen(std::size_t(truth.voxel_count()), 0);
@@ -80,7 +77,7 @@ ModellingScorer::ModellingScorer(const World& truth, const ModellingParameters& 
 
 bool ModellingScorer::observed_within_one_voxel(const World& belief, const Eigen::Vector3i& v) const {
   if (belief.at(v).is_solid()) return true;
-  for (const auto& f : kFaces) {
+  for (const auto& f : kFaceSteps) {
     const Eigen::Vector3i d(f[0], f[1], f[2]);
     if (!truth_.contains(v + d) || !truth_.at(v + d).is_free()) continue;  // not an open face of v
     // One voxel out through the open face, or one voxel in behind it unless that is surface itself (the far side

@@ -19,8 +19,6 @@ namespace vantage::planners::nbv_modelling {
 
 namespace {
 
-constexpr std::array<std::array<int, 3>, 6> kNeighbours{{{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}}};
-
 std::vector<double> as_point(const PoseVector& v) { return {v.begin(), v.end()}; }
 PoseVector as_vector(const std::vector<double>& x) { return {x[0], x[1], x[2], x[3], x[4], x[5]}; }
 
@@ -42,7 +40,7 @@ std::pair<Eigen::Vector3i, Eigen::Vector3i> grid_voxels(const World& world, cons
 }
 
 bool has_free_neighbour(const World& world, const Eigen::Vector3i& v) {
-  for (const auto& d : kNeighbours) {
+  for (const auto& d : kFaceSteps) {
     const Eigen::Vector3i n = v + Eigen::Vector3i(d[0], d[1], d[2]);
     if (world.contains(n) && world.at(n).is_free()) return true;
   }

@@ -29,6 +29,7 @@
 #include "planners/nbv_modelling/objective.h"
 #include "planners/view_planner.h"
 
+#include <array>
 #include <optional>
 #include <random>
 #include <string>
@@ -39,6 +40,8 @@ namespace vantage::planners::nbv_modelling {
 
 // The voxels whose centre lies in `box`, [first, second) per axis (the grid box's voxels).
 std::pair<Eigen::Vector3i, Eigen::Vector3i> grid_voxels(const World& world, const Eigen::AlignedBox3d& box);
+// The steps to a voxel's 6 face neighbours.
+inline constexpr std::array<std::array<int, 3>, 6> kFaceSteps{{{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}}};
 // Whether a 6-neighbour of `v` is free (a surface voxel, when v is not).
 bool has_free_neighbour(const World& world, const Eigen::Vector3i& v);
 
