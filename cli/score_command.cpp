@@ -12,6 +12,7 @@
 #include "engine/world_io.h"
 #include "engine/output_file.h"
 #include "engine/pose_io.h"
+#include "engine/seen_voxels.h"
 
 #include <nlohmann/json.hpp>
 
@@ -26,6 +27,7 @@
 #include <iostream>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -34,9 +36,11 @@ namespace vantage::cli {
 namespace {
 
 struct ScoreOptions {
-  std::string world, camera, poses, out, bounds, range_weighting = "none", format, rank, render_best;
+  std::string world, camera, poses, out, bounds, range_weighting = "none", format, rank, render_best, seen;
   BackendChoice backend;
   std::uint32_t landmark_min_px = 1;
+  std::size_t greedy = 0;
+  bool greedy_given = false;
   bool no_volumetric = false, mpi = false, resume = false, with_poses = false, progress = false;
 };
 
@@ -57,6 +61,7 @@ std::uint64_t job_fingerprint(const ScoreOptions& o, const EvaluateOptions& e, c
   h = fnv1a(pose_text, fnv1a(o.poses, h));
   h = fnv1a(file_bytes(o.camera), fnv1a(o.camera, h));
   h = fnv1a(std::filesystem::is_regular_file(o.world) ? file_bytes(o.world) : o.world, h);
+  h = fnv1a(o.seen.empty() ? std::string() : file_bytes(o.seen), fnv1a(o.seen, h));
   const std::string options = o.bounds + "|" + o.backend.name + "|" + std::to_string(int(e.range_weighting)) + "|" +
                               std::to_string(e.landmark_min_px) + "|" + std::to_string(e.volumetric) + "|" +
                               std::to_string(kScoreChunkPoses);
@@ -239,6 +244,22 @@ std::string format_json(const std::vector<ViewCounts>& results, const std::vecto
   return document.dump(2) + "\n";
 }
 
+// What the views of the pose file `path` (--seen) see together, by the scorer's backend and options. A pose that
+// cannot see is refused: it would silently add nothing.
+SeenVoxels seen_by_views(const std::string& path, const RankScorer& scorer) {
+  const PoseText input = read_pose_text(path);
+  const PoseTable table = parse_pose_table(input);
+  SeenVoxels seen(*scorer.world);
+  const std::vector<PoseStatus> status = add_seen(seen, *scorer.evaluator, scorer.camera, table.poses, scorer.options);
+  for (std::size_t p = 0; p < status.size(); ++p)
+    if (status[p] != PoseStatus::ok)
+      throw InputError(input.source, table.header_line > 0 ? table.header_line + 1 + int(p) : 0, "pose " + std::to_string(p),
+                       to_string(status[p]), "a pose that can see (status ok), for --seen");
+  std::fprintf(stderr, "vantage: --seen: %zu poses see %zu voxels together; the volumetric counts leave them out\n",
+               table.poses.size(), seen.size());
+  return seen;
+}
+
 // Scores the batch in chunks, with a progress line (cli/progress.h).
 std::vector<ViewCounts> score_here(const RankScorer& scorer, const std::vector<Pose>& poses, ChunkLog* log,
                                    bool forced_progress) {
@@ -302,6 +323,23 @@ void run_score(const ScoreOptions& options) {
   const std::string& best_by = best_column->name;
   if (options.no_volumetric && (best_by == "unknown_voxels" || best_by == "weighted_sum"))
     throw InputError("--rank", 0, "rank", best_by, "a pixel count: --no-volumetric leaves " + best_by + " out");
+  if (options.greedy_given && options.greedy == 0)
+    throw InputError("--greedy", 0, "greedy", "0", "a number of picks of at least 1");
+  if (options.greedy > 0) {
+    const std::string k = std::to_string(options.greedy);
+    for (const auto& [flag, set] : {std::pair{"--no-volumetric", options.no_volumetric}, std::pair{"--mpi", options.mpi},
+                                    std::pair{"--resume", options.resume},
+                                    std::pair{"--render-best", !options.render_best.empty()}})
+      if (set) throw InputError("--greedy", 0, "greedy", k, std::string("a run without ") + flag + " (not supported with --greedy)");
+    if (best_by != "unknown_voxels" && best_by != "weighted_sum")
+      throw InputError("--rank", 0, "rank", best_by, "unknown_voxels or weighted_sum: the gain --greedy picks by");
+  }
+  if (!options.seen.empty()) {
+    if (options.no_volumetric)
+      throw InputError("--seen", 0, "seen", options.seen, "volumetric counts (--seen makes them marginal; drop --no-volumetric)");
+    if (options.mpi)
+      throw InputError("--seen", 0, "seen", options.seen, "a run without --mpi (not supported with --mpi yet)");
+  }
   if (!options.render_best.empty()) {
     if (lower_case_extension(options.render_best) != ".png")
       throw InputError("--render-best", 0, "render-best", options.render_best, "a file name ending in .png");
@@ -322,7 +360,8 @@ void run_score(const ScoreOptions& options) {
     }
   refuse_clobbering({{"--out", options.out}, {"--out", options.out.empty() ? "" : options.out + ".partial"},
                      {"--render-best", options.render_best}},
-                    {{"--poses", options.poses}, {"--camera", options.camera}, {"--world", options.world}});
+                    {{"--poses", options.poses}, {"--camera", options.camera}, {"--world", options.world},
+                     {"--seen", options.seen}});
   if (options.resume && options.out.empty())
     throw InputError("--resume", 0, "resume", "true", "an --out file (the partial results are kept beside it)");
   EvaluateOptions evaluate_options;
@@ -350,6 +389,7 @@ void run_score(const ScoreOptions& options) {
   std::string backend_description;
   std::unique_ptr<ChunkLog> log;
   RankScorer scorer;  // without --mpi
+  std::optional<SeenVoxels> seen;  // with --seen
   PoseTable table;   // on rank 0 with --mpi
   std::string pose_text, pose_source;
   const auto load_table = [&] {
@@ -383,12 +423,33 @@ void run_score(const ScoreOptions& options) {
   } else {
     scorer = load_scorer();
     load_table();
+    if (!options.seen.empty()) seen = seen_by_views(options.seen, scorer);
+    scorer.options.seen = seen ? &*seen : nullptr;
     log = open_chunk_log(options, evaluate_options, pose_text, poses.size());
     results = score_here(scorer, poses, log.get(), options.progress);
     backend_description = scorer.evaluator->description();
   }
   const std::string& backend_name = options.backend.name;
-  const std::vector<std::size_t> order = row_order(results, rank_by);
+  std::vector<std::size_t> order;
+  if (options.greedy > 0) {
+    // The picks' rows in pick order, each with what it adds to the picks before it (and to --seen).
+    const GreedyGain gain = best_by == "weighted_sum" ? GreedyGain::weighted_sum : GreedyGain::unknown_voxels;
+    for (const GreedyPick& pick : greedy_views(
+             *scorer.evaluator, *scorer.world, scorer.camera, poses, options.greedy, gain, scorer.options,
+             [&](const GreedyPick& pick) {
+               std::fprintf(stderr, "vantage: --greedy: pick %zu: pose %zu adds %llu unknown voxels, weighted sum %s\n",
+                            order.size() + 1, pick.pose, static_cast<unsigned long long>(pick.unknown_voxels),
+                            quote_number(pick.weighted_sum).c_str());
+               order.push_back(pick.pose);
+             })) {
+      results[pick.pose].unknown_voxels = pick.unknown_voxels;
+      results[pick.pose].weighted_sum = pick.weighted_sum;
+    }
+    if (order.size() < options.greedy)
+      std::fprintf(stderr, "vantage: --greedy: stopped after %zu picks: no other pose adds anything\n", order.size());
+  } else {
+    order = row_order(results, rank_by);
+  }
   const RowExtras extras{options.with_poses ? &poses : nullptr, table.extra_columns.empty() ? nullptr : &table};
   const std::string text = out_format == ".json"    ? format_json(results, order, extras, backend_name, backend_description)
                            : out_format == ".table" ? format_table(results, order, extras)
@@ -453,6 +514,13 @@ void add_score_command(CLI::App& app) {
   score->add_flag("--mpi", options->mpi,
                   "Score across the ranks of an MPI job (run under mpirun): every rank loads the world and camera "
                   "from the same paths, rank 0 reads the poses and writes the output");
+  score->add_option("--seen", options->seen,
+                    "Poses already taken (same formats as --poses): unknown_voxels and weighted_sum count only what each "
+                    "pose adds to what those views see together (marginal counts; the pixel counts are not marginal)");
+  CLI::Option* greedy = score->add_option("--greedy", options->greedy,
+                    "Pick K of the poses one at a time, each the one that adds most to the picks before it (and to "
+                    "--seen): rows in pick order with what each adds (greedy set cover by --rank: unknown_voxels, the "
+                    "default, or weighted_sum)");
   score->add_option("--range-weighting", options->range_weighting, "Range weighting: none or gaussian")
       ->capture_default_str();
   score->add_option("--rank", options->rank,
@@ -461,7 +529,10 @@ void add_score_command(CLI::App& app) {
   score->add_option("--render-best", options->render_best,
                     "Label render (.png) of the pose with the most --rank (default unknown_voxels, or unknown_px with "
                     "--no-volumetric), and a line naming it");
-  score->callback([options] { run_score(*options); });
+  score->callback([options, greedy] {
+    options->greedy_given = greedy->count() > 0;
+    run_score(*options);
+  });
 }
 
 }  // namespace vantage::cli

@@ -21,6 +21,8 @@
 
 namespace vantage {
 
+class SeenVoxels;  // engine/seen_voxels.h
+
 enum class PoseStatus { ok, inside_occupied, inside_unknown, outside_world, invalid_pose };
 std::string to_string(PoseStatus status);
 
@@ -52,6 +54,12 @@ struct EvaluateOptions {
   // visible. That is an upper bound of the true counts for the cost of the enumeration alone (no visibility
   // test); planners use it to skip candidates that cannot win (see planners/visibility_map/object_search.cpp).
   bool occlusion = true;
+  // Marginal counts: the voxels in `seen` (those earlier views saw: engine/seen_voxels.h) count towards neither
+  // unknown_voxels nor weighted_sum, so each pose is scored by what it adds to those views. It must be shaped like
+  // the evaluator's world and outlive the call. The pixel fields are not marginal.
+  const SeenVoxels* seen = nullptr;
+  // Lists in ViewCounts::counted_voxels the voxels the volumetric counts counted (to grow a SeenVoxels from).
+  bool list_counted = false;
 };
 
 struct ViewCounts {
@@ -69,6 +77,8 @@ struct ViewCounts {
   // Σ w(v)·g(range) over the distinct visible voxels (visible as above, any label). Without a weight layer
   // w = 1 on unknown voxels and 0 elsewhere, so with g = 1 it equals unknown_voxels.
   double weighted_sum = 0.0;
+  // With EvaluateOptions::list_counted: the voxels counted in unknown_voxels or weighted_sum, in no set order.
+  std::vector<Eigen::Vector3i> counted_voxels;
 };
 
 // Per pose of Evaluator::point_visibility: its status and, per point (in the order given), whether the point is in

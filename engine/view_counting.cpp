@@ -3,6 +3,7 @@
 #include "engine/error.h"
 #include "engine/memory_budget.h"
 #include "engine/occlusion_bounds.h"
+#include "engine/seen_voxels.h"
 
 #include <algorithm>
 #include <cmath>
@@ -190,6 +191,9 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
                       const VisibilityTest& is_visible, ViewCounts& counts, const FaceMesh* occluders) {
   counts.unknown_voxels = 0;
   counts.weighted_sum = 0.0;
+  counts.counted_voxels.clear();
+  if (options.seen && options.seen->dims() != world.dims())
+    throw std::invalid_argument("count_volumetric: the seen set is not shaped like the world");
   // Depth never exceeds range (the direction has unit z), so max_range bounds the depth too.
   const double max_depth = std::min(camera.far, camera.max_range);
   Eigen::AlignedBox3d box = frustum_box(camera, pose, std::isfinite(max_depth) ? max_depth : 1e9);
@@ -241,6 +245,7 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
     if (candidate.unknown) ++counts.unknown_voxels;
     if (candidate.weight != 0.0f)
       counts.weighted_sum += double(candidate.weight) * range_weight(options.range_weighting, camera, candidate.range);
+    if (options.list_counted) counts.counted_voxels.push_back(candidate.voxel);
   };
   auto flush = [&] {
     if (batch.empty()) return;
@@ -330,6 +335,8 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
         const float* weights = weighted ? world.brick_weights(brick) : nullptr;
         // Without weights only unknown voxels count: skip bricks that are uniformly something else.
         if (!weights && !cells && fill.label != Label::unknown) continue;
+        // Marginal counts: the voxels earlier views saw are no candidates (they need no visibility test either).
+        const std::uint64_t* seen_bits = options.seen ? options.seen->brick_bits(brick) : nullptr;
         const Eigen::Vector3i first = (Eigen::Vector3i(bx, by, bz) * kBrickEdge).cwiseMax(lo);
         const Eigen::Vector3i last = (Eigen::Vector3i(bx, by, bz) * kBrickEdge +
                                       Eigen::Vector3i::Constant(kBrickEdge - 1)).cwiseMin(hi);
@@ -349,6 +356,7 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
               const bool unknown = (cells ? cells[offset] : fill).label == Label::unknown;
               const float weight = weighted ? (weights ? weights[offset] : 0.0f) : (unknown ? 1.0f : 0.0f);
               if (!unknown && weight == 0.0f) continue;
+              if (seen_bits && SeenVoxels::bit(seen_bits, offset)) continue;
               // Field by field: building an Eigen::Vector3i and copying it in stalled on store forwarding (a
               // seventh of this loop's time in a profile).
               VolumetricCandidate candidate;

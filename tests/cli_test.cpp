@@ -203,6 +203,86 @@ TEST(Cli, RankOrdersTheRowsByAColumnAndRenderBestDrawsTheFirst) {
                         {"--render-best", "best.jpg", ".png"});
 }
 
+TEST(Cli, SeenScoresEachPoseByWhatItAddsToViewsAlreadyTaken) {
+  // Two views A and B of the room with unknown space: what B adds to A and what A adds to B must make up the same
+  // union (inclusion–exclusion: |A| + |B \ A| = |B| + |A \ B|), and a view adds nothing to itself.
+  CliFolder folder;
+  const std::string world = kSource + "/assets/scenes/search_room_unknown.yaml";
+  const std::string header = "x,y,z,pan_deg,tilt_deg\n", a = "0.5,1.5,1.3,0,15\n", b = "0.5,1.5,1.3,30,15\n";
+  const std::string both = folder.file("both.csv"), seen_a = folder.file("seen_a.csv"), seen_b = folder.file("seen_b.csv");
+  std::ofstream(both) << header << a << b;
+  std::ofstream(seen_a) << header << a;
+  std::ofstream(seen_b) << header << b;
+  const auto full = folder.run({"score", "--world", world, "--camera", kCamera, "--poses", both});
+  const auto given_a = folder.run({"score", "--world", world, "--camera", kCamera, "--poses", both, "--seen", seen_a});
+  const auto given_b = folder.run({"score", "--world", world, "--camera", kCamera, "--poses", both, "--seen", seen_b});
+  ASSERT_EQ(full.status, 0) << full.err;
+  ASSERT_EQ(given_a.status, 0) << given_a.err;
+  ASSERT_EQ(given_b.status, 0) << given_b.err;
+  const auto column = [](const CliRun& run, std::size_t row) { return std::stoull(parse_csv(run.out)[row + 1][8]); };
+  const std::uint64_t count_a = column(full, 0), count_b = column(full, 1);
+  EXPECT_GT(count_a, 1000u);
+  EXPECT_EQ(column(given_a, 0), 0u);
+  EXPECT_EQ(column(given_b, 1), 0u);
+  const std::uint64_t b_adds = column(given_a, 1), a_adds = column(given_b, 0);
+  EXPECT_LT(b_adds, count_b);  // the two views overlap (30 deg apart, 33 deg wide)
+  EXPECT_GT(b_adds, 0u);
+  EXPECT_EQ(count_a + b_adds, count_b + a_adds);
+  EXPECT_NE(given_a.err.find("--seen: 1 poses see " + std::to_string(count_a) + " voxels"), std::string::npos) << given_a.err;
+  // The pixel counts are not marginal.
+  EXPECT_EQ(parse_csv(given_a.out)[1][2], parse_csv(full.out)[1][2]);
+
+  const std::string outside = folder.file("outside.csv");
+  std::ofstream(outside) << header << a << "-50,1.5,1.3,0,15\n";
+  expect_one_line_error(folder.run({"score", "--world", world, "--camera", kCamera, "--poses", both, "--seen", outside}),
+                        {"outside.csv:3", "pose 1", "outside_world"});
+  expect_one_line_error(
+      folder.run({"score", "--world", world, "--camera", kCamera, "--poses", both, "--seen", seen_a, "--no-volumetric"}),
+      {"--seen", "seen_a.csv", "--no-volumetric"});
+  expect_one_line_error(
+      folder.run({"score", "--world", world, "--camera", kCamera, "--poses", both, "--seen", seen_a, "--out", seen_a}),
+      {"--out", "seen_a.csv"});
+}
+
+TEST(Cli, GreedyPicksWhatAddsMostToThePicksBeforeIt) {
+  // --greedy 2 over the start candidates: the first pick is the pose a plain score ranks first by unknown_voxels
+  // (ties to the lower index), the second the one that --seen with the first pick scores highest, with that gain.
+  CliFolder folder;
+  const std::string world = kSource + "/assets/scenes/search_room_unknown.yaml";
+  const std::string candidates = kSource + "/assets/poses/search_room_start_candidates.csv";
+  const auto argmax = [](const std::vector<std::vector<std::string>>& rows) {
+    std::size_t best = 1;
+    for (std::size_t r = 2; r < rows.size(); ++r)
+      if (rows[r][1] == "ok" && std::stoull(rows[r][8]) > std::stoull(rows[best][8])) best = r;
+    return best;
+  };
+  const auto plain = folder.run({"score", "--world", world, "--camera", kCamera, "--poses", candidates});
+  const auto greedy = folder.run({"score", "--world", world, "--camera", kCamera, "--poses", candidates, "--greedy", "2"});
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  ASSERT_EQ(greedy.status, 0) << greedy.err;
+  const auto plain_rows = parse_csv(plain.out), picks = parse_csv(greedy.out);
+  ASSERT_EQ(picks.size(), 3u);  // header and two picks
+  const std::size_t first = argmax(plain_rows);
+  EXPECT_EQ(picks[1], plain_rows[first]);  // the whole row: nothing was seen before the first pick
+  const auto candidate_rows = parse_csv(read_text(candidates));
+  std::string first_pose;
+  for (const auto& cell : candidate_rows[first]) first_pose += (first_pose.empty() ? "" : ",") + cell;
+  const std::string seen = folder.write("first.csv", "x,y,z,pan_deg,tilt_deg\n" + first_pose + "\n");
+  const auto given_first = folder.run({"score", "--world", world, "--camera", kCamera, "--poses", candidates, "--seen", seen});
+  ASSERT_EQ(given_first.status, 0) << given_first.err;
+  const auto marginal = parse_csv(given_first.out);
+  const std::size_t second = argmax(marginal);
+  EXPECT_EQ(picks[2][0], marginal[second][0]);
+  EXPECT_EQ(picks[2][8], marginal[second][8]);
+  EXPECT_LT(std::stoull(picks[2][8]), std::stoull(plain_rows[second][8]));  // it overlaps the first
+
+  expect_one_line_error(folder.run({"score", "--world", world, "--camera", kCamera, "--poses", candidates, "--greedy", "0"}),
+                        {"--greedy", "0"});
+  expect_one_line_error(folder.run({"score", "--world", world, "--camera", kCamera, "--poses", candidates, "--greedy", "2",
+                                    "--rank", "unknown_px"}),
+                        {"--rank", "unknown_px", "--greedy"});
+}
+
 // The counts columns of a score CSV (index to weighted_sum), without what a row carries beside them.
 std::vector<std::vector<std::string>> count_columns(const std::string& csv) {
   auto rows = parse_csv(csv);

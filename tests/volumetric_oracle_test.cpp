@@ -12,11 +12,14 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "engine/evaluator.h"
 #include "engine/pose_sampling.h"
+#include "engine/seen_voxels.h"
+#include "engine/view_counting.h"
 #include "tests/backend_test_support.h"
 
 namespace vantage {
@@ -90,7 +93,10 @@ bool oracle_visible(const std::int64_t e[3], const std::vector<Eigen::Vector3i>&
   return true;
 }
 
-OracleCounts oracle(const World& world, const Camera& camera, const Pose& pose, RangeWeighting weighting) {
+// `excluded` (voxel indices of the world, for marginal counts): voxels that do not count. `counted`: gets the
+// index of every voxel counted.
+OracleCounts oracle(const World& world, const Camera& camera, const Pose& pose, RangeWeighting weighting,
+                    const std::set<std::int64_t>* excluded = nullptr, std::set<std::int64_t>* counted = nullptr) {
   const Eigen::Isometry3d camera_from_world = pose.inverse();
   const Eigen::Vector3d eye = pose.translation();
   std::int64_t e[3];
@@ -105,6 +111,7 @@ OracleCounts oracle(const World& world, const Camera& camera, const Pose& pose, 
         const bool unknown = world.at(v).label == Label::unknown;
         const double weight = world.has_weights() ? world.weight(v) : (unknown ? 1.0 : 0.0);
         if (!unknown && weight == 0.0) continue;
+        if (excluded && excluded->count(world.voxel_index(v))) continue;
         const Eigen::Vector3d centre =
             world.origin() + world.resolution() * (v.cast<double>() + Eigen::Vector3d::Constant(0.5));
         const Eigen::Vector3d p = camera_from_world * centre;
@@ -117,6 +124,7 @@ OracleCounts oracle(const World& world, const Camera& camera, const Pose& pose, 
           ++counts.hidden;
           continue;
         }
+        if (counted) counted->insert(world.voxel_index(v));
         if (unknown) ++counts.unknown_voxels;
         if (weight != 0.0) {
           double factor = 1.0;
@@ -348,6 +356,96 @@ TEST_P(VolumetricOracle, AWeightedWallSeesItsOwnFrontLayerOnly) {
     EXPECT_NEAR(counts[p].weighted_sum, expected.weighted_sum, 1e-9) << p;
     EXPECT_EQ(counts[p].unknown_voxels, 0u) << p;
   }
+}
+
+TEST_P(VolumetricOracle, MarginalCountsLeaveOutWhatEarlierViewsSaw) {
+  // A noisy world with a weight layer on a third of the voxels; four views are taken, and every other pose is
+  // scored by what it adds to them. The oracle's marginal: its own counts with the voxels its own counts of the
+  // four views counted left out.
+  std::mt19937_64 rng(20261224);
+  Camera camera = centred_camera(40, 30, 30.0);
+  camera.near = 0.05;
+  World world = noisy_world(rng, {26, 22, 14}, 0.1, 0.05);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int z = 0; z < 14; ++z)
+    for (int y = 0; y < 22; ++y)
+      for (int x = (y + z) % 3; x < 26; x += 3) world.set_weight({x, y, z}, float(unit(rng)));
+  const std::vector<Pose> poses = random_free_poses(world, 14, rng);
+  const std::vector<Pose> taken(poses.begin(), poses.begin() + 4), scored(poses.begin() + 4, poses.end());
+  auto backend = make_evaluator(GetParam(), world, {.threads = 2});
+
+  SeenVoxels seen(world);
+  add_seen(seen, *backend, camera, taken);
+  std::set<std::int64_t> oracle_seen;
+  for (const Pose& pose : taken) oracle(world, camera, pose, RangeWeighting::none, nullptr, &oracle_seen);
+  ASSERT_GT(oracle_seen.size(), 100u);
+  EXPECT_EQ(seen.size(), oracle_seen.size());
+  for (const std::int64_t v : oracle_seen) {
+    const Eigen::Vector3i voxel(int(v % 26), int(v / 26 % 22), int(v / (26 * 22)));
+    EXPECT_TRUE(seen.contains(voxel)) << "voxel " << v << " seen by the oracle's views";
+  }
+
+  const auto counts = backend->evaluate(camera, scored, {.volumetric = true, .seen = &seen});
+  const auto full = backend->evaluate(camera, scored, {.volumetric = true});
+  std::uint64_t left_out = 0;
+  for (std::size_t p = 0; p < scored.size(); ++p) {
+    if (counts[p].status != PoseStatus::ok) continue;
+    const OracleCounts expected = oracle(world, camera, scored[p], RangeWeighting::none, &oracle_seen);
+    EXPECT_EQ(counts[p].unknown_voxels, expected.unknown_voxels) << "pose " << p;
+    EXPECT_NEAR(counts[p].weighted_sum, expected.weighted_sum, 1e-9 * std::max(1.0, expected.weighted_sum)) << "pose " << p;
+    left_out += full[p].unknown_voxels - counts[p].unknown_voxels;
+  }
+  EXPECT_GT(left_out, 50u);  // the views overlap: the case tests something
+}
+
+TEST_P(VolumetricOracle, GreedyViewsAgainstTheOracleAndExhaustiveSearch) {
+  // Eight candidate views of a noisy world, three to pick by the unknown voxels they add. The oracle's own greedy
+  // (from its per-view sets) must pick the same views with the same gains, and no three views may cover more
+  // than 1/(1 − 1/e) times what the greedy three cover (the greedy bound), nor less than nothing better: the best
+  // of all 56 triples is at least the greedy's.
+  std::mt19937_64 rng(20261225);
+  Camera camera = centred_camera(40, 30, 30.0);
+  camera.near = 0.05;
+  const World world = noisy_world(rng, {22, 18, 12}, 0.1, 0.06);
+  const std::vector<Pose> candidates = random_free_poses(world, 8, rng);
+  auto backend = make_evaluator(GetParam(), world, {.threads = 2});
+  const std::vector<GreedyPick> picks = greedy_views(*backend, world, camera, candidates, 3, GreedyGain::unknown_voxels);
+
+  std::vector<std::set<std::int64_t>> sees(candidates.size());
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    if (classify_pose(world, candidates[c]) != PoseStatus::ok) continue;
+    oracle(world, camera, candidates[c], RangeWeighting::none, nullptr, &sees[c]);
+  }
+  const auto cover = [&](std::initializer_list<std::size_t> views) {
+    std::set<std::int64_t> all;
+    for (std::size_t v : views) all.insert(sees[v].begin(), sees[v].end());
+    return all.size();
+  };
+  std::set<std::int64_t> covered;
+  std::vector<bool> taken(candidates.size(), false);
+  ASSERT_EQ(picks.size(), 3u);
+  for (const GreedyPick& pick : picks) {
+    std::size_t best = 0, best_gain = 0;
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      if (taken[c]) continue;
+      std::size_t gain = 0;
+      for (const std::int64_t v : sees[c]) gain += !covered.count(v);
+      if (gain > best_gain) best = c, best_gain = gain;
+    }
+    EXPECT_EQ(pick.pose, best);
+    EXPECT_EQ(pick.unknown_voxels, best_gain);
+    taken[best] = true;
+    covered.insert(sees[best].begin(), sees[best].end());
+  }
+  std::size_t exhaustive = 0;
+  for (std::size_t a = 0; a < 8; ++a)
+    for (std::size_t b = a + 1; b < 8; ++b)
+      for (std::size_t c = b + 1; c < 8; ++c) exhaustive = std::max(exhaustive, cover({a, b, c}));
+  const std::size_t greedy = covered.size();
+  EXPECT_GT(greedy, 100u);
+  EXPECT_GE(exhaustive, greedy);
+  EXPECT_GE(double(greedy), (1 - std::exp(-1.0)) * double(exhaustive));
+  EXPECT_EQ(greedy, cover({picks[0].pose, picks[1].pose, picks[2].pose}));
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, VolumetricOracle, ::testing::ValuesIn(backend_names()), backend_test_name);
