@@ -92,14 +92,20 @@ const bool registered = [] {
     static std::deque<std::string> names;  // stable addresses: the benchmarks keep the pointers
     names.push_back(name);
     const char* backend = names.back().c_str();
+    // Wall time (UseRealTime), for the times and the views/s rates: the backends work on other threads (Embree's
+    // pool, the GL driver's), so the main thread's CPU time would inflate the rates.
     benchmark::RegisterBenchmark(("BM_BrickUpdateThenView/" + name).c_str(), BM_BrickUpdateThenView, backend)
-        ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("BM_OneView/" + name).c_str(), BM_OneView, backend)->Unit(benchmark::kMillisecond);
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("BM_OneView/" + name).c_str(), BM_OneView, backend)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
     if (name != "reference")  // the oracle at 256 views would dominate the run; its one-view figure suffices
       benchmark::RegisterBenchmark(("BM_Batch256/" + name).c_str(), BM_Batch256, backend)
           ->Arg(1)
           ->Arg(0)
-          ->Unit(benchmark::kMillisecond);
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
   }
   return true;
 }();

@@ -43,10 +43,10 @@ def fmt(x, digits=1):
 
 def result_sections(bench_dir):
     """The sections after the engine's own benchmarks: those other scripts make from their raw outputs under
-    bench/results/, the record kept by hand, and the notes."""
+    bench/results/, and the notes."""
     md = []
     # Sections other scripts generate from their own raw outputs under bench/results/ (each says which script made
-    # it), and the one record kept by hand, labelled as such.
+    # it).
     results = os.path.join(bench_dir, "results")
     sections = [("## MPI scaling (`bench/mpi_scaling.sh`)", os.path.join(results, "mpi_scaling", "table.md"), "mpi_scaling/", ""),
                 ("## Maps from stereo (`bench/stereo_map.sh`)", os.path.join(results, "stereo_map", "table.md"),
@@ -73,8 +73,7 @@ def result_sections(bench_dir):
                 ("## Object modelling judged against the truth (`bench/model_generalisation.sh`, issue 12)",
                  os.path.join(results, "model_generalisation", "table.md"), "model_generalisation/",
                  "![observable true surface observed after each view](results/model_generalisation/coverage_per_view.png)"),
-                ("## Fuzzing (`bench/fuzz.sh`, issue 19)", os.path.join(results, "fuzz", "table.md"), "fuzz/", ""),
-                ("", os.path.join(results, "planners_2026-12-12.md"), "", "")]
+                ("## Fuzzing (`bench/fuzz.sh`, issue 19)", os.path.join(results, "fuzz", "table.md"), "fuzz/", "")]
     for title, path, images, plot in sections:
         if not os.path.exists(path):
             continue
@@ -87,7 +86,7 @@ def result_sections(bench_dir):
         text = text.replace("\n## ", "\n#### ")  # the section's own subsections sit below our heading
         if plot:
             text += "\n\n" + plot
-        md += ([title, ""] if title else ["## Planners: the record of 2026-12-12 (kept by hand, not regenerated)", ""]) + [text, ""]
+        md += [title, "", text, ""]
 
     notes = os.path.join(bench_dir, "NOTES.md")
     if os.path.exists(notes):
@@ -119,18 +118,25 @@ def main(out_dir, bench_dir):
     # ---- peers: the headline ----
     if peers:
         md += ["## Vantage against the tools in use today", "",
-               "Same world, same seeded poses, same camera, in one run. `x castRay` = Vantage views/s ÷ OctoMap "
-               "per-pixel `castRay` views/s. Agreement: share of views whose counts (unknown, occupied+landmark, "
-               "background) are identical / share of pixels not in dispute.", "",
+               "Same world, same seeded poses, same camera, in one run, each tool measured the same way: one untimed "
+               "warm-up pass over the cell's poses (Open3D builds its BVH inside its first CastRays), then "
+               f"{next(iter(peers.values())).get('repeats', 1)} timed passes, the median pass, with the cell's threads for "
+               "every tool. Vantage is timed one pose per call (as the peers are called) and as one batch. `x castRay` = "
+               "Vantage views/s ÷ OctoMap per-pixel `castRay` views/s (batched; per call in brackets). Agreement: share of "
+               "views whose counts (unknown, occupied+landmark, background) are identical / share of pixels not in dispute.",
+               "",
                "| world | threads | size | poses | Vantage (" + next(iter(peers.values()))["vantage"]["backend"] +
-               ") v/s | castRay v/s | Open3D v/s | x castRay | x Open3D | castRay agree (views / px) | "
+               ") v/s batched | per call | castRay v/s | Open3D v/s | x castRay | x Open3D | castRay agree (views / px) | "
                "Open3D agree (views / px) |",
-               "|---|---|---|---|---|---|---|---|---|---|---|"]
+               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for w, p in peers.items():
             for c in p["cells"]:
+                per_call = c.get("vantage_per_call_views_per_s")
                 md.append(f"| {w} | {c['threads']} | {size_of(c)} | {c['poses']} | {fmt(c['vantage_views_per_s'])} | "
+                          f"{fmt(per_call) if per_call else 'n/a'} | "
                           f"{fmt(c['castray_views_per_s'], 2)} | {fmt(c['open3d_views_per_s'])} | "
-                          f"{c['speedup_vs_castray']:.0f}x | "
+                          f"{c['speedup_vs_castray']:.0f}x"
+                          f"{' (%.0fx)' % c['speedup_per_call_vs_castray'] if c.get('speedup_per_call_vs_castray') else ''} | "
                           f"{'%.1fx' % c['speedup_vs_open3d'] if c.get('speedup_vs_open3d') else 'n/a (wrong answers)'} | "
                           f"{100 * c['castray_identical_views']:.0f}% / {100 * c['castray_pixel_agreement']:.3f}% | "
                           f"{100 * c['open3d_identical_views']:.0f}% / {100 * c['open3d_pixel_agreement']:.3f}% |")

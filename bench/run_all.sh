@@ -2,7 +2,8 @@
 # One command for the benchmark report: builds what it needs (if not built), runs `vantage bench` on three worlds
 # (search room; the 20 x 20 x 3 m building at 5 cm; the generated 40 x 30 x 3 m map), the peer baselines (OctoMap
 # castRay, Open3D RaycastingScene) and the Google Benchmark micro-benchmarks, then writes
-# out/bench/*.json|csv, bench/RESULTS.md and bench/plots/*.png (bench/plot_results.py).
+# out/bench/*.json|csv, copies them to bench/results/bench/ (the raw outputs committed beside the report, from which
+# `bench/plot_results.py bench/results/bench bench` derives it again), then bench/RESULTS.md and bench/plots/*.png.
 # Sized to finish in under 10 minutes on a 2-core machine from a clean build.
 # Usage: bench/run_all.sh [build dir] [output dir]      (QUICK=1 for a smoke run of a minute or two)
 set -euo pipefail
@@ -41,6 +42,9 @@ for world in search_room building generated; do
   fi
 done
 "$build/vantage_microbench" --benchmark_min_time=0.1 --benchmark_out="$out/micro.json" --benchmark_out_format=json
+mkdir -p "$top/bench/results/bench"
+cp "$out"/vantage_*.json "$out"/vantage_*.csv "$out"/micro.json "$top/bench/results/bench/"
+cp "$out"/peers_*.json "$out"/peers_*.csv "$top/bench/results/bench/" 2>/dev/null || true
 # Debian's interpreter, where python3-matplotlib is installed (a pyenv python3 on PATH lacks it).
-/usr/bin/python3 "$top/bench/plot_results.py" "$out" "$top/bench"
+/usr/bin/python3 "$top/bench/plot_results.py" "$top/bench/results/bench" "$top/bench"
 echo "run_all: $(( $(date +%s) - start )) s in all"

@@ -4,8 +4,12 @@
 // each peer's views/s, Vantage's speed ratio over it, and how well the peer's counts agree with Vantage's:
 // the share of views whose counts are identical and the share of pixels that are not in dispute (1 − Σ|Δcount|/2
 // over classes and views, divided by all pixels).
+// Every tool is measured the same way (measure_rate): one untimed warm-up pass over the cell's poses (Open3D builds
+// its BVH lazily inside the first CastRays; Vantage builds its scene and bounds), then `--repeats` timed passes,
+// the median pass's views/s, with the cell's thread count for every tool. Vantage is timed twice: one pose per call,
+// as the peers are called, and the whole pass as one batch.
 // Usage: vantage_bench_peers --world W [--sizes 64x48,160x120] [--threads 1,0] [--poses 64] [--budget-s 4]
-//        [--backend embree] [--seed 1] [--out F.json] [--csv F.csv]
+//        [--repeats 3] [--backend embree] [--seed 1] [--out F.json] [--csv F.csv]
 #include "bench/bench_common.h"
 #include "engine/assets.h"
 #include "engine/library_versions.h"
@@ -41,6 +45,7 @@ struct Options {
   std::vector<std::string> sizes{"64x48", "160x120"};
   std::vector<int> threads{1, 0};
   int poses = 64;
+  int repeats = 3;
   double budget_s = 4.0;
   std::uint64_t seed = 1;
 };
@@ -61,14 +66,27 @@ struct Agreement {
   double view_agreement() const { return views ? double(identical_views) / double(views) : std::nan(""); }
 };
 
-// Views/s of scoring `poses` one view at a time with `score`, over a single pass (the peers are slow; a pass
-// over several poses already averages them).
-double rate_of(const std::function<ViewCounts(const Pose&)>& score, std::span<const Pose> poses,
-               std::vector<ViewCounts>& counts) {
-  counts.clear();
-  const auto start = Clock::now();
-  for (const Pose& pose : poses) counts.push_back(score(pose));
-  return double(poses.size()) / seconds_since(start);
+// Views/s of scoring `poses` with `pass` (which scores them all and returns the counts): one untimed warm-up pass,
+// then `repeats` timed passes, the median pass. `counts` gets the last pass's counts.
+double measure_rate(const std::function<std::vector<ViewCounts>(std::span<const Pose>)>& pass, std::span<const Pose> poses,
+                    int repeats, std::vector<ViewCounts>& counts) {
+  counts = pass(poses);
+  std::vector<double> rates;
+  for (int r = 0; r < repeats; ++r) {
+    const auto start = Clock::now();
+    counts = pass(poses);
+    rates.push_back(double(poses.size()) / seconds_since(start));
+  }
+  return bench::median(rates);
+}
+
+// A pass that scores the poses one at a time with `score`.
+std::function<std::vector<ViewCounts>(std::span<const Pose>)> one_at_a_time(std::function<ViewCounts(const Pose&)> score) {
+  return [score = std::move(score)](std::span<const Pose> poses) {
+    std::vector<ViewCounts> counts;
+    for (const Pose& pose : poses) counts.push_back(score(pose));
+    return counts;
+  };
 }
 
 int run(const Options& options) {
@@ -77,6 +95,7 @@ int run(const Options& options) {
   std::vector<Camera> cameras;
   for (const auto& size : options.sizes) cameras.push_back(bench::camera_of_size(base, size));
   if (options.poses < 1) throw InputError("--poses", 0, "poses", std::to_string(options.poses), "at least 1");
+  if (options.repeats < 1) throw InputError("--repeats", 0, "repeats", std::to_string(options.repeats), "at least 1");
   const double rss0 = bench::peak_rss_mib();
   const World world = bench::load_bench_world(options.world, options.bounds, "--world");
   const double rss_world = bench::peak_rss_mib();
@@ -114,12 +133,15 @@ int run(const Options& options) {
               label.c_str(), double(world.voxel_count()) * 1e-6, tree.getNumLeafNodes(), octomap_build_s,
               rss_octomap - rss_world, open3d.triangle_count(), open3d_build_s, rss_open3d - rss_octomap,
               options.backend.c_str(), vantage_build_s);
-  std::printf("%-3s %-9s %5s %11s %11s %11s %9s %9s %13s %13s\n", "thr", "size", "poses", "vantage v/s",
-              "castRay v/s", "open3d v/s", "x castRay", "x open3d", "castRay agree", "open3d agree");
+  std::printf("every tool: 1 warm-up pass, then the median of %d timed passes; Vantage one pose per call and batched\n",
+              options.repeats);
+  std::printf("%-3s %-9s %5s %11s %11s %11s %11s %9s %9s %13s %13s\n", "thr", "size", "poses", "vantage v/s",
+              "per call", "castRay v/s", "open3d v/s", "x castRay", "x open3d", "castRay agree", "open3d agree");
 
   nlohmann::json cells = nlohmann::json::array();
   std::ostringstream csv;
-  csv << "world,threads,width,height,poses,vantage_views_per_s,castray_views_per_s,open3d_views_per_s,"
+  csv << "world,threads,width,height,poses,repeats,vantage_views_per_s,vantage_per_call_views_per_s,"
+         "castray_views_per_s,open3d_views_per_s,"
          "speedup_vs_castray,speedup_vs_open3d,castray_identical_views,castray_pixel_agreement,"
          "open3d_identical_views,open3d_pixel_agreement\n";
   for (int threads : options.threads) {
@@ -127,30 +149,32 @@ int run(const Options& options) {
     auto vantage_t = make_evaluator(options.backend, world, {.threads = threads});
     vantage_t->evaluate(cameras.front(), std::span<const Pose>(pool).first(1), {.volumetric = false});
     for (const Camera& camera : cameras) {
-      // castRay is the slowest: its one-pose cost sizes the pose count so the cell fits the budget.
-      std::vector<ViewCounts> scratch;
-      const double probe_rate = rate_of([&](const Pose& p) { return peers::castray_counts(tree, world, camera, p, threads); },
-                                        std::span<const Pose>(pool).first(1), scratch);
-      const std::size_t n = std::size_t(std::clamp(int(options.budget_s * probe_rate), 3, int(pool.size())));
+      // castRay is the slowest: its one-pose cost sizes the pose count so that its warm-up and timed passes fit
+      // the budget.
+      const auto castray_pass =
+          one_at_a_time([&](const Pose& p) { return peers::castray_counts(tree, world, camera, p, threads); });
+      const auto probe_start = Clock::now();
+      castray_pass(std::span<const Pose>(pool).first(1));
+      const double probe_rate = 1.0 / seconds_since(probe_start);
+      const std::size_t n =
+          std::size_t(std::clamp(int(options.budget_s * probe_rate / (options.repeats + 1)), 3, int(pool.size())));
       const std::span<const Pose> poses = std::span<const Pose>(pool).first(std::min(n, pool.size()));
 
-      std::vector<ViewCounts> castray, o3d;
-      const double castray_rate = rate_of(
-          [&](const Pose& p) { return peers::castray_counts(tree, world, camera, p, threads); }, poses, castray);
+      std::vector<ViewCounts> castray, o3d, mine, mine_per_call;
+      const double castray_rate = measure_rate(castray_pass, poses, options.repeats, castray);
       // A peer that fails its self test is still timed (its cost is real) but its ratio and agreement are not
       // presented as a comparison: they are reported as null.
-      const double open3d_rate = rate_of([&](const Pose& p) { return open3d.counts(camera, p, threads); }, poses, o3d);
+      const double open3d_rate = measure_rate(
+          one_at_a_time([&](const Pose& p) { return open3d.counts(camera, p, threads); }), poses, options.repeats, o3d);
       const bool open3d_valid = open3d_problem.empty();
-      // Vantage scores the same poses as one batch, repeated until it has run ~0.3 s, median of the passes.
-      std::vector<double> rates;
-      std::vector<ViewCounts> mine;
-      const auto vantage_start = Clock::now();
-      while (rates.size() < 3 || (seconds_since(vantage_start) < 0.3 && rates.size() < 200)) {
-        const auto pass = Clock::now();
-        mine = vantage_t->evaluate(camera, poses, {.volumetric = false});
-        rates.push_back(double(poses.size()) / seconds_since(pass));
-      }
-      const double vantage_rate = bench::median(rates);
+      const double vantage_per_call_rate = measure_rate(
+          one_at_a_time([&](const Pose& p) {
+            return vantage_t->evaluate(camera, std::span<const Pose>(&p, 1), {.volumetric = false}).front();
+          }),
+          poses, options.repeats, mine_per_call);
+      const double vantage_rate = measure_rate(
+          [&](std::span<const Pose> batch) { return vantage_t->evaluate(camera, batch, {.volumetric = false}); }, poses,
+          options.repeats, mine);
       Agreement with_castray, with_open3d;
       for (std::size_t k = 0; k < poses.size(); ++k) {
         with_castray.add(castray[k], mine[k], std::uint64_t(camera.pixel_count()));
@@ -158,14 +182,16 @@ int run(const Options& options) {
       }
       char size[32];
       std::snprintf(size, sizeof size, "%dx%d", camera.width, camera.height);
-      std::printf("%-3d %-9s %5zu %11.1f %11.2f %11.1f %8.1fx %8.1fx %6.1f%% %6.4f %6.1f%% %6.4f\n", thread_count, size,
-                  poses.size(), vantage_rate, castray_rate, open3d_rate, vantage_rate / castray_rate,
+      std::printf("%-3d %-9s %5zu %11.1f %11.1f %11.2f %11.1f %8.1fx %8.1fx %6.1f%% %6.4f %6.1f%% %6.4f\n", thread_count,
+                  size, poses.size(), vantage_rate, vantage_per_call_rate, castray_rate, open3d_rate, vantage_rate / castray_rate,
                   vantage_rate / open3d_rate, 100.0 * with_castray.view_agreement(), with_castray.pixel_agreement(),
                   100.0 * with_open3d.view_agreement(), with_open3d.pixel_agreement());
       std::fflush(stdout);
       cells.push_back({{"threads", thread_count}, {"width", camera.width}, {"height", camera.height},
-                       {"poses", poses.size()}, {"vantage_backend", options.backend},
-                       {"vantage_views_per_s", vantage_rate}, {"castray_views_per_s", castray_rate},
+                       {"poses", poses.size()}, {"repeats", options.repeats}, {"vantage_backend", options.backend},
+                       {"vantage_views_per_s", vantage_rate}, {"vantage_per_call_views_per_s", vantage_per_call_rate},
+                       {"speedup_per_call_vs_castray", vantage_per_call_rate / castray_rate},
+                       {"castray_views_per_s", castray_rate},
                        {"open3d_views_per_s", open3d_rate}, {"speedup_vs_castray", vantage_rate / castray_rate},
                        {"open3d_valid", open3d_valid},
                        {"speedup_vs_open3d", open3d_valid ? nlohmann::json(vantage_rate / open3d_rate) : nlohmann::json()},
@@ -174,7 +200,7 @@ int run(const Options& options) {
                        {"open3d_identical_views", with_open3d.view_agreement()},
                        {"open3d_pixel_agreement", with_open3d.pixel_agreement()}});
       csv << label << ',' << thread_count << ',' << camera.width << ',' << camera.height << ',' << poses.size() << ','
-          << vantage_rate << ',' << castray_rate << ',' << open3d_rate << ',' << vantage_rate / castray_rate << ','
+          << options.repeats << ',' << vantage_rate << ',' << vantage_per_call_rate << ',' << castray_rate << ',' << open3d_rate << ',' << vantage_rate / castray_rate << ','
           << vantage_rate / open3d_rate << ',' << with_castray.view_agreement() << ','
           << with_castray.pixel_agreement() << ',' << with_open3d.view_agreement() << ','
           << with_open3d.pixel_agreement() << '\n';
@@ -191,7 +217,7 @@ int run(const Options& options) {
                      {"peak_rss_growth_mib", rss_octomap - rss_world}}},
         {"open3d", {{"problem", open3d_problem}, {"triangles", open3d.triangle_count()}, {"build_s", open3d_build_s},
                     {"peak_rss_growth_mib", rss_open3d - rss_octomap}}},
-        {"seed", options.seed}, {"cells", cells}};
+        {"seed", options.seed}, {"repeats", options.repeats}, {"warmup_passes", 1}, {"cells", cells}};
     write_file_atomically(options.out, document.dump(2) + "\n");
   }
   if (!options.csv.empty()) write_file_atomically(options.csv, csv.str());
@@ -210,7 +236,10 @@ int main(int argc, char** argv) {
   app.add_option("--sizes", options.sizes, "Image sizes, WIDTHxHEIGHT")->delimiter(',')->capture_default_str();
   app.add_option("--threads", options.threads, "Thread counts (0 = all cores)")->delimiter(',')->capture_default_str();
   app.add_option("--poses", options.poses, "Most poses per cell")->capture_default_str();
-  app.add_option("--budget-s", options.budget_s, "Seconds of castRay per cell, which sets the pose count")
+  app.add_option("--budget-s", options.budget_s,
+                 "Seconds of castRay per cell (its warm-up and timed passes), which sets the pose count")
+      ->capture_default_str();
+  app.add_option("--repeats", options.repeats, "Timed passes per tool and cell (after one warm-up pass); the median is reported")
       ->capture_default_str();
   app.add_option("--seed", options.seed, "Seed of the pose sampler")->capture_default_str();
   app.add_option("--out", options.out, "JSON results");
