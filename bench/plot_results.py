@@ -120,7 +120,7 @@ def main(out_dir, bench_dir):
         md += ["## Vantage against the tools in use today", "",
                "Same world, same seeded poses, same camera, in one run, each tool measured the same way: one untimed "
                "warm-up pass over the cell's poses (Open3D builds its BVH inside its first CastRays), then "
-               f"{next(iter(peers.values())).get('repeats', 1)} timed passes, the median pass, with the cell's threads for "
+               f"at least {next(iter(peers.values())).get('repeats', 1)} timed passes (more while under 0.2 s), the median pass, with the cell's threads for "
                "every tool. Vantage is timed one pose per call (as the peers are called) and as one batch. `x castRay` = "
                "Vantage views/s ÷ OctoMap per-pixel `castRay` views/s (batched; per call in brackets). Agreement: share of "
                "views whose counts (unknown, occupied+landmark, background) are identical / share of pixels not in dispute.",

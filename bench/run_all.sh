@@ -5,7 +5,8 @@
 # out/bench/*.json|csv, copies them to bench/results/bench/ (the raw outputs committed beside the report, from which
 # `bench/plot_results.py bench/results/bench bench` derives it again), then bench/RESULTS.md and bench/plots/*.png.
 # Sized to finish in under 10 minutes on a 2-core machine from a clean build.
-# Usage: bench/run_all.sh [build dir] [output dir]      (QUICK=1 for a smoke run of a minute or two)
+# Usage: bench/run_all.sh [build dir] [output dir]      (QUICK=1 for a smoke run of a minute or two, reported in
+#        the output dir only)
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$top/build}
@@ -26,6 +27,7 @@ else
   sizes=64x48,160x120,320x240,640x480; batches=1,16,256,4096; target=0.1; repeats=3
   peer_sizes=64x48,160x120,320x240; budget=2
 fi
+rm -f "$out"/peers_*.json "$out"/peers_*.csv "$out"/peers_missing.txt  # no leftovers of an earlier run
 for world in search_room building generated; do
   case $world in
     generated) spec=generated:1 ;;
@@ -42,9 +44,13 @@ for world in search_room building generated; do
   fi
 done
 "$build/vantage_microbench" --benchmark_min_time=0.1 --benchmark_out="$out/micro.json" --benchmark_out_format=json
-mkdir -p "$top/bench/results/bench"
-cp "$out"/vantage_*.json "$out"/vantage_*.csv "$out"/micro.json "$top/bench/results/bench/"
-cp "$out"/peers_*.json "$out"/peers_*.csv "$top/bench/results/bench/" 2>/dev/null || true
 # Debian's interpreter, where python3-matplotlib is installed (a pyenv python3 on PATH lacks it).
-/usr/bin/python3 "$top/bench/plot_results.py" "$top/bench/results/bench" "$top/bench"
+if [ "${QUICK:-0}" = 1 ]; then  # a smoke run: the committed results stay as they are
+  /usr/bin/python3 "$top/bench/plot_results.py" "$out" "$out"
+else
+  rm -rf "$top/bench/results/bench" && mkdir -p "$top/bench/results/bench"
+  cp "$out"/vantage_*.json "$out"/vantage_*.csv "$out"/micro.json "$top/bench/results/bench/"
+  cp "$out"/peers_* "$top/bench/results/bench/" 2>/dev/null || true  # peers_missing.txt without Open3D
+  /usr/bin/python3 "$top/bench/plot_results.py" "$top/bench/results/bench" "$top/bench"
+fi
 echo "run_all: $(( $(date +%s) - start )) s in all"

@@ -245,18 +245,18 @@ std::string format_json(const std::vector<ViewCounts>& results, const std::vecto
 }
 
 // What the views of the pose file `path` (--seen) see together, by the scorer's backend and options. A pose that
-// cannot see is refused: it would silently add nothing.
-SeenVoxels seen_by_views(const std::string& path, const RankScorer& scorer) {
+// cannot see is refused (it would silently add nothing), named by its place among the file's poses (counted from
+// 0; a CSV's blank lines make its line number uncertain). `poses` gets their number.
+SeenVoxels seen_by_views(const std::string& path, const RankScorer& scorer, std::size_t& poses) {
   const PoseText input = read_pose_text(path);
   const PoseTable table = parse_pose_table(input);
   SeenVoxels seen(*scorer.world);
   const std::vector<PoseStatus> status = add_seen(seen, *scorer.evaluator, scorer.camera, table.poses, scorer.options);
   for (std::size_t p = 0; p < status.size(); ++p)
     if (status[p] != PoseStatus::ok)
-      throw InputError(input.source, table.header_line > 0 ? table.header_line + 1 + int(p) : 0, "pose " + std::to_string(p),
-                       to_string(status[p]), "a pose that can see (status ok), for --seen");
-  std::fprintf(stderr, "vantage: --seen: %zu poses see %zu voxels together; the volumetric counts leave them out\n",
-               table.poses.size(), seen.size());
+      throw InputError(input.source, 0, "pose " + std::to_string(p), to_string(status[p]),
+                       "a pose that can see (status ok), for --seen");
+  poses = table.poses.size();
   return seen;
 }
 
@@ -339,6 +339,8 @@ void run_score(const ScoreOptions& options) {
       throw InputError("--seen", 0, "seen", options.seen, "volumetric counts (--seen makes them marginal; drop --no-volumetric)");
     if (options.mpi)
       throw InputError("--seen", 0, "seen", options.seen, "a run without --mpi (not supported with --mpi yet)");
+    if (options.seen == "-")
+      throw InputError("--seen", 0, "seen", options.seen, "a pose file (standard input is for --poses)");
   }
   if (!options.render_best.empty()) {
     if (lower_case_extension(options.render_best) != ".png")
@@ -390,6 +392,7 @@ void run_score(const ScoreOptions& options) {
   std::unique_ptr<ChunkLog> log;
   RankScorer scorer;  // without --mpi
   std::optional<SeenVoxels> seen;  // with --seen
+  std::size_t seen_poses = 0;
   PoseTable table;   // on rank 0 with --mpi
   std::string pose_text, pose_source;
   const auto load_table = [&] {
@@ -423,7 +426,7 @@ void run_score(const ScoreOptions& options) {
   } else {
     scorer = load_scorer();
     load_table();
-    if (!options.seen.empty()) seen = seen_by_views(options.seen, scorer);
+    if (!options.seen.empty()) seen = seen_by_views(options.seen, scorer, seen_poses);
     scorer.options.seen = seen ? &*seen : nullptr;
     log = open_chunk_log(options, evaluate_options, pose_text, poses.size());
     results = score_here(scorer, poses, log.get(), options.progress);
@@ -479,6 +482,10 @@ void run_score(const ScoreOptions& options) {
                                                                  LabelShading{scorer.camera, poses[best]}));
   }
   if (!options.out.empty()) files.emplace_back(options.out, text);
+  // After the last check, so that an error stays the one line on stderr.
+  if (seen)
+    std::fprintf(stderr, "vantage: --seen: %zu poses see %zu voxels together; the volumetric counts leave them out\n",
+                 seen_poses, seen->size());
   write_files_atomically(files);
   if (options.out.empty()) std::cout << text << std::flush;
   // Beside a table or after writing --out on stdout; on stderr where stdout carries CSV or JSON, which it would break.

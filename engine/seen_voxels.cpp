@@ -40,15 +40,26 @@ bool SeenVoxels::contains(const Eigen::Vector3i& voxel) const {
   return bits && bit(bits, World::brick_offset(voxel));
 }
 
+namespace {
+
+void check_shape(const SeenVoxels& seen, const World& world) {
+  if (seen.dims() != world.dims()) throw std::invalid_argument("SeenVoxels: the set is not shaped like the world");
+}
+
+}  // namespace
+
 std::vector<PoseStatus> add_seen(SeenVoxels& seen, Evaluator& evaluator, const Camera& camera, std::span<const Pose> poses,
                                  EvaluateOptions options) {
   options.volumetric = true;
+  options.pixel_counts = false;
   options.list_counted = true;
   options.seen = &seen;  // what is already in needs no listing
+  // One view at a time: only one view's list is held, and each view lists only what the views before it missed.
   std::vector<PoseStatus> status;
-  for (const ViewCounts& counts : evaluator.evaluate(camera, poses, options)) {
-    status.push_back(counts.status);
-    seen.insert(counts.counted_voxels);
+  for (const Pose& pose : poses) {
+    std::vector<ViewCounts> counts = evaluator.evaluate(camera, std::span<const Pose>(&pose, 1), options);
+    status.push_back(counts.front().status);
+    seen.insert(counts.front().counted_voxels);
   }
   return status;
 }
@@ -56,6 +67,7 @@ std::vector<PoseStatus> add_seen(SeenVoxels& seen, Evaluator& evaluator, const C
 std::vector<GreedyPick> greedy_views(Evaluator& evaluator, const World& world, const Camera& camera,
                                      std::span<const Pose> candidates, std::size_t k, GreedyGain gain,
                                      EvaluateOptions options, const std::function<void(const GreedyPick&)>& on_pick) {
+  if (options.seen) check_shape(*options.seen, world);
   SeenVoxels seen = options.seen ? *options.seen : SeenVoxels(world);
   options.volumetric = true;
   options.pixel_counts = false;

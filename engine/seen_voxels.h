@@ -1,6 +1,6 @@
 // A set of voxels of one world: those that earlier views saw, for marginal counts (EvaluateOptions::seen). One bit
-// per voxel, kept per brick of the world and only for the bricks that hold a member, so that a set the size of a
-// few views costs kilobytes however large the world is.
+// per voxel, kept per brick of the world and only for the bricks that hold a member (64 bytes each), beside an
+// index of 4 bytes per brick of the world.
 #pragma once
 
 #include "engine/evaluator.h"
@@ -41,9 +41,9 @@ class SeenVoxels {
   std::size_t size_ = 0;
 };
 
-// Adds to `seen` what the volumetric counts of `poses` count (with `options`, whose `seen` and `list_counted` this
-// sets): the union of the views, so that later counts with EvaluateOptions::seen give what a view adds to them.
-// Returns each pose's status; a pose that is not ok adds nothing.
+// Adds to `seen` what the volumetric counts of `poses` count (with `options`; this sets its seen, list_counted and
+// pixel_counts): the union of the views, so that later counts with EvaluateOptions::seen give what a view adds to
+// them. Scores one pose at a time. Returns each pose's status; a pose that is not ok adds nothing.
 std::vector<PoseStatus> add_seen(SeenVoxels& seen, Evaluator& evaluator, const Camera& camera, std::span<const Pose> poses,
                                  EvaluateOptions options = {});
 
@@ -58,8 +58,8 @@ enum class GreedyGain { unknown_voxels, weighted_sum };
 
 // Picks up to `k` of `candidates` one at a time, each the candidate that adds most (by `gain`, ties to the lower
 // index) to the views picked before it and to `options.seen` if set: the greedy set cover, within 1 − 1/e of the
-// best k views for coverage without range weighting. Every round rates every remaining candidate in one batch
-// (k batches in all). Stops early when no candidate adds anything; candidates whose status is not ok are never
+// best k views for coverage without range weighting. Every round rates every remaining candidate in one batch and
+// adds the pick to the seen set (add_seen). Throws std::invalid_argument for an options.seen not shaped like `world`. Stops early when no candidate adds anything; candidates whose status is not ok are never
 // picked. `on_pick`, if given, hears of each pick as it is made (for a progress line).
 std::vector<GreedyPick> greedy_views(Evaluator& evaluator, const World& world, const Camera& camera,
                                      std::span<const Pose> candidates, std::size_t k, GreedyGain gain,

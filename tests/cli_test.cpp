@@ -235,7 +235,7 @@ TEST(Cli, SeenScoresEachPoseByWhatItAddsToViewsAlreadyTaken) {
   const std::string outside = folder.file("outside.csv");
   std::ofstream(outside) << header << a << "-50,1.5,1.3,0,15\n";
   expect_one_line_error(folder.run({"score", "--world", world, "--camera", kCamera, "--poses", both, "--seen", outside}),
-                        {"outside.csv:3", "pose 1", "outside_world"});
+                        {"outside.csv", "pose 1", "outside_world"});
   expect_one_line_error(
       folder.run({"score", "--world", world, "--camera", kCamera, "--poses", both, "--seen", seen_a, "--no-volumetric"}),
       {"--seen", "seen_a.csv", "--no-volumetric"});

@@ -400,9 +400,8 @@ TEST_P(VolumetricOracle, MarginalCountsLeaveOutWhatEarlierViewsSaw) {
 
 TEST_P(VolumetricOracle, GreedyViewsAgainstTheOracleAndExhaustiveSearch) {
   // Eight candidate views of a noisy world, three to pick by the unknown voxels they add. The oracle's own greedy
-  // (from its per-view sets) must pick the same views with the same gains, and no three views may cover more
-  // than 1/(1 − 1/e) times what the greedy three cover (the greedy bound), nor less than nothing better: the best
-  // of all 56 triples is at least the greedy's.
+  // (from its per-view sets) must pick the same views with the same gains, and the best of all 56 triples may
+  // cover at most 1/(1 − 1/e) times what the greedy three cover (the greedy bound).
   std::mt19937_64 rng(20261225);
   Camera camera = centred_camera(40, 30, 30.0);
   camera.near = 0.05;

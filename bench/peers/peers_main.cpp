@@ -5,8 +5,9 @@
 // the share of views whose counts are identical and the share of pixels that are not in dispute (1 − Σ|Δcount|/2
 // over classes and views, divided by all pixels).
 // Every tool is measured the same way (measure_rate): one untimed warm-up pass over the cell's poses (Open3D builds
-// its BVH lazily inside the first CastRays; Vantage builds its scene and bounds), then `--repeats` timed passes,
-// the median pass's views/s, with the cell's thread count for every tool. Vantage is timed twice: one pose per call,
+// its BVH lazily inside the first CastRays; Vantage builds its scene and bounds), then at least `--repeats` timed
+// passes (more while they have run under 0.2 s), the median pass's views/s, with the cell's thread count for every
+// tool. Vantage is timed twice: one pose per call,
 // as the peers are called, and the whole pass as one batch.
 // Usage: vantage_bench_peers --world W [--sizes 64x48,160x120] [--threads 1,0] [--poses 64] [--budget-s 4]
 //        [--repeats 3] [--backend embree] [--seed 1] [--out F.json] [--csv F.csv]
@@ -67,12 +68,14 @@ struct Agreement {
 };
 
 // Views/s of scoring `poses` with `pass` (which scores them all and returns the counts): one untimed warm-up pass,
-// then `repeats` timed passes, the median pass. `counts` gets the last pass's counts.
+// then timed passes, at least `repeats` of them and on until they have run 0.2 s (at most 200), the median pass.
+// `counts` gets the last pass's counts.
 double measure_rate(const std::function<std::vector<ViewCounts>(std::span<const Pose>)>& pass, std::span<const Pose> poses,
                     int repeats, std::vector<ViewCounts>& counts) {
   counts = pass(poses);
   std::vector<double> rates;
-  for (int r = 0; r < repeats; ++r) {
+  const auto first = Clock::now();
+  while (int(rates.size()) < repeats || (seconds_since(first) < 0.2 && rates.size() < 200)) {
     const auto start = Clock::now();
     counts = pass(poses);
     rates.push_back(double(poses.size()) / seconds_since(start));
@@ -149,16 +152,17 @@ int run(const Options& options) {
     auto vantage_t = make_evaluator(options.backend, world, {.threads = threads});
     vantage_t->evaluate(cameras.front(), std::span<const Pose>(pool).first(1), {.volumetric = false});
     for (const Camera& camera : cameras) {
-      // castRay is the slowest: its one-pose cost sizes the pose count so that its warm-up and timed passes fit
-      // the budget.
+      // castRay is the slowest: its warm one-pose cost sizes the pose count so that its warm-up and timed passes
+      // fit the budget, with at least 16 poses (fewer would leave a batch too small to spread over the threads).
       const auto castray_pass =
           one_at_a_time([&](const Pose& p) { return peers::castray_counts(tree, world, camera, p, threads); });
+      castray_pass(std::span<const Pose>(pool).first(1));
       const auto probe_start = Clock::now();
       castray_pass(std::span<const Pose>(pool).first(1));
       const double probe_rate = 1.0 / seconds_since(probe_start);
-      const std::size_t n =
-          std::size_t(std::clamp(int(options.budget_s * probe_rate / (options.repeats + 1)), 3, int(pool.size())));
-      const std::span<const Pose> poses = std::span<const Pose>(pool).first(std::min(n, pool.size()));
+      const double fitting = options.budget_s * probe_rate / double(options.repeats + 1);
+      const std::size_t n = std::size_t(std::clamp(fitting, std::min(16.0, double(pool.size())), double(pool.size())));
+      const std::span<const Pose> poses = std::span<const Pose>(pool).first(n);
 
       std::vector<ViewCounts> castray, o3d, mine, mine_per_call;
       const double castray_rate = measure_rate(castray_pass, poses, options.repeats, castray);

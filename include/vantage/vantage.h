@@ -17,5 +17,6 @@
 #include "engine/error.h"
 #include "engine/evaluator.h"
 #include "engine/pose_io.h"
+#include "engine/seen_voxels.h"
 #include "engine/world.h"
 #include "engine/world_io.h"
