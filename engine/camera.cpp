@@ -1,6 +1,7 @@
 #include "engine/camera.h"
 
 #include "engine/error.h"
+#include "engine/thread_scratch.h"
 
 #include <algorithm>
 #include <cmath>
@@ -204,7 +205,8 @@ NormalisedBounds normalised_image_bounds(const Camera& camera, double margin_px)
     return {(u_min - camera.cx) / camera.fx, (u_max - camera.cx) / camera.fx, (v_min - camera.cy) / camera.fy,
             (v_max - camera.cy) / camera.fy};
   // Thousands of lens inversions: kept for the camera of the last call (views of a batch share one camera).
-  thread_local std::optional<std::tuple<Camera, double, NormalisedBounds>> last;
+  struct LastBoundsTag;
+  auto& last = thread_scratch<LastBoundsTag, std::optional<std::tuple<Camera, double, NormalisedBounds>>>();
   if (last && std::get<0>(*last) == camera && std::get<1>(*last) == margin_px) return std::get<2>(*last);
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
   NormalisedBounds bounds{kInfinity, -kInfinity, kInfinity, -kInfinity};

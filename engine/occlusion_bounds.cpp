@@ -1,6 +1,7 @@
 #include "engine/occlusion_bounds.h"
 
 #include "engine/segment_visibility.h"
+#include "engine/thread_scratch.h"
 
 #include <algorithm>
 #include <cmath>
@@ -67,7 +68,8 @@ OcclusionBounds::OcclusionBounds(const World& world, const FaceMesh& occluders, 
   // The quads of the chunks in view, in the camera frame, nearest first: a quad behind a tile's cover changes
   // nothing there (the near bound is below the cover), so once the near quads have covered a tile the far ones
   // skip it.
-  thread_local std::vector<ViewQuad> quads_in_view;  // reused: no allocation per view
+  struct QuadsInViewTag;
+  std::vector<ViewQuad>& quads_in_view = thread_scratch<QuadsInViewTag, std::vector<ViewQuad>>();  // reused: no allocation per view
   quads_in_view.clear();
   for (int z = first.z(); z <= last.z(); ++z)
     for (int y = first.y(); y <= last.y(); ++y)

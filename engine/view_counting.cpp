@@ -4,6 +4,7 @@
 #include "engine/memory_budget.h"
 #include "engine/occlusion_bounds.h"
 #include "engine/seen_voxels.h"
+#include "engine/thread_scratch.h"
 
 #include <algorithm>
 #include <cmath>
@@ -237,8 +238,10 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
 
   // Kept per thread across views: a view's batch grows to a few hundred kB, and allocating it afresh for every
   // view showed as page faults in profiles of short-range views. Nothing here runs re-entrantly.
-  thread_local std::vector<VolumetricCandidate> batch;
-  thread_local std::vector<std::uint8_t> visible;
+  struct BatchTag;
+  struct VisibleTag;
+  std::vector<VolumetricCandidate>& batch = thread_scratch<BatchTag, std::vector<VolumetricCandidate>>();
+  std::vector<std::uint8_t>& visible = thread_scratch<VisibleTag, std::vector<std::uint8_t>>();
   batch.clear();
   constexpr std::size_t kBatch = 4096;
   auto add = [&](const VolumetricCandidate& candidate) {
@@ -285,7 +288,8 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
   // conservative span: the exact per-voxel test below then sees only voxels near the view instead of every
   // voxel of the brick box, most of which lie outside it (that loop was a third of the object search's time).
   const int row_length = hi.x() - lo.x() + 1, ny = hi.y() - lo.y() + 1;
-  thread_local std::vector<std::pair<int, int>> row_spans;
+  struct RowSpansTag;
+  std::vector<std::pair<int, int>>& row_spans = thread_scratch<RowSpansTag, std::vector<std::pair<int, int>>>();
   row_spans.resize(std::size_t(ny) * std::size_t(hi.z() - lo.z() + 1));
   const Eigen::Vector3d step_x = camera_R_world.col(0) * res;
   for (int z = lo.z(); z <= hi.z(); ++z)

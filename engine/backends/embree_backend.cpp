@@ -15,6 +15,7 @@
 #include "engine/face_mesh.h"
 #include "engine/memory_budget.h"
 #include "engine/segment_visibility.h"
+#include "engine/thread_scratch.h"
 #include "engine/view_counting.h"
 
 #include <embree3/rtcore.h>
@@ -384,7 +385,8 @@ class EmbreeEvaluator final : public Evaluator {
                             {float(r(2, 0)), float(r(2, 1)), float(r(2, 2))}};
     const int j0 = tile_row * kTile;
     // One stream of packets per tile row: Embree traverses a coherent stream faster than packet by packet.
-    thread_local std::vector<RTCRayHit16> packets;
+    struct PacketsTag;
+    std::vector<RTCRayHit16>& packets = thread_scratch<PacketsTag, std::vector<RTCRayHit16>>();
     packets.resize(std::size_t(rays.tile_columns));
     for (int column = 0; column < rays.tile_columns; ++column) {
       const int i0 = column * kTile;
