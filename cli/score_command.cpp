@@ -260,6 +260,35 @@ SeenVoxels seen_by_views(const std::string& path, const RankScorer& scorer, std:
   return seen;
 }
 
+// --greedy: `k` picks of `poses` by `gain` (greedy_views, from the scorer's options, --seen included), a line per
+// pick on stderr; `order` gets the picks. Their rows hold their pixel counts and what each adds to the picks before
+// it; greedy_views' first round has rated every pose already, so no other pose is scored again.
+std::vector<ViewCounts> greedy_rows(const RankScorer& scorer, const std::vector<Pose>& poses, std::size_t k,
+                                    GreedyGain gain, std::vector<std::size_t>& order) {
+  const std::vector<GreedyPick> picks = greedy_views(
+      *scorer.evaluator, *scorer.world, scorer.camera, poses, k, gain, scorer.options, [&](const GreedyPick& pick) {
+        std::fprintf(stderr, "vantage: --greedy: pick %zu: pose %zu adds %llu unknown voxels, weighted sum %s\n",
+                     order.size() + 1, pick.pose, static_cast<unsigned long long>(pick.unknown_voxels),
+                     quote_number(pick.weighted_sum).c_str());
+        order.push_back(pick.pose);
+      });
+  if (picks.size() < k)
+    std::fprintf(stderr, "vantage: --greedy: stopped after %zu picks: no other pose adds anything\n", picks.size());
+  std::vector<Pose> picked;
+  for (const GreedyPick& pick : picks) picked.push_back(poses[pick.pose]);
+  EvaluateOptions pixels_only = scorer.options;
+  pixels_only.volumetric = false;
+  pixels_only.seen = nullptr;
+  const std::vector<ViewCounts> pixels = scorer.evaluator->evaluate(scorer.camera, picked, pixels_only);
+  std::vector<ViewCounts> results(poses.size());  // rows of the picks only
+  for (std::size_t p = 0; p < picks.size(); ++p) {
+    results[picks[p].pose] = pixels[p];
+    results[picks[p].pose].unknown_voxels = picks[p].unknown_voxels;
+    results[picks[p].pose].weighted_sum = picks[p].weighted_sum;
+  }
+  return results;
+}
+
 // Scores the batch in chunks, with a progress line (cli/progress.h).
 std::vector<ViewCounts> score_here(const RankScorer& scorer, const std::vector<Pose>& poses, ChunkLog* log,
                                    bool forced_progress) {
@@ -393,6 +422,7 @@ void run_score(const ScoreOptions& options) {
   RankScorer scorer;  // without --mpi
   std::optional<SeenVoxels> seen;  // with --seen
   std::size_t seen_poses = 0;
+  std::vector<std::size_t> order;  // of the rows written
   PoseTable table;   // on rank 0 with --mpi
   std::string pose_text, pose_source;
   const auto load_table = [&] {
@@ -428,31 +458,17 @@ void run_score(const ScoreOptions& options) {
     load_table();
     if (!options.seen.empty()) seen = seen_by_views(options.seen, scorer, seen_poses);
     scorer.options.seen = seen ? &*seen : nullptr;
-    log = open_chunk_log(options, evaluate_options, pose_text, poses.size());
-    results = score_here(scorer, poses, log.get(), options.progress);
+    if (options.greedy > 0) {
+      results = greedy_rows(scorer, poses, options.greedy,
+                            best_by == "weighted_sum" ? GreedyGain::weighted_sum : GreedyGain::unknown_voxels, order);
+    } else {
+      log = open_chunk_log(options, evaluate_options, pose_text, poses.size());
+      results = score_here(scorer, poses, log.get(), options.progress);
+    }
     backend_description = scorer.evaluator->description();
   }
   const std::string& backend_name = options.backend.name;
-  std::vector<std::size_t> order;
-  if (options.greedy > 0) {
-    // The picks' rows in pick order, each with what it adds to the picks before it (and to --seen).
-    const GreedyGain gain = best_by == "weighted_sum" ? GreedyGain::weighted_sum : GreedyGain::unknown_voxels;
-    for (const GreedyPick& pick : greedy_views(
-             *scorer.evaluator, *scorer.world, scorer.camera, poses, options.greedy, gain, scorer.options,
-             [&](const GreedyPick& pick) {
-               std::fprintf(stderr, "vantage: --greedy: pick %zu: pose %zu adds %llu unknown voxels, weighted sum %s\n",
-                            order.size() + 1, pick.pose, static_cast<unsigned long long>(pick.unknown_voxels),
-                            quote_number(pick.weighted_sum).c_str());
-               order.push_back(pick.pose);
-             })) {
-      results[pick.pose].unknown_voxels = pick.unknown_voxels;
-      results[pick.pose].weighted_sum = pick.weighted_sum;
-    }
-    if (order.size() < options.greedy)
-      std::fprintf(stderr, "vantage: --greedy: stopped after %zu picks: no other pose adds anything\n", order.size());
-  } else {
-    order = row_order(results, rank_by);
-  }
+  if (options.greedy == 0) order = row_order(results, rank_by);
   const RowExtras extras{options.with_poses ? &poses : nullptr, table.extra_columns.empty() ? nullptr : &table};
   const std::string text = out_format == ".json"    ? format_json(results, order, extras, backend_name, backend_description)
                            : out_format == ".table" ? format_table(results, order, extras)
