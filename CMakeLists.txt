@@ -132,8 +132,11 @@ file(GLOB VANTAGE_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_library(vantage_planners ${VANTAGE_PLANNER_SOURCES})
 add_library(Vantage::planners ALIAS vantage_planners)
 target_compile_options(vantage_planners PRIVATE ${VANTAGE_WARNINGS})
+# Open3D (libopen3d-dev) computes the Fast Point Feature Histograms of the active classification's detector
+# (paper 004); it stays private to the planners, no header of ours includes it.
+find_package(Open3D REQUIRED)
 target_link_libraries(vantage_planners PUBLIC Vantage::robots nlohmann_json::nlohmann_json
-                      PRIVATE yaml-cpp TBB::tbb PNG::PNG ${VANTAGE_NLOPT})
+                      PRIVATE yaml-cpp TBB::tbb PNG::PNG ${VANTAGE_NLOPT} Open3D::Open3D)
 # run.json records the revision the binary was built from (with -dirty for uncommitted changes), when the source is
 # a git checkout: looked up at every build, not once at configure time, so that it follows later commits.
 add_custom_target(vantage_git_revision
@@ -261,8 +264,7 @@ if(VANTAGE_BUILD_BENCH)
     target_link_libraries(vantage_microbench PRIVATE Vantage::engine benchmark::benchmark)
     target_compile_definitions(vantage_microbench PRIVATE VANTAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endif()
-  # Peer baselines (OctoMap castRay, Open3D RaycastingScene) in their own executable, so that neither `vantage`
-  # nor the tests depend on Open3D. Without libopen3d-dev the peers are not built and run_all.sh says so.
+  # Peer baselines (OctoMap castRay, Open3D RaycastingScene) in their own executable, apart from `vantage`.
   find_package(Open3D QUIET)
   if(Open3D_FOUND)
     add_executable(vantage_bench_peers ${CMAKE_CURRENT_SOURCE_DIR}/bench/peers/peers_main.cpp

@@ -73,6 +73,8 @@ def result_sections(bench_dir):
                 ("## Object modelling judged against the truth (`bench/model_generalisation.sh`, issue 12)",
                  os.path.join(results, "model_generalisation", "table.md"), "model_generalisation/",
                  "![observable true surface observed after each view](results/model_generalisation/coverage_per_view.png)"),
+                ("## Active classification, paper 004 (`bench/classify_bench.sh`, issue 14)",
+                 os.path.join(results, "classify", "table.md"), "classify/", ""),
                 ("## Fuzzing (`bench/fuzz.sh`, issue 19)", os.path.join(results, "fuzz", "table.md"), "fuzz/", "")]
     for title, path, images, plot in sections:
         if not os.path.exists(path):

@@ -20,5 +20,6 @@ void add_map_command(CLI::App& app);  // cli/map_command.cpp
 void add_calibrate_command(CLI::App& app);  // cli/calibrate_command.cpp
 void add_explore_command(CLI::App& app);  // cli/explore_command.cpp
 void add_convert_command(CLI::App& app);  // cli/convert_command.cpp
+void add_classify_command(CLI::App& app);  // cli/classify_command.cpp
 
 }  // namespace vantage::cli

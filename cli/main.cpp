@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   vantage::cli::add_map_command(app);
   vantage::cli::add_calibrate_command(app);
   vantage::cli::add_explore_command(app);
+  vantage::cli::add_classify_command(app);
   try {
     app.parse(argc, argv);
     return 0;

@@ -40,24 +40,26 @@ void ClassificationModel::check() const {
     fail(joined("measurement cost g0 = ", quote_number(measurement_cost), " is not > 0"));
   if (!(wrong_decision_cost > 0 && std::isfinite(wrong_decision_cost)))
     fail(joined("wrong decision cost K = ", quote_number(wrong_decision_cost), " is not > 0"));
-  const std::size_t expected = viewpoints.size() * hypotheses.size() * observations.size();
+  if (occlusion_states.empty()) fail("needs at least one occlusion state (the unoccluded one)");
+  const std::size_t expected = occlusion_states.size() * viewpoints.size() * hypotheses.size() * observations.size();
   if (likelihood.size() != expected)
-    fail(joined("likelihood has ", std::to_string(likelihood.size()), " entries, not X·M·Z = ", std::to_string(expected)));
-  for (int x = 0; x < viewpoint_count(); ++x) {
+    fail(joined("likelihood has ", std::to_string(likelihood.size()), " entries, not ζ·X·M·Z = ",
+                std::to_string(expected)));
+  for (int x = 0; x < viewpoint_count(); ++x)
     if (std::abs(viewpoints[x].norm() - 1.0) > 1e-9) fail(joined("viewpoint ", index_text(x), " is not a unit vector"));
-    for (int m = 0; m < hypothesis_count(); ++m) {
-      double sum = 0;
-      for (int z = 0; z < observation_count(); ++z) {
-        const double value = p(x, m, z);
-        if (!(value >= 0 && value <= 1))
-          fail(joined("P(z=", index_text(z), " | x=", index_text(x), ", m=", index_text(m), ") = ",
-                      quote_number(value), " is not in [0, 1]"));
-        sum += value;
+  for (int o = 0; o < occlusion_count(); ++o)
+    for (int x = 0; x < viewpoint_count(); ++x)
+      for (int m = 0; m < hypothesis_count(); ++m) {
+        const std::string row = joined("x=", index_text(x), ", m=", index_text(m), ", ζ=", index_text(o));
+        double sum = 0;
+        for (int z = 0; z < observation_count(); ++z) {
+          const double value = p(o, x, m, z);
+          if (!(value >= 0 && value <= 1))
+            fail(joined("P(z=", index_text(z), " | ", row, ") = ", quote_number(value), " is not in [0, 1]"));
+          sum += value;
+        }
+        if (std::abs(sum - 1.0) > 1e-9) fail(joined("P(· | ", row, ") sums to ", quote_number(sum), ", not 1"));
       }
-      if (std::abs(sum - 1.0) > 1e-9)
-        fail(joined("P(· | x=", index_text(x), ", m=", index_text(m), ") sums to ", quote_number(sum), ", not 1"));
-    }
-  }
 }
 
 std::string ClassificationModel::digest() const {
@@ -67,7 +69,7 @@ std::string ClassificationModel::digest() const {
     const auto* bytes = static_cast<const unsigned char*>(data);
     for (std::size_t i = 0; i < size; ++i) hash = (hash ^ bytes[i]) * 1099511628211ull;
   };
-  for (const auto& names : {hypotheses, observations})
+  for (const auto& names : {hypotheses, observations, occlusion_states})
     for (const std::string& name : names) mix(name.c_str(), name.size() + 1);
   for (const Eigen::Vector3d& v : viewpoints) mix(v.data(), sizeof(double) * 3);
   mix(likelihood.data(), sizeof(double) * likelihood.size());
@@ -82,6 +84,7 @@ nlohmann::json to_json(const ClassificationModel& model) {
   for (const Eigen::Vector3d& v : model.viewpoints) viewpoints.push_back({v.x(), v.y(), v.z()});
   return {{"hypotheses", model.hypotheses},
           {"observations", model.observations},
+          {"occlusion_states", model.occlusion_states},
           {"viewpoints", viewpoints},
           {"radius_m", model.radius},
           {"likelihood", model.likelihood},
@@ -99,6 +102,7 @@ ClassificationModel model_from_json(const nlohmann::json& json, const std::strin
   try {
     model.hypotheses = field("hypotheses").get<std::vector<std::string>>();
     model.observations = field("observations").get<std::vector<std::string>>();
+    model.occlusion_states = field("occlusion_states").get<std::vector<std::string>>();
     for (const auto& v : field("viewpoints")) {
       const auto xyz = v.get<std::vector<double>>();
       if (xyz.size() != 3) throw InputError(source, 0, "viewpoints", v.dump(), "three numbers per viewpoint");
@@ -129,9 +133,11 @@ Eigen::VectorXd observation_probabilities(const ClassificationModel& model, cons
   return probabilities;
 }
 
-Belief bayes_update(const ClassificationModel& model, const Belief& belief, int viewpoint, int observation) {
+Belief bayes_update(const ClassificationModel& model, const Belief& belief, int viewpoint, int observation,
+                    int occlusion) {
   Belief posterior(belief.size());
-  for (int m = 0; m < model.hypothesis_count(); ++m) posterior[m] = belief[m] * model.p(viewpoint, m, observation);
+  for (int m = 0; m < model.hypothesis_count(); ++m)
+    posterior[m] = belief[m] * model.p(occlusion, viewpoint, m, observation);
   const double evidence = posterior.sum();
   if (!(evidence > 0)) return belief;
   return posterior / evidence;
@@ -223,7 +229,8 @@ void write_pomdpx(const ClassificationModel& model, int start_viewpoint, std::os
   for (int from = 0; from < X; ++from) {
     for (int to = 0; to < X; ++to)
       out << "<Entry><Instance>move_" << view(to) << " " << view(from) << " *</Instance><ValueTable>"
-          << number(-model.move_cost(from, to)) << "</ValueTable></Entry>\n";
+          << number(to == from ? -10 * model.wrong_decision_cost : -model.move_cost(from, to))
+          << "</ValueTable></Entry>\n";
     for (int d = 0; d < M; ++d)
       for (int m = 0; m < M; ++m)
         out << "<Entry><Instance>decide_h" << d << " " << view(from) << " h" << m << "</Instance><ValueTable>"

@@ -4,6 +4,10 @@
 // yields a detector output z with probability P(z | x, m) (the observation model h, histograms of the detector's
 // real outputs: observation_model.h); moving from x to x' and measuring costs g(x, x') = great-circle
 // distance + g0, and deciding for hypothesis d when m is true costs K·[d ≠ m].
+//
+// A measurement needs a move (x' ≠ x): the same view again would see the same occluders and the same surfaces, but
+// the model takes successive observations as independent given the hypothesis, and a planner allowed to stay would
+// "learn" from repeating one view what it cannot.
 #pragma once
 
 #include <Eigen/Core>
@@ -18,17 +22,25 @@ namespace vantage::planners::active_classification {
 struct ClassificationModel {
   std::vector<std::string> hypotheses;      // M names ("yaw_0", …, "yaw_300", "absent")
   std::vector<std::string> observations;    // Z names of the detector's outputs
+  // The occlusion states ζ of a measured point cloud (the paper's cuts: "none", "left", "right", "top", "bottom");
+  // the first is the unoccluded one, which planning assumes for every future view.
+  std::vector<std::string> occlusion_states = {"none"};
   std::vector<Eigen::Vector3d> viewpoints;  // X planning viewpoints: unit directions from the object to the sensor
   double radius = 1.0;                      // of the view sphere (m): great-circle distances scale with it
-  std::vector<double> likelihood;           // P(z | x, m) at [(x·M + m)·Z + z]; rows sum to 1
+  std::vector<double> likelihood;           // P(z | x, m, ζ) at [((ζ·X + x)·M + m)·Z + z]; rows sum to 1
   double measurement_cost = 1.0;            // g0
   double wrong_decision_cost = 75.0;        // K (the paper's value)
 
   int hypothesis_count() const { return static_cast<int>(hypotheses.size()); }
   int observation_count() const { return static_cast<int>(observations.size()); }
   int viewpoint_count() const { return static_cast<int>(viewpoints.size()); }
-  double p(int x, int m, int z) const {
-    return likelihood[(static_cast<std::size_t>(x) * hypotheses.size() + m) * observations.size() + z];
+  int occlusion_count() const { return static_cast<int>(occlusion_states.size()); }
+  // P(z | x, m) of an unoccluded view, and P(z | x, m, ζ).
+  double p(int x, int m, int z) const { return p(0, x, m, z); }
+  double p(int occlusion, int x, int m, int z) const {
+    return likelihood[((static_cast<std::size_t>(occlusion) * viewpoints.size() + x) * hypotheses.size() + m) *
+                          observations.size() +
+                      z];
   }
   // g(x, x') = great-circle distance + g0 (also for x' = x: measuring again where the sensor stands).
   double move_cost(int from, int to) const;
@@ -51,9 +63,10 @@ Belief uniform_belief(int hypotheses);
 
 // P(z | b, x) for every z.
 Eigen::VectorXd observation_probabilities(const ClassificationModel& model, const Belief& belief, int viewpoint);
-// Bayes' rule after observing z from viewpoint x. An observation the model gives probability 0 under every
-// hypothesis the belief allows teaches nothing the model can express: the belief is returned unchanged.
-Belief bayes_update(const ClassificationModel& model, const Belief& belief, int viewpoint, int observation);
+// Bayes' rule after observing z from viewpoint x in occlusion state ζ. An observation the model gives probability 0
+// under every hypothesis the belief allows teaches nothing the model can express: the belief is returned unchanged.
+Belief bayes_update(const ClassificationModel& model, const Belief& belief, int viewpoint, int observation,
+                    int occlusion = 0);
 // I(H; Z | x) in nats: what a measurement from x is expected to teach.
 double mutual_information(const ClassificationModel& model, const Belief& belief, int viewpoint);
 
@@ -63,10 +76,11 @@ struct Decision {
 };
 Decision best_decision(const ClassificationModel& model, const Belief& belief);
 
-// The model in POMDPX (the XML format of APPL/SARSOP), for an outside solver to cross-check: rewards are negated
+// The model in POMDPX (the XML format of APPL/SARSOP), for an outside solver to cross-check (unoccluded views, as
+// planning assumes): rewards are negated
 // costs; after a decision the viewpoint variable enters an absorbing state "done" that costs nothing. POMDPX needs
 // a discount below 1 where this problem is undiscounted and ends with the decision: `discount` close to 1 changes
-// values little.
+// values little. Staying where the sensor stands is not an action here: its move costs 10·K.
 void write_pomdpx(const ClassificationModel& model, int start_viewpoint, std::ostream& out, double discount = 0.9999);
 
 }  // namespace vantage::planners::active_classification

@@ -61,6 +61,7 @@ AlphaVector backup(const ClassificationModel& model, const std::vector<Projected
   best.cost[decision.hypothesis] = 0;
   double best_value = decision.expected_cost;
   for (int v = 0; v < model.viewpoint_count(); ++v) {
+    if (v == x) continue;  // a measurement needs a move (classification_model.h)
     Eigen::VectorXd cost = continuation(projected[v], belief).array() + model.move_cost(x, v);
     const double value = cost.dot(belief);
     if (value < best_value) {
@@ -124,6 +125,7 @@ void sample_beliefs(const ClassificationModel& model, const Policy* policy, int 
     Belief belief = uniform_belief(M);
     for (int depth = 0; depth < max_depth; ++depth) {
       int next = any_viewpoint(rng);
+      while (next == x && X > 1) next = any_viewpoint(rng);
       if (policy && !explore(rng)) {
         const Action action = policy->action(x, belief);
         if (action.kind == Action::Kind::decide) break;
@@ -191,36 +193,48 @@ Policy solve(const ClassificationModel& model, const SolverOptions& options, Sol
   for (auto& set : beliefs) set.push_back(uniform_belief(M));
   SolverReport local;
   bool converged = false;
-  for (int round = 0; round < 2; ++round) {
-    // Round 0 samples by random moves; round 1 adds beliefs along the round-0 policy.
-    const int target = round == 0 ? options.beliefs_per_viewpoint / 2 : options.beliefs_per_viewpoint;
+  const int rounds = std::max(1, options.rounds);
+  for (int round = 0; round < rounds; ++round) {
+    const int target = options.beliefs_per_viewpoint * (round + 1) / rounds;
     sample_beliefs(model, round == 0 ? nullptr : &policy, target, options.max_depth, rng, beliefs);
     converged = false;
+    // Perseus' rule skips a belief once some new vector is no worse there, which can stall where the first vectors
+    // (decide now) tie with the backups at near-certain beliefs: an iteration that changes nothing is followed by a
+    // full sweep backing up every belief, and only a full sweep that changes nothing ends the round.
+    bool full_sweep = false;
     for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
       if (seconds_since(started) > options.max_seconds) break;
       const std::vector<ProjectedSet> projected = project(model, alpha);
       std::vector<std::vector<AlphaVector>> next(static_cast<std::size_t>(X));
       std::vector<double> change(static_cast<std::size_t>(X), 0.0);
       tbb::parallel_for(0, X, [&](int x) {
-        // Perseus: back up random beliefs of x until every belief of x is no worse than before.
         const auto& set = beliefs[x];
         std::vector<double> old_value(set.size());
         for (std::size_t i = 0; i < set.size(); ++i) old_value[i] = least(alpha[x], set[i]);
-        std::vector<char> improved(set.size(), 0);
-        std::vector<std::size_t> order(set.size());
-        std::iota(order.begin(), order.end(), std::size_t{0});
-        std::shuffle(order.begin(), order.end(), std::mt19937_64(options.seed + 7919u * (iteration + 1) + x));
-        for (const std::size_t i : order) {
-          if (improved[i]) continue;
-          AlphaVector candidate = backup(model, projected, x, set[i]);
-          if (candidate.cost.dot(set[i]) > old_value[i]) {
-            std::size_t which = 0;
-            least(alpha[x], set[i], &which);
-            candidate = alpha[x][which];
+        if (full_sweep) {
+          next[x] = alpha[x];
+          for (std::size_t i = 0; i < set.size(); ++i) {
+            AlphaVector candidate = backup(model, projected, x, set[i]);
+            if (candidate.cost.dot(set[i]) < old_value[i] - options.tolerance) next[x].push_back(std::move(candidate));
           }
-          for (std::size_t j = 0; j < set.size(); ++j)
-            if (!improved[j] && candidate.cost.dot(set[j]) <= old_value[j] + 1e-12) improved[j] = 1;
-          next[x].push_back(std::move(candidate));
+        } else {
+          // Perseus: back up random beliefs of x until every belief of x is no worse than before.
+          std::vector<char> improved(set.size(), 0);
+          std::vector<std::size_t> order(set.size());
+          std::iota(order.begin(), order.end(), std::size_t{0});
+          std::shuffle(order.begin(), order.end(), std::mt19937_64(options.seed + 7919u * (iteration + 1) + x));
+          for (const std::size_t i : order) {
+            if (improved[i]) continue;
+            AlphaVector candidate = backup(model, projected, x, set[i]);
+            if (candidate.cost.dot(set[i]) > old_value[i]) {
+              std::size_t which = 0;
+              least(alpha[x], set[i], &which);
+              candidate = alpha[x][which];
+            }
+            for (std::size_t j = 0; j < set.size(); ++j)
+              if (!improved[j] && candidate.cost.dot(set[j]) <= old_value[j] + 1e-12) improved[j] = 1;
+            next[x].push_back(std::move(candidate));
+          }
         }
         double largest = 0;
         for (std::size_t i = 0; i < set.size(); ++i) largest = std::max(largest, old_value[i] - least(next[x], set[i]));
@@ -235,8 +249,13 @@ Policy solve(const ClassificationModel& model, const SolverOptions& options, Sol
         progress({round, iteration, largest_change, start});
       }
       if (largest_change <= options.tolerance) {
-        converged = true;
-        break;
+        if (full_sweep) {
+          converged = true;
+          break;
+        }
+        full_sweep = true;
+      } else {
+        full_sweep = false;
       }
     }
     policy = Policy(model.digest(), model.hypotheses, alpha);
@@ -254,6 +273,7 @@ Policy solve(const ClassificationModel& model, const SolverOptions& options, Sol
       for (Policy::BoundPoint& point : points[x]) {
         double value = decide_cost(model, point.belief);
         for (int v = 0; v < X; ++v) {
+          if (v == x) continue;
           const Eigen::VectorXd pz = observation_probabilities(model, point.belief, v);
           double expected = model.move_cost(x, v);
           for (int z = 0; z < model.observation_count() && expected < value; ++z)
@@ -286,6 +306,7 @@ double exhaustive_value(const ClassificationModel& model, int viewpoint, const B
   double value = decide_cost(model, belief);
   if (depth == 0) return value;
   for (int v = 0; v < model.viewpoint_count(); ++v) {
+    if (v == viewpoint) continue;
     const Eigen::VectorXd pz = observation_probabilities(model, belief, v);
     double expected = model.move_cost(viewpoint, v);
     for (int z = 0; z < model.observation_count() && expected < value; ++z)

@@ -77,8 +77,9 @@ void check_policy_matches(const Policy& policy, const std::string& policy_source
                           const std::string& model_source);
 
 struct SolverOptions {
-  int beliefs_per_viewpoint = 400;  // reachable beliefs sampled per viewpoint (half of them in a second round,
-                                    // along the first round's policy)
+  int beliefs_per_viewpoint = 800;  // reachable beliefs sampled per viewpoint, in equal parts per round
+  int rounds = 4;                   // of sampling then solving: the first samples by random moves, each later one
+                                    // along the policy solved so far (half of its moves at random)
   int lower_bound_points = 60;      // of them, per viewpoint, carry the lower bound
   int max_iterations = 300;         // Perseus iterations per round
   double tolerance = 1e-4;          // stop when no sampled belief's value falls by more than this (cost units)

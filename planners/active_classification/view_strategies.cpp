@@ -64,7 +64,7 @@ Action next_action(Strategy strategy, const ClassificationModel& model, const Po
 }
 
 EpisodeRecord run_episode(Strategy strategy, const ClassificationModel& model, const Policy* policy, int start,
-                          int truth, const std::function<int(int viewpoint)>& measure,
+                          int truth, const std::function<Measurement(int viewpoint)>& measure,
                           const StrategyOptions& options, std::mt19937_64& rng, bool measure_at_start) {
   EpisodeState state;
   state.viewpoint = start;
@@ -77,11 +77,12 @@ EpisodeRecord run_episode(Strategy strategy, const ClassificationModel& model, c
     record.measuring_cost += model.move_cost(state.viewpoint, v);
     state.viewpoint = v;
     state.visited[v] = 1;
-    const int z = measure(v);
-    state.belief = bayes_update(model, state.belief, v, z);
+    const Measurement measurement = measure(v);
+    if (measurement.observation >= 0)
+      state.belief = bayes_update(model, state.belief, v, measurement.observation, measurement.occlusion);
     ++state.measurements;
     record.path.push_back(v);
-    record.observations.push_back(z);
+    record.measured.push_back(measurement);
     record.beliefs.push_back(state.belief);
   };
   if (measure_at_start) measure_from(start);
@@ -98,14 +99,14 @@ EpisodeRecord run_episode(Strategy strategy, const ClassificationModel& model, c
   return record;
 }
 
-int simulated_observation(const ClassificationModel& model, int viewpoint, int truth, std::mt19937_64& rng) {
+Measurement simulated_observation(const ClassificationModel& model, int viewpoint, int truth, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   double u = uniform(rng);
   for (int z = 0; z < model.observation_count(); ++z) {
     u -= model.p(viewpoint, truth, z);
-    if (u <= 0) return z;
+    if (u <= 0) return {z, 0};
   }
-  return model.observation_count() - 1;
+  return {model.observation_count() - 1, 0};
 }
 
 }  // namespace vantage::planners::active_classification
