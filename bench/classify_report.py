@@ -11,6 +11,9 @@ def main(results):
     by = {r["strategy"]: r for r in rows}
     nvp = by.get("nvp")
     solver, training, wall = timings["solver"], timings["training"], timings["wall_s"]
+    run = json.load(open(os.path.join(results, "run.json")))
+    K, g0 = run["parameters"]["wrong_decision_cost"], run["parameters"]["measurement_cost"]
+    hypotheses = len({e["truth"] for e in episodes})
     scenes = len({e["scene"] for e in episodes})
     starts = len({(e["scene"], e["start"]) for e in episodes}) // max(1, scenes)
     def table(rows):
@@ -18,7 +21,7 @@ def main(results):
                  "|---|---|---|---|---|---|---|"]
         for r in rows:
             f = lambda k: float(r[k])
-            diff = "—" if r["strategy"] == "nvp" else f"{f('nvp_minus_this_cost'):.2f} [{f('nvp_minus_this_low'):.2f}, {f('nvp_minus_this_high'):.2f}]"
+            diff = "—" if not r["nvp_minus_this_cost"] else f"{f('nvp_minus_this_cost'):.2f} [{f('nvp_minus_this_low'):.2f}, {f('nvp_minus_this_high'):.2f}]"
             lines.append(f"| {r['strategy']} | {100 * f('accuracy'):.1f} % [{100 * f('accuracy_low'):.1f}, {100 * f('accuracy_high'):.1f}] "
                          f"| {f('measurements'):.2f} [{f('measurements_low'):.2f}, {f('measurements_high'):.2f}] "
                          f"| {f('movement_m'):.2f} | {f('total_cost'):.2f} [{f('total_cost_low'):.2f}, {f('total_cost_high'):.2f}] "
@@ -27,8 +30,8 @@ def main(results):
 
     md = ["# Active classification, paper 004 (`bench/classify_bench.sh`)", "",
           f"{scenes} test scenes (seeds {min(int(e['scene_seed']) for e in episodes)}–"
-          f"{max(int(e['scene_seed']) for e in episodes)}, 10 per hypothesis at 70) × {starts} random starts per "
-          f"strategy; K = 75, g0 = 1; the baselines stop at p ≥ {timings['stop_probability']:g} (tuned on the "
+          f"{max(int(e['scene_seed']) for e in episodes)}, {scenes / hypotheses:g} per hypothesis) × {starts} random "
+          f"starts per strategy; K = {K:g}, g0 = {g0:g}; the baselines stop at p ≥ {timings['stop_probability']:g} (tuned on the "
           f"validation scenes, below). Machine: {timings['machine']['cpu']}, "
           f"{timings['machine']['cores']} cores. Means with 95 % bootstrap intervals (2000 resamples); "
           "\"nvp − this\" is the paired difference of total cost per episode (same scene, same start).", "",

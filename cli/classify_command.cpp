@@ -370,12 +370,20 @@ void run_run(RunCommand& o) {
   o.options.strategies.clear();
   std::stringstream list(o.strategies);
   for (std::string name; std::getline(list, name, ',');) {
+    ac::Strategy strategy;
     try {
-      o.options.strategies.push_back(ac::strategy_from_string(name));
+      strategy = ac::strategy_from_string(name);
     } catch (const std::invalid_argument&) {
       throw InputError("--strategy", 0, "strategy", name, "nvp, greedy-mi, random or static (a comma-separated list)");
     }
+    // Each once: summary.csv pairs every baseline's episodes with nvp's one to one.
+    if (std::find(o.options.strategies.begin(), o.options.strategies.end(), strategy) != o.options.strategies.end())
+      throw InputError("--strategy", 0, "strategy", name, "each strategy once");
+    o.options.strategies.push_back(strategy);
   }
+  const std::vector<std::string> backends = backend_names();
+  if (std::find(backends.begin(), backends.end(), o.options.backend) == backends.end())
+    throw InputError("--backend", 0, "backend", o.options.backend, "embree, reference, egl or egl-compute");
   if (o.options.strategies.empty()) throw InputError("--strategy", 0, "strategy", o.strategies, "at least one strategy");
   const ac::ClassifierModel model = load_model(o.model);
   const bool needs_policy =
@@ -406,14 +414,15 @@ void run_run(RunCommand& o) {
       observed += (k ? " " : "") + (m.observation < 0 ? std::string("none") : planning.observations[m.observation]) +
                   (m.occlusion ? "/" + planning.occlusion_states[m.occlusion] : "");
     }
-    char line[512];
-    std::snprintf(line, sizeof line, "%d,%llu,%s,%d,%d,%s,%s,%d,%d,%.4f,%.4f,%.4f,%s,%s,%.4f\n", row.scene,
-                  static_cast<unsigned long long>(row.scene_seed), planning.hypotheses[row.truth].c_str(), row.start,
-                  row.start_viewpoint, ac::to_string(row.strategy).c_str(),
-                  planning.hypotheses[row.record.decision].c_str(), row.record.decision == row.truth ? 1 : 0,
-                  row.record.measurements, row.record.movement, row.record.measuring_cost, row.record.total_cost,
-                  path.c_str(), observed.c_str(), 1000 * row.online_seconds);
-    csv << line;
+    // Written field by field: a long episode's path and outputs do not fit a fixed buffer.
+    char costs[160];
+    std::snprintf(costs, sizeof costs, "%d,%d,%.4f,%.4f,%.4f", row.record.decision == row.truth ? 1 : 0,
+                  row.record.measurements, row.record.movement, row.record.measuring_cost, row.record.total_cost);
+    char online[32];
+    std::snprintf(online, sizeof online, "%.4f", 1000 * row.online_seconds);
+    csv << row.scene << ',' << row.scene_seed << ',' << planning.hypotheses[row.truth] << ',' << row.start << ','
+        << row.start_viewpoint << ',' << ac::to_string(row.strategy) << ',' << planning.hypotheses[row.record.decision]
+        << ',' << costs << ',' << path << ',' << observed << ',' << online << '\n';
   }
 
   // Per strategy: means with 95 % bootstrap intervals; against nvp, the paired difference of total cost.
@@ -440,8 +449,10 @@ void run_run(RunCommand& o) {
     }
     const Interval a = bootstrap(correct, 1), n = bootstrap(measurements, 2), g = bootstrap(movement, 3),
                    c = bootstrap(cost, 4);
+    // Against nvp: episode i of this strategy and of nvp share scene and start (run_classification's order).
+    const bool paired = !nvp_cost.empty() && strategy != ac::Strategy::nvp;
     Interval d;
-    if (!nvp_cost.empty() && strategy != ac::Strategy::nvp) {
+    if (paired) {
       std::vector<double> difference;
       for (std::size_t i = 0; i < cost.size(); ++i) difference.push_back(nvp_cost[i] - cost[i]);
       d = bootstrap(difference, 5);
@@ -449,9 +460,17 @@ void run_run(RunCommand& o) {
     std::sort(online.begin(), online.end());
     const double median_online = online.empty() ? 0.0 : online[online.size() / 2];
     char line[512];
-    std::snprintf(line, sizeof line, "%s,%zu,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+    std::snprintf(line, sizeof line, "%s,%zu,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,",
                   ac::to_string(strategy).c_str(), cost.size(), a.mean, a.low, a.high, n.mean, n.low, n.high, g.mean,
-                  g.low, g.high, c.mean, c.low, c.high, d.mean, d.low, d.high, median_online);
+                  g.low, g.high, c.mean, c.low, c.high);
+    summary << line;
+    if (paired) {
+      std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,", d.mean, d.low, d.high);
+      summary << line;
+    } else {
+      summary << ",,,";  // no difference to state: this is nvp, or nvp did not run
+    }
+    std::snprintf(line, sizeof line, "%.4f\n", median_online);
     summary << line;
     outcome[ac::to_string(strategy)] = {{"episodes", cost.size()},
                                         {"accuracy", a.mean},
@@ -459,9 +478,11 @@ void run_run(RunCommand& o) {
                                         {"movement_m", g.mean},
                                         {"total_cost", c.mean},
                                         {"total_cost_95", {c.low, c.high}},
-                                        {"nvp_minus_this_cost", d.mean},
-                                        {"nvp_minus_this_cost_95", {d.low, d.high}},
                                         {"median_online_ms_per_step", median_online}};
+    if (paired) {
+      outcome[ac::to_string(strategy)]["nvp_minus_this_cost"] = d.mean;
+      outcome[ac::to_string(strategy)]["nvp_minus_this_cost_95"] = {d.low, d.high};
+    }
     char subtitle[200];
     std::snprintf(subtitle, sizeof subtitle, "%zu episodes: accuracy %.1f %%, %.2f measurements, total cost %.2f",
                   cost.size(), 100 * a.mean, n.mean, c.mean);
@@ -471,13 +492,12 @@ void run_run(RunCommand& o) {
                 "%.2f [%.2f, %.2f]",
                 ac::to_string(strategy).c_str(), 100 * a.mean, 100 * a.low, 100 * a.high, n.mean, g.mean, c.mean,
                 c.low, c.high);
-    if (strategy != ac::Strategy::nvp && !nvp_cost.empty())
-      std::printf(", nvp minus this %.2f [%.2f, %.2f]", d.mean, d.low, d.high);
+    if (paired) std::printf(", nvp minus this %.2f [%.2f, %.2f]", d.mean, d.low, d.high);
     std::printf("\n");
   }
 
-  // The belief over one episode: the first nvp one (else the first) with the most measurements among the first
-  // scenes' episodes, to show a few updates.
+  // The belief over one episode: of the first strategy listed, the first episode with the most measurements up to
+  // six, to show a few updates.
   const ac::EpisodeRow* shown = &rows.front();
   for (const ac::EpisodeRow& row : rows)
     if (row.strategy == rows.front().strategy && row.record.measurements > shown->record.measurements &&

@@ -131,6 +131,7 @@ TEST(PomdpSolver, ComesWithinOnePercentOfAnExhaustiveBeliefTreeSearchOnATinyInst
     ASSERT_NEAR(deep, deeper, 1e-3 * deeper) << "the exhaustive search has not settled at depth 9";
     EXPECT_NEAR(policy.value(x, prior), deeper, 0.01 * deeper) << "viewpoint " << x;
     EXPECT_LE(policy.lower_bound(x, prior), deeper + 1e-9) << "viewpoint " << x;
+    EXPECT_GE(policy.lower_bound(x, prior), 0.5 * deeper) << "a lower bound of some use, viewpoint " << x;
     EXPECT_GE(policy.value(x, prior), policy.lower_bound(x, prior));
     // Not the trivial answers: deciding at once costs K/2 = 10, one measurement from the best view 1.x + 2.
     EXPECT_LT(deeper, 10.0);
@@ -288,6 +289,8 @@ TEST(ClassificationModel, WritesPomdpxWithEveryTableAnOutsideSolverNeeds) {
   EXPECT_EQ(count("<Entry>"), 2u /*initial*/ + 1u /*identity*/ + 9u * 8u /*view_1*/ + 7u * 2u + 1u /*obs*/ +
                                   7u * (7u + 2u * 2u) + 1u /*reward*/);
   EXPECT_NE(xml.find("<ValueTable>-75</ValueTable>"), std::string::npos);
+  // In "done" the detector says z0 whatever the hypothesis: one row of Z numbers for every hypothesis (`*`).
+  EXPECT_NE(xml.find("<Entry><Instance>done * -</Instance><ProbTable>1 0</ProbTable></Entry>"), std::string::npos);
   EXPECT_NE(xml.find("</pomdpx>"), std::string::npos);
 }
 

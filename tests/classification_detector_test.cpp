@@ -209,14 +209,40 @@ TEST(ObservationModel, TheLookupTurnsWithTheHypothesisAndRowsAreDistributions) {
   EXPECT_EQ(model.planning.hypothesis_count(), 7);
   EXPECT_EQ(model.planning.occlusion_count(), 5);
   // Every class and nominal viewpoint holds one detection per render and cut (5 clouds a render, 2 renders) at
-  // most, spread over the occlusion states.
+  // most, spread over the occlusion states; a cloud too small to detect counts nowhere, but most are not.
+  double total = 0;
   for (std::size_t at = 0; at < model.nominal_counts.size(); at += 7 * 5) {
     double sum = 0;
     for (int k = 0; k < 7 * 5; ++k) sum += model.nominal_counts[at + k];
     EXPECT_LE(sum, 10.0);
+    total += sum;
   }
+  EXPECT_GE(total, 0.7 * 10.0 * static_cast<double>(model.nominal_counts.size() / 35));
   const ClassifierModel read = classifier_from_json(to_json(model), "model.json");
   EXPECT_EQ(read.planning.digest(), model.planning.digest());
+}
+
+// The scene's yaw and the hypotheses' agree: the mug of hypothesis k has its handle (its voxels beyond the body's
+// 4.5 cm radius) towards azimuth 60°·k, which is what the lookup's turn by −60°·k assumes.
+TEST(TabletopScenes, TheMugsHandlePointsAlongTheHypothesisYaw) {
+  for (int k = 0; k < yaw_hypotheses; ++k) {
+    TabletopScene scene = generate_tabletop_scene(k, 3);
+    scene.items.resize(1);
+    const World world = tabletop_world(scene);
+    Eigen::Vector2d handle = Eigen::Vector2d::Zero();
+    int voxels = 0;
+    for (double x = -0.09; x <= 0.09; x += world.resolution())
+      for (double y = -0.09; y <= 0.09; y += world.resolution())
+        for (double z = table_top_height + 0.01; z < table_top_height + 0.1; z += world.resolution()) {
+          const auto voxel = world.voxel_at({x, y, z});
+          if (!voxel || world.at(*voxel) != Cell::landmark(1) || std::hypot(x, y) < 0.055) continue;
+          handle += Eigen::Vector2d(x, y);
+          ++voxels;
+        }
+    ASSERT_GT(voxels, 5) << "yaw " << 60 * k;
+    const double azimuth = std::atan2(handle.y(), handle.x());
+    EXPECT_NEAR(std::remainder(azimuth - hypothesis_yaw(k), 2 * pi), 0.0, 0.1) << "yaw " << 60 * k;
+  }
 }
 
 // A distractor alone, exactly rendered from a template viewpoint, is detected as a distractor ("reads_other");
@@ -304,6 +330,14 @@ TEST(ClassifyCli, TrainsSolvesAndRunsThenRefusesBadInputWithOneLineAndExit2) {
   expect_one_line_error(folder.run({"classify", "run", "--model", folder.file("model"), "--policy",
                                     folder.file("policy.json"), "--strategy", "nvp,greedy", "--out", folder.file("bad")}),
                         "greedy");
+  expect_one_line_error(folder.run({"classify", "run", "--model", folder.file("model"), "--policy",
+                                    folder.file("policy.json"), "--strategy", "nvp,random,random", "--out",
+                                    folder.file("bad")}),
+                        "each strategy once");
+  expect_one_line_error(folder.run({"classify", "run", "--model", folder.file("model"), "--policy",
+                                    folder.file("policy.json"), "--backend", "vulkan", "--out", folder.file("bad")}),
+                        "vulkan");
+  EXPECT_FALSE(std::filesystem::exists(folder / "bad"));
   // A policy solved for other hypotheses, and one solved for another model (another K).
   nlohmann::json policy = nlohmann::json::parse(read_text(folder / "policy.json"));
   policy["hypotheses"][0] = "yaw_5";
@@ -311,6 +345,12 @@ TEST(ClassifyCli, TrainsSolvesAndRunsThenRefusesBadInputWithOneLineAndExit2) {
   expect_one_line_error(folder.run({"classify", "run", "--model", folder.file("model"), "--policy",
                                     folder.file("renamed.json"), "--out", folder.file("bad")}),
                         "hypotheses");
+  nlohmann::json broken = nlohmann::json::parse(read_text(folder / "model" / "model.json"));
+  broken["format"] = 3;
+  std::filesystem::create_directories(folder / "broken");
+  folder.write("broken/model.json", broken.dump());
+  expect_one_line_error(folder.run({"classify", "solve", "--model", folder.file("broken"), "--out", folder.file("p3.json")}),
+                        "format");
   nlohmann::json other = nlohmann::json::parse(read_text(folder / "model" / "model.json"));
   other["planning"]["wrong_decision_cost"] = 50;
   std::filesystem::create_directories(folder / "other");

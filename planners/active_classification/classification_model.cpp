@@ -221,7 +221,7 @@ void write_pomdpx(const ClassificationModel& model, int start_viewpoint, std::os
       for (int z = 0; z < Z; ++z) out << (z ? " " : "") << number(model.p(x, m, z));
       out << "</ProbTable></Entry>\n";
     }
-  out << "<Entry><Instance>done - -</Instance><ProbTable>1";
+  out << "<Entry><Instance>done * -</Instance><ProbTable>1";
   for (int z = 1; z < Z; ++z) out << " 0";
   out << "</ProbTable></Entry>\n</Parameter></CondProb>\n</ObsFunction>\n";
 

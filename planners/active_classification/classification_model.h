@@ -42,7 +42,7 @@ struct ClassificationModel {
                           observations.size() +
                       z];
   }
-  // g(x, x') = great-circle distance + g0 (also for x' = x: measuring again where the sensor stands).
+  // g(x, x') = great-circle distance + g0 (x' = x gives g0, though no strategy measures twice in a row there).
   double move_cost(int from, int to) const;
 
   // Throws std::invalid_argument naming the first broken rule: sizes, probabilities in [0, 1], rows summing to 1,

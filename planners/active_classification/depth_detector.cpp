@@ -171,13 +171,17 @@ VocabularyTree VocabularyTree::from_json(const nlohmann::json& json) {
   tree.depth_ = json.at("depth").get<int>();
   for (const auto& centre : json.at("centres")) {
     const auto values = centre.get<std::vector<float>>();
+    if (values.size() != 33) throw std::invalid_argument("vocabulary tree: a centre of other than 33 values");
     tree.centres_.emplace_back(Eigen::Map<const Eigen::VectorXf>(values.data(), static_cast<Eigen::Index>(values.size())));
   }
   tree.children_ = json.at("children").get<std::vector<std::vector<int>>>();
   if (tree.children_.size() != tree.centres_.size() + 1) throw std::invalid_argument("vocabulary tree: inconsistent");
-  for (const auto& children : tree.children_)
-    for (const int child : children)
-      if (child < 0 || child >= tree.node_count()) throw std::invalid_argument("vocabulary tree: child out of range");
+  // Built breadth first, a node's children come after it (the root's list is the last): no cycle can be read.
+  for (std::size_t node = 0; node < tree.children_.size(); ++node)
+    for (const int child : tree.children_[node])
+      if (child < 0 || child >= tree.node_count() ||
+          (node + 1 < tree.children_.size() && child <= static_cast<int>(node)))
+        throw std::invalid_argument("vocabulary tree: a child out of range or before its parent");
   return tree;
 }
 

@@ -249,8 +249,9 @@ nlohmann::json to_json(const ClassifierModel& model) {
 }
 
 ClassifierModel classifier_from_json(const nlohmann::json& json, const std::string& source) {
-  if (!json.is_object() || json.value("format", "") != "vantage classify model 1")
-    throw InputError(source, 0, "format", json.is_object() ? json.value("format", "(missing)") : "(not an object)",
+  const auto format = json.is_object() && json.contains("format") ? json.at("format") : nlohmann::json();
+  if (!format.is_string() || format.get<std::string>() != "vantage classify model 1")
+    throw InputError(source, 0, "format", format.is_null() ? "(missing)" : format.dump(),
                      "\"vantage classify model 1\" (a model written by `vantage classify train`)");
   ClassifierModel model;
   try {
@@ -302,7 +303,20 @@ ClassifierModel classifier_from_json(const nlohmann::json& json, const std::stri
     if (t.viewpoint < 0 || t.viewpoint >= static_cast<int>(model.nominal_viewpoints.size()))
       throw InputError(source, 0, "matcher.templates.viewpoint", std::to_string(t.viewpoint),
                        "one of the nominal viewpoints");
+  if (!json.contains("planning")) throw InputError(source, 0, "planning", "(missing)", "the planning model");
   model.planning = model_from_json(json.at("planning"), source);
+  // The detector's outputs index the planning model: its names must be the ones the detector gives.
+  const auto require = [&](const std::vector<std::string>& names, const std::vector<std::string>& expected,
+                           const char* field) {
+    if (names != expected) {
+      std::string list;
+      for (const auto& name : names) list += (list.empty() ? "" : ",") + name;
+      throw InputError(source, 0, field, list, "the names `vantage classify train` writes");
+    }
+  };
+  require(model.planning.hypotheses, hypothesis_names(), "planning.hypotheses");
+  require(model.planning.observations, observation_names(), "planning.observations");
+  require(model.planning.occlusion_states, occlusion_names(), "planning.occlusion_states");
   return model;
 }
 

@@ -268,9 +268,11 @@ Policy solve(const ClassificationModel& model, const SolverOptions& options, Sol
     for (int i = 0; i < std::min<int>(options.lower_bound_points, static_cast<int>(beliefs[x].size())); ++i)
       points[x].push_back({beliefs[x][i], 0.0});
   for (int sweep = 0; sweep < options.max_iterations && seconds_since(started) <= options.max_seconds; ++sweep) {
+    // Every thread reads every viewpoint's points: the raised values go to a buffer and are copied in after.
     std::vector<double> raised(static_cast<std::size_t>(X), 0.0);
+    std::vector<std::vector<double>> values(static_cast<std::size_t>(X));
     tbb::parallel_for(0, X, [&](int x) {
-      for (Policy::BoundPoint& point : points[x]) {
+      for (const Policy::BoundPoint& point : points[x]) {
         double value = decide_cost(model, point.belief);
         for (int v = 0; v < X; ++v) {
           if (v == x) continue;
@@ -280,12 +282,12 @@ Policy solve(const ClassificationModel& model, const SolverOptions& options, Sol
             if (pz[z] > 0) expected += pz[z] * sawtooth(points[v], bayes_update(model, point.belief, v, z));
           value = std::min(value, expected);
         }
-        if (value > point.value) {
-          raised[x] = std::max(raised[x], value - point.value);
-          point.value = value;
-        }
+        raised[x] = std::max(raised[x], value - point.value);
+        values[x].push_back(std::max(value, point.value));
       }
     });
+    for (int x = 0; x < X; ++x)
+      for (std::size_t i = 0; i < points[x].size(); ++i) points[x][i].value = values[x][i];
     ++local.lower_bound_sweeps;
     if (*std::max_element(raised.begin(), raised.end()) <= options.tolerance) break;
   }
@@ -363,16 +365,24 @@ Policy policy_from_json(const nlohmann::json& json, const std::string& source) {
       }
       if (vectors.empty()) throw InputError(source, 0, "alpha", "[]", "at least one α-vector per viewpoint");
     }
-    for (const auto& set : alpha)
-      for (const auto& a : set)
-        if (a.action.kind == Action::Kind::move && a.action.index >= static_cast<int>(alpha.size()))
-          throw InputError(source, 0, "alpha", std::to_string(a.action.index), "a move to one of the viewpoints");
+    for (std::size_t x = 0; x < alpha.size(); ++x)
+      for (const auto& a : alpha[x])
+        if (a.action.kind == Action::Kind::move &&
+            (a.action.index >= static_cast<int>(alpha.size()) || a.action.index == static_cast<int>(x)))
+          throw InputError(source, 0, "alpha", std::to_string(a.action.index),
+                           "a move to another of the viewpoints (a measurement needs a move)");
     Policy policy(json.at("model_digest").get<std::string>(), hypotheses, std::move(alpha));
     const auto& lower = json.at("lower_bound_points");
-    for (std::size_t x = 0; x < lower.size() && x < policy.lower_points().size(); ++x)
+    if (lower.size() != policy.lower_points().size())
+      throw InputError(source, 0, "lower_bound_points", std::to_string(lower.size()) + " viewpoints",
+                       "one list per viewpoint (" + std::to_string(policy.lower_points().size()) + ")");
+    for (std::size_t x = 0; x < lower.size(); ++x)
       for (const auto& point : lower[x]) {
         const auto belief = point.at("belief").get<std::vector<double>>();
-        if (static_cast<int>(belief.size()) != M)
+        double sum = 0;
+        bool valid = static_cast<int>(belief.size()) == M;
+        for (const double p : belief) valid = valid && p >= 0 && p <= 1, sum += p;
+        if (!valid || std::abs(sum - 1) > 1e-6)
           throw InputError(source, 0, "lower_bound_points", point.dump(), "a belief over the policy's hypotheses");
         policy.lower_points()[x].push_back(
             {Eigen::Map<const Eigen::VectorXd>(belief.data(), M), point.at("value").get<double>()});

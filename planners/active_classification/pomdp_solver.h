@@ -5,7 +5,9 @@
 // is concave in b. Two bounds are kept:
 //   - the upper bound is a set of α-vectors per viewpoint, V(x, b) ≤ min_α α·b: each α is the exact expected cost,
 //     per hypothesis, of one conditional plan (decide now, or move and then follow the plan stored for each
-//     observation), so it is a cost some policy really achieves; the policy acts by the minimising α;
+//     observation), so it is a cost some policy really achieves; online the policy re-chooses the minimising α
+//     after every observation (not the stored plan), and how its cost compares with value() is measured by
+//     episodes simulated from the model (`vantage classify solve`);
 //   - the lower bound holds values at sampled beliefs and extends them by concavity (the sawtooth of HSVI,
 //     turned over for costs): b = φ·b_i + (1 − φ)·r for φ = min_m b(m)/b_i(m), so V(b) ≥ φ·V(b_i) as V ≥ 0.
 // The gap between them at the start says how far the solved policy can be from optimal.
@@ -89,7 +91,7 @@ struct SolverOptions {
 };
 
 struct SolverReport {
-  int iterations = 0;        // Perseus iterations (both rounds)
+  int iterations = 0;        // Perseus iterations and full sweeps, over all rounds
   int lower_bound_sweeps = 0;
   std::size_t beliefs = 0, alpha_vectors = 0;
   double seconds = 0, upper_bound_seconds = 0;

@@ -28,9 +28,13 @@ Action next_action(Strategy strategy, const ClassificationModel& model, const Po
   const Action decide{Action::Kind::decide, best_decision(model, state.belief).hypothesis};
   if (state.measurements >= options.max_measurements) return decide;
   switch (strategy) {
-    case Strategy::nvp:
+    case Strategy::nvp: {
       if (!policy) throw std::logic_error("the nvp strategy needs a policy");
-      return policy->action(state.viewpoint, state.belief);
+      // When the policy stops, it names the most probable hypothesis (never costlier than the one its α-vector
+      // was made for, which pruning may have left in its place).
+      const Action action = policy->action(state.viewpoint, state.belief);
+      return action.kind == Action::Kind::decide ? decide : action;
+    }
     case Strategy::static_view:
       if (state.measurements >= 1) return decide;
       return {Action::Kind::move, state.viewpoint};
