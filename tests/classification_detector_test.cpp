@@ -9,6 +9,7 @@
 #include "planners/active_classification/observation_model.h"
 #include "planners/active_classification/tabletop_scenes.h"
 #include "planners/active_classification/view_sphere.h"
+#include "tests/backend_test_support.h"
 #include "tests/test_folder.h"
 
 #include <gtest/gtest.h>
@@ -359,6 +360,23 @@ TEST(ClassifyCli, TrainsSolvesAndRunsThenRefusesBadInputWithOneLineAndExit2) {
                                     folder.file("policy.json"), "--out", folder.file("bad")}),
                         "another model");
   EXPECT_FALSE(std::filesystem::exists(folder / "bad" / "episodes.csv"));
+}
+
+// The GL backend renders on the calling thread only (observation_model.h: with_backend_threads): trained, solved and
+// run on it, the command ends cleanly (before, contexts made on pool threads broke the process's exit: status 134).
+TEST(ClassifyCli, TrainsAndRunsOnTheGlBackendAndExitsCleanly) {
+  const World probe(Eigen::Vector3d::Zero(), 0.1, Eigen::Vector3i(4, 4, 4));
+  std::string why;
+  if (!evaluator_or_null("egl", probe, {}, why)) VANTAGE_SKIP_UNAVAILABLE() << why;
+  TestFolder folder;
+  const CliRun trained = folder.run({"classify", "train", "--out", folder.file("model"), "--backend", "egl", "--renders",
+                                     "1", "--nominal-viewpoints", "16", "--planning-viewpoints", "6",
+                                     "--validation-scenes", "7"});
+  ASSERT_EQ(trained.status, 0) << trained.err;
+  const CliRun ran = folder.run({"classify", "run", "--model", folder.file("model"), "--strategy", "random,static",
+                                 "--scenes", "7", "--starts", "1", "--backend", "egl", "--out", folder.file("run")});
+  ASSERT_EQ(ran.status, 0) << ran.err;
+  EXPECT_TRUE(std::filesystem::exists(folder / "run" / "episodes.csv"));
 }
 
 }  // namespace

@@ -58,47 +58,49 @@ std::vector<EpisodeRow> run_classification(const ClassifierModel& model, const P
   std::atomic<int> scenes_done{0};
   std::atomic<std::size_t> episodes{0};
   std::mutex report;
-  tbb::parallel_for(0, options.scenes, [&](int scene) {
-    const int truth = scene % M;
-    const std::uint64_t scene_seed = options.scene_seed_base + static_cast<std::uint64_t>(scene);
-    SceneViews views(model, generate_tabletop_scene(truth, scene_seed, model.options.objects), options.backend);
-    std::mt19937_64 start_rng(mix(options.seed, scene_seed));
-    for (int start = 0; start < options.starts; ++start) {
-      const int start_viewpoint = std::uniform_int_distribution<int>(0, X - 1)(start_rng);
-      for (std::size_t s = 0; s < options.strategies.size(); ++s) {
-        std::map<int, int> visits;
-        const auto measure = [&](int viewpoint) {
-          std::mt19937_64 noise(mix(mix(options.seed, scene_seed), mix(start, mix(viewpoint, visits[viewpoint]++))));
-          return model.detect(views.image(viewpoint), noise);
-        };
-        std::mt19937_64 choice_rng(mix(mix(options.seed + 1, scene_seed), mix(start, s)));
-        EpisodeRow& row = rows[static_cast<std::size_t>(scene * per_scene + start * options.strategies.size() + s)];
-        row.scene = scene;
-        row.scene_seed = scene_seed;
-        row.truth = truth;
-        row.start = start;
-        row.start_viewpoint = start_viewpoint;
-        row.strategy = options.strategies[s];
-        // Time spent deciding, apart from rendering and detecting (the measure calls).
-        double measuring = 0;
-        const auto timed_measure = [&](int viewpoint) {
+  with_backend_threads(options.backend, [&] {
+    tbb::parallel_for(0, options.scenes, [&](int scene) {
+      const int truth = scene % M;
+      const std::uint64_t scene_seed = options.scene_seed_base + static_cast<std::uint64_t>(scene);
+      SceneViews views(model, generate_tabletop_scene(truth, scene_seed, model.options.objects), options.backend);
+      std::mt19937_64 start_rng(mix(options.seed, scene_seed));
+      for (int start = 0; start < options.starts; ++start) {
+        const int start_viewpoint = std::uniform_int_distribution<int>(0, X - 1)(start_rng);
+        for (std::size_t s = 0; s < options.strategies.size(); ++s) {
+          std::map<int, int> visits;
+          const auto measure = [&](int viewpoint) {
+            std::mt19937_64 noise(mix(mix(options.seed, scene_seed), mix(start, mix(viewpoint, visits[viewpoint]++))));
+            return model.detect(views.image(viewpoint), noise);
+          };
+          std::mt19937_64 choice_rng(mix(mix(options.seed + 1, scene_seed), mix(start, s)));
+          EpisodeRow& row = rows[static_cast<std::size_t>(scene * per_scene + start * options.strategies.size() + s)];
+          row.scene = scene;
+          row.scene_seed = scene_seed;
+          row.truth = truth;
+          row.start = start;
+          row.start_viewpoint = start_viewpoint;
+          row.strategy = options.strategies[s];
+          // Time spent deciding, apart from rendering and detecting (the measure calls).
+          double measuring = 0;
+          const auto timed_measure = [&](int viewpoint) {
+            const auto t0 = std::chrono::steady_clock::now();
+            const Measurement m = measure(viewpoint);
+            measuring += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            return m;
+          };
           const auto t0 = std::chrono::steady_clock::now();
-          const Measurement m = measure(viewpoint);
-          measuring += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          return m;
-        };
-        const auto t0 = std::chrono::steady_clock::now();
-        row.record = run_episode(row.strategy, model.planning, policy, start_viewpoint, truth, timed_measure,
-                                 options.strategy, choice_rng);
-        row.online_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - measuring;
-        ++episodes;
+          row.record = run_episode(row.strategy, model.planning, policy, start_viewpoint, truth, timed_measure,
+                                   options.strategy, choice_rng);
+          row.online_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - measuring;
+          ++episodes;
+        }
       }
-    }
-    const int done = ++scenes_done;
-    if (progress) {
-      const std::lock_guard lock(report);
-      progress({done, options.scenes, episodes.load()});
-    }
+      const int done = ++scenes_done;
+      if (progress) {
+        const std::lock_guard lock(report);
+        progress({done, options.scenes, episodes.load()});
+      }
+    });
   });
   return rows;
 }
@@ -110,22 +112,24 @@ std::vector<Confusion> single_view_confusions(const ClassifierModel& model, std:
   const std::size_t L = noise_scales.size();
   const Confusion empty(M, std::vector<int>(M, 0));
   std::vector<std::vector<Confusion>> per_scene(static_cast<std::size_t>(scenes), std::vector<Confusion>(L, empty));
-  tbb::parallel_for(0, scenes, [&](int scene) {
-    const int truth = scene % M;
-    const std::uint64_t scene_seed = scene_seed_base + static_cast<std::uint64_t>(scene);
-    SceneViews images(model, generate_tabletop_scene(truth, scene_seed, model.options.objects), backend);
-    std::mt19937_64 rng(mix(seed, scene_seed));
-    for (int v = 0; v < views; ++v) {
-      const int viewpoint = std::uniform_int_distribution<int>(0, X - 1)(rng);
-      for (std::size_t level = 0; level < L; ++level) {
-        const DepthNoise noise{noise_scales[level]};
-        const Measurement measured = model.detect(images.image(viewpoint), rng, &noise);
-        Belief belief = uniform_belief(M);
-        if (measured.observation >= 0)
-          belief = bayes_update(model.planning, belief, viewpoint, measured.observation, measured.occlusion);
-        ++per_scene[scene][level][truth][best_decision(model.planning, belief).hypothesis];
+  with_backend_threads(backend, [&] {
+    tbb::parallel_for(0, scenes, [&](int scene) {
+      const int truth = scene % M;
+      const std::uint64_t scene_seed = scene_seed_base + static_cast<std::uint64_t>(scene);
+      SceneViews images(model, generate_tabletop_scene(truth, scene_seed, model.options.objects), backend);
+      std::mt19937_64 rng(mix(seed, scene_seed));
+      for (int v = 0; v < views; ++v) {
+        const int viewpoint = std::uniform_int_distribution<int>(0, X - 1)(rng);
+        for (std::size_t level = 0; level < L; ++level) {
+          const DepthNoise noise{noise_scales[level]};
+          const Measurement measured = model.detect(images.image(viewpoint), rng, &noise);
+          Belief belief = uniform_belief(M);
+          if (measured.observation >= 0)
+            belief = bayes_update(model.planning, belief, viewpoint, measured.observation, measured.occlusion);
+          ++per_scene[scene][level][truth][best_decision(model.planning, belief).hypothesis];
+        }
       }
-    }
+    });
   });
   std::vector<Confusion> confusions(L, empty);
   for (const auto& levels : per_scene)

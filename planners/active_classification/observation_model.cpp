@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <atomic>
 #include <cmath>
@@ -55,12 +56,23 @@ void render_nominal(const TrainingOptions& options, TabletopShape shape, const C
   backend.threads = 1;
   tbb::enumerable_thread_specific<std::unique_ptr<Evaluator>> evaluators(
       [&] { return make_evaluator(options.backend, world, backend); });
-  tbb::parallel_for(0, static_cast<int>(nominal.size()), [&](int v) {
-    use(v, evaluators.local()->render(camera, view_pose(nominal[v], options.radius)));
+  with_backend_threads(options.backend, [&] {
+    tbb::parallel_for(0, static_cast<int>(nominal.size()), [&](int v) {
+      use(v, evaluators.local()->render(camera, view_pose(nominal[v], options.radius)));
+    });
   });
 }
 
 }  // namespace
+
+void with_backend_threads(const std::string& backend, const std::function<void()>& work) {
+  if (backend.rfind("egl", 0) == 0) {
+    tbb::task_arena calling_thread_only(1);
+    calling_thread_only.execute(work);
+  } else {
+    work();
+  }
+}
 
 std::vector<std::string> observation_names() {
   std::vector<std::string> names;

@@ -65,6 +65,11 @@ struct ClassifierModel {
   Measurement detect(const LabelImage& image, std::mt19937_64& rng, const DepthNoise* noise_override = nullptr) const;
 };
 
+// Runs `work` (which may use tbb::parallel_for) with the threads `backend` can take: the GL backends render on
+// the calling thread only (a GL context made on a pool thread outlives that thread's state and breaks the
+// process's exit), the CPU backends on every core.
+void with_backend_threads(const std::string& backend, const std::function<void()>& work);
+
 // The observation names: "reads_0" … "reads_300", "reads_other".
 std::vector<std::string> observation_names();
 constexpr int observation_other = yaw_hypotheses;
