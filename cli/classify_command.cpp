@@ -25,7 +25,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -39,10 +38,10 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 nlohmann::json read_json_file(const std::string& path, const std::string& flag) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, flag, path, "a readable file");
+  // The project's reader: a regular file within the size bound, or an InputError naming it.
+  const std::string text = read_input_file(path, flag + " (JSON)", kMaxTextInputBytes);
   try {
-    return nlohmann::json::parse(in);
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& error) {
     throw InputError(path, 0, flag, error.what(), "a JSON file");
   }
