@@ -344,20 +344,45 @@ bool is_exposed_occupied(const World& world, const Vector3i& voxel) {
 
 // In (z, y, x) order, so that the choice below depends on the scene only, not on the brick layout.
 std::vector<Vector3i> exposed_occupied_voxels(const World& world, const std::optional<Eigen::AlignedBox3d>& within) {
+  // Only the voxels whose centres may lie in `within` are looked at (a voxel's slack on each side; the exact test
+  // is below), and only the faces of a uniformly occupied brick: every other voxel of it has its six neighbours in
+  // the brick. Scanning every voxel of the world was most of the time of loading a large scene with landmarks.
+  Vector3i lo = Vector3i::Zero(), hi = world.dims() - Vector3i::Ones();  // inclusive
+  if (within)
+    for (int axis = 0; axis < 3; ++axis) {
+      const double to_index = 1.0 / world.resolution(), origin = world.origin()[axis];
+      const double first = std::floor((within->min()[axis] - origin) * to_index - 0.5);
+      const double last = std::ceil((within->max()[axis] - origin) * to_index - 0.5);
+      lo[axis] = int(std::clamp(first, 0.0, double(world.dims()[axis])));
+      hi[axis] = int(std::clamp(last, -1.0, double(world.dims()[axis] - 1)));
+    }
   std::vector<Vector3i> voxels;
-  for (std::int64_t brick = 0; brick < world.brick_count(); ++brick) {
-    const std::optional<Cell> uniform = world.uniform_cell(brick);
-    if (uniform && uniform->label != Label::occupied) continue;
-    const Vector3i first = world.brick_coords(brick) * kBrickEdge;
-    const Vector3i last = (first + Vector3i::Constant(kBrickEdge)).cwiseMin(world.dims());
-    for (int z = first.z(); z < last.z(); ++z)
-      for (int y = first.y(); y < last.y(); ++y)
-        for (int x = first.x(); x < last.x(); ++x) {
-          const Vector3i voxel(x, y, z);
-          if (within && !within->contains(world.centre(voxel))) continue;
-          if (is_exposed_occupied(world, voxel)) voxels.push_back(voxel);
-        }
-  }
+  if ((lo.array() > hi.array()).any()) return voxels;
+  const Vector3i brick_lo = lo / kBrickEdge, brick_hi = hi / kBrickEdge;
+  for (int bz = brick_lo.z(); bz <= brick_hi.z(); ++bz)
+    for (int by = brick_lo.y(); by <= brick_hi.y(); ++by)
+      for (int bx = brick_lo.x(); bx <= brick_hi.x(); ++bx) {
+        const Vector3i brick(bx, by, bz);
+        const std::int64_t index = world.brick_index(brick);
+        const Cell* cells = world.brick_cells(index);
+        const Cell fill = world.brick_fill(index);
+        if (!cells && fill.label != Label::occupied) continue;
+        const Vector3i first = (brick * kBrickEdge).cwiseMax(lo);
+        const Vector3i last = (brick * kBrickEdge + Vector3i::Constant(kBrickEdge - 1)).cwiseMin(hi);
+        for (int z = first.z(); z <= last.z(); ++z)
+          for (int y = first.y(); y <= last.y(); ++y)
+            for (int x = first.x(); x <= last.x(); ++x) {
+              const Vector3i voxel(x, y, z);
+              if (!cells) {
+                const auto inner = [](int c) { return (c & (kBrickEdge - 1)) != 0 && (c & (kBrickEdge - 1)) != kBrickEdge - 1; };
+                if (inner(x) && inner(y) && inner(z)) continue;
+              } else if (cells[World::brick_offset(voxel)].label != Label::occupied) {
+                continue;
+              }
+              if (within && !within->contains(world.centre(voxel))) continue;
+              if (is_exposed_occupied(world, voxel)) voxels.push_back(voxel);
+            }
+      }
   std::sort(voxels.begin(), voxels.end(), [](const Vector3i& a, const Vector3i& b) {
     return std::tie(a.z(), a.y(), a.x()) < std::tie(b.z(), b.y(), b.x());
   });

@@ -422,6 +422,19 @@ TEST_F(SceneTest, RandomLandmarksAreDistinctExposedAndRepeatable) {
   for (const auto& [id, voxels] : landmarks("{count: 10, seed: 5, first_id: 1, within: {min: [0, 0, 0.2], max: [1, 1, 1]}}"))
     EXPECT_GT(plain.centre(voxels[0]).z(), 0.2) << id;
 
+  // Every exposed voxel whose centre lies in a region (faces on voxel centres and between them) can be asked for,
+  // and not one more: the reader looks only near the region, and must not lose its edges.
+  const Eigen::AlignedBox3d region(Eigen::Vector3d(0.25, 0.15, 0.05), Eigen::Vector3d(0.72, 0.85, 0.45));
+  const std::int64_t in_region =
+      count_if(plain, [&](const Vector3i& v, Cell) { return exposed(v) && region.contains(plain.centre(v)); });
+  ASSERT_GT(in_region, 20);
+  const std::string within = ", within: {min: [0.25, 0.15, 0.05], max: [0.72, 0.85, 0.45]}}";
+  for (const auto& [id, voxels] : landmarks("{count: " + std::to_string(in_region) + ", seed: 4, first_id: 1" + within))
+    EXPECT_TRUE(region.contains(plain.centre(voxels[0]))) << id;
+  EXPECT_THROW(load(kRandomBase + "landmarks:\n  random: {count: " + std::to_string(in_region + 1) +
+                    ", seed: 4, first_id: 1" + within + "\n"),
+               InputError);
+
   // Asking for every exposed voxel works; one more than there are is an error.
   const std::int64_t exposed_count = count_if(plain, [&](const Vector3i& v, Cell) { return exposed(v); });
   EXPECT_EQ(landmarks("{count: " + std::to_string(exposed_count) + ", seed: 3, first_id: 1}").size(),
