@@ -344,17 +344,27 @@ bool is_exposed_occupied(const World& world, const Vector3i& voxel) {
 
 // In (z, y, x) order, so that the choice below depends on the scene only, not on the brick layout.
 std::vector<Vector3i> exposed_occupied_voxels(const World& world, const std::optional<Eigen::AlignedBox3d>& within) {
-  // Only the voxels whose centres may lie in `within` are looked at (a voxel's slack on each side; the exact test
-  // is below), and only the faces of a uniformly occupied brick: every other voxel of it has its six neighbours in
-  // the brick. Scanning every voxel of the world was most of the time of loading a large scene with landmarks.
+  // Only the voxels whose centres lie in `within` are looked at, and only the faces of a uniformly occupied brick:
+  // every other voxel of it has its six neighbours in the brick. Scanning every voxel of the world was most of the
+  // time of loading a large scene with landmarks.
   Vector3i lo = Vector3i::Zero(), hi = world.dims() - Vector3i::Ones();  // inclusive
   if (within)
     for (int axis = 0; axis < 3; ++axis) {
-      const double to_index = 1.0 / world.resolution(), origin = world.origin()[axis];
-      const double first = std::floor((within->min()[axis] - origin) * to_index - 0.5);
-      const double last = std::ceil((within->max()[axis] - origin) * to_index - 0.5);
-      lo[axis] = int(std::clamp(first, 0.0, double(world.dims()[axis])));
-      hi[axis] = int(std::clamp(last, -1.0, double(world.dims()[axis] - 1)));
+      // The centre's coordinate as World::centre computes it, and the estimate of the first and last index inside
+      // [min, max] moved until that coordinate says so (AlignedBox::contains is this test on every axis).
+      const auto centre = [&](int index) { return world.origin()[axis] + (double(index) + 0.5) * world.resolution(); };
+      const int size = world.dims()[axis];
+      const auto index_near = [&](double coordinate) {
+        return int(std::clamp(std::floor((coordinate - world.origin()[axis]) / world.resolution() - 0.5), -1.0, double(size)));
+      };
+      int first = std::max(0, index_near(within->min()[axis]));
+      while (first > 0 && centre(first - 1) >= within->min()[axis]) --first;
+      while (first < size && centre(first) < within->min()[axis]) ++first;
+      int last = std::min(size - 1, index_near(within->max()[axis]));
+      while (last < size - 1 && centre(last + 1) <= within->max()[axis]) ++last;
+      while (last >= 0 && centre(last) > within->max()[axis]) --last;
+      lo[axis] = first;
+      hi[axis] = last;
     }
   std::vector<Vector3i> voxels;
   if ((lo.array() > hi.array()).any()) return voxels;
@@ -379,7 +389,6 @@ std::vector<Vector3i> exposed_occupied_voxels(const World& world, const std::opt
               } else if (cells[World::brick_offset(voxel)].label != Label::occupied) {
                 continue;
               }
-              if (within && !within->contains(world.centre(voxel))) continue;
               if (is_exposed_occupied(world, voxel)) voxels.push_back(voxel);
             }
       }
