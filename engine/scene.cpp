@@ -97,6 +97,27 @@ IndexRange centres_within(const World& world, int axis, double lo, double hi) {
   return {int(std::clamp(first, 0.0, count)), int(std::clamp(last, -1.0, count - 1))};
 }
 
+// centres_within made exact: centres_within estimates the indices in floating point, and its rounding may gain or
+// lose an edge voxel; from that estimate this steps until each voxel's own centre (World::centre) passes the test
+// AlignedBox::contains makes on every axis, lo <= centre <= hi. NaN bounds give an empty range.
+IndexRange exact_centres_within(const World& world, int axis, double lo, double hi) {
+  if (std::isnan(lo) || std::isnan(hi)) return {};
+  const auto centre = [&](int index) {
+    Vector3i voxel = Vector3i::Zero();
+    voxel[axis] = index;
+    return world.centre(voxel)[axis];
+  };
+  const int size = world.dims()[axis];
+  IndexRange range = centres_within(world, axis, lo, hi);
+  range.first = std::min(range.first, size);
+  while (range.first > 0 && centre(range.first - 1) >= lo) --range.first;
+  while (range.first < size && centre(range.first) < lo) ++range.first;
+  range.last = std::max(range.last, -1);
+  while (range.last < size - 1 && centre(range.last + 1) <= hi) ++range.last;
+  while (range.last >= 0 && centre(range.last) > hi) --range.last;
+  return range;
+}
+
 // Sets the voxels of column (x, y) whose centres have z in [z_lo, z_hi].
 // Returns how many voxels it painted.
 std::int64_t fill_column(World& world, int x, int y, double z_lo, double z_hi, const Paint& with) {
@@ -350,22 +371,13 @@ std::vector<Vector3i> exposed_occupied_voxels(const World& world, const std::opt
   Vector3i lo = Vector3i::Zero(), hi = world.dims() - Vector3i::Ones();  // inclusive
   if (within)
     for (int axis = 0; axis < 3; ++axis) {
-      // The centre's coordinate as World::centre computes it, and the estimate of the first and last index inside
-      // [min, max] moved until that coordinate says so (AlignedBox::contains is this test on every axis).
-      const auto centre = [&](int index) { return world.origin()[axis] + (double(index) + 0.5) * world.resolution(); };
-      const int size = world.dims()[axis];
-      const auto index_near = [&](double coordinate) {
-        return int(std::clamp(std::floor((coordinate - world.origin()[axis]) / world.resolution() - 0.5), -1.0, double(size)));
-      };
-      int first = std::max(0, index_near(within->min()[axis]));
-      while (first > 0 && centre(first - 1) >= within->min()[axis]) --first;
-      while (first < size && centre(first) < within->min()[axis]) ++first;
-      int last = std::min(size - 1, index_near(within->max()[axis]));
-      while (last < size - 1 && centre(last + 1) <= within->max()[axis]) ++last;
-      while (last >= 0 && centre(last) > within->max()[axis]) --last;
-      lo[axis] = first;
-      hi[axis] = last;
+      const IndexRange range = exact_centres_within(world, axis, within->min()[axis], within->max()[axis]);
+      lo[axis] = range.first;
+      hi[axis] = range.last;
     }
+  const auto inside_brick = [](int index) {
+    return (index & (kBrickEdge - 1)) != 0 && (index & (kBrickEdge - 1)) != kBrickEdge - 1;
+  };
   std::vector<Vector3i> voxels;
   if ((lo.array() > hi.array()).any()) return voxels;
   const Vector3i brick_lo = lo / kBrickEdge, brick_hi = hi / kBrickEdge;
@@ -384,8 +396,7 @@ std::vector<Vector3i> exposed_occupied_voxels(const World& world, const std::opt
             for (int x = first.x(); x <= last.x(); ++x) {
               const Vector3i voxel(x, y, z);
               if (!cells) {
-                const auto inner = [](int c) { return (c & (kBrickEdge - 1)) != 0 && (c & (kBrickEdge - 1)) != kBrickEdge - 1; };
-                if (inner(x) && inner(y) && inner(z)) continue;
+                if (inside_brick(x) && inside_brick(y) && inside_brick(z)) continue;
               } else if (cells[World::brick_offset(voxel)].label != Label::occupied) {
                 continue;
               }

@@ -429,8 +429,10 @@ TEST_F(SceneTest, RandomLandmarksAreDistinctExposedAndRepeatable) {
       count_if(plain, [&](const Vector3i& v, Cell) { return exposed(v) && region.contains(plain.centre(v)); });
   ASSERT_GT(in_region, 20);
   const std::string within = ", within: {min: [0.25, 0.15, 0.05], max: [0.72, 0.85, 0.45]}}";
-  for (const auto& [id, voxels] : landmarks("{count: " + std::to_string(in_region) + ", seed: 4, first_id: 1" + within))
+  for (const auto& [id, voxels] : landmarks("{count: " + std::to_string(in_region) + ", seed: 4, first_id: 1" + within)) {
     EXPECT_TRUE(region.contains(plain.centre(voxels[0]))) << id;
+    EXPECT_TRUE(exposed(voxels[0])) << id;
+  }
   EXPECT_THROW(load(kRandomBase + "landmarks:\n  random: {count: " + std::to_string(in_region + 1) +
                     ", seed: 4, first_id: 1" + within + "\n"),
                InputError);
@@ -441,6 +443,14 @@ TEST_F(SceneTest, RandomLandmarksAreDistinctExposedAndRepeatable) {
             std::size_t(exposed_count));
   EXPECT_THROW(load(kRandomBase + "landmarks:\n  random: {count: " + std::to_string(exposed_count + 1) +
                     ", seed: 3, first_id: 1}\n"),
+               InputError);
+  // A region far larger than the world holds them all; one beside the world holds none.
+  EXPECT_EQ(landmarks("{count: " + std::to_string(exposed_count) +
+                      ", seed: 3, first_id: 1, within: {min: [-1e300, -1e300, -1e300], max: [1e300, 1e300, 1e300]}}")
+                .size(),
+            std::size_t(exposed_count));
+  EXPECT_THROW(load(kRandomBase + "landmarks:\n  random: {count: 1, seed: 3, first_id: 1, "
+                                  "within: {min: [2, 0, 0], max: [3, 1, 1]}}\n"),
                InputError);
 }
 
