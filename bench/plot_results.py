@@ -53,6 +53,8 @@ def result_sections(bench_dir):
                  "stereo_map/", ""),
                 ("## Volumetric counts before and after exact visibility (`bench/volumetric_bench.sh`)",
                  os.path.join(results, "volumetric", "table.md"), "volumetric/", ""),
+                ("## Where the pixel path's time goes (`bench/pixel_profile.sh`)",
+                 os.path.join(results, "pixel_profile", "table.md"), "pixel_profile/", ""),
                 ("## Exploration with localisation prediction, paper 003's Table 1 (`bench/explore_sweep.sh`)",
                  os.path.join(results, "explore", "table.md"), "explore/",
                  "![coverage and step error against w_loc and H_loc](results/explore/table1.png)"),

@@ -1,5 +1,7 @@
 #include "engine/surface_texture.h"
 
+#include "engine/splitmix.h"
+
 #include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
@@ -49,14 +51,7 @@ constexpr double kNoiseGain = 200.0;
 constexpr double kNoiseLimit = 100.0;
 constexpr double kNoiseMean = 128.0;
 
-std::uint64_t mix(std::uint64_t h) {  // the splitmix64 finaliser
-  h ^= h >> 30;
-  h *= 0xBF58476D1CE4E5B9ull;
-  h ^= h >> 27;
-  h *= 0x94D049BB133111EBull;
-  h ^= h >> 31;
-  return h;
-}
+constexpr std::uint64_t mix(std::uint64_t h) { return splitmix64_finalise(h); }
 
 // Perlin's improved noise ("Improving Noise", SIGGRAPH 2002): one of 12 cube-edge gradients per lattice point.
 double gradient_dot(std::uint64_t hash, double x, double y, double z) {

@@ -252,8 +252,8 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
   };
   auto flush = [&] {
     if (batch.empty()) return;
-    visible.assign(batch.size(), options.occlusion ? 0 : 1);
-    if (options.occlusion) is_visible(batch, visible);
+    visible.assign(batch.size(), 0);
+    is_visible(batch, visible);
     for (std::size_t i = 0; i < batch.size(); ++i)
       if (visible[i]) add(batch[i]);
     batch.clear();
@@ -375,7 +375,10 @@ void count_volumetric(const World& world, const Camera& camera, const Pose& pose
               candidate.range = range;
               candidate.unknown = unknown;
               candidate.weight = weight;
-              const auto verdict = brick_verdict != OcclusionBounds::Verdict::unsettled ? brick_verdict
+              // Without occlusion every candidate counts and no bounds are made: each is added here, in the order
+              // the batch used to add them all, so the sums are the same to the last bit.
+              const auto verdict = !options.occlusion ? OcclusionBounds::Verdict::visible
+                                   : brick_verdict != OcclusionBounds::Verdict::unsettled ? brick_verdict
                                    : bounds ? bounds->verdict(candidate.voxel, &candidate.free_until)
                                             : OcclusionBounds::Verdict::unsettled;
               if (verdict == OcclusionBounds::Verdict::visible) {

@@ -5,6 +5,7 @@
 #include "engine/evaluator.h"
 #include "engine/octomap_io.h"
 #include "engine/pose_sampling.h"
+#include "engine/seen_voxels.h"
 #include "engine/synthetic_world.h"
 #include "engine/view_counting.h"
 
@@ -473,6 +474,65 @@ TEST_P(Conformance, VolumetricCountsEqualTheReferenceOnAStereoMadeOctomap) {
     }
   }
   EXPECT_GT(total, 10000u);
+}
+
+TEST_P(Conformance, MarginalCountsEqualTheReferenceOnAStereoMadeOctomap) {
+  // The marginal counts (EvaluateOptions::seen) on the same ragged map, with a recognition range and its weighting
+  // so that the weighted sums are marginal too. The set the backend's own views build must be the union of what the
+  // reference's views list as counted, voxel for voxel; what each further pose adds must be the reference's full
+  // count less the voxels of that union among those it lists.
+  if (GetParam() == "reference") GTEST_SKIP() << "the reference is the oracle (tests/volumetric_oracle_test.cpp)";
+  World world = load_octomap(std::string(VANTAGE_SOURCE_DIR) + "/assets/maps/building_stereo.bt");
+  std::mt19937_64 rng(24);
+  const auto poses = random_free_poses(world, 12, rng);
+  // Weights (the map has none) on a third of the unknown voxels, so that weighted_sum is not unknown_voxels.
+  for (int z = 0; z < world.dims().z(); ++z)
+    for (int y = 0; y < world.dims().y(); ++y)
+      for (int x = (y + z) % 3; x < world.dims().x(); x += 3)
+        if (world.at({x, y, z}).label == Label::unknown) world.set_weight({x, y, z}, float(1 + (x + 2 * y + 3 * z) % 5));
+  const std::vector<Pose> taken(poses.begin(), poses.begin() + 4), scored(poses.begin() + 4, poses.end());
+  Camera camera = centred_camera(80, 60, 70.0);
+  camera.near = 0.05;
+  camera.min_range = 0.3;
+  camera.max_range = 6.0;
+  const EvaluateOptions options{.range_weighting = RangeWeighting::gaussian, .pixel_counts = false};
+  auto reference = make_evaluator("reference", world, {.threads = 2});
+  auto backend = evaluator(world);
+
+  SeenVoxels backend_seen(world), listed_union(world);
+  add_seen(backend_seen, *backend, camera, taken, options);
+  EvaluateOptions listing = options;
+  listing.list_counted = true;
+  for (const ViewCounts& view : reference->evaluate(camera, taken, listing))
+    for (const Eigen::Vector3i& voxel : view.counted_voxels) {
+      listed_union.insert(voxel);
+      ASSERT_TRUE(backend_seen.contains(voxel)) << "voxel " << voxel.transpose() << " counted by the reference";
+    }
+  EXPECT_EQ(backend_seen.size(), listed_union.size());  // with the subset check above: the same set
+  ASSERT_GT(listed_union.size(), 1000u);
+
+  EvaluateOptions marginal = options;
+  marginal.seen = &backend_seen;
+  const auto actual = backend->evaluate(camera, scored, marginal);
+  const auto full = reference->evaluate(camera, scored, listing);
+  std::int64_t left_out = 0;
+  for (std::size_t p = 0; p < scored.size(); ++p) {
+    ASSERT_EQ(actual[p].status, full[p].status) << "pose " << p;
+    std::uint64_t unknown = 0;
+    double weighted = 0.0;
+    for (const Eigen::Vector3i& voxel : full[p].counted_voxels) {
+      if (listed_union.contains(voxel)) continue;
+      unknown += world.at(voxel).label == Label::unknown;
+      const Eigen::Vector3d centre = world.centre(voxel);
+      weighted += double(world.weight(voxel)) *
+                  recognition_weight(camera.min_range, camera.max_range, (centre - scored[p].translation()).norm());
+    }
+    EXPECT_EQ(actual[p].unknown_voxels, unknown) << "pose " << p;
+    EXPECT_NEAR(actual[p].weighted_sum, weighted, 1e-9 * std::max(1.0, weighted)) << "pose " << p;
+    EXPECT_LE(actual[p].unknown_voxels, full[p].unknown_voxels) << "pose " << p;
+    left_out += std::int64_t(full[p].unknown_voxels) - std::int64_t(actual[p].unknown_voxels);
+  }
+  EXPECT_GT(left_out, 100);  // the scored views overlap the taken ones: the seen set changes their counts
 }
 
 TEST_P(Conformance, PicksUpWorldChangesBetweenBatches) {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 #include <numbers>
@@ -127,6 +128,49 @@ TEST(VisibilityMap, LocalMaximaOfASyntheticMap) {
   EXPECT_EQ(set.candidates[0].votes, 50);
   EXPECT_EQ(set.candidates[1].votes, 30);
   EXPECT_EQ(set.clusters, 4u);
+}
+
+TEST(VisibilityMap, LocalMaximaEqualABruteForceScanOfEveryWindow) {
+  // Random votes with many ties, on grids whose pan circle is narrower than the window (it wraps onto itself) and
+  // wider; the brute force takes each window cell by cell: a cell is a peak when it has votes, none in its window
+  // has more, and no equal cell before it in index order within its window is a peak already.
+  std::mt19937_64 rng(2512);
+  for (const auto& [n_pan, rotation_window, translation_window] :
+       std::vector<std::array<int, 3>>{{2, 3, 3}, {3, 5, 3}, {8, 3, 1}, {8, 3, 5}, {7, 1, 3}}) {
+    VisibilityGrid grid;
+    grid.nx = 9;
+    grid.ny = 7;
+    grid.heights = {1.0, 1.4};
+    grid.n_pan = n_pan;
+    grid.tilts = {0.0, 0.3, 0.6};
+    std::vector<std::int32_t> votes(grid.size());
+    std::uniform_int_distribution<int> value(-1, 12);
+    for (auto& v : votes) v = value(rng);
+    const int hr = rotation_window / 2, ht = translation_window / 2;
+    std::vector<std::size_t> expected;
+    std::vector<std::uint8_t> peak(votes.size(), 0);
+    for (std::size_t i = 0; i < votes.size(); ++i) {
+      if (votes[i] <= 0) continue;
+      const auto c = grid.coords(i);
+      bool is_peak = true;
+      for (int dx = -ht; dx <= ht; ++dx)
+        for (int dy = -ht; dy <= ht; ++dy)
+          for (int dz = -ht; dz <= ht; ++dz)
+            for (int dp = -hr; dp <= hr; ++dp)
+              for (int dt = -hr; dt <= hr; ++dt) {
+                const int x = c[0] + dx, y = c[1] + dy, z = c[2] + dz, t = c[4] + dt;
+                if (x < 0 || y < 0 || z < 0 || t < 0 || x >= grid.nx || y >= grid.ny || z >= 2 || t >= 3) continue;
+                const std::size_t j = grid.index(x, y, z, ((c[3] + dp) % n_pan + n_pan) % n_pan, t);
+                if (votes[j] > votes[i] || (j < i && peak[j] && votes[j] == votes[i])) is_peak = false;
+              }
+      if (!is_peak) continue;
+      peak[i] = 1;
+      expected.push_back(i);
+    }
+    EXPECT_FALSE(expected.empty());
+    EXPECT_EQ(local_maxima(grid, votes, rotation_window, translation_window), expected)
+        << "n_pan " << n_pan << ", windows " << rotation_window << ", " << translation_window;
+  }
 }
 
 TEST(Navigation, NavigationFunctionDistancesAndAStar) {

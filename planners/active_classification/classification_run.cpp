@@ -1,6 +1,7 @@
 #include "planners/active_classification/classification_run.h"
 
 #include "engine/evaluator.h"
+#include "engine/splitmix.h"
 
 #include <tbb/parallel_for.h>
 
@@ -41,10 +42,7 @@ class SceneViews {
 
 std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
   // splitmix64 of the pair: seeds for independent streams.
-  std::uint64_t z = a * 0x9E3779B97F4A7C15ull + b + 0x632BE59BD9B4E019ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
+  return splitmix64_finalise(a * 0x9E3779B97F4A7C15ull + b + 0x632BE59BD9B4E019ull);
 }
 
 }  // namespace

@@ -29,7 +29,7 @@ void add_probable_candidates(CandidateSet& set, const VisibilityMap& map, const 
   const auto top = probability.systematic_sample(p.probable_draws, offset);
   if (top.empty()) return;
   const VisibilityGrid& g = map.grid();
-  const std::size_t per_xyz = std::size_t(g.n_pan) * g.tilts.size();
+  const std::size_t per_xyz = std::size_t(g.n_pan) * g.tilts.size(), per_xy = per_xyz * g.heights.size();
   // p(c | v) at the look-up table's range (to the centre of the voxel's x, y cell, so within half a cell
   // diagonal of the voxel's own), computed once per entry (lut_detection_weight), not once per draw and entry
   // (~3·10^6 per plan). A dense score array for the same reason: a hash map per entry was most of this time.
@@ -40,15 +40,21 @@ void add_probable_candidates(CandidateSet& set, const VisibilityMap& map, const 
     const int cx = int(std::floor((centre.x() - g.origin.x()) / g.xy_step));
     const int cy = int(std::floor((centre.y() - g.origin.y()) / g.xy_step));
     const std::vector<LutEntry>& entries = map.lut()[std::size_t(voxel.z())];
+    const LutRuns& table = map.lut_runs(voxel.z());
     const std::vector<float>& weights = lut_detection_weight[std::size_t(voxel.z())];
-    for (std::size_t k = 0; k < entries.size(); ++k) {
-      const LutEntry& e = entries[k];
-      const int ix = cx + e.dx, iy = cy + e.dy;
+    for (const LutRuns::Run& run : table.runs) {
+      const int ix = cx + run.dx, iy = cy + run.dy;
       if (ix < 0 || iy < 0 || ix >= g.nx || iy >= g.ny) continue;
-      const std::size_t cell = g.index(ix, iy, e.iz, e.ipan, e.itilt);
-      if (!position_ok[cell / per_xyz]) continue;
-      if (score[cell] == 0.0) scored.push_back(cell);
-      score[cell] += weight * weights[k];
+      const std::size_t xy = std::size_t(ix) * std::size_t(g.ny) + std::size_t(iy);
+      const std::uint8_t* height_ok = position_ok.data() + xy * g.heights.size();
+      if (std::none_of(height_ok, height_ok + g.heights.size(), [](std::uint8_t ok) { return ok; })) continue;
+      const std::size_t first_cell = xy * per_xy;
+      for (std::uint32_t k = run.begin; k < run.end; ++k) {
+        if (!height_ok[entries[k].iz]) continue;
+        const std::size_t cell = first_cell + table.slots[k];
+        if (score[cell] == 0.0) scored.push_back(cell);
+        score[cell] += weight * weights[k];
+      }
     }
   }
   // Best configuration per x, y cell and pan: one cell may look several ways (a corner of the obstacle, seen
@@ -58,7 +64,7 @@ void add_probable_candidates(CandidateSet& set, const VisibilityMap& map, const 
   for (const std::size_t cell : scored) {
     const double value = score[cell];
     const auto c = g.coords(cell);
-    const std::size_t xy_pan = (cell / (per_xyz * g.heights.size())) * std::size_t(g.n_pan) + std::size_t(c[3]);
+    const std::size_t xy_pan = (cell / per_xy) * std::size_t(g.n_pan) + std::size_t(c[3]);
     auto [it, inserted] = best_of_xy_pan.try_emplace(xy_pan, cell, value);
     if (!inserted && (value > it->second.second || (value == it->second.second && cell < it->second.first)))
       it->second = {cell, value};

@@ -96,6 +96,19 @@ std::vector<std::vector<LutEntry>> build_visibility_lut(const VisibilityGrid& gr
   return table;
 }
 
+LutRuns make_lut_runs(const VisibilityGrid& grid, const std::vector<LutEntry>& entries) {
+  LutRuns table;
+  table.slots.reserve(entries.size());
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const LutEntry& e = entries[k];
+    if (table.runs.empty() || table.runs.back().dx != e.dx || table.runs.back().dy != e.dy)
+      table.runs.push_back({e.dx, e.dy, std::uint32_t(k), std::uint32_t(k)});
+    ++table.runs.back().end;
+    table.slots.push_back(std::uint32_t(grid.index(0, 0, e.iz, e.ipan, e.itilt)));
+  }
+  return table;
+}
+
 bool is_surface_voxel(const World& world, const Eigen::Vector3i& voxel) {
   if (world.at(voxel).is_free()) return false;
   static const Eigen::Vector3i kNeighbours[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
@@ -114,15 +127,18 @@ VisibilityMap::VisibilityMap(const World& world, VisibilityGrid grid, const Came
       surface_(std::size_t(world.voxel_count()), 0),
       votes_(grid_.size(), 0),
       world_origin_(world.origin()),
-      world_resolution_(world.resolution()) {}
+      world_resolution_(world.resolution()) {
+  for (const std::vector<LutEntry>& entries : lut_) lut_runs_.push_back(make_lut_runs(grid_, entries));
+}
 
 void VisibilityMap::add_point_votes(int cx, int cy, int vz, std::int32_t delta) {
-  const int nz = int(grid_.heights.size());
-  for (const LutEntry& e : lut_[std::size_t(vz)]) {
-    const int ix = cx + e.dx, iy = cy + e.dy;
+  const LutRuns& table = lut_runs_[std::size_t(vz)];
+  const std::size_t per_xy = grid_.index(0, 1, 0, 0, 0);
+  for (const LutRuns::Run& run : table.runs) {
+    const int ix = cx + run.dx, iy = cy + run.dy;
     if (ix < 0 || iy < 0 || ix >= grid_.nx || iy >= grid_.ny) continue;
-    (void)nz;
-    votes_[grid_.index(ix, iy, e.iz, e.ipan, e.itilt)] += delta;
+    std::int32_t* cell_votes = votes_.data() + (std::size_t(ix) * grid_.ny + std::size_t(iy)) * per_xy;
+    for (std::uint32_t k = run.begin; k < run.end; ++k) cell_votes[table.slots[k]] += delta;
   }
 }
 
@@ -181,21 +197,28 @@ void max_filter_axis(std::vector<std::int32_t>& data, const std::array<int, 5>& 
   std::size_t stride = 1;
   for (int a = 4; a > axis; --a) stride *= std::size_t(dims[std::size_t(a)]);
   const int n = dims[std::size_t(axis)];
-  const std::size_t outer = data.size() / (stride * std::size_t(n));
-  std::vector<std::int32_t> line(static_cast<std::size_t>(n));
+  const std::size_t block = stride * std::size_t(n), outer = data.size() / block;
+  // Runs of up to `chunk` consecutive cells of each row at a time (contiguous, so the compiler vectorises the
+  // maximum) rather than one strided line per cell: the strided gathers were most of the local maxima's time. The
+  // copy the window reads from is n × chunk cells, not the whole grid.
+  const std::size_t chunk = std::min<std::size_t>(stride, 4096);
+  std::vector<std::int32_t> source(std::size_t(n) * chunk);
   for (std::size_t o = 0; o < outer; ++o)
-    for (std::size_t s = 0; s < stride; ++s) {
-      const std::size_t base = o * stride * std::size_t(n) + s;
-      for (int i = 0; i < n; ++i) line[std::size_t(i)] = data[base + std::size_t(i) * stride];
+    for (std::size_t c0 = 0; c0 < stride; c0 += chunk) {
+      const std::size_t width = std::min(chunk, stride - c0);
+      std::int32_t* const first = data.data() + o * block + c0;
+      for (int i = 0; i < n; ++i)
+        std::copy_n(first + std::size_t(i) * stride, width, source.begin() + std::ptrdiff_t(std::size_t(i) * chunk));
       for (int i = 0; i < n; ++i) {
-        std::int32_t m = line[std::size_t(i)];
+        std::int32_t* const out = first + std::size_t(i) * stride;
         for (int k = -h; k <= h; ++k) {
+          if (k == 0) continue;  // out starts as row i itself
           int j = i + k;
           if (wrap) j = ((j % n) + n) % n;
           else if (j < 0 || j >= n) continue;
-          m = std::max(m, line[std::size_t(j)]);
+          const std::int32_t* const in = source.data() + std::size_t(j) * chunk;
+          for (std::size_t c = 0; c < width; ++c) out[c] = std::max(out[c], in[c]);
         }
-        data[base + std::size_t(i) * stride] = m;
       }
     }
 }

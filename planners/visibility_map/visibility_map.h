@@ -57,6 +57,21 @@ struct LutEntry {
 std::vector<std::vector<LutEntry>> build_visibility_lut(const VisibilityGrid& grid, const World& world,
                                                         const Camera& camera, double min_range, double max_range);
 
+// The entries of one table row that share an x, y offset (the table lists them consecutively), with each entry's
+// place among the configurations of an x, y cell: (iz·n_pan + ipan)·n_tilt + itilt, so that the grid index of
+// entry k for the point in cell (cx, cy) is ((cx + dx)·ny + cy + dy)·(configurations per cell) + slots[k]. A point's
+// pass over the table then checks the grid's edges once per offset, not once per entry (the passes are most of
+// the visibility map's update and of the probable candidates' votes).
+struct LutRuns {
+  struct Run {
+    std::int16_t dx, dy;
+    std::uint32_t begin, end;  // entries [begin, end)
+  };
+  std::vector<Run> runs;
+  std::vector<std::uint32_t> slots;  // per entry
+};
+LutRuns make_lut_runs(const VisibilityGrid& grid, const std::vector<LutEntry>& entries);
+
 bool is_surface_voxel(const World& world, const Eigen::Vector3i& voxel);
 
 class VisibilityMap {
@@ -74,12 +89,14 @@ class VisibilityMap {
   const std::vector<std::int32_t>& votes() const { return votes_; }
   std::int64_t surface_points() const { return surface_points_; }
   const std::vector<std::vector<LutEntry>>& lut() const { return lut_; }
+  const LutRuns& lut_runs(int vz) const { return lut_runs_[std::size_t(vz)]; }
   // Adds `delta` times the table of one point (at voxel layer vz, in x, y cell cx, cy).
   void add_point_votes(int cx, int cy, int vz, std::int32_t delta);
 
  private:
   VisibilityGrid grid_;
   std::vector<std::vector<LutEntry>> lut_;
+  std::vector<LutRuns> lut_runs_;  // per voxel layer, of lut_
   Eigen::Vector3i world_dims_;
   std::vector<std::uint8_t> surface_;  // per voxel of the world
   std::vector<std::int32_t> votes_;
