@@ -365,9 +365,10 @@ bool is_exposed_occupied(const World& world, const Vector3i& voxel) {
 
 // In (z, y, x) order, so that the choice below depends on the scene only, not on the brick layout.
 std::vector<Vector3i> exposed_occupied_voxels(const World& world, const std::optional<Eigen::AlignedBox3d>& within) {
-  // Only the voxels whose centres lie in `within` are looked at, and only the faces of a uniformly occupied brick:
-  // every other voxel of it has its six neighbours in the brick. Scanning every voxel of the world was most of the
-  // time of loading a large scene with landmarks.
+  // Only the voxels whose centres lie in `within` are looked at, row by row along x in the order of the result
+  // (no sort), brick by brick along each row: a uniform brick of anything but occupied is passed over, and of a
+  // uniformly occupied one only the voxels on its faces can be exposed (the others have their six neighbours in it).
+  // Scanning and sorting every voxel of the world was most of the time of loading a large scene with landmarks.
   Vector3i lo = Vector3i::Zero(), hi = world.dims() - Vector3i::Ones();  // inclusive
   if (within)
     for (int axis = 0; axis < 3; ++axis) {
@@ -375,37 +376,31 @@ std::vector<Vector3i> exposed_occupied_voxels(const World& world, const std::opt
       lo[axis] = range.first;
       hi[axis] = range.last;
     }
-  const auto inside_brick = [](int index) {
-    return (index & (kBrickEdge - 1)) != 0 && (index & (kBrickEdge - 1)) != kBrickEdge - 1;
+  const auto on_brick_face = [](int index) {
+    return (index & (kBrickEdge - 1)) == 0 || (index & (kBrickEdge - 1)) == kBrickEdge - 1;
   };
   std::vector<Vector3i> voxels;
   if ((lo.array() > hi.array()).any()) return voxels;
-  const Vector3i brick_lo = lo / kBrickEdge, brick_hi = hi / kBrickEdge;
-  for (int bz = brick_lo.z(); bz <= brick_hi.z(); ++bz)
-    for (int by = brick_lo.y(); by <= brick_hi.y(); ++by)
-      for (int bx = brick_lo.x(); bx <= brick_hi.x(); ++bx) {
-        const Vector3i brick(bx, by, bz);
-        const std::int64_t index = world.brick_index(brick);
-        const Cell* cells = world.brick_cells(index);
-        const Cell fill = world.brick_fill(index);
-        if (!cells && fill.label != Label::occupied) continue;
-        const Vector3i first = (brick * kBrickEdge).cwiseMax(lo);
-        const Vector3i last = (brick * kBrickEdge + Vector3i::Constant(kBrickEdge - 1)).cwiseMin(hi);
-        for (int z = first.z(); z <= last.z(); ++z)
-          for (int y = first.y(); y <= last.y(); ++y)
-            for (int x = first.x(); x <= last.x(); ++x) {
-              const Vector3i voxel(x, y, z);
-              if (!cells) {
-                if (inside_brick(x) && inside_brick(y) && inside_brick(z)) continue;
-              } else if (cells[World::brick_offset(voxel)].label != Label::occupied) {
-                continue;
-              }
-              if (is_exposed_occupied(world, voxel)) voxels.push_back(voxel);
-            }
+  for (int z = lo.z(); z <= hi.z(); ++z)
+    for (int y = lo.y(); y <= hi.y(); ++y) {
+      const bool row_on_face = on_brick_face(y) || on_brick_face(z);
+      for (int x = lo.x(); x <= hi.x();) {
+        const std::int64_t brick = world.brick_index({x / kBrickEdge, y / kBrickEdge, z / kBrickEdge});
+        const int brick_end = std::min(hi.x(), (x / kBrickEdge + 1) * kBrickEdge - 1);
+        const Cell* cells = world.brick_cells(brick);
+        const Label fill = world.brick_fill(brick).label;
+        if (!cells && fill != Label::occupied) {
+          x = brick_end + 1;
+          continue;
+        }
+        for (; x <= brick_end; ++x) {
+          const Vector3i voxel(x, y, z);
+          if (cells ? cells[World::brick_offset(voxel)].label != Label::occupied : !(row_on_face || on_brick_face(x)))
+            continue;
+          if (is_exposed_occupied(world, voxel)) voxels.push_back(voxel);
+        }
       }
-  std::sort(voxels.begin(), voxels.end(), [](const Vector3i& a, const Vector3i& b) {
-    return std::tie(a.z(), a.y(), a.x()) < std::tie(b.z(), b.y(), b.x());
-  });
+    }
   return voxels;
 }
 

@@ -454,6 +454,24 @@ TEST_F(SceneTest, RandomLandmarksAreDistinctExposedAndRepeatable) {
                InputError);
 }
 
+TEST_F(SceneTest, RandomLandmarksFindTheExposedFacesOfUniformlyOccupiedBricks) {
+  // A cube of 16³ voxels at 5 cm filling eight whole bricks of 8³ from the world's corner: its exposed voxels are
+  // those on its three faces towards the free space, 16³ − 15³ = 721 (the others touch the world's edge or the cube).
+  const std::string scene = kFineWorld + "objects:\n  - {box: {size: [0.8, 0.8, 0.8]}, pose: {position: [0.4, 0.4, 0.4]}, "
+                                         "label: occupied}\n";
+  const World plain = load(scene);
+  ASSERT_EQ(count_label(plain, Label::occupied), 16 * 16 * 16);
+  ASSERT_EQ(plain.dense_brick_count(), 0);  // eight uniformly occupied bricks, the rest uniformly free
+  const World world = load(scene + "landmarks:\n  random: {count: 721, seed: 9, first_id: 1}\n");
+  std::int64_t on_faces = 0;
+  count_if(world, [&](const Vector3i& v, Cell cell) {
+    if (cell.label == Label::landmark) on_faces += v.x() == 15 || v.y() == 15 || v.z() == 15;
+    return false;
+  });
+  EXPECT_EQ(on_faces, 721);
+  EXPECT_THROW(load(scene + "landmarks:\n  random: {count: 722, seed: 9, first_id: 1}\n"), InputError);
+}
+
 // --- shipped assets ---
 
 TEST_F(SceneTest, ShippedScenesLoad) {
