@@ -365,8 +365,8 @@ bool is_exposed_occupied(const World& world, const Vector3i& voxel) {
 
 // In (z, y, x) order, so that the choice below depends on the scene only, not on the brick layout.
 std::vector<Vector3i> exposed_occupied_voxels(const World& world, const std::optional<Eigen::AlignedBox3d>& within) {
-  // Only the voxels whose centres lie in `within` are looked at, row by row along x in the order of the result
-  // (no sort), brick by brick along each row: a uniform brick of anything but occupied is passed over, and of a
+  // Only the voxels whose centres lie in `within` are looked at, in the order of the result (no sort), and only in
+  // the bricks that can hold one, found once per brick: a uniform brick of anything but occupied holds none, and of a
   // uniformly occupied one only the voxels on its faces can be exposed (the others have their six neighbours in it).
   // Scanning and sorting every voxel of the world was most of the time of loading a large scene with landmarks.
   Vector3i lo = Vector3i::Zero(), hi = world.dims() - Vector3i::Ones();  // inclusive
@@ -381,26 +381,32 @@ std::vector<Vector3i> exposed_occupied_voxels(const World& world, const std::opt
   };
   std::vector<Vector3i> voxels;
   if ((lo.array() > hi.array()).any()) return voxels;
-  for (int z = lo.z(); z <= hi.z(); ++z)
-    for (int y = lo.y(); y <= hi.y(); ++y) {
-      const bool row_on_face = on_brick_face(y) || on_brick_face(z);
-      for (int x = lo.x(); x <= hi.x();) {
-        const std::int64_t brick = world.brick_index({x / kBrickEdge, y / kBrickEdge, z / kBrickEdge});
-        const int brick_end = std::min(hi.x(), (x / kBrickEdge + 1) * kBrickEdge - 1);
-        const Cell* cells = world.brick_cells(brick);
-        const Label fill = world.brick_fill(brick).label;
-        if (!cells && fill != Label::occupied) {
-          x = brick_end + 1;
-          continue;
-        }
-        for (; x <= brick_end; ++x) {
-          const Vector3i voxel(x, y, z);
-          if (cells ? cells[World::brick_offset(voxel)].label != Label::occupied : !(row_on_face || on_brick_face(x)))
-            continue;
-          if (is_exposed_occupied(world, voxel)) voxels.push_back(voxel);
-        }
+  const Vector3i brick_lo = lo / kBrickEdge, brick_hi = hi / kBrickEdge;
+  std::vector<std::vector<int>> bricks_of_row(std::size_t(brick_hi.y() - brick_lo.y() + 1));  // bx per by, of a layer
+  for (int bz = brick_lo.z(); bz <= brick_hi.z(); ++bz) {
+    for (int by = brick_lo.y(); by <= brick_hi.y(); ++by) {
+      std::vector<int>& row = bricks_of_row[std::size_t(by - brick_lo.y())];
+      row.clear();
+      for (int bx = brick_lo.x(); bx <= brick_hi.x(); ++bx) {
+        const std::int64_t brick = world.brick_index({bx, by, bz});
+        if (world.brick_cells(brick) || world.brick_fill(brick).label == Label::occupied) row.push_back(bx);
       }
     }
+    for (int z = std::max(lo.z(), bz * kBrickEdge); z <= std::min(hi.z(), bz * kBrickEdge + kBrickEdge - 1); ++z)
+      for (int by = brick_lo.y(); by <= brick_hi.y(); ++by)
+        for (int y = std::max(lo.y(), by * kBrickEdge); y <= std::min(hi.y(), by * kBrickEdge + kBrickEdge - 1); ++y) {
+          const bool row_on_face = on_brick_face(y) || on_brick_face(z);
+          for (const int bx : bricks_of_row[std::size_t(by - brick_lo.y())]) {
+            const Cell* cells = world.brick_cells(world.brick_index({bx, by, bz}));
+            for (int x = std::max(lo.x(), bx * kBrickEdge); x <= std::min(hi.x(), bx * kBrickEdge + kBrickEdge - 1); ++x) {
+              const Vector3i voxel(x, y, z);
+              if (cells ? cells[World::brick_offset(voxel)].label != Label::occupied : !(row_on_face || on_brick_face(x)))
+                continue;
+              if (is_exposed_occupied(world, voxel)) voxels.push_back(voxel);
+            }
+          }
+        }
+  }
   return voxels;
 }
 
