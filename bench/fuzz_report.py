@@ -19,8 +19,8 @@ GOAL = 10_000_000  # issue 19: every target at least 10 million executions, on t
 # and count in the total only. camera: ROS 2 layout and lens validation (acd0ef4, ee1a46c); robot: refuses
 # distorted cameras (acd0ef4); octomap_bt and octomap_ot: the header Vantage writes and parses before liboctomap
 # reads the body, the landmark file beside the map (dd1d5d3, ee1a46c); poses_csv: named columns in any order
-# (e183f5a).
-READER_CHANGED = {"camera": "2026-12-24T10:04:14Z", "robot": "2026-12-24T09:10:37Z",
+# (e183f5a); scene: random landmarks found near their region, row by row (6699c83, 1a17084, 15fcd8c, 5c1c913, fc94cb2).
+READER_CHANGED = {"scene": "2026-12-25T01:37:31Z", "camera": "2026-12-24T10:04:14Z", "robot": "2026-12-24T09:10:37Z",
                   "octomap_bt": "2026-12-24T10:04:14Z", "octomap_ot": "2026-12-24T10:04:14Z",
                   "octomap_landmarks": "2026-12-24T10:04:14Z", "poses_csv": "2026-12-23T18:30:00Z"}
 

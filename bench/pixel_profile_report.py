@@ -54,7 +54,7 @@ def main(results):
         goal = f"{GOAL:,}" if threads == 2 else ""
         lines.append(f"| {threads} | {rates[threads]:,.0f} | {100 * embree / total:.1f} % | {100 * vantage / total:.1f} % "
                      f"| {100 * tbb / total:.1f} % | {100 * other / total:.1f} % | {ceiling} | {goal} |")
-    lines += ["", "The functions behind these shares: raw/perf_symbols_1.txt and raw/perf_symbols_2.txt."]
+    lines += ["", "The functions behind these shares: bench/results/pixel_profile/raw/perf_symbols_1.txt and perf_symbols_2.txt."]
     with open(os.path.join(results, "table.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print(f"pixel_profile_report: wrote {os.path.join(results, 'table.md')}")
