@@ -134,7 +134,7 @@ void run_bench(const BenchOptions& options) {
         continue;
       }
       const double build_seconds = seconds_since(build_start);
-      if (name.rfind("egl", 0) == 0) gl_renderer = evaluator->description();
+      if (backend_renders_through_gl(name)) gl_renderer = evaluator->description();
       for (const Camera& camera : cameras)
         for (int batch : options.batches) {
           char size[32];

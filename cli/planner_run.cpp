@@ -25,7 +25,7 @@ planners::RunRecord planner_run_record(const std::string& command, const planner
 }
 
 std::string run_json_text(const planners::RunRecord& record, const BackendChoice& backend, Evaluator& rater) {
-  const std::string gl = backend.name.rfind("egl", 0) == 0 ? rater.description() : "";
+  const std::string gl = backend_renders_through_gl(backend.name) ? rater.description() : "";
   return planners::run_json(record, gl).dump(2) + "\n";
 }
 

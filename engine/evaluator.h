@@ -152,6 +152,9 @@ struct BackendOptions {
 std::vector<std::string> backend_names();
 // Those that render a distorted camera (they trace each pixel's own ray); the others refuse one.
 std::vector<std::string> backends_for_distorted_cameras();
+// Whether the backend of that name renders through OpenGL (EGL): its evaluator's context is current on the thread
+// that made it, so the evaluator is used on that thread only, and its description names the GL renderer.
+bool backend_renders_through_gl(std::string_view name);
 // InputError naming `camera_file` (field distortion_model) when `camera` is distorted and `backend` renders only
 // pinholes; the message names the backends that take it.
 void require_backend_for_camera(std::string_view backend, const Camera& camera, const std::string& camera_file = "");

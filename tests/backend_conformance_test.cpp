@@ -56,6 +56,15 @@ class Conformance : public ::testing::TestWithParam<std::string> {
   }
 };
 
+// Which backends render through OpenGL is a property of the registry (callers keep a GL evaluator on its own thread
+// and report its renderer); it must say so exactly for those whose description names the GL version they made.
+TEST_P(Conformance, SaysItRendersThroughGlExactlyWhenItMadeAGlContext) {
+  const World world({0, 0, 0}, 1.0, {1, 1, 1});
+  const std::string description = evaluator(world)->description();
+  EXPECT_EQ(backend_renders_through_gl(GetParam()), description.find("GL 4.") != std::string::npos) << description;
+  EXPECT_FALSE(backend_renders_through_gl(GetParam() + "x"));  // names match whole, never by their start
+}
+
 TEST_P(Conformance, EmptyWorldIsAllBackground) {
   World world({0, 0, 0}, 0.1, {20, 20, 20});
   const Camera camera = centred_camera();

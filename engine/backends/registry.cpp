@@ -13,14 +13,15 @@ struct Backend {
   std::string_view name;
   Factory factory;
   bool traces_distorted_cameras;  // each pixel's own ray; the raster backend projects and rasterises as a pinhole
+  bool renders_through_gl;        // an EGL context current on the thread that made the evaluator
 };
 
 // Every backend, in the order `vantage info` lists them: make_evaluator and backend_names both read this table.
 constexpr std::array kBackends = {
-    Backend{"embree", make_embree_evaluator, true},
-    Backend{"egl", make_egl_raster_evaluator, false},
-    Backend{"egl-compute", make_egl_compute_evaluator, true},
-    Backend{"reference", make_reference_evaluator, true},
+    Backend{"embree", make_embree_evaluator, true, false},
+    Backend{"egl", make_egl_raster_evaluator, false, true},
+    Backend{"egl-compute", make_egl_compute_evaluator, true, true},
+    Backend{"reference", make_reference_evaluator, true, false},
 };
 
 void validate(const BackendOptions& options) {
@@ -65,6 +66,11 @@ std::vector<std::string> backends_for_distorted_cameras() {
   for (const Backend& backend : kBackends)
     if (backend.traces_distorted_cameras) names.emplace_back(backend.name);
   return names;
+}
+
+bool backend_renders_through_gl(std::string_view name) {
+  return std::any_of(kBackends.begin(), kBackends.end(),
+                     [&](const Backend& backend) { return backend.name == name && backend.renders_through_gl; });
 }
 
 void require_backend_for_camera(std::string_view backend, const Camera& camera, const std::string& camera_file) {

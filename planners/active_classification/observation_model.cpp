@@ -66,7 +66,7 @@ void render_nominal(const TrainingOptions& options, TabletopShape shape, const C
 }  // namespace
 
 void with_backend_threads(const std::string& backend, const std::function<void()>& work) {
-  if (backend.rfind("egl", 0) == 0) {
+  if (backend_renders_through_gl(backend)) {
     tbb::task_arena calling_thread_only(1);
     calling_thread_only.execute(work);
   } else {
