@@ -87,7 +87,7 @@ target_include_directories(vantage_engine SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS}
 target_include_directories(vantage_engine SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(vantage_engine
   PUBLIC Eigen3::Eigen opencv_core opencv_imgproc
-  PRIVATE opencv_imgcodecs embree octomap octomath assimp::assimp yaml-cpp nlohmann_json::nlohmann_json
+  PRIVATE embree octomap octomath assimp::assimp yaml-cpp nlohmann_json::nlohmann_json
           TBB::tbb PNG::PNG Threads::Threads ${CMAKE_DL_LIBS})
 # The shipped data (assets/: scenes, cameras, poses, parameter defaults) is found beside the library at run time
 # (engine/assets.h): share/vantage/assets once installed, this link in the build tree.
@@ -150,14 +150,28 @@ target_include_directories(vantage_planners SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIR
 
 # --- the vantage command ---
 file(GLOB VANTAGE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+# The subcommands that need the engine alone, compiled once for `vantage` and for vantage_engine_bench.
+set(VANTAGE_CLI_ENGINE_SOURCES)
+foreach(source run_app common progress info_command bench_command)
+  list(APPEND VANTAGE_CLI_ENGINE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/${source}.cpp)
+endforeach()
+list(REMOVE_ITEM VANTAGE_CLI_SOURCES ${VANTAGE_CLI_ENGINE_SOURCES})
+add_library(vantage_cli_engine OBJECT ${VANTAGE_CLI_ENGINE_SOURCES})
+target_compile_options(vantage_cli_engine PRIVATE ${VANTAGE_WARNINGS})
+target_link_libraries(vantage_cli_engine PUBLIC Vantage::engine CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 add_executable(vantage ${VANTAGE_CLI_SOURCES})
 target_compile_options(vantage PRIVATE ${VANTAGE_WARNINGS})
 # `vantage score --mpi` (Open MPI); MPI is initialised only when that flag is given.
 # Only MPI's C API is used (from C++); the deprecated C++ bindings are not needed.
 set(MPI_CXX_SKIP_MPICXX ON)
 find_package(MPI REQUIRED COMPONENTS CXX)
-target_link_libraries(vantage PRIVATE Vantage::planners Vantage::engine CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb
-                      MPI::MPI_CXX)
+target_link_libraries(vantage PRIVATE vantage_cli_engine Vantage::planners Vantage::engine CLI11::CLI11
+                      nlohmann_json::nlohmann_json TBB::tbb MPI::MPI_CXX)
+# `vantage info` and `vantage bench` on the engine alone, for machines that have a GPU but not our packages
+# (bench/gpu_bundle.sh packs it with its shared libraries).
+add_executable(vantage_engine_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/gpu/engine_bench_main.cpp)
+target_compile_options(vantage_engine_bench PRIVATE ${VANTAGE_WARNINGS})
+target_link_libraries(vantage_engine_bench PRIVATE vantage_cli_engine)
 
 # --- Python (issue 16): the module `vantage` (pybind11 + numpy), built into build/python/ ---
 # Over the shared engine (a static one would need position-independent objects, and would look for the assets

@@ -4,6 +4,7 @@
 #include "cli/common.h"
 
 #include "engine/error.h"
+#include "engine/figure.h"
 #include "engine/output_file.h"
 #include "robots/stereo_calibration.h"
 
@@ -87,7 +88,7 @@ std::string rectified_pair_png(const robots::StereoCalibration& calibration, con
   cv::hconcat(left, right, side_by_side);
   for (int row = 16; row < side_by_side.rows; row += 32)
     cv::line(side_by_side, {0, row}, {side_by_side.cols - 1, row}, cv::Scalar(0, 255, 0), 1);
-  return encode_png(side_by_side);
+  return figure::encode_png(side_by_side);
 }
 
 void run_calibrate(const CalibrateOptions& options) {

@@ -247,10 +247,10 @@ void run_train(TrainCommand& o) {
   std::vector<std::pair<std::string, std::string>> files;
   files.emplace_back((dir / "model.json").string(), json.dump());
   files.emplace_back((dir / "confusion.png").string(),
-                     encode_png(confusion_picture(trained_confusion, model.planning.hypotheses,
+                     figure::encode_png(confusion_picture(trained_confusion, model.planning.hypotheses,
                                                   "Static detector: single-view decisions", subtitle)));
   files.emplace_back((dir / "accuracy_vs_noise.png").string(),
-                     encode_png(line_picture(noise_scales, accuracy,
+                     figure::encode_png(line_picture(noise_scales, accuracy,
                                              "Single-view 7-way accuracy against depth noise (validation scenes)",
                                              "depth noise, times the trained Kinect-like sigma(z)", "accuracy (%)", 1.0)));
   write_files_atomically(files);
@@ -530,8 +530,8 @@ void run_run(RunCommand& o) {
   files.emplace_back((dir / "run.json").string(), planners::run_json(record, "").dump(2) + "\n");
   for (std::size_t s = 0; s < o.options.strategies.size(); ++s)
     files.emplace_back((dir / ("confusion_" + ac::to_string(o.options.strategies[s]) + ".png")).string(),
-                       encode_png(confusions[s]));
-  files.emplace_back((dir / "belief_episode.png").string(), encode_png(belief_picture(*shown, planning, belief_title)));
+                       figure::encode_png(confusions[s]));
+  files.emplace_back((dir / "belief_episode.png").string(), figure::encode_png(belief_picture(*shown, planning, belief_title)));
   write_files_atomically(files);
 }
 

@@ -6,7 +6,6 @@
 #include "engine/memory_budget.h"
 #include "engine/world_io.h"
 
-#include <opencv2/imgcodecs.hpp>
 
 #include <charconv>
 #include <cstdlib>
@@ -112,12 +111,6 @@ std::unique_ptr<Evaluator> make_backend(const BackendChoice& choice, const World
       if (c == '_') c = '-';
     throw InputError("--" + flag, 0, flag, error.value(), error.expected());
   }
-}
-
-std::string encode_png(const cv::Mat& image) {
-  std::vector<unsigned char> bytes;
-  cv::imencode(".png", image, bytes);
-  return std::string(bytes.begin(), bytes.end());
 }
 
 }  // namespace vantage::cli

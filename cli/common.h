@@ -10,10 +10,6 @@
 #include <utility>
 #include <vector>
 
-namespace cv {
-class Mat;
-}
-
 namespace vantage::cli {
 
 // --world with an optional --bounds text ("" = none): a file (OctoMap, scene) or generated[:SEED], the synthetic
@@ -44,9 +40,6 @@ void add_backend_options(CLI::App& command, BackendChoice& choice, bool with_thr
 // names of the same file (a link, ./x and x) count as the same.
 void refuse_clobbering(const std::vector<std::pair<std::string, std::string>>& outputs,
                        const std::vector<std::pair<std::string, std::string>>& inputs);
-
-// A picture drawn with OpenCV (8-bit grey or BGR) as PNG bytes, for write_files_atomically.
-std::string encode_png(const cv::Mat& image);
 
 // make_evaluator, with its errors attributed to the flags (--backend, --threads, --egl-device).
 std::unique_ptr<Evaluator> make_backend(const BackendChoice& choice, const World& world);

@@ -215,8 +215,8 @@ void run_explore(ExploreCommand& o) {
   std::vector<std::pair<std::string, std::string>> files;
   files.emplace_back((dir / "steps.csv").string(), csv.str());
   files.emplace_back((dir / "run.json").string(), run_json_text(record, o.backend, run->evaluator()));
-  files.emplace_back((dir / "trajectory.png").string(), encode_png(trajectory_picture(*run, title)));
-  files.emplace_back((dir / "prediction.png").string(), encode_png(prediction_picture(rows, title)));
+  files.emplace_back((dir / "trajectory.png").string(), figure::encode_png(trajectory_picture(*run, title)));
+  files.emplace_back((dir / "prediction.png").string(), figure::encode_png(prediction_picture(rows, title)));
   write_files_atomically(files);
   std::printf("explore: %zu steps (%s), coverage %.1f %% (truly swept %.1f %%), max step error %.3f m, %s, median "
               "planning %.2f ms, total %.1f s\n",

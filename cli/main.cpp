@@ -1,22 +1,6 @@
 // `vantage`: score, render, info (and bench, cli/bench_command.cpp). Every subcommand registers itself through
-// cli/commands.h; this file owns only the error policy: one line on stderr, exit status 2 for bad input.
+// cli/commands.h; the error policy (one line on stderr, exit status 2 for bad input) is cli/run_app.cpp's.
 #include "cli/commands.h"
-
-#include "engine/error.h"
-#include "engine/evaluator.h"
-
-#include <exception>
-#include <iostream>
-#include <new>
-
-namespace {
-
-int report(const std::string& message, int status) {
-  std::cerr << "vantage: error: " << message << '\n';
-  return status;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app("Vantage: renders candidate camera views of a labelled voxel world and counts what each sees",
@@ -34,32 +18,5 @@ int main(int argc, char** argv) {
   vantage::cli::add_calibrate_command(app);
   vantage::cli::add_explore_command(app);
   vantage::cli::add_classify_command(app);
-  try {
-    app.parse(argc, argv);
-    return 0;
-  } catch (const CLI::CallForHelp& request) {
-    return app.exit(request);
-  } catch (const CLI::CallForAllHelp& request) {
-    return app.exit(request);
-  } catch (const CLI::CallForVersion& request) {
-    return app.exit(request);
-  } catch (const CLI::RuntimeError& stop) {
-    // Thrown by a subcommand that has already reported; see cli/commands.h.
-    if (std::string(stop.what()).empty() || stop.get_exit_code() == 0) return stop.get_exit_code();
-    return report(stop.what(), stop.get_exit_code());
-  } catch (const CLI::ParseError& error) {
-    return report(error.what(), 2);
-  } catch (const vantage::InputError& error) {
-    return report(error.what(), 2);
-  } catch (const vantage::BackendUnavailable& error) {
-    // The --backend named cannot run here: an unusable option, so the same status as bad input.
-    return report(error.what(), 2);
-  } catch (const vantage::BackendFailure& error) {
-    // The backend named failed while it ran (its message says which and how): no output was written.
-    return report(error.what(), 1);
-  } catch (const std::bad_alloc&) {
-    return report("out of memory", 1);
-  } catch (const std::exception& error) {
-    return report(std::string("internal: ") + error.what(), 1);
-  }
+  return vantage::cli::run_app(app, argc, argv);
 }

@@ -1,6 +1,6 @@
 #include "engine/figure.h"
 
-#include <opencv2/imgcodecs.hpp>
+#include "engine/image_io.h"
 
 #include <algorithm>
 #include <cmath>
@@ -203,10 +203,28 @@ cv::Mat MapFigure::compose() const {
 
 std::string MapFigure::encode_png() const { return figure::encode_png(compose()); }
 
+// Through the engine's own libpng writer rather than OpenCV's imgcodecs, whose dependencies (GDAL, codecs, ...)
+// would be the engine's only reason to need that module: without it the engine and `vantage_engine_bench` carry a
+// fraction of the shared libraries to a GPU machine (bench/gpu_bundle.sh).
 std::string encode_png(const cv::Mat& image) {
-  std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", image, bytes)) throw std::runtime_error("OpenCV could not encode a PNG");
-  return std::string(bytes.begin(), bytes.end());
+  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3) || image.empty())
+    throw std::invalid_argument("figure::encode_png: an 8-bit grey or BGR picture, not type " +
+                                std::to_string(image.type()) + " of " + std::to_string(image.cols) + " x " +
+                                std::to_string(image.rows));
+  const std::size_t n = std::size_t(image.rows) * std::size_t(image.cols);
+  if (image.channels() == 1) {
+    std::vector<std::uint8_t> grey(n);
+    for (int y = 0; y < image.rows; ++y)
+      std::copy_n(image.ptr<std::uint8_t>(y), image.cols, grey.begin() + std::ptrdiff_t(y) * image.cols);
+    return encode_grey_png(image.cols, image.rows, grey);
+  }
+  std::vector<Rgb> rgb(n);
+  for (int y = 0; y < image.rows; ++y) {
+    const cv::Vec3b* row = image.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < image.cols; ++x)
+      rgb[std::size_t(y) * std::size_t(image.cols) + std::size_t(x)] = {row[x][2], row[x][1], row[x][0]};
+  }
+  return encode_rgb_png(image.cols, image.rows, rgb);
 }
 
 }  // namespace vantage::figure

@@ -15,6 +15,7 @@
 #include "tests/png_test_reader.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -1052,6 +1053,27 @@ TEST(ImageIo, DepthPreviewIsColourMappedWithABar) {
   const cv::Vec3b near = figure::viridis(0.0), far = figure::viridis(1.0);
   EXPECT_EQ(png.sample(1 * scale, 2 * scale, 2), unsigned(near[0]));  // PNG is RGB; viridis() is BGR
   EXPECT_EQ(png.sample(0 * scale, 2 * scale, 0), unsigned(far[2]));
+}
+
+// Figures (8-bit BGR or grey cv::Mat, whole or a region of a larger one) go through the engine's libpng writer:
+// OpenCV's own decoder must read back every pixel as drawn, and anything else is refused.
+TEST(ImageIo, FigurePngsDecodeToThePixelsDrawnAndOtherTypesAreRefused) {
+  cv::Mat bgr(5, 7, CV_8UC3), grey(4, 3, CV_8UC1);
+  for (int y = 0; y < bgr.rows; ++y)
+    for (int x = 0; x < bgr.cols; ++x) bgr.at<cv::Vec3b>(y, x) = cv::Vec3b(uchar(10 * x), uchar(40 * y), uchar(x + 7 * y));
+  for (int y = 0; y < grey.rows; ++y)
+    for (int x = 0; x < grey.cols; ++x) grey.at<uchar>(y, x) = uchar(60 * y + x);
+  const cv::Mat region = bgr(cv::Rect(2, 1, 4, 3));  // rows not contiguous in memory
+  for (const cv::Mat& drawn : {bgr, grey, region}) {
+    const std::string bytes = figure::encode_png(drawn);
+    const cv::Mat read = cv::imdecode(std::vector<uchar>(bytes.begin(), bytes.end()), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(read.type(), drawn.type());
+    ASSERT_EQ(read.size(), drawn.size());
+    EXPECT_EQ(cv::norm(read, drawn, cv::NORM_INF), 0.0);
+  }
+  EXPECT_THROW(figure::encode_png(cv::Mat(2, 2, CV_16UC1, cv::Scalar(1))), std::invalid_argument);
+  EXPECT_THROW(figure::encode_png(cv::Mat(2, 2, CV_8UC4, cv::Scalar(1))), std::invalid_argument);
+  EXPECT_THROW(figure::encode_png(cv::Mat()), std::invalid_argument);
 }
 
 TEST(ImageIo, FailedWriteLeavesNoFile) {
