@@ -168,7 +168,8 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 target_link_libraries(vantage PRIVATE vantage_cli_engine Vantage::planners Vantage::engine CLI11::CLI11
                       nlohmann_json::nlohmann_json TBB::tbb MPI::MPI_CXX)
 # `vantage info` and `vantage bench` on the engine alone, for machines that have a GPU but not our packages
-# (bench/gpu_bundle.sh packs it with its shared libraries).
+# (bench/gpu_bundle.sh packs it with its shared libraries). Here rather than in the benchmarks' section: it is built
+# from the command's sources, always (it needs no google-benchmark), and the Cli tests run it.
 add_executable(vantage_engine_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/gpu/engine_bench_main.cpp)
 target_compile_options(vantage_engine_bench PRIVATE ${VANTAGE_WARNINGS})
 target_link_libraries(vantage_engine_bench PRIVATE vantage_cli_engine)
@@ -242,7 +243,7 @@ if(VANTAGE_BUILD_TESTS)
     target_link_libraries(vantage_tests PRIVATE vantage_readers)
   else()
     target_link_libraries(vantage_tests PRIVATE Vantage::planners)
-    add_dependencies(vantage_tests vantage)
+    add_dependencies(vantage_tests vantage vantage_engine_bench)  # the Cli tests run both
   endif()
   include(GoogleTest)
   # A test that hangs fails after 10 minutes (the longest takes some 20 s here).

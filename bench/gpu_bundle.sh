@@ -3,7 +3,7 @@
 # that a bare Ubuntu/Debian with only an NVIDIA driver lacks, and the assets into bundle/payload.tar.gz (git-ignored),
 # with bundle/run_gpu_bench.sh, which unpacks it and runs the GL benchmarks there. The payload is kept under the
 # 64 MiB a device call carries (the script says so when it is not): `vantage` itself would need ~300 shared
-# libraries (planners, robots, OpenCV's codecs, PCL, VTK), the engine's bench about 60.
+# libraries (planners, robots, OpenCV's codecs, PCL, VTK), the engine's bench about 30.
 #
 # Kept out: the C runtime and loader (libc, libm, libpthread, libdl, librt, ld-linux), which every base system has
 # and which must match the kernel's glibc, and the NVIDIA driver's own libraries (libEGL_nvidia, libGLX_nvidia,
@@ -50,13 +50,20 @@ tar -C "$staging" -czf "$bundle/payload.tar.gz" vantage_bundle
 
 cat > "$bundle/run_gpu_bench.sh" <<'EOF'
 #!/usr/bin/env bash
-# Unpacks payload.tar.gz (beside this script) into $VANTAGE_BUNDLE_DIR (default /tmp/vantage_bundle) and runs
-# `vantage info` and the GL benchmarks from it. JSON goes to $OUT/gpu_bench.json when OUT is set.
+# Unpacks payload.tar.gz (beside this script) into $VANTAGE_BUNDLE_DIR (default: a new temporary folder), replacing
+# an earlier unpacked copy there, and runs `vantage_engine_bench info` and the GL benchmarks from it. JSON goes to
+# $OUT/gpu_bench.json when OUT is set.
 # VANTAGE_REQUIRE_GPU defaults to 1 (refuse llvmpipe); set VANTAGE_REQUIRE_GPU=0 to try the bundle on a machine
 # without a GPU.
 set -euo pipefail
-unpack_to=${VANTAGE_BUNDLE_DIR:-/tmp/vantage_bundle}
-mkdir -p "$unpack_to"
+if [[ -n ${VANTAGE_BUNDLE_DIR:-} ]]; then
+  unpack_to=$VANTAGE_BUNDLE_DIR
+  mkdir -p "$unpack_to"
+else
+  unpack_to=$(mktemp -d)
+  trap 'rm -rf "$unpack_to"' EXIT
+fi
+rm -rf "$unpack_to/vantage_bundle"  # no library of an older payload may stay first on the library path
 tar -C "$unpack_to" -xzf "$(cd "$(dirname "$0")" && pwd)/payload.tar.gz"
 here=$unpack_to/vantage_bundle
 export LD_LIBRARY_PATH="$here/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"

@@ -1,7 +1,7 @@
 // The subcommands of `vantage`, one registration function each, so that each lives in its own file.
 //
 // A registration adds a subcommand to `app` with a callback that does the work. CLI11 runs the callback inside
-// App::parse, so whatever it throws reaches main: a vantage::InputError becomes one line
+// App::parse, so whatever it throws reaches run_app (cli/run_app.cpp): a vantage::InputError becomes one line
 // "vantage: error: <message>" and exit status 2. A callback that must end with another non-zero status throws
 // CLI::RuntimeError(message, status); an empty message when it has already said why on stderr.
 #pragma once

@@ -89,7 +89,7 @@ class MapFigure {
   std::vector<LegendItem> legend_;
 };
 
-// PNG bytes of an 8-bit BGR or grey picture.
+// PNG bytes of an 8-bit BGR or grey picture (any other type: std::invalid_argument).
 std::string encode_png(const cv::Mat& image);
 
 // A vertical colour bar `height` pixels tall, `lo` at the bottom and `hi` at the top (either way round), with

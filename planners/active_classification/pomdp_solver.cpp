@@ -19,22 +19,6 @@ double decide_cost(const ClassificationModel& model, const Belief& belief) {
   return best_decision(model, belief).expected_cost;
 }
 
-// The Bellman backup of one belief at viewpoint x: deciding now, or moving to another viewpoint v and continuing
-// from each observation's updated belief at next_value(v, belief after z). A move's sum stops once it cannot win.
-template <class NextValue>
-double bellman_value(const ClassificationModel& model, int x, const Belief& belief, NextValue&& next_value) {
-  double value = decide_cost(model, belief);
-  for (int v = 0; v < model.viewpoint_count(); ++v) {
-    if (v == x) continue;  // a measurement needs a move (classification_model.h)
-    const Eigen::VectorXd pz = observation_probabilities(model, belief, v);
-    double expected = model.move_cost(x, v);
-    for (int z = 0; z < model.observation_count() && expected < value; ++z)
-      if (pz[z] > 0) expected += pz[z] * next_value(v, bayes_update(model, belief, v, z));
-    value = std::min(value, expected);
-  }
-  return value;
-}
-
 // One viewpoint's α-vectors projected through each observation, h(z | v, ·) ∘ α, as one matrix per observation
 // (a row per α): the inner loop of every backup is then a matrix-vector product with the belief.
 struct ProjectedSet {
@@ -289,9 +273,15 @@ Policy solve(const ClassificationModel& model, const SolverOptions& options, Sol
     std::vector<std::vector<double>> values(static_cast<std::size_t>(X));
     tbb::parallel_for(0, X, [&](int x) {
       for (const Policy::BoundPoint& point : points[x]) {
-        const double value = bellman_value(model, x, point.belief, [&](int v, const Belief& after) {
-          return sawtooth(points[v], after);
-        });
+        double value = decide_cost(model, point.belief);
+        for (int v = 0; v < X; ++v) {
+          if (v == x) continue;
+          const Eigen::VectorXd pz = observation_probabilities(model, point.belief, v);
+          double expected = model.move_cost(x, v);
+          for (int z = 0; z < model.observation_count() && expected < value; ++z)
+            if (pz[z] > 0) expected += pz[z] * sawtooth(points[v], bayes_update(model, point.belief, v, z));
+          value = std::min(value, expected);
+        }
         raised[x] = std::max(raised[x], value - point.value);
         values[x].push_back(std::max(value, point.value));
       }
@@ -314,11 +304,20 @@ Policy solve(const ClassificationModel& model, const SolverOptions& options, Sol
   return policy;
 }
 
+// The tests' oracle: written out apart from the solver's lower-bound sweep (the same Bellman recursion) on purpose,
+// so that a mistake in one is not repeated in the other and the comparison can catch it.
 double exhaustive_value(const ClassificationModel& model, int viewpoint, const Belief& belief, int depth) {
-  if (depth == 0) return decide_cost(model, belief);
-  return bellman_value(model, viewpoint, belief, [&](int v, const Belief& after) {
-    return exhaustive_value(model, v, after, depth - 1);
-  });
+  double value = decide_cost(model, belief);
+  if (depth == 0) return value;
+  for (int v = 0; v < model.viewpoint_count(); ++v) {
+    if (v == viewpoint) continue;
+    const Eigen::VectorXd pz = observation_probabilities(model, belief, v);
+    double expected = model.move_cost(viewpoint, v);
+    for (int z = 0; z < model.observation_count() && expected < value; ++z)
+      if (pz[z] > 0) expected += pz[z] * exhaustive_value(model, v, bayes_update(model, belief, v, z), depth - 1);
+    value = std::min(value, expected);
+  }
+  return value;
 }
 
 nlohmann::json to_json(const Policy& policy) {
