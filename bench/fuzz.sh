@@ -73,7 +73,9 @@ for target in "${targets[@]}"; do
   mkdir -p "$out/logs"
   status=0
   started=$(date +%s)
-  marker=$(mktemp)  # findings of earlier runs stay in $findings; only those newer than this count for this one
+  # Findings of earlier runs stay in $findings; only those newer than this marker count for this one (kept in OUT,
+  # where no clean-up of /tmp can take it away mid-run and stop this script before it writes its line).
+  marker=$(mktemp "$out/.marker.XXXXXX")
   # The scratch file of each execution goes to /dev/shm (tests/fuzz/fuzz_input.h); a run that ends in a finding
   # leaves the input in $findings. -max_len: the text seeds are at most 14 KB, the OctoMap ones some 40 KB (the
   # readers' limits are far above; longer texts only slow the YAML parser).
