@@ -261,6 +261,7 @@ TEST(ExploreCommand, BadParametersAreOneLineErrorsWithExitTwoAndNoOutput) {
       {{"--h-loc", "25"}, "h_loc"},
       {{"--predict", "psychic"}, "predict"},
       {{"--d-des", "0.1"}, "d_des"},
+      {{"--occlusion-pull-voxels", "11"}, "occlusion_pull_voxels"},
   };
   for (const auto& [flags, field] : cases) {
     std::vector<std::string> arguments = {"explore", "--scene", scene, "--robot", rover, "--out", folder.file("out")};

@@ -24,6 +24,8 @@ ParameterSet declare_parameters(ExplorationParameters& p) {
                Parity::odd)
       .choice("predict", p.predict, {{"paper", PredictionMode::paper}, {"occlusion", PredictionMode::occlusion}},
               "J_loc's prediction: the paper's (eqs. 1-10), or also dropping points the robot's map hides")
+      .number("occlusion_pull_voxels", p.occlusion_pull, Range::closed(0, 10), "voxels",
+              "Ours, --predict occlusion: each point is drawn this far towards the camera that saw it before the test")
       .number("s_proba", p.s_proba, Range::half_open(0, 1), "", "A point counts when this share of its ellipse is in the image")
       .number("sigma_position", p.sigma_position, Range::at_least(0), "m", "Σ_Θ: σ_x = σ_y = σ_z")
       .angle("sigma_rotation_deg", p.sigma_rotation, Range::at_least(0), "Σ_Θ: σ_θx = σ_θy = σ_θz")

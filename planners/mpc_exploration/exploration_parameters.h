@@ -30,6 +30,12 @@ struct ExplorationParameters {
   // Localisation criterion (eqs. 1–10).
   PredictionMode predict = PredictionMode::paper;
   double s_proba = 0.5;
+  // --predict occlusion: how far (in map voxels) each tracked point is drawn towards the camera that saw it before
+  // the visibility test (see MpcExplorer::rate_library). At 1.5 the test hides points the odometry keeps tracking
+  // (seeds 101-103, 300 steps at H_loc 1, w_loc 0.05: mean predicted - tracked -58 points); 3 halved the error
+  // there (-18), but on seeds 1-5 the rover then hardly left its start (median coverage 8.7 % against 42 %), so
+  // the default stays 1.5 until the cause is understood.
+  double occlusion_pull = 1.5;
   double sigma_position = 0.005;     // σ_x = σ_y = σ_z (m)
   double sigma_rotation = 0.001;     // σ_θx = σ_θy = σ_θz (rad)
   double sigma_pixel = 0.2;          // σ_u = σ_v (px)

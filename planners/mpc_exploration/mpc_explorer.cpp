@@ -185,13 +185,13 @@ std::vector<StepCosts> MpcExplorer::rate_library(const PlanarPose& pose, const r
     for (const PlanarPose& x : targets) cameras.push_back(camera_at(x, robot));
     std::vector<PointVisibility> visibility;
     if (p_.predict == PredictionMode::occlusion) {
-      // In the frame of the planar prediction (as the future cameras), each point drawn 1.5 voxels towards the
-      // camera that saw it: a disparity that overshoots the surface puts the point in the voxel behind the map's
-      // face, which would hide it from every pose, this one included.
+      // In the frame of the planar prediction (as the future cameras), each point drawn occlusion_pull voxels
+      // towards the camera that saw it: a disparity that overshoots the surface puts the point in the voxel behind
+      // the map's face, which would hide it from every pose, this one included.
       std::vector<Eigen::Vector3d> world_points;
       for (const TrackedPoint& t : points_) {
         const Eigen::Vector3d y = back_project(intrinsics_, t);
-        world_points.push_back(here * (y - 1.5 * resolution_ * y.normalized()));
+        world_points.push_back(here * (y - p_.occlusion_pull * resolution_ * y.normalized()));
       }
       visibility = evaluator.point_visibility(robot_.stereo.camera, cameras, world_points);
     }
