@@ -22,7 +22,8 @@ void add_explore_command(CLI::App& app);  // cli/explore_command.cpp
 void add_convert_command(CLI::App& app);  // cli/convert_command.cpp
 void add_classify_command(CLI::App& app);  // cli/classify_command.cpp
 
-// Parses the command line and runs the chosen subcommand under the error policy above; returns the exit status.
+// Gives `app` the programs' --version flag, requires one subcommand, parses the command line and runs the chosen
+// subcommand under the error policy above; returns the exit status.
 int run_app(CLI::App& app, int argc, char** argv);  // cli/run_app.cpp
 
 }  // namespace vantage::cli

@@ -5,8 +5,6 @@
 int main(int argc, char** argv) {
   CLI::App app("Vantage: renders candidate camera views of a labelled voxel world and counts what each sees",
                "vantage");
-  app.set_version_flag("--version", std::string(VANTAGE_VERSION));
-  app.require_subcommand(1);
   vantage::cli::add_score_command(app);
   vantage::cli::add_render_command(app);
   vantage::cli::add_info_command(app);

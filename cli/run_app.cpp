@@ -20,6 +20,8 @@ int report(const std::string& message, int status) {
 namespace vantage::cli {
 
 int run_app(CLI::App& app, int argc, char** argv) {
+  app.set_version_flag("--version", std::string(VANTAGE_VERSION));
+  app.require_subcommand(1);
   try {
     app.parse(argc, argv);
     return 0;

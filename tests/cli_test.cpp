@@ -709,27 +709,22 @@ TEST(Cli, InfoListsBackends) {
 TEST(Cli, EngineBenchIsInfoAndBenchOfVantageAlone) {
   CliFolder folder;
   const std::string program = (fs::path(VANTAGE_CLI_PATH).parent_path() / "vantage_engine_bench").string();
-  const auto run_program = [&](const std::string& arguments) {
-    const auto out = folder.file("engine_bench_out.txt"), err = folder.file("engine_bench_err.txt");
-    const int raw = std::system(("'" + program + "' " + arguments + " > '" + out + "' 2> '" + err + "'").c_str());
-    return CliRun{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read_text(out), read_text(err)};
-  };
   const auto backend_lines = [](const std::string& info) {  // the lines between "backends:" and "libraries:"
     const std::size_t from = info.find("backends:"), to = info.find("libraries:");
     return from == std::string::npos || to == std::string::npos ? std::string() : info.substr(from, to - from);
   };
-  const CliRun vantage_info = folder.run({"info"}), engine_info = run_program("info");
+  const CliRun vantage_info = folder.run({"info"}), engine_info = folder.run_program(program, {"info"});
   ASSERT_EQ(engine_info.status, 0) << engine_info.err;
   ASSERT_FALSE(backend_lines(vantage_info.out).empty()) << vantage_info.out;
   EXPECT_EQ(backend_lines(engine_info.out), backend_lines(vantage_info.out));
 
-  const std::string grid = " --world '" + std::string(kRoom) + "' --backends reference --sizes 16x12 --batches 1 --poses 4 --repeats 1 "
-                           "--target-s 0.01 --out ";
-  const CliRun bench = run_program("bench" + grid + "'" + folder.file("engine.json") + "'");
+  const auto bench_into = [&](const std::string& json) {
+    return std::vector<std::string>{"bench", "--world", kRoom, "--backends", "reference", "--sizes", "16x12", "--batches",
+                                    "1", "--poses", "4", "--repeats", "1", "--target-s", "0.01", "--out", folder.file(json)};
+  };
+  const CliRun bench = folder.run_program(program, bench_into("engine.json"));
   ASSERT_EQ(bench.status, 0) << bench.err;
-  const CliRun reference = folder.run({"bench", "--world", kRoom, "--backends", "reference", "--sizes", "16x12",
-                                       "--batches", "1", "--poses", "4", "--repeats", "1", "--target-s", "0.01", "--out",
-                                       folder.file("vantage.json")});
+  const CliRun reference = folder.run(bench_into("vantage.json"));
   ASSERT_EQ(reference.status, 0) << reference.err;
   const auto cells = [&](const std::string& name) {
     const auto json = nlohmann::json::parse(read_text(folder.file(name)));
@@ -737,11 +732,11 @@ TEST(Cli, EngineBenchIsInfoAndBenchOfVantageAlone) {
   };
   EXPECT_EQ(cells("engine.json"), cells("vantage.json"));
 
-  const CliRun bad = run_program("bench --sizes 0x12");
+  const CliRun bad = folder.run_program(program, {"bench", "--sizes", "0x12"});
   EXPECT_EQ(bad.status, 2);
   EXPECT_EQ(bad.err.rfind("vantage: error: ", 0), 0u) << bad.err;
   EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
-  EXPECT_EQ(run_program("score").status, 2);  // not one of its subcommands
+  EXPECT_EQ(folder.run_program(program, {"score"}).status, 2);  // not one of its subcommands
 }
 
 // ---- bad input, end to end ----

@@ -81,13 +81,19 @@ class TestFolder {
   // `stdin_file`: what the run reads on standard input (default: this process's).
   CliRun run(const std::vector<std::string>& arguments, const std::vector<std::string>& environment = {},
              long address_space_kb = 0, const std::string& stdin_file = "") const {
+    return run_program(VANTAGE_CLI_PATH, arguments, environment, address_space_kb, stdin_file);
+  }
+  // The same for another program of the build (e.g. vantage_engine_bench, beside `vantage`).
+  CliRun run_program(const std::string& program, const std::vector<std::string>& arguments,
+                     const std::vector<std::string>& environment = {}, long address_space_kb = 0,
+                     const std::string& stdin_file = "") const {
     std::string command = address_space_kb > 0 ? "ulimit -v " + std::to_string(address_space_kb) + "; " : "";
     if (!environment.empty()) {
       command += "env -u VANTAGE_EGL_DEVICE -u VANTAGE_REQUIRE_GPU";
       for (const auto& setting : environment) command += " '" + setting + "'";
       command += " ";
     }
-    command += std::string("'") + VANTAGE_CLI_PATH + "'";
+    command += "'" + program + "'";
     for (const auto& argument : arguments) command += " '" + argument + "'";
     const auto out = path_ / "stdout.txt", err = path_ / "stderr.txt";
     command += " > '" + out.string() + "' 2> '" + err.string() + "'";

@@ -7,8 +7,6 @@
 int main(int argc, char** argv) {
   CLI::App app("Vantage's rendering benchmarks (vantage info, vantage bench) without the planners",
                "vantage_engine_bench");
-  app.set_version_flag("--version", std::string(VANTAGE_VERSION));
-  app.require_subcommand(1);
   vantage::cli::add_info_command(app);
   vantage::cli::add_bench_command(app);
   return vantage::cli::run_app(app, argc, argv);

@@ -29,7 +29,7 @@ void add_probable_candidates(CandidateSet& set, const VisibilityMap& map, const 
   const auto top = probability.systematic_sample(p.probable_draws, offset);
   if (top.empty()) return;
   const VisibilityGrid& g = map.grid();
-  const std::size_t per_xyz = std::size_t(g.n_pan) * g.tilts.size(), per_xy = per_xyz * g.heights.size();
+  const std::size_t per_xyz = std::size_t(g.n_pan) * g.tilts.size(), per_xy = g.configurations_per_cell();
   // p(c | v) at the look-up table's range (to the centre of the voxel's x, y cell, so within half a cell
   // diagonal of the voxel's own), computed once per entry (lut_detection_weight), not once per draw and entry
   // (~3·10^6 per plan). A dense score array for the same reason: a hash map per entry was most of this time.

@@ -133,7 +133,7 @@ VisibilityMap::VisibilityMap(const World& world, VisibilityGrid grid, const Came
 
 void VisibilityMap::add_point_votes(int cx, int cy, int vz, std::int32_t delta) {
   const LutRuns& table = lut_runs_[std::size_t(vz)];
-  const std::size_t per_xy = grid_.index(0, 1, 0, 0, 0);
+  const std::size_t per_xy = grid_.configurations_per_cell();
   for (const LutRuns::Run& run : table.runs) {
     const int ix = cx + run.dx, iy = cy + run.dy;
     if (ix < 0 || iy < 0 || ix >= grid_.nx || iy >= grid_.ny) continue;
@@ -275,7 +275,7 @@ CandidateSet extract_candidates(const VisibilityGrid& grid, const std::vector<st
   set.local_maxima = peaks.size();
   // Clusters: the x, y cells holding peaks. x, y lead the cell index and the peaks ascend, so equal x, y cells
   // are adjacent.
-  const std::size_t per_xy = grid.heights.size() * std::size_t(grid.n_pan) * grid.tilts.size();
+  const std::size_t per_xy = grid.configurations_per_cell();
   for (std::size_t k = 0; k < peaks.size(); ++k)
     if (k == 0 || peaks[k] / per_xy != peaks[k - 1] / per_xy) ++set.clusters;
   // The cap by votes, ties to the lower cell: only the kept peaks become candidates (with windows of 1 every

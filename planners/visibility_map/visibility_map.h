@@ -31,7 +31,9 @@ struct VisibilityGrid {
   int n_pan = 20;               // pan bin k has centre k·2π/n_pan
   std::vector<double> tilts;    // tilt bin centres
   std::array<int, 5> dims() const { return {nx, ny, int(heights.size()), n_pan, int(tilts.size())}; }
-  std::size_t size() const { return std::size_t(nx) * ny * heights.size() * n_pan * tilts.size(); }
+  std::size_t size() const { return std::size_t(nx) * ny * configurations_per_cell(); }
+  // Heights × pans × tilts: the cells of one x, y cell, consecutive in index order.
+  std::size_t configurations_per_cell() const { return heights.size() * std::size_t(n_pan) * tilts.size(); }
   std::size_t index(int ix, int iy, int iz, int ipan, int itilt) const {
     return (((std::size_t(ix) * ny + iy) * heights.size() + iz) * n_pan + ipan) * tilts.size() + itilt;
   }
