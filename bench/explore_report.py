@@ -64,7 +64,10 @@ def report(results):
              f"{runs[0]['cores']} cores). Coverage = the robot's own explored free area / the true free area at the "
              "end of the run; a run ends when its odometry is lost or after max_steps. Max step error = the largest "
              "|estimated - true| translation of one step's motion. Prediction error = mean |N(X_n+1) - points followed "
-             "into step n+1| over the run.", "",
+             "into step n+1| over the run. Predict `paper` = the paper's eqs. 1-10 less the band along the image's edges "
+             "where the odometry finds no corner (ours); `occlusion` also drops points the robot's map hides. Every "
+             "run's parameters (stereo_range and turn_back_sequences among them) are in its run.json in runs.tar.gz.",
+             "",
              "| scene | predict | H_loc | w_loc | runs | odometry lost | max step error >= 0.10 m | max step error (median, max) m "
              "| coverage median % (min-max) | truly swept median % | distance median m | prediction error (points, rel.) "
              "| MPC step median ms |",

@@ -61,6 +61,10 @@ def result_sections(bench_dir):
                 ("## Exploration in the held-out room vo_room_north (`bench/explore_sweep.sh` with SCENE=...)",
                  os.path.join(results, "explore_north", "table.md"), "explore_north/",
                  "![coverage and step error against w_loc](results/explore_north/table1.png)"),
+                ("## Exploration with the stereo range and no turn-back sequences (`bench/explore_sweep.sh` with "
+                 "PARAMETERS=assets/exploration/stereo_range.yaml)",
+                 os.path.join(results, "explore_stereo_range", "table.md"), "explore_stereo_range/",
+                 "![coverage and step error against w_loc and H_loc](results/explore_stereo_range/table1.png)"),
                 ("## Planner runs: object search, λ_MC sweep (`bench/planner_sweep.sh`)",
                  os.path.join(results, "planner_sweep", "search.md"), "planner_sweep/",
                  "![walked distance per λ_MC](results/planner_sweep/search_distance.png)"),

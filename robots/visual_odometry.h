@@ -68,6 +68,15 @@ struct OdometryStep {
   int inliers = 0;            // of those, PnP inliers
 };
 
+// The disparities StereoVisualOdometry measures at a corner (px): what sparse_disparity finds (never the first or
+// last disparity of its search, and only with the matching window inside the right image) and usable() lifts to a
+// 3-D point. A corner predicted outside them is one the odometry will drop (planners/mpc_exploration).
+struct MeasurableDisparities {
+  double min = 0, max = 0;
+  double right_margin = 0;  // the corner's right-image column u − d is at least this (to within ½ px)
+};
+MeasurableDisparities measurable_disparities(const StereoHead& head, const VisualOdometryOptions& options = {});
+
 class StereoVisualOdometry {
  public:
   StereoVisualOdometry(const StereoHead& head, VisualOdometryOptions options = {});

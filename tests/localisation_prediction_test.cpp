@@ -596,5 +596,35 @@ TEST(LocalisationPrediction, VisibleCountLeavesOutTheDetectorsBorder) {
   EXPECT_EQ(predicted_visible_count(k, outside, identity, noise), 4);
 }
 
+TEST(LocalisationPrediction, VisibleCountLeavesOutWhatTheStereoPairCannotMeasure) {
+  // The hand camera (fx·b = 100 px·m): a point at the image centre 2 m ahead (d = 50 px). Driving 1 m towards it
+  // doubles its disparity to 100 px (z′ = 1 m); backing 3 m off brings it to 20 px (z′ = 5 m). Either way it stays
+  // at the centre of the image, so only the stereo range can drop it.
+  StereoIntrinsics k = hand_camera();
+  const PredictionNoise noise = pixel_noise_only(0.2);
+  const std::vector<TrackedPoint> centre = {{320, 240, 50}};
+  const Eigen::Isometry3d forward = displacement({0, 0, -1.0}, Eigen::Vector3d::Zero());
+  const Eigen::Isometry3d backward = displacement({0, 0, 3.0}, Eigen::Vector3d::Zero());
+  // The paper's eq. 10 (no stereo range): both in the image.
+  EXPECT_EQ(predicted_visible_count(k, centre, forward, noise), 1);
+  EXPECT_EQ(predicted_visible_count(k, centre, backward, noise), 1);
+  k.max_usable_disparity = 99;
+  EXPECT_EQ(predicted_visible_count(k, centre, forward, noise), 0);
+  k.max_usable_disparity = 101;
+  EXPECT_EQ(predicted_visible_count(k, centre, forward, noise), 1);
+  k.min_usable_disparity = 21;
+  EXPECT_EQ(predicted_visible_count(k, centre, backward, noise), 0);
+  k.min_usable_disparity = 19;
+  EXPECT_EQ(predicted_visible_count(k, centre, backward, noise), 1);
+  // The right image: a point at u = 200 with d = 50, unmoved, has its right pixel at 200 − 50 = 150: a right
+  // margin of 151 drops it, 149 keeps it.
+  const std::vector<TrackedPoint> left_side = {{200, 240, 50}};
+  const Eigen::Isometry3d identity = Eigen::Isometry3d::Identity();
+  k.right_image_margin = 151;
+  EXPECT_EQ(predicted_visible_count(k, left_side, identity, noise), 0);
+  k.right_image_margin = 149;
+  EXPECT_EQ(predicted_visible_count(k, left_side, identity, noise), 1);
+}
+
 }  // namespace
 }  // namespace vantage::planners

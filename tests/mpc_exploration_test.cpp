@@ -49,6 +49,13 @@ TEST(MpcControlLibrary, HoldsEveryPairOfControlsWithinTheLimitsSwitchingAtHalfTh
       EXPECT_EQ(u.omega, expected.omega);
     }
   }
+  // Without the sequences that turn one way, then the other: less the 72 more (the two left turn rates against
+  // the two right ones, in either order: 8 pairs of turn rates, each with 3² pairs of speeds).
+  p.turn_back_sequences = false;
+  const std::vector<ControlSequence> forward_turns = control_library(p);
+  EXPECT_EQ(forward_turns.size(), 210u - 72u);
+  for (const ControlSequence& s : forward_turns) EXPECT_GE(s.controls.front().omega * s.controls.back().omega, 0.0);
+  p.turn_back_sequences = true;
   p.hc = 1;  // one control, held over the whole horizon
   EXPECT_EQ(control_library(p).size(), 14u);
 }

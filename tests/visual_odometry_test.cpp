@@ -4,6 +4,7 @@
 #include "engine/scene.h"
 #include "robots/rendered_stereo.h"
 #include "robots/simulated_robot.h"
+#include "robots/stereo_matching.h"
 #include "robots/visual_odometry.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +12,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace vantage::robots {
 namespace {
@@ -95,6 +98,46 @@ TEST(VisualOdometry, FailsWhenTheTexturelessWallFillsTheView) {
   odometry.track(first.left_grey, first.right_grey);
   EXPECT_LT(odometry.features().size(), 15u);
   EXPECT_FALSE(odometry.track(second.left_grey, second.right_grey).ok);
+}
+
+TEST(VisualOdometry, MeasurableDisparitiesAreTheOnesTheMatcherFindsAndTheOdometryLifts) {
+  // A seeded random texture and its copy shifted by a disparity D (the left pixel u is the right pixel u − D): the
+  // odometry's matcher (sparse_disparity with the rover's 128 disparities and its block) finds D where
+  // measurable_disparities says it can, and nothing just past each of its limits.
+  const RobotDescription rover = load_robot(std::string(VANTAGE_SOURCE_DIR) + "/robots/rover.yaml");
+  const MeasurableDisparities m = measurable_disparities(rover.stereo);
+  const int block = std::max(5, rover.stereo.matching.block_size);
+  cv::Mat left(64, 400, CV_8UC1);
+  cv::RNG rng(7);
+  rng.fill(left, cv::RNG::UNIFORM, 0, 256);
+  auto found = [&](double shift, float u) {
+    // right(x) = left(x + shift), linearly interpolated between pixels for a fractional shift.
+    cv::Mat right;
+    const cv::Mat move = (cv::Mat_<double>(2, 3) << 1, 0, -shift, 0, 1, 0);
+    cv::warpAffine(left, right, move, left.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+    const std::vector<float> d =
+        sparse_disparity(left, right, {cv::Point2f(u, 32)}, rover.stereo.matching.num_disparities, block);
+    return std::isfinite(d[0]) && std::abs(d[0] - shift) < 0.5;
+  };
+  // The search's last disparity (num_disparities − 1) is refused; the one below is found.
+  const int largest = rover.stereo.matching.num_disparities - 2;
+  EXPECT_LE(largest, m.max);
+  EXPECT_TRUE(found(largest, 300));
+  EXPECT_GT(largest + 1, m.max);
+  EXPECT_FALSE(found(largest + 1, 300));
+  // Between them: a shift of 126.4 has its whole-pixel minimum at 126 (found), one of 126.6 at 127 (refused).
+  EXPECT_TRUE(found(largest + 0.4, 300));
+  EXPECT_GT(m.max, largest + 0.4);
+  EXPECT_FALSE(found(largest + 0.6, 300));
+  EXPECT_LT(m.max, largest + 0.6);
+  // The right image's window must fit: at D = 40 the nearest left column is D + block/2 + 1.
+  const int u_first = 40 + block / 2 + 1;
+  EXPECT_TRUE(found(40, float(u_first)));
+  EXPECT_GE(u_first - 40, m.right_margin);
+  EXPECT_FALSE(found(40, float(u_first - 1)));
+  EXPECT_LT(u_first - 1 - 40, m.right_margin);
+  // The deepest lifted point: the head's 6 m (the odometry's own limit, 12 m, is deeper), fx·b/6 = 533.3·0.21/6.
+  EXPECT_NEAR(m.min, 533.3 * 0.21 / 6.0, 1e-9);
 }
 
 TEST(VisualOdometryRobot, ReportsTheEstimateAndBuildsItsFramesThere) {

@@ -33,6 +33,10 @@ ParameterSet declare_parameters(ExplorationParameters& p) {
       .number("sigma_disparity", p.sigma_disparity, Range::at_least(0), "px", "Σ_uvd: σ_d")
       .number("image_border_px", p.image_border, Range::at_least(0), "px",
               "Ours: eq. 10's image leaves out this band along its edges, where the odometry finds no corner")
+      .flag("stereo_range", p.stereo_range,
+            "Ours: eq. 10 also drops points whose predicted disparity the stereo odometry cannot measure")
+      .flag("turn_back_sequences", p.turn_back_sequences,
+            "Ours: the library holds sequences that turn one way, then the other")
       .number("cell", p.cell, Range::above(0), "m", "Eq. 17: cell size r of the exploration and obstacle maps")
       .number("sensor_range", p.sensor_range, Range::above(0), "m", "Eq. 17: range d of the exploring sensor")
       .angle("sensor_opening_deg", p.sensor_opening, Range::left_open(0, 360), "Eq. 17: opening α of the exploring sensor")

@@ -27,6 +27,11 @@ struct ExplorationParameters {
   double omega_max = 0.4;                                  // rad/s
   int speed_levels = 3;  // ours: the library's speeds, evenly 0 .. v_max (the rover drives forwards only)
   int turn_levels = 5;   // ours: the library's turn rates, evenly −ω_max .. ω_max
+  // Ours: whether the library holds sequences that turn one way, then the other. Off, the robot no longer rocks in
+  // place: only a sequence's first control is carried out, and "a little right, then far left" kept J_loc low for
+  // that step and J_expl for the rest, so the next step chose "a little left, then far right" (±3° for hundreds of
+  // steps in vo_room, tuning seeds 101-103, with stereo_range on).
+  bool turn_back_sequences = true;
   // Localisation criterion (eqs. 1–10).
   PredictionMode predict = PredictionMode::paper;
   double s_proba = 0.5;
@@ -45,6 +50,14 @@ struct ExplorationParameters {
   // every frame, so a point that lands in that band is followed into that frame but not carried to the one after:
   // as good as lost. (At H_loc = 1 this undercounts the points followed into the next frame, the measured column.)
   double image_border = 31;          // px
+  // Ours, off by default: eq. 10 also drops the points the stereo odometry will not measure a disparity for at
+  // their predicted pixel and depth (robots::measurable_disparities: nearer than its disparity search reaches,
+  // deeper than it lifts, or with the matching window off the right image). Without it the prediction kept all 449
+  // points of a robot driving at the textured north wall of vo_room while the odometry measured 269, 114, 24 and
+  // then none (tuning seed 101, w_loc 0.07, steps 167-171): lost with J_loc at 0. With it the prediction error of
+  // the Table 1 rows fell by a quarter to a half, but the grid's coverage no longer falls with H_loc or past
+  // w_loc 0.07 (bench/results/explore_stereo_range, with turn_back_sequences off): not the paper's planner.
+  bool stereo_range = false;
   // Exploration map G (eq. 17): cells of r swept by a sensor of range d and opening α.
   double cell = 0.2;
   double sensor_range = 2.5;

@@ -140,9 +140,17 @@ PredictedPixel predict(const StereoIntrinsics& k, const TrackedPoint& p, const E
   const MovedPoint m = move_point(k, p, r, t);
   if (!(m.yp.z() > 0)) return out;
   out.in_front = true;
+  out.depth = m.yp.z();
   out.mean = Eigen::Vector2d(k.fx * m.yp.x() * m.inv_z + k.cx, k.fy * m.yp.y() * m.inv_z + k.cy);
   out.sigma = pixel_covariance(k, jacobian_rows(k, r, m), m.inv_z, nm);
   return out;
+}
+
+// Whether the stereo pair measures a disparity for the predicted pixel (StereoIntrinsics' stereo range).
+bool measurable_disparity(const StereoIntrinsics& k, const PredictedPixel& px) {
+  const double disparity = k.fx * k.baseline / px.depth;
+  return disparity >= k.min_usable_disparity && disparity <= k.max_usable_disparity &&
+         px.mean.x() - disparity >= k.right_image_margin;
 }
 
 }  // namespace
@@ -248,8 +256,9 @@ int predicted_visible_count(const StereoIntrinsics& k, std::span<const TrackedPo
   int n = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const PredictedPixel px = predict(k, points[i], r, t, nm);
-    const bool visible = px.in_front && ellipse_share_in_rectangle(px.mean, px.sigma, kEllipse90, x_min, x_max, y_min,
-                                                                   y_max) > share_threshold;
+    const bool visible = px.in_front && measurable_disparity(k, px) &&
+                         ellipse_share_in_rectangle(px.mean, px.sigma, kEllipse90, x_min, x_max, y_min, y_max) >
+                             share_threshold;
     if (!counted.empty()) counted[i] = visible ? 1 : 0;
     n += visible ? 1 : 0;
   }

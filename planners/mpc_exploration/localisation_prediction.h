@@ -19,6 +19,7 @@
 #include <Eigen/Geometry>
 
 #include <cstdint>
+#include <limits>
 #include <span>
 
 namespace vantage::planners {
@@ -30,6 +31,14 @@ struct StereoIntrinsics {
   // The band along the image's edges where the odometry cannot use a point (its corner detector's border):
   // the image of eq. 10 is the rectangle inside it.
   double border = 0;                       // px
+  // Ours: the disparities the stereo odometry can still measure (the paper's eq. 10 looks at the left image alone).
+  // A point whose predicted disparity fx·b/z′ (at the mean of its prediction) lies outside [min_usable_disparity,
+  // max_usable_disparity], or whose right-image pixel u′ − fx·b/z′ falls below right_image_margin (the matcher's
+  // window must fit), gets no disparity in that frame, so the odometry drops it as it drops one that leaves the
+  // image. The defaults (0, ∞, −∞) check nothing.
+  double min_usable_disparity = 0;                                       // px: fx·b / the deepest usable depth
+  double max_usable_disparity = std::numeric_limits<double>::infinity();  // px: fx·b / the nearest matched depth
+  double right_image_margin = -std::numeric_limits<double>::infinity();  // px
 };
 
 struct TrackedPoint {
@@ -52,7 +61,8 @@ Eigen::Vector2d project(const StereoIntrinsics& k, const Eigen::Vector3d& y);   
 struct PredictedPixel {
   Eigen::Vector2d mean;   // p′
   Eigen::Matrix2d sigma;  // Σ_p′
-  bool in_front = false;  // z′ > 0; mean and sigma are meaningless otherwise
+  bool in_front = false;  // z′ > 0; mean, sigma and depth are meaningless otherwise
+  double depth = 0;       // z′
 };
 
 // p′ and Σ_p′ of one point under the displacement `camera_displacement` (current camera frame → future one).
@@ -87,7 +97,8 @@ double ellipse_share_in_rectangle(const Eigen::Vector2d& mean, const Eigen::Matr
 double unit_disc_polygon_area(std::span<const Eigen::Vector2d> polygon);
 
 // N of eq. 10: the points whose predicted 90 % ellipse lies more than `share_threshold` inside the image
-// [−½ + b, W − ½ − b] × [−½ + b, H − ½ − b] (b = k.border; s = kEllipse90); only points in front (d > 0 and z′ > 0) count. `counted` (optional;
+// [−½ + b, W − ½ − b] × [−½ + b, H − ½ − b] (b = k.border; s = kEllipse90); only points in front (d > 0 and z′ > 0)
+// and, at their predicted pixel and depth, within the stereo pair's disparities (StereoIntrinsics) count. `counted` (optional;
 // when given, its size must be points.size(), else std::invalid_argument) receives 1 per counted point, 0 otherwise.
 // Allocates nothing.
 int predicted_visible_count(const StereoIntrinsics& k, std::span<const TrackedPoint> points,

@@ -1,5 +1,7 @@
 #include "planners/mpc_exploration/mpc_explorer.h"
 
+#include "robots/visual_odometry.h"
+
 #include <nlohmann/json.hpp>
 #include <tbb/parallel_for.h>
 
@@ -30,6 +32,8 @@ std::vector<ControlSequence> control_library(const ExplorationParameters& p) {
       // would put off every turn away from the tracked points for ever (it did in vo_room, step 54 on).
       if (a.v == 0 && a.omega == 0) continue;
       if (p.hc < 2 && (b.v != a.v || b.omega != a.omega)) continue;
+      // Turning, then driving straight (or the reverse) stays either way.
+      if (!p.turn_back_sequences && a.omega * b.omega < 0) continue;
       ControlSequence sequence;
       for (int s = 0; s < p.hp; ++s) sequence.controls.push_back(s < switch_step ? a : b);
       library.push_back(std::move(sequence));
@@ -58,6 +62,13 @@ MpcExplorer::MpcExplorer(const ExplorationParameters& parameters, const robots::
   const Camera& camera = robot.stereo.camera;
   intrinsics_ = {camera.fx, camera.fy, camera.cx, camera.cy, robot.stereo.baseline, camera.width, camera.height,
                  p_.image_border};
+  if (p_.stereo_range) {
+    // What the odometry the explorer runs with (simulated_exploration: default options) can measure.
+    const robots::MeasurableDisparities measurable = robots::measurable_disparities(robot.stereo);
+    intrinsics_.min_usable_disparity = measurable.min;
+    intrinsics_.max_usable_disparity = measurable.max;
+    intrinsics_.right_image_margin = measurable.right_margin;
+  }
   noise_.sigma_theta.setZero();
   noise_.sigma_theta.diagonal() << Eigen::Vector3d::Constant(p_.sigma_position * p_.sigma_position),
       Eigen::Vector3d::Constant(p_.sigma_rotation * p_.sigma_rotation);

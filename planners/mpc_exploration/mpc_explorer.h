@@ -7,16 +7,18 @@
 // (optionally, ours, − frontier_weight × the progress along the map towards the nearest unexplored cell over the
 // horizon, normalised by the most a sequence can make, added to J_expl; off by default), and applying the first
 // control of the best sequence, every step. N counts the points inside the image less the band along its edges
-// where the odometry finds no corner (image_border_px).
+// where the odometry finds no corner (image_border_px), and (ours, stereo_range, off by default) only those whose
+// predicted disparity the odometry can measure (robots::measurable_disparities).
 //
 // Eq. 17 as extracted, (2r²/(H_p α d²)) Σ (g(n) − g(n + H_p)), is the newly explored area over H_p sensor sectors
 // (α d²/2 each); it is a gain, so we minimise one minus it (the extraction loses the sign).
 //
 // The control library (ours; the paper says only "a finite set of predefined sequences"): every control pair
 // (u_a, u_b) of speed_levels × turn_levels controls, u_a for the first H_c/2 steps, u_b up to H_c, u_b held to
-// H_p, except those that stand still first: 14·15 = 210 sequences with the defaults. The rover drives forwards
-// only (its exploring sensor looks ahead). Each step also rates the rest of the last step's plan (its first
-// control done, its last one held a step more), so that a plan is kept unless another costs no more.
+// H_p, except those that stand still first: 14·15 = 210 sequences with the defaults (138 without the ones that
+// turn one way, then the other: turn_back_sequences). The rover drives forwards only (its exploring sensor looks ahead). Each step also rates the rest of
+// the last step's plan (its first control done, its last one held a step more), so that a plan is kept unless
+// another costs no more.
 //
 // It is a ViewPlanner: each MPC step is one view of an episode (planners/episode.h). It sees the robot's own pose
 // (visual odometry, robots/visual_odometry.h) and map; the truth only scores.
