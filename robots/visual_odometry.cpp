@@ -30,11 +30,6 @@ void follow_corners(const cv::Mat& previous, const cv::Mat& current, const std::
                            cv::OPTFLOW_USE_INITIAL_FLOW);
 }
 
-// The block of the odometry's sparse matching: the head's own, at least 5, or 9 where the head names none.
-int odometry_block(const StereoHead& head) {
-  return head.matching.block_size > 1 ? std::max(5, head.matching.block_size) : 9;
-}
-
 double deepest_usable_depth(const StereoHead& head, const VisualOdometryOptions& options) {
   return std::min(options.max_depth, head.max_depth);
 }
@@ -44,12 +39,17 @@ double deepest_usable_depth(const StereoHead& head, const VisualOdometryOptions&
 StereoVisualOdometry::StereoVisualOdometry(const StereoHead& head, VisualOdometryOptions options)
     : head_(head), options_(options), orb_(cv::ORB::create(options.detected_corners, 1.2f, 8, options.detector_border_px)) {}
 
+int odometry_matching_block(const StereoHead& head) {
+  return head.matching.block_size > 1 ? std::max(5, head.matching.block_size) : 9;
+}
+
 MeasurableDisparities measurable_disparities(const StereoHead& head, const VisualOdometryOptions& options) {
-  // sparse_disparity keeps a whole-pixel minimum in [1, top − 1], top = min(num_disparities − 1, round(u) − block/2),
-  // refined by at most ½: a disparity up to num_disparities − 1.5 has its minimum at num_disparities − 2 at most.
+  // sparse_disparity keeps a whole-pixel minimum in [1, top − 1], top = min(num_disparities − 1,
+  // round(u) − block/2), refined by at most ½: a disparity up to num_disparities − 1.5 has its minimum at
+  // num_disparities − 2 at most.
   // The window's rule, round(u) − round(d) ≥ block/2 + 1, is a staircase in (u, d) whose midline is
   // u − d = block/2 + ½ (exact for whole disparities, off by up to ½ px between them).
-  const int half_block = odometry_block(head) / 2;
+  const int half_block = odometry_matching_block(head) / 2;
   MeasurableDisparities m;
   m.min = std::max(0.5, head.camera.fx * head.baseline / deepest_usable_depth(head, options));
   m.max = head.matching.num_disparities - 1.5;
@@ -113,7 +113,7 @@ OdometryStep StereoVisualOdometry::track(const cv::Mat& left_grey, const cv::Mat
   std::vector<cv::Point2f> corners;
   for (const cv::KeyPoint& keypoint : keypoints) corners.push_back(keypoint.pt);
   const std::vector<float> disparity =
-      sparse_disparity(left_grey, right_grey, corners, head_.matching.num_disparities, odometry_block(head_));
+      sparse_disparity(left_grey, right_grey, corners, head_.matching.num_disparities, odometry_matching_block(head_));
 
   OdometryStep step;
   if (!features_.empty()) {

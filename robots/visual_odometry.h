@@ -68,6 +68,10 @@ struct OdometryStep {
   int inliers = 0;            // of those, PnP inliers
 };
 
+// The block size (px) of the odometry's sparse matching (sparse_disparity): the head's own, at least 5, or 9 where
+// the head names none.
+int odometry_matching_block(const StereoHead& head);
+
 // The disparities StereoVisualOdometry measures at a corner (px): what sparse_disparity finds (never the first or
 // last disparity of its search, and only with the matching window inside the right image) and usable() lifts to a
 // 3-D point. A corner predicted outside them is one the odometry will drop (planners/mpc_exploration).

@@ -106,7 +106,7 @@ TEST(VisualOdometry, MeasurableDisparitiesAreTheOnesTheMatcherFindsAndTheOdometr
   // measurable_disparities says it can, and nothing just past each of its limits.
   const RobotDescription rover = load_robot(std::string(VANTAGE_SOURCE_DIR) + "/robots/rover.yaml");
   const MeasurableDisparities m = measurable_disparities(rover.stereo);
-  const int block = std::max(5, rover.stereo.matching.block_size);
+  const int block = odometry_matching_block(rover.stereo);
   cv::Mat left(64, 400, CV_8UC1);
   cv::RNG rng(7);
   rng.fill(left, cv::RNG::UNIFORM, 0, 256);

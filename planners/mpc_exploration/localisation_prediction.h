@@ -98,8 +98,9 @@ double unit_disc_polygon_area(std::span<const Eigen::Vector2d> polygon);
 
 // N of eq. 10: the points whose predicted 90 % ellipse lies more than `share_threshold` inside the image
 // [−½ + b, W − ½ − b] × [−½ + b, H − ½ − b] (b = k.border; s = kEllipse90); only points in front (d > 0 and z′ > 0)
-// and, at their predicted pixel and depth, within the stereo pair's disparities (StereoIntrinsics) count. `counted` (optional;
-// when given, its size must be points.size(), else std::invalid_argument) receives 1 per counted point, 0 otherwise.
+// and, at their predicted pixel and depth, within the stereo pair's disparities (StereoIntrinsics) count.
+// `counted` (optional; when given, its size must be points.size(), else std::invalid_argument) receives 1 per
+// counted point, 0 otherwise.
 // Allocates nothing.
 int predicted_visible_count(const StereoIntrinsics& k, std::span<const TrackedPoint> points,
                             const Eigen::Isometry3d& camera_displacement, const PredictionNoise& noise,

@@ -16,9 +16,9 @@
 // The control library (ours; the paper says only "a finite set of predefined sequences"): every control pair
 // (u_a, u_b) of speed_levels × turn_levels controls, u_a for the first H_c/2 steps, u_b up to H_c, u_b held to
 // H_p, except those that stand still first: 14·15 = 210 sequences with the defaults (138 without the ones that
-// turn one way, then the other: turn_back_sequences). The rover drives forwards only (its exploring sensor looks ahead). Each step also rates the rest of
-// the last step's plan (its first control done, its last one held a step more), so that a plan is kept unless
-// another costs no more.
+// turn one way, then the other: turn_back_sequences). The rover drives forwards only (its exploring sensor looks
+// ahead). Each step also rates the rest of the last step's plan (its first control done, its last one held a step
+// more), so that a plan is kept unless another costs no more.
 //
 // It is a ViewPlanner: each MPC step is one view of an episode (planners/episode.h). It sees the robot's own pose
 // (visual odometry, robots/visual_odometry.h) and map; the truth only scores.
