@@ -5,9 +5,13 @@ Usage: bench/search_generalisation_report.py RESULTS_DIR   (reads RESULTS_DIR/ra
 writes RESULTS_DIR/table.md and RESULTS_DIR/views_vs_area.png)
 """
 import csv
+import math
 import os
 import statistics
 import sys
+
+import numpy as np
+import yaml
 
 import matplotlib
 
@@ -16,6 +20,42 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 LABELS = {"default": "default (map-derived prior, detector misses as the update assumes)",
           "uniform": "--prior uniform", "kind": "--detector-misses=false (never misses a target in view)"}
+
+
+def view_footprints(robot_file, detection_probability=0.9, orientation_step_deg=18.0, target_half_height=0.075):
+    """Per head configuration (camera height, tilt) of the search's visibility grid: the floor area (m²) where a
+    target resting on the floor would lie inside the left image and inside the recognition range, and that area
+    weighted by the search's detection chance there (P_d times eq. 1 of paper 000 at the range). The floor is open
+    and flat (no walls, nothing in the way), so these are the most one view can judge. Numeric, on a 1 cm grid of
+    target centres (the target's centre height above the floor is `target_half_height`)."""
+    robot = yaml.safe_load(open(robot_file))
+    stereo, head, recognition = robot["stereo"], robot["head"], robot["recognition"]
+    r_min, r_max = recognition["min_range"], recognition["max_range"]
+    mean, sigma = (r_min + r_max) / 2, (r_max - r_min) / 2
+    tilt_min, tilt_max = head["tilt_limits_deg"]
+    # The visibility grid's tilts (make_visibility_grid): multiples of the orientation step within the limits, and
+    # the limits themselves.
+    tilts = [k * orientation_step_deg for k in range(math.ceil(tilt_min / orientation_step_deg - 1e-9),
+                                                      math.floor(tilt_max / orientation_step_deg + 1e-9) + 1)]
+    tilts = sorted(set([tilt_min] + tilts + [tilt_max]))
+    step = 0.01
+    xs, ys = np.meshgrid(np.arange(step / 2, r_max, step), np.arange(-r_max + step / 2, r_max, step))
+    rows = []
+    for height in head["camera_heights"]:
+        drop = height - target_half_height
+        for tilt in tilts:
+            t = math.radians(tilt)
+            forward = math.cos(t) * xs + math.sin(t) * drop  # camera z (the camera looks along +x, tilted down)
+            down = -math.sin(t) * xs + math.cos(t) * drop    # camera y (image rows grow downwards)
+            ahead = forward > 1e-6
+            u = stereo["fx"] * -ys / np.where(ahead, forward, 1) + stereo["cx"]
+            v = stereo["fy"] * down / np.where(ahead, forward, 1) + stereo["cy"]
+            rng = np.sqrt(xs ** 2 + ys ** 2 + drop ** 2)
+            seen = (ahead & (u >= -0.5) & (u < stereo["image_width"] - 0.5) & (v >= -0.5) &
+                    (v < stereo["image_height"] - 0.5) & (rng >= r_min) & (rng <= r_max))
+            chance = detection_probability * np.exp(-(rng - mean) ** 2 / (2 * sigma ** 2))
+            rows.append((height, tilt, seen.sum() * step * step, (chance * seen).sum() * step * step))
+    return rows
 
 
 def median_text(values):
@@ -49,6 +89,27 @@ def main(results):
             sel = [r for r in rows if r["configuration"] == c and r["scene"].startswith("generated:") and r["support"] == support]
             cells.append(f"{sum(int(r['within_budget']) for r in sel)}/{len(sel)}")
         lines.append(f"| {c} | " + " | ".join(cells) + " |")
+    lines += ["", "Target in view (any of its points within the recognition range) within the budget, whether or not it "
+              "was then found (generated rooms):", "", "| configuration | in view within budget |", "|---|---|"]
+    for c in configurations:
+        sel = [r for r in rows if r["configuration"] == c and r["scene"].startswith("generated:")]
+        seen = sum(1 for r in sel if r["first_in_view"] and int(r["first_in_view"]) <= int(r["budget"]))
+        lines.append(f"| {c} | {seen}/{len(sel)} |")
+    robot_file = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "robots", "hrp2.yaml")
+    footprints = view_footprints(robot_file)
+    best = max(footprints, key=lambda f: f[3])
+    lines += ["", "What one view can judge (robots/hrp2.yaml: 320 × 240 at fx 540, recognition range 0.6–2.6 m; "
+              "P_d 0.9): the open floor on which a target would be in the image and in range, per head "
+              "configuration of the visibility grid, and that floor weighted by the chance of detecting the target "
+              "there. The budget of 15 views per 24 m² leaves each view 1.6 m² of the room.", "",
+              "| camera height (m) | tilt (°) | floor in view and in range (m²) | weighted by the detection chance (m²) |",
+              "|---|---|---|---|"]
+    lines += [f"| {h:g} | {t:g} | {a:.2f} | {q:.2f} |" for h, t, a, q in footprints if a > 0]
+    lines += ["", f"At best ({best[0]:g} m, {best[1]:g}°) a view judges {best[3]:.2f} m² of floor. For a target placed "
+              "at random on the floor of an empty room of area A, the chance that any of N views detects it is at most "
+              f"the sum of their chances, N · {best[3]:.2f} m² / A, however the views overlap; with the budget's "
+              f"N = A / 1.6 m² that is at most {100 * best[3] / 1.6:.0f} %, and a search also spends views on mapping the room "
+              "and on confirming a detection."]
     with open(os.path.join(results, "table.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
 

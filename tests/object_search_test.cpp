@@ -11,6 +11,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 namespace vantage::planners::visibility_map {
 namespace {
@@ -178,6 +179,38 @@ TEST(SimulatedRobot, AWalkThroughUnknownCellsStopsBeforeARealObstacle) {
   EXPECT_TRUE(walker.execute(back).completed);
   EXPECT_NEAR(walker.state().head.x, 0.85, 1e-9);
   EXPECT_NEAR(walker.state().walked, 0.8, 1e-9);
+}
+
+TEST(ObjectSearch, TheWayTheRobotCameStaysOpenWhenNoiseBlocksTheCellsAroundIt) {
+  // A free 3 x 3 m room (floor occupied) and one stray occupied voxel in the body slice at (2.025, 1.525, 0.525),
+  // as stereo noise leaves on a wall beside the robot. Its navigation cell is (20, 15); the body radius 0.25 m
+  // (2.5 cells of 0.1 m) blocks every cell within 2.5 cells of it: x 18..22 along row 15, all eight neighbours of
+  // (20, 15) among them. A robot standing in (20, 15) then cannot leave by the map alone.
+  World belief({0, 0, 0}, 0.05, {60, 60, 30}, Cell::free());
+  belief.fill({0, 0, 0}, {60, 60, 1}, Cell::occupied());
+  belief.set(*belief.voxel_at({2.025, 1.525, 0.525}), Cell::occupied());
+  const robots::RobotDescription robot = hrp2();
+  const Eigen::Vector2i here(20, 15), start(5, 15);
+  const auto nf_at_start = [&](const robots::NavigationGrid& nav) {
+    return robots::navigation_function(nav, here, false)[std::size_t(start.y()) * nav.nx + start.x()];
+  };
+  const robots::NavigationGrid by_the_map = planning_navigation_map(belief, robot, 0.1, {}, {});
+  for (int x = 18; x <= 22; ++x) EXPECT_EQ(by_the_map.at({x, 15}), robots::NavCell::blocked) << "x " << x;
+  EXPECT_EQ(by_the_map.at({17, 15}), robots::NavCell::free);
+  EXPECT_EQ(nf_at_start(by_the_map), std::numeric_limits<double>::infinity());
+  // It walked in along row 15 from x 5 (cell centres 0.55 … 2.05 m): those cells are free whatever the map says,
+  // so the way back is open, 15 cells of 0.1 m long.
+  std::vector<Eigen::Vector2d> walked;
+  for (int x = start.x(); x <= here.x(); ++x) walked.push_back({0.1 * x + 0.05, 1.55});
+  const robots::NavigationGrid with_the_walk = planning_navigation_map(belief, robot, 0.1, walked, {});
+  EXPECT_EQ(with_the_walk.at(here), robots::NavCell::free);
+  EXPECT_EQ(with_the_walk.at({20, 16}), robots::NavCell::blocked);  // off the walk: as the map says
+  EXPECT_NEAR(nf_at_start(with_the_walk), 1.5, 1e-9);
+  // A cell the safety stop refused stays blocked even where the robot once walked.
+  const robots::NavigationGrid refused =
+      planning_navigation_map(belief, robot, 0.1, walked, {Eigen::Vector2d(1.05, 1.55)});
+  EXPECT_EQ(refused.at({10, 15}), robots::NavCell::blocked);
+  EXPECT_EQ(refused.at({11, 15}), robots::NavCell::free);
 }
 
 TEST(Hrp2Head, LeftAndRightCamerasSitHalfABaselineEitherSide) {

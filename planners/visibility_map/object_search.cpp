@@ -45,6 +45,19 @@ double movement_cost(const robots::RobotDescription& robot, const SearchParamete
   return p.alpha_waist * angle * std::abs(robots::wrap_angle(c.pan - now.waist - now.pan));
 }
 
+robots::NavigationGrid planning_navigation_map(const World& belief, const robots::RobotDescription& robot, double step,
+                                               const std::vector<Eigen::Vector2d>& walked,
+                                               const std::vector<Eigen::Vector2d>& blocked) {
+  robots::NavigationGrid nav = robots::footprint_map(belief, robot, step);
+  const auto mark = [&nav](const std::vector<Eigen::Vector2d>& places, robots::NavCell as) {
+    for (const Eigen::Vector2d& xy : places)
+      if (const auto c = nav.cell_of(xy)) nav.cells[std::size_t(c->y()) * nav.nx + c->x()] = as;
+  };
+  mark(walked, robots::NavCell::free);
+  mark(blocked, robots::NavCell::blocked);
+  return nav;
+}
+
 World initial_belief(const World& like, const robots::RobotDescription& robot, const SearchParameters& p) {
   World belief(like.origin(), like.resolution(), like.dims(), Cell::unknown());
   // The robot stands in free space: the square around it, above the floor layer, up to above its head.
@@ -129,7 +142,14 @@ PlanStatus ObjectSearch::progress() const {
 }
 
 void ObjectSearch::moved(const robots::MotionResult& result) {
-  if (result.completed || !last_plan_) return;
+  if (!last_plan_) return;
+  // The cells the body passed through are free whatever the map says later (see walked_): every waypoint of a
+  // completed walk, those before the one the safety stop refused of a walk cut short.
+  for (const Eigen::Vector2d& xy : last_plan_->waypoints) {
+    if (!result.completed && result.blocked && xy == *result.blocked) break;
+    walked_.push_back(xy);
+  }
+  if (result.completed) return;
   // The robot felt what its map does not hold yet; the next plan (from where it stopped) avoids that cell.
   if (result.blocked) blocked_.push_back(*result.blocked);
   cut_short_ = last_plan_->times;
@@ -170,9 +190,7 @@ std::optional<SearchPlan> ObjectSearch::choose(World& belief, const robots::Head
   // The navigation grid comes first (it is counted as path-planning time): the candidates are restricted to
   // the configurations the robot can take now.
   start = std::chrono::steady_clock::now();
-  robots::NavigationGrid nav = robots::footprint_map(belief, robot_, parameters_.xy_step);
-  for (const Eigen::Vector2d& xy : blocked_)
-    if (const auto c = nav.cell_of(xy)) nav.cells[std::size_t(c->y()) * nav.nx + c->x()] = robots::NavCell::blocked;
+  const robots::NavigationGrid nav = planning_navigation_map(belief, robot_, parameters_.xy_step, walked_, blocked_);
   const auto here = nav.cell_of({now.x, now.y});
   if (!here) throw std::logic_error("ObjectSearch: the robot stands outside the navigation grid");
   // The paper's NF runs on the projected occupancy grid without saying what unknown cells are. With

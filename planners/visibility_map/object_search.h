@@ -79,6 +79,13 @@ robots::HeadConfiguration start_configuration(const robots::RobotDescription& ro
 double movement_cost(const robots::RobotDescription& robot, const SearchParameters& p, const robots::HeadConfiguration& now,
                      const Candidate& c, bool same_cell, double nf);
 
+// The navigation map the search plans its walks in: the belief's footprint map (robots::footprint_map) with the
+// cells the robot's body has passed through (`walked`) free, whatever the map holds there now, and the cells a
+// safety stop refused (`blocked`) blocked.
+robots::NavigationGrid planning_navigation_map(const World& belief, const robots::RobotDescription& robot, double step,
+                                               const std::vector<Eigen::Vector2d>& walked,
+                                               const std::vector<Eigen::Vector2d>& blocked);
+
 class ObjectSearch : public ViewPlanner {
  public:
   // `map` holds the belief the search starts from (initial_belief); the search writes p(v) into its weight
@@ -114,6 +121,11 @@ class ObjectSearch : public ViewPlanner {
   std::vector<std::vector<float>> lut_detection_weight_;  // p(c | v) (eq. 1) at each look-up table entry's range
   Camera rating_camera_;
   std::vector<Eigen::Vector2d> blocked_;  // where the safety stop fired: blocked for planning from then on
+  // Where the robot's body has been (the waypoints it walked): passable for planning from then on. Stereo noise
+  // on a wall or a table edge beside the robot can block the cells around it in the footprint map, and the
+  // robot then stood in a pocket the navigation function could not leave (seen in a generated room: 48 views
+  // taken from one place), while the way it came in is free in the room.
+  std::vector<Eigen::Vector2d> walked_;
   std::optional<SearchPlan> last_plan_;   // the plan being executed
   PlanningTimes cut_short_;               // planning time of this step's plans whose walks were cut short
   ViewRecord record_;
