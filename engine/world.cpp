@@ -62,11 +62,6 @@ std::optional<Eigen::Vector3i> World::voxel_at(const Eigen::Vector3d& point) con
   return voxel;
 }
 
-Cell World::at(const Eigen::Vector3i& voxel) const {
-  const Brick& brick = bricks_[std::size_t(brick_of(voxel))];
-  return brick.dense ? (*brick.dense)[std::size_t(offset_in_brick(voxel))] : brick.uniform;
-}
-
 void World::set(const Eigen::Vector3i& voxel, Cell cell) {
   Brick& brick = bricks_[std::size_t(brick_of(voxel))];
   if (!brick.dense && brick.uniform == cell) return;

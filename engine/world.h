@@ -90,8 +90,11 @@ class World {
     return origin_ + (voxel.cast<double>() + Eigen::Vector3d::Constant(0.5)) * resolution_;
   }
 
-  // Precondition: contains(voxel).
-  Cell at(const Eigen::Vector3i& voxel) const;
+  // Precondition: contains(voxel). Inline: the volumetric counts read a voxel per step of every segment walk.
+  Cell at(const Eigen::Vector3i& voxel) const {
+    const Brick& brick = bricks_[std::size_t(brick_of(voxel))];
+    return brick.dense ? (*brick.dense)[std::size_t(offset_in_brick(voxel))] : brick.uniform;
+  }
   void set(const Eigen::Vector3i& voxel, Cell cell);
   // Sets every voxel in [lo, hi) (clipped to the world); whole bricks become uniform without allocation.
   void fill(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, Cell cell);
