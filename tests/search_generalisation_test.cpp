@@ -128,6 +128,52 @@ TEST(PresencePrior, ClassesOfAWorldWorkedOutByHand) {
   EXPECT_NEAR(flat.probability({6, 6, 1}), flat.probability({30, 10, 7}), 1e-15);
 }
 
+TEST(PresencePrior, PerObjectEveryObjectWeighsAlike) {
+  // The hand world's block (3 x 3 x 2) holds 10 object voxels: its five middle and edge columns, z 1..2. A second
+  // block of 4 x 4 x 2 at x, y 10..13, three voxels from the first (more than kObjectReach), holds 24: the twelve
+  // columns of its top that are not corners. Per voxel each weighs 10,000; per object each block weighs 10^6 in
+  // all, so a voxel of the small block weighs 10^5 and one of the large block 10^6 / 24.
+  World world = hand_world();
+  world.fill({10, 10, 1}, {14, 14, 3}, Cell::occupied());
+  PresencePrior prior{0.3, 100, 10000, 0.5};
+  const std::vector<PriorClass> classes = prior_classes(world, prior);
+  const auto objects_in = [&](int lo, int hi) {
+    int n = 0;
+    for (int z = 1; z <= 2; ++z)
+      for (int y = lo; y <= hi; ++y)
+        for (int x = lo; x <= hi; ++x) n += classes[(std::size_t(z) * 20 + y) * 40 + x] == PriorClass::object;
+    return n;
+  };
+  ASSERT_EQ(objects_in(5, 7), 10);
+  ASSERT_EQ(objects_in(10, 13), 24);
+  const ProbabilityMap per_voxel(world, prior);
+  EXPECT_NEAR(per_voxel.probability({6, 6, 1}) / per_voxel.probability({5, 5, 1}), 10000.0 / 100.0, 1e-9);
+  EXPECT_NEAR(per_voxel.probability({11, 11, 1}) / per_voxel.probability({6, 6, 1}), 1.0, 1e-12);
+  prior.object_mass = 1e6;
+  const ProbabilityMap per_object(world, prior);
+  EXPECT_NEAR(per_object.probability({6, 6, 1}) / per_object.probability({5, 5, 1}), 1e5 / 100.0, 1e-9);
+  EXPECT_NEAR(per_object.probability({11, 11, 1}) / per_object.probability({5, 5, 1}), 1e6 / 24 / 100.0, 1e-9);
+  // Each block's object voxels together: the same mass.
+  const auto mass_of = [&](int lo, int hi) {
+    double sum = 0;
+    for (int z = 1; z <= 2; ++z)
+      for (int y = lo; y <= hi; ++y)
+        for (int x = lo; x <= hi; ++x)
+          if (classes[(std::size_t(z) * 20 + y) * 40 + x] == PriorClass::object) sum += per_object.probability({x, y, z});
+    return sum;
+  };
+  EXPECT_NEAR(mass_of(5, 7) / mass_of(10, 13), 1.0, 1e-12);
+  // Two voxels apart (one free voxel between) they are one object: the second block moved to x, y 9..12 leaves
+  // x = 8 free between the blocks' edge columns 7 and 9, and the 34 voxels share the 10^6.
+  World joined = hand_world();
+  joined.fill({9, 5, 1}, {13, 9, 3}, Cell::occupied());
+  const ProbabilityMap one(joined, prior);
+  const std::vector<PriorClass> joined_classes = prior_classes(joined, prior);
+  int joined_objects = 0;
+  for (const PriorClass c : joined_classes) joined_objects += c == PriorClass::object;
+  EXPECT_NEAR(one.probability({6, 6, 1}) / one.probability({5, 5, 1}), 1e6 / joined_objects / 100.0, 1e-9);
+}
+
 TEST(PresencePrior, FollowsTheMapAsItGrows) {
   // Before anything is seen there is no support, so the prior is uniform; once the floor and the block are in the
   // map the block outweighs the unknown space around it.

@@ -99,17 +99,54 @@ ProbabilityMap::ProbabilityMap(const World& belief, const PresencePrior& prior)
 
 void ProbabilityMap::weigh(const World& belief) {
   const std::vector<PriorClass> classes = prior_classes(belief, prior_);
-  const auto prior_weight = [&](PriorClass c) {
-    return c == PriorClass::object ? prior_.object_weight : c == PriorClass::layer ? prior_.layer_weight : 1.0;
+  const std::vector<double> per_object = prior_.object_mass > 0 ? object_shares(classes, prior_.object_mass)
+                                                                 : std::vector<double>{};
+  const auto prior_weight = [&](std::size_t k) {
+    const PriorClass c = classes[k];
+    if (c == PriorClass::object) return per_object.empty() ? prior_.object_weight : per_object[k];
+    return c == PriorClass::layer ? prior_.layer_weight : 1.0;
   };
   total_ = 0;
   for (int z = 0; z < dims_.z(); ++z)
     for (int y = 0; y < dims_.y(); ++y)
       for (int x = 0; x < dims_.x(); ++x) {
         const std::size_t k = key({x, y, z});
-        weights_[k] = belief.at({x, y, z}).is_free() ? 0.0 : evidence_[k] * prior_weight(classes[k]);
+        weights_[k] = belief.at({x, y, z}).is_free() ? 0.0 : evidence_[k] * prior_weight(k);
         total_ += weights_[k];
       }
+}
+
+std::vector<double> ProbabilityMap::object_shares(const std::vector<PriorClass>& classes, double mass) const {
+  // Objects grown by a flood fill over object voxels within kObjectReach of one another; there are a few hundred
+  // object voxels in a room, so the (2·reach + 1)³ neighbourhood per voxel costs nothing beside the classes.
+  std::vector<double> share(classes.size(), 0.0);
+  std::vector<std::uint8_t> reached(classes.size(), 0);
+  std::vector<std::size_t> object, open;
+  for (std::size_t first = 0; first < classes.size(); ++first) {
+    if (classes[first] != PriorClass::object || reached[first]) continue;
+    object.assign(1, first);
+    open.assign(1, first);
+    reached[first] = 1;
+    while (!open.empty()) {
+      const std::size_t k = open.back();
+      open.pop_back();
+      const int x = int(k % std::size_t(dims_.x())), y = int(k / std::size_t(dims_.x()) % std::size_t(dims_.y())),
+                z = int(k / (std::size_t(dims_.x()) * std::size_t(dims_.y())));
+      for (int dz = -kObjectReach; dz <= kObjectReach; ++dz)
+        for (int dy = -kObjectReach; dy <= kObjectReach; ++dy)
+          for (int dx = -kObjectReach; dx <= kObjectReach; ++dx) {
+            const Eigen::Vector3i n(x + dx, y + dy, z + dz);
+            if ((n.array() < 0).any() || (n.array() >= dims_.array()).any()) continue;
+            const std::size_t nk = key(n);
+            if (classes[nk] != PriorClass::object || reached[nk]) continue;
+            reached[nk] = 1;
+            object.push_back(nk);
+            open.push_back(nk);
+          }
+    }
+    for (const std::size_t k : object) share[k] = mass / double(object.size());
+  }
+  return share;
 }
 
 void ProbabilityMap::update(const World& belief, const robots::MapUpdate& seen, const std::vector<Detection>& detections,

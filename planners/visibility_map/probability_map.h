@@ -33,7 +33,8 @@ namespace vantage::planners::visibility_map {
 //    up to `layer_height` above a *plane*, a height at which the map holds `plane_area` of support (the floor, a
 //    row of tables), which runs on under what is not seen yet. Weight `layer_weight`.
 //  - object: an occupied layer voxel whose solid column ends in a support (a flat top) at most `layer_height`
-//    above it and at least two voxels above the surface below: something small resting on a support (a wall, a table leg or a cabinet rises higher). Weight `object_weight`.
+//    above it and at least two voxels above the surface below: something small resting on a support (a wall, a
+//    table leg or a cabinet rises higher). Weight `object_weight` per voxel, or `object_mass` per object.
 //  - every other non-free voxel: weight 1.
 // Nothing here knows where a scene keeps its target, or how high its floor is; weights of 1 are the uniform
 // prior. The classes are derived again from the map after every view; the evidence of the views multiplies them.
@@ -42,7 +43,15 @@ struct PresencePrior {
   double layer_weight = 1;    // 1 (and object_weight 1): uniform
   double object_weight = 1;
   double plane_area = 1.0;    // m² of support at one height that make it a plane
+  // > 0: each object (its object voxels that lie within kObjectReach voxels of one another) weighs this much in
+  // all, shared among its voxels, in place of object_weight per voxel. Per voxel, a 30 cm box the stereo map
+  // holds as 255 voxels outweighed the 15 cm target it held as 10 by 25 times; per object they weigh alike.
+  double object_mass = 0;
 };
+
+// Object voxels this close (Chebyshev, in voxels) belong to one object: the stereo map leaves a voxel or two of
+// a small object's surface unseen, and the target came out as two pieces of five voxels.
+inline constexpr int kObjectReach = 2;
 
 enum class PriorClass : std::uint8_t { other = 0, layer = 1, object = 2 };
 
@@ -80,6 +89,8 @@ class ProbabilityMap {
   }
   // w(v) = 0 where the belief is free, else prior(v)·evidence(v).
   void weigh(const World& belief);
+  // Per voxel (key order): for each object voxel of `classes`, `mass` divided among the voxels of its object.
+  std::vector<double> object_shares(const std::vector<PriorClass>& classes, double mass) const;
 
   Eigen::Vector3i dims_;
   PresencePrior prior_;

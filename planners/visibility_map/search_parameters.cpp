@@ -52,6 +52,9 @@ ParameterSet declare_parameters(SearchParameters& p) {
               "Presence prior: weight of that layer's voxels against any other non-free voxel")
       .number("prior_object_weight", p.prior_object_weight, Range::above(0), "",
               "Presence prior: weight of an occupied voxel of something small resting on a support")
+      .number("prior_object_mass", p.prior_object_mass, Range::at_least(0), "",
+              "Presence prior: > 0 gives each object found in the map this weight in all, shared among its voxels, "
+              "in place of prior_object_weight per voxel (0: per voxel)")
       .number("prior_plane_area", p.prior_plane_area, Range::above(0), "m^2",
               "Presence prior: support area at one height that makes it a plane running on under unknown space")
       .integer("stereo_stride", p.stereo_stride, 1, 64, "px", "Every n-th pixel of the head images becomes a stereo ray")
@@ -69,7 +72,7 @@ ParameterSet declare_parameters(SearchParameters& p) {
 
 PresencePrior presence_prior(const SearchParameters& p) {
   if (p.prior == SearchParameters::Prior::uniform) return {p.prior_layer_height, 1.0, 1.0, p.prior_plane_area};
-  return {p.prior_layer_height, p.prior_layer_weight, p.prior_object_weight, p.prior_plane_area};
+  return {p.prior_layer_height, p.prior_layer_weight, p.prior_object_weight, p.prior_plane_area, p.prior_object_mass};
 }
 
 DetectorModel detector_model(const SearchParameters& p, double min_range, double max_range) {

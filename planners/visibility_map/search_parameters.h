@@ -44,6 +44,10 @@ struct SearchParameters {
   enum class Prior { support, uniform };
   Prior prior = Prior::support;
   double prior_layer_height = 0.3, prior_layer_weight = 100, prior_object_weight = 10000, prior_plane_area = 1.0;
+  // > 0: each object weighs this much in all instead of prior_object_weight per voxel (PresencePrior::object_mass).
+  // 2·10⁶ was chosen on the tuning rooms 101-140 (planner seeds 1 and 2: 52 of 80 finds within budget against 41
+  // per voxel; 2·10⁵, 5·10⁵ and 10⁷ gave 24/40, 49/80 and 20/40).
+  double prior_object_mass = 2e6;
   int stereo_stride = 2;
   // Plan walks through unknown cells (optimistic; the walk stops before a real obstacle, see SimulatedRobot).
   bool walk_unknown = true;
