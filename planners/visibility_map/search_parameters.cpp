@@ -51,7 +51,8 @@ ParameterSet declare_parameters(SearchParameters& p) {
       .number("prior_layer_weight", p.prior_layer_weight, Range::above(0), "",
               "Presence prior: weight of that layer's voxels against any other non-free voxel")
       .number("prior_object_weight", p.prior_object_weight, Range::above(0), "",
-              "Presence prior: weight of an occupied voxel of something small resting on a support")
+              "Presence prior: weight of an occupied voxel of something small resting on a support (while "
+              "prior_object_mass is 0)")
       .number("prior_object_mass", p.prior_object_mass, Range::at_least(0), "",
               "Presence prior: > 0 gives each object found in the map this weight in all, shared among its voxels, "
               "in place of prior_object_weight per voxel (0: per voxel)")
