@@ -22,21 +22,27 @@ LABELS = {"default": "default (map-derived prior, detector misses as the update 
           "uniform": "--prior uniform", "kind": "--detector-misses=false (never misses a target in view)"}
 
 
-def view_footprints(robot_file, detection_probability=0.9, orientation_step_deg=18.0, target_half_height=0.075):
+# The search's defaults these figures assume (planners/visibility_map/search_parameters.h): P_d, the visibility
+# grid's orientation step; and the budget of bench/search_generalisation.sh, 15 views per 24 m² of floor.
+DETECTION_PROBABILITY, ORIENTATION_STEP_DEG = 0.9, 18.0
+ROOM_PER_VIEW_M2 = 24 / 15
+
+
+def view_footprints(robot, target_half_height=0.075):
     """Per head configuration (camera height, tilt) of the search's visibility grid: the floor area (m²) where a
     target resting on the floor would lie inside the left image and inside the recognition range, and that area
     weighted by the search's detection chance there (P_d times eq. 1 of paper 000 at the range). The floor is open
     and flat (no walls, nothing in the way), so these are the most one view can judge. Numeric, on a 1 cm grid of
-    target centres (the target's centre height above the floor is `target_half_height`)."""
-    robot = yaml.safe_load(open(robot_file))
+    target centres (the target's centre height above the floor is `target_half_height`). `robot`: a robot file
+    (robots/*.yaml) as read."""
     stereo, head, recognition = robot["stereo"], robot["head"], robot["recognition"]
     r_min, r_max = recognition["min_range"], recognition["max_range"]
     mean, sigma = (r_min + r_max) / 2, (r_max - r_min) / 2
     tilt_min, tilt_max = head["tilt_limits_deg"]
     # The visibility grid's tilts (make_visibility_grid): multiples of the orientation step within the limits, and
     # the limits themselves.
-    tilts = [k * orientation_step_deg for k in range(math.ceil(tilt_min / orientation_step_deg - 1e-9),
-                                                      math.floor(tilt_max / orientation_step_deg + 1e-9) + 1)]
+    step_deg = ORIENTATION_STEP_DEG
+    tilts = [k * step_deg for k in range(math.ceil(tilt_min / step_deg - 1e-9), math.floor(tilt_max / step_deg + 1e-9) + 1)]
     tilts = sorted(set([tilt_min] + tilts + [tilt_max]))
     step = 0.01
     xs, ys = np.meshgrid(np.arange(step / 2, r_max, step), np.arange(-r_max + step / 2, r_max, step))
@@ -53,7 +59,7 @@ def view_footprints(robot_file, detection_probability=0.9, orientation_step_deg=
             rng = np.sqrt(xs ** 2 + ys ** 2 + drop ** 2)
             seen = (ahead & (u >= -0.5) & (u < stereo["image_width"] - 0.5) & (v >= -0.5) &
                     (v < stereo["image_height"] - 0.5) & (rng >= r_min) & (rng <= r_max))
-            chance = detection_probability * np.exp(-(rng - mean) ** 2 / (2 * sigma ** 2))
+            chance = DETECTION_PROBABILITY * np.exp(-(rng - mean) ** 2 / (2 * sigma ** 2))
             rows.append((height, tilt, seen.sum() * step * step, (chance * seen).sum() * step * step))
     return rows
 
@@ -95,20 +101,23 @@ def main(results):
         sel = [r for r in rows if r["configuration"] == c and r["scene"].startswith("generated:")]
         seen = sum(1 for r in sel if r["first_in_view"] and int(r["first_in_view"]) <= int(r["budget"]))
         lines.append(f"| {c} | {seen}/{len(sel)} |")
-    robot_file = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "robots", "hrp2.yaml")
-    footprints = view_footprints(robot_file)
+    robot = yaml.safe_load(open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "robots", "hrp2.yaml")))
+    footprints = view_footprints(robot)
     best = max(footprints, key=lambda f: f[3])
-    lines += ["", "What one view can judge (robots/hrp2.yaml: 320 × 240 at fx 540, recognition range 0.6–2.6 m; "
-              "P_d 0.9): the open floor on which a target would be in the image and in range, per head "
-              "configuration of the visibility grid, and that floor weighted by the chance of detecting the target "
-              "there. The budget of 15 views per 24 m² leaves each view 1.6 m² of the room.", "",
+    stereo, recognition = robot["stereo"], robot["recognition"]
+    lines += ["", f"What one view can judge (robots/hrp2.yaml: {stereo['image_width']} × {stereo['image_height']} at "
+              f"fx {stereo['fx']:g}, recognition range {recognition['min_range']:g}–{recognition['max_range']:g} m; "
+              f"P_d {DETECTION_PROBABILITY:g}): the open floor on which a target would be in the image and in range, "
+              "per head configuration of the visibility grid, and that floor weighted by the chance of detecting the "
+              f"target there. The budget of 15 views per 24 m² leaves each view {ROOM_PER_VIEW_M2:.1f} m² of the room.",
+              "",
               "| camera height (m) | tilt (°) | floor in view and in range (m²) | weighted by the detection chance (m²) |",
               "|---|---|---|---|"]
     lines += [f"| {h:g} | {t:g} | {a:.2f} | {q:.2f} |" for h, t, a, q in footprints if a > 0]
     lines += ["", f"At best ({best[0]:g} m, {best[1]:g}°) a view judges {best[3]:.2f} m² of floor. For a target placed "
               "at random on the floor of an empty room of area A, the chance that any of N views detects it is at most "
               f"the sum of their chances, N · {best[3]:.2f} m² / A, however the views overlap; with the budget's "
-              f"N = A / 1.6 m² that is at most {100 * best[3] / 1.6:.0f} %, and a search also spends views on mapping the room "
+              f"N = A / {ROOM_PER_VIEW_M2:.1f} m² that is at most {100 * best[3] / ROOM_PER_VIEW_M2:.0f} %, and a search also spends views on mapping the room "
               "and on confirming a detection."]
     with open(os.path.join(results, "table.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
